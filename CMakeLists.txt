@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.22)
+project(zenith VERSION 0.1.0 DESCRIPTION "Indoor localization from ceiling landmarks" LANGUAGES C CXX)
+
+# Options ---------------------------------------------------------------------------
+option(ZENITH_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(ZENITH_BUILD_TESTS "Build the unit, integration and benchmark tests" ON)
+option(BUILD_SHARED_LIBS "Build the zenith libraries as shared libraries" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+# Installed binaries find the installed libraries next to them.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(ZenithTargetDefaults)
+
+# Dependencies (all from Debian; tools/setup-debian.sh installs them) -----------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(Ceres 2 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+
+# Layers, each using only those above it (see ARCHITECTURE.md) -------------------------
+add_subdirectory(core)
+add_subdirectory(camera)
+add_subdirectory(tools)
+
+if(ZENITH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()
+
+# Package export: find_package(zenith) after cmake --install ---------------------------
+include(CMakePackageConfigHelpers)
+install(EXPORT zenithTargets NAMESPACE zenith:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/zenith)
+configure_package_config_file(cmake/zenithConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/zenithConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/zenith)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/zenithConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/zenithConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/zenithConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/zenith)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/zenith/config)
+
+# Formatting: the committed .clang-format settles layout --------------------------------
+find_program(CLANG_FORMAT_EXE NAMES clang-format clang-format-14)
+if(CLANG_FORMAT_EXE)
+  file(GLOB_RECURSE ZENITH_FORMAT_SOURCES CONFIGURE_DEPENDS
+    ${CMAKE_CURRENT_SOURCE_DIR}/core/*.[ch]pp ${CMAKE_CURRENT_SOURCE_DIR}/camera/*.[ch]pp
+    ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.[ch]pp ${CMAKE_CURRENT_SOURCE_DIR}/test/*.[ch]pp)
+  add_custom_target(format-check
+    COMMAND ${CLANG_FORMAT_EXE} --dry-run --Werror ${ZENITH_FORMAT_SOURCES}
+    COMMENT "Checking formatting against .clang-format" VERBATIM)
+  add_custom_target(format
+    COMMAND ${CLANG_FORMAT_EXE} -i ${ZENITH_FORMAT_SOURCES}
+    COMMENT "Formatting sources with .clang-format" VERBATIM)
+endif()

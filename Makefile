@@ -1,0 +1,33 @@
+# The two commands a user needs (see README.md):
+#   make demo   install dependencies, build, run the demo
+#   make test   install dependencies, build, run the whole test suite
+# PRESET picks a CMakePresets.json preset: release (default), debug, asan, ci.
+PRESET ?= release
+BUILD_DIR := build/$(PRESET)
+
+.PHONY: demo test setup build bench format format-check clean
+
+demo: build
+	$(BUILD_DIR)/tools/zenith self-check
+
+test: build
+	ctest --preset $(PRESET)
+
+setup:
+	tools/setup-debian.sh
+
+build: setup
+	cmake --preset $(PRESET)
+	cmake --build --preset $(PRESET)
+
+bench: build
+	ctest --preset $(PRESET) -L bench --verbose
+
+format: build
+	cmake --build $(BUILD_DIR) --target format
+
+format-check: build
+	cmake --build $(BUILD_DIR) --target format-check
+
+clean:
+	rm -rf build

@@ -1,0 +1,7 @@
+# zenith::camera: frame sources behind one interface.
+zenith_library(camera SOURCES
+  src/image_file_source.cpp
+)
+target_link_libraries(zenith_camera
+  PUBLIC zenith::core opencv_core
+  PRIVATE opencv_imgcodecs opencv_imgproc)

@@ -1,0 +1,47 @@
+// Frame sources: one interface over cameras (Aravis), simulated cameras and image files.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace zenith::camera {
+
+struct Frame {
+  cv::Mat image;                  // CV_8UC1 or CV_16UC1
+  std::uint64_t sequence = 0;     // counts from 0 per source
+  std::int64_t device_time_ns = 0;  // camera clock (0 when the source has none)
+  std::int64_t host_time_ns = 0;    // CLOCK_REALTIME when the frame was available
+  std::string origin;             // file name, camera id, ...
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // The next frame, or nullopt when the source has ended. Throws InputError on a frame
+  // that cannot be read (the source stays usable).
+  virtual std::optional<Frame> Next() = 0;
+  virtual std::string Describe() const = 0;
+};
+
+// Reads image files in order (PNG, JPEG, PGM, TIFF; 8 or 16 bit; grey or colour, colour
+// is converted to grey).
+class ImageFileSource final : public FrameSource {
+ public:
+  explicit ImageFileSource(std::vector<std::string> paths);
+  std::optional<Frame> Next() override;
+  std::string Describe() const override;
+
+ private:
+  std::vector<std::string> paths_;
+  std::size_t next_ = 0;
+};
+
+// Reads one image file as a grey 8- or 16-bit frame. Throws InputError naming the file
+// when it is missing, corrupt, empty or of an unsupported depth.
+cv::Mat ReadGreyImage(const std::string& path);
+
+}  // namespace zenith::camera

@@ -1,0 +1,31 @@
+# zenith::core: every algorithm, pure C++ (no DDS, no Aravis, no components).
+zenith_library(core SOURCES
+  landmark/codec.cpp
+  landmark/landmark_type.cpp
+  landmark/generator.cpp
+  io/files.cpp
+  geometry/pose.cpp
+  geometry/robot_config.cpp
+  geometry/homography.cpp
+  camera_model/camera_model.cpp
+  map/landmark_map.cpp
+  sim/scene.cpp
+  sim/renderer.cpp
+)
+# Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
+target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(zenith_core
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d Ceres::ceres yaml-cpp)
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp @ONLY)
+target_include_directories(zenith_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/zenith)
+target_sources(zenith_core PRIVATE
+  detect/threshold.cpp
+  detect/blobs.cpp
+  detect/blob_filter.cpp
+  detect/grouping.cpp
+  detect/reference_search.cpp
+  detect/grid_decode.cpp
+  detect/detector.cpp
+)

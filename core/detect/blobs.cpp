@@ -1,0 +1,269 @@
+// Stage 2: bright runs per row, union-find over touching runs (8-connectivity), blob
+// statistics, and one re-threshold pass inside blobs too large to be dots.
+#include "zenith/detect/blobs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
+#endif
+
+namespace zenith::detect {
+
+double Blob::SpreadRatio() const { return (var_u + var_v) * 2.0 * M_PI / std::max(1, area_px); }
+
+double Blob::Elongation() const {
+  const double mean = 0.5 * (var_u + var_v);
+  const double d = std::sqrt(0.25 * (var_u - var_v) * (var_u - var_v) + cov_uv * cov_uv);
+  const double major = mean + d, minor = std::max(mean - d, 1e-12);
+  return std::sqrt(major / minor);
+}
+
+double Blob::EquivalentDiameterPx() const { return std::sqrt(4.0 * area_px / M_PI); }
+
+bool BlobOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (split_min_area_px < 1) return fail("split_min_area_px must be >= 1");
+  if (!(split_contrast_fraction > 0.0 && split_contrast_fraction < 1.0)) {
+    return fail("split_contrast_fraction must be in (0, 1)");
+  }
+  if (max_runs < 1) return fail("max_runs must be >= 1");
+  return true;
+}
+
+namespace {
+
+struct Run {
+  int v, u0, u1;  // row, first column, one past the last column
+};
+
+// First column >= u whose value is >= level, or `end`. Skips 16 (8-bit) or 8 (16-bit)
+// dark pixels per step where SIMD is available.
+inline int SkipDark(const std::uint8_t* row, int u, int end, int level) {
+#if defined(__SSE2__)
+  const __m128i below = _mm_set1_epi8(static_cast<char>(level - 1));
+  const __m128i zero = _mm_setzero_si128();
+  for (; u + 16 <= end; u += 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+    if (_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(x, below), zero)) != 0xFFFF) break;
+  }
+#elif defined(__ARM_NEON) && defined(__aarch64__)
+  const uint8x16_t lv = vdupq_n_u8(static_cast<std::uint8_t>(level));
+  for (; u + 16 <= end; u += 16) {
+    if (vmaxvq_u8(vcgeq_u8(vld1q_u8(row + u), lv)) != 0) break;
+  }
+#endif
+  while (u < end && row[u] < level) ++u;
+  return u;
+}
+
+inline int SkipDark(const std::uint16_t* row, int u, int end, int level) {
+#if defined(__SSE2__)
+  const __m128i below = _mm_set1_epi16(static_cast<short>(level - 1));
+  const __m128i zero = _mm_setzero_si128();
+  for (; u + 8 <= end; u += 8) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+    if (_mm_movemask_epi8(_mm_cmpeq_epi16(_mm_subs_epu16(x, below), zero)) != 0xFFFF) break;
+  }
+#elif defined(__ARM_NEON) && defined(__aarch64__)
+  const uint16x8_t lv = vdupq_n_u16(static_cast<std::uint16_t>(level));
+  for (; u + 8 <= end; u += 8) {
+    if (vmaxvq_u16(vcgeq_u16(vld1q_u16(row + u), lv)) != 0) break;
+  }
+#endif
+  while (u < end && row[u] < level) ++u;
+  return u;
+}
+
+// Appends the bright runs of row v within [u_begin, u_end). False when max_runs is hit.
+template <typename T>
+bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, int level, int max_runs,
+              std::vector<Run>& runs) {
+  const T* row = image.ptr<T>(v);
+  int u = u_begin;
+  while (true) {
+    u = SkipDark(row, u, u_end, level);
+    if (u >= u_end) return true;
+    const int start = u;
+    while (u < u_end && row[u] >= level) ++u;
+    if (static_cast<int>(runs.size()) >= max_runs) return false;
+    runs.push_back({v, start, u});
+  }
+}
+
+int Find(std::vector<int>& parent, int i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];
+    i = parent[i];
+  }
+  return i;
+}
+
+// Labels runs (sorted by row, then column) and returns, for each run, a dense blob label.
+std::vector<int> LabelRuns(const std::vector<Run>& runs, int* blob_count) {
+  const int n = static_cast<int>(runs.size());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  int prev_begin = 0, prev_end = 0;  // runs of the previous row
+  int i = 0;
+  while (i < n) {
+    const int v = runs[i].v;
+    int row_end = i;
+    while (row_end < n && runs[row_end].v == v) ++row_end;
+    if (prev_end > prev_begin && runs[prev_begin].v == v - 1) {
+      int p = prev_begin;
+      for (int c = i; c < row_end; ++c) {
+        // 8-connectivity: [a0, a1) and [b0, b1) touch when a0 <= b1 and b0 <= a1.
+        while (p < prev_end && runs[p].u1 < runs[c].u0) ++p;
+        for (int q = p; q < prev_end && runs[q].u0 <= runs[c].u1; ++q) {
+          const int a = Find(parent, q), b = Find(parent, c);
+          if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+      }
+    }
+    prev_begin = i;
+    prev_end = row_end;
+    i = row_end;
+  }
+  std::vector<int> label(n, -1), dense(n, -1);
+  int count = 0;
+  for (int r = 0; r < n; ++r) {
+    const int root = Find(parent, r);
+    if (dense[root] < 0) dense[root] = count++;
+    label[r] = dense[root];
+  }
+  *blob_count = count;
+  return label;
+}
+
+struct Moments {
+  long long n = 0;
+  double w = 0, wu = 0, wv = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0, max_dn = 0;
+  int u_min = 1 << 30, u_max = -1, v_min = 1 << 30, v_max = -1;
+};
+
+template <typename T>
+std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs, const std::vector<int>& label,
+                          int blob_count, double background_dn, std::vector<std::vector<int>>* runs_of_blob) {
+  std::vector<Moments> m(blob_count);
+  if (runs_of_blob) runs_of_blob->assign(blob_count, {});
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    Moments& b = m[label[r]];
+    if (runs_of_blob) (*runs_of_blob)[label[r]].push_back(static_cast<int>(r));
+    const Run& run = runs[r];
+    const T* row = image.ptr<T>(run.v);
+    const double v = run.v;
+    for (int u = run.u0; u < run.u1; ++u) {
+      const double value = row[u];
+      const double w = std::max(value - background_dn, 1.0);
+      b.w += w;
+      b.wu += w * u;
+      b.wv += w * v;
+      b.max_dn = std::max(b.max_dn, value);
+    }
+    const long long len = run.u1 - run.u0;
+    const double first = run.u0, last = run.u1 - 1;
+    const double sum_u = (first + last) * len / 2.0;
+    const double sum_uu = (last * (last + 1) * (2 * last + 1) - (first - 1) * first * (2 * first - 1)) / 6.0;
+    b.n += len;
+    b.su += sum_u;
+    b.sv += v * len;
+    b.suu += sum_uu;
+    b.svv += v * v * len;
+    b.suv += v * sum_u;
+    b.u_min = std::min(b.u_min, run.u0);
+    b.u_max = std::max(b.u_max, run.u1 - 1);
+    b.v_min = std::min(b.v_min, run.v);
+    b.v_max = std::max(b.v_max, run.v);
+  }
+  std::vector<Blob> blobs(blob_count);
+  for (int i = 0; i < blob_count; ++i) {
+    const Moments& b = m[i];
+    Blob& out = blobs[i];
+    const double n = static_cast<double>(b.n);
+    out.area_px = static_cast<int>(b.n);
+    out.weight = b.w;
+    out.centroid_px = {b.wu / b.w, b.wv / b.w};
+    const double mu = b.su / n, mv = b.sv / n;
+    // Continuous-pixel variance adds 1/12 per axis so a single pixel is a unit square.
+    out.var_u = b.suu / n - mu * mu + 1.0 / 12.0;
+    out.var_v = b.svv / n - mv * mv + 1.0 / 12.0;
+    out.cov_uv = b.suv / n - mu * mv;
+    out.u_min = b.u_min;
+    out.u_max = b.u_max;
+    out.v_min = b.v_min;
+    out.v_max = b.v_max;
+    out.max_dn = b.max_dn;
+  }
+  return blobs;
+}
+
+template <typename T>
+BlobResult Extract(const cv::Mat& image, double level_dn, double background_dn, double full_scale_dn,
+                   const BlobOptions& options) {
+  BlobResult result;
+  const int level = static_cast<int>(std::ceil(std::max(1.0, level_dn)));
+  std::vector<Run> runs;
+  for (int v = 0; v < image.rows; ++v) {
+    if (!ScanSpan<T>(image, v, 0, image.cols, level, options.max_runs, runs)) {
+      result.overflow = true;
+      result.runs = static_cast<int>(runs.size());
+      return result;
+    }
+  }
+  result.runs = static_cast<int>(runs.size());
+  int count = 0;
+  const std::vector<int> label = LabelRuns(runs, &count);
+  std::vector<std::vector<int>> runs_of_blob;
+  std::vector<Blob> blobs = Measure<T>(image, runs, label, count, background_dn, &runs_of_blob);
+
+  for (int i = 0; i < count; ++i) {
+    if (blobs[i].area_px < options.split_min_area_px) {
+      result.blobs.push_back(blobs[i]);
+      continue;
+    }
+    // Median of the blob's own pixels, from a histogram over its runs.
+    std::vector<int> histogram(static_cast<std::size_t>(full_scale_dn) + 2, 0);
+    for (int r : runs_of_blob[i]) {
+      const T* row = image.ptr<T>(runs[r].v);
+      for (int u = runs[r].u0; u < runs[r].u1; ++u) ++histogram[std::min<int>(row[u], static_cast<int>(full_scale_dn))];
+    }
+    long long cumulative = 0, half = (blobs[i].area_px + 1) / 2;
+    int median = 0;
+    while (median < static_cast<int>(histogram.size()) - 1 && (cumulative += histogram[median]) < half) ++median;
+    const int inner_level = static_cast<int>(std::ceil(median + options.split_contrast_fraction * full_scale_dn));
+    result.blobs.push_back(blobs[i]);  // kept whole too; the size filter drops it
+    if (inner_level > full_scale_dn) continue;  // saturated plateau (a lamp): nothing inside
+    std::vector<Run> inner;
+    for (int r : runs_of_blob[i]) {
+      ScanSpan<T>(image, runs[r].v, runs[r].u0, runs[r].u1, inner_level, options.max_runs, inner);
+    }
+    int inner_count = 0;
+    const std::vector<int> inner_label = LabelRuns(inner, &inner_count);
+    for (Blob& b : Measure<T>(image, inner, inner_label, inner_count, median, nullptr)) {
+      b.split = true;
+      result.blobs.push_back(b);
+    }
+  }
+  return result;
+}
+
+}  // namespace
+
+BlobResult ExtractBlobs(const cv::Mat& image, double level_dn, double background_dn, double full_scale_dn,
+                        const BlobOptions& options) {
+  if (image.empty()) return {};
+  CV_Assert(image.channels() == 1 && (image.depth() == CV_8U || image.depth() == CV_16U));
+  return image.depth() == CV_8U ? Extract<std::uint8_t>(image, level_dn, background_dn, full_scale_dn, options)
+                                : Extract<std::uint16_t>(image, level_dn, background_dn, full_scale_dn, options);
+}
+
+}  // namespace zenith::detect

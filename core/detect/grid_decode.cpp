@@ -1,0 +1,115 @@
+// Stage 6: grid through the references, every cell checked, the pattern read.
+#include "zenith/detect/grid_decode.hpp"
+
+#include <cmath>
+
+#include "zenith/geometry/homography.hpp"
+#include "zenith/landmark/codec.hpp"
+
+namespace zenith::detect {
+
+bool GridOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (!(cell_tolerance > 0.0 && cell_tolerance < 0.5)) return fail("cell_tolerance must be in (0, 0.5) pitches");
+  if (!(off_grid_margin >= 0.0)) return fail("off_grid_margin must be >= 0");
+  if (!(border_margin >= 0.0)) return fail("border_margin must be >= 0");
+  return true;
+}
+
+const char* ToString(GridVerdict verdict) {
+  switch (verdict) {
+    case GridVerdict::kOk: return "ok";
+    case GridVerdict::kDegenerate: return "degenerate grid";
+    case GridVerdict::kDotOffGrid: return "dot off the grid";
+    case GridVerdict::kCellConflict: return "two dots in one cell";
+    case GridVerdict::kOutsideImage: return "partly outside the image";
+    case GridVerdict::kBadPattern: return "orientation cell lit";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Assigns group points to cells through H (grid -> image). Returns the verdict.
+GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
+                   const Eigen::Matrix3d& H, const GridOptions& o, GridFit& fit) {
+  const Eigen::Matrix3d H_inv = H.inverse();
+  fit.dot_of_cell.fill(-1);
+  std::array<double, 16> best{};
+  for (int g : group) {
+    const Eigen::Vector2d q = ApplyHomography(H_inv, points[g]);
+    if (!q.allFinite()) return GridVerdict::kDegenerate;
+    const double cx = std::round(q.x()), cy = std::round(q.y());
+    const double distance = std::hypot(q.x() - cx, q.y() - cy);
+    const bool in_grid = cx >= 0 && cx <= 3 && cy >= 0 && cy <= 3;
+    if (in_grid && distance <= o.cell_tolerance) {
+      const int k = BitIndex({static_cast<int>(cx), static_cast<int>(cy)});
+      if (fit.dot_of_cell[k] >= 0) return GridVerdict::kCellConflict;
+      fit.dot_of_cell[k] = g;
+      best[k] = distance;
+      continue;
+    }
+    const double m = o.off_grid_margin;
+    if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) return GridVerdict::kDotOffGrid;
+  }
+  fit.pattern = 0;
+  double sum_sq = 0.0;
+  int count = 0;
+  for (int k = 0; k < kCellCount; ++k) {
+    if (fit.dot_of_cell[k] < 0) continue;
+    fit.pattern |= static_cast<std::uint16_t>(1u << k);
+    sum_sq += best[k] * best[k];
+    ++count;
+  }
+  fit.rms_cells = count ? std::sqrt(sum_sq / count) : 0.0;
+  return GridVerdict::kOk;
+}
+
+}  // namespace
+
+GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
+                const ReferenceTriple& triple, const GridOptions& o, const InsideImageFn& inside_image) {
+  GridFit fit;
+  const Eigen::Vector2d A = points[triple.a], B = points[triple.b], C = points[triple.c];
+  const Eigen::Vector2d ex = (B - A) / 3.0, ey = (C - B) / 3.0;
+  fit.pitch_px = 0.5 * (ex.norm() + ey.norm());
+  Eigen::Matrix3d H;
+  H << ex.x(), ey.x(), A.x(), ex.y(), ey.y(), A.y(), 0, 0, 1;
+  if (std::abs(H.determinant()) < 1e-9) return fit;
+  // Affine guess from the references, then up to two homography refinements through
+  // every dot found, each followed by a fresh assignment.
+  for (int round = 0; round < 3; ++round) {
+    fit.verdict = Assign(points, group, H, o, fit);
+    if (fit.verdict != GridVerdict::kOk) return fit;
+    if (round == 2) break;
+    std::vector<Eigen::Vector2d> grid, image;
+    for (int k = 0; k < kCellCount; ++k) {
+      if (fit.dot_of_cell[k] < 0) continue;
+      const Cell c = CellOfBit(k);
+      grid.emplace_back(c.x, c.y);
+      image.push_back(points[fit.dot_of_cell[k]]);
+    }
+    const auto refined = FitHomography(grid, image);
+    if (!refined) break;  // e.g. the references plus one collinear dot: keep the affine fit
+    H = *refined;
+  }
+  fit.H_image_grid = H;
+  if (fit.pattern & kOrientationMask) {
+    fit.verdict = GridVerdict::kBadPattern;
+    return fit;
+  }
+  for (int k = 0; k < kCellCount; ++k) {
+    const Cell c = CellOfBit(k);
+    if (!inside_image(ApplyHomography(H, Eigen::Vector2d(c.x, c.y)), o.border_margin * fit.pitch_px)) {
+      fit.verdict = GridVerdict::kOutsideImage;
+      return fit;
+    }
+  }
+  fit.verdict = GridVerdict::kOk;
+  return fit;
+}
+
+}  // namespace zenith::detect

@@ -1,0 +1,59 @@
+// Stage 4: single-linkage groups of dot blobs.
+#include "zenith/detect/grouping.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+namespace zenith::detect {
+
+bool GroupingOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (!(link_factor > 0.0)) return fail("link_factor must be > 0");
+  if (!(min_dot_diameter_px > 0.0)) return fail("min_dot_diameter_px must be > 0");
+  if (min_group_size < 4) return fail("min_group_size must be >= 4 (three references and one data dot)");
+  if (max_group_size < min_group_size) return fail("max_group_size must be >= min_group_size");
+  return true;
+}
+
+std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& points,
+                                         const std::vector<double>& diameters_px, const GroupingOptions& o) {
+  const int n = static_cast<int>(points.size());
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&parent](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  // Sorted by u, so each point only looks at the points within reach to its right.
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return points[a].x() < points[b].x(); });
+  double max_diameter = o.min_dot_diameter_px;
+  for (double d : diameters_px) max_diameter = std::max(max_diameter, d);
+  for (int i = 0; i < n; ++i) {
+    const int a = order[i];
+    const double da = std::max(diameters_px[a], o.min_dot_diameter_px);
+    const double reach = o.link_factor * std::max(da, max_diameter);
+    for (int j = i + 1; j < n && points[order[j]].x() - points[a].x() <= reach; ++j) {
+      const int b = order[j];
+      const double link = o.link_factor * std::max(da, std::max(diameters_px[b], o.min_dot_diameter_px));
+      if ((points[a] - points[b]).squaredNorm() <= link * link) {
+        const int ra = find(a), rb = find(b);
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      }
+    }
+  }
+  std::vector<std::vector<int>> by_root(n);
+  for (int i = 0; i < n; ++i) by_root[find(i)].push_back(i);
+  std::vector<std::vector<int>> groups;
+  for (auto& g : by_root) {
+    const int size = static_cast<int>(g.size());
+    if (size >= o.min_group_size && size <= o.max_group_size) groups.push_back(std::move(g));
+  }
+  return groups;
+}
+
+}  // namespace zenith::detect

@@ -1,0 +1,73 @@
+// Stage 5: reference triples (seed paper eq. 25), tolerant of perspective and distortion.
+#include "zenith/detect/reference_search.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace zenith::detect {
+
+bool ReferenceSearchOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (!(max_leg_ratio_error > 0.0 && max_leg_ratio_error < 1.0)) return fail("max_leg_ratio_error must be in (0, 1)");
+  if (!(max_cos_angle > 0.0 && max_cos_angle < 1.0)) return fail("max_cos_angle must be in (0, 1)");
+  if (!(min_leg_px > 0.0) || !(max_leg_px >= min_leg_px)) return fail("need 0 < min_leg_px <= max_leg_px");
+  return true;
+}
+
+std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vector2d>& points,
+                                                  const std::vector<int>& group, const ReferenceSearchOptions& o) {
+  std::vector<ReferenceTriple> triples;
+  struct Neighbour {
+    int index;
+    double distance;
+  };
+  std::vector<Neighbour> neighbours;
+  for (int b : group) {
+    neighbours.clear();
+    for (int other : group) {
+      if (other == b) continue;
+      const double d = (points[other] - points[b]).norm();
+      if (d >= o.min_leg_px * (1 - o.max_leg_ratio_error) && d <= o.max_leg_px * (1 + o.max_leg_ratio_error)) {
+        neighbours.push_back({other, d});
+      }
+    }
+    std::sort(neighbours.begin(), neighbours.end(),
+              [](const Neighbour& x, const Neighbour& y) { return x.distance < y.distance; });
+    for (std::size_t i = 0; i < neighbours.size(); ++i) {
+      // Partners of similar distance follow i in the sorted list.
+      for (std::size_t j = i + 1; j < neighbours.size(); ++j) {
+        const double d1 = neighbours[i].distance, d2 = neighbours[j].distance;
+        const double mean = 0.5 * (d1 + d2);
+        const double leg_error = (d2 - d1) / mean;
+        if (leg_error > o.max_leg_ratio_error) break;
+        if (mean < o.min_leg_px || mean > o.max_leg_px) continue;
+        const Eigen::Vector2d e1 = points[neighbours[i].index] - points[b];
+        const Eigen::Vector2d e2 = points[neighbours[j].index] - points[b];
+        const double cos_angle = e1.dot(e2) / (d1 * d2);
+        if (std::abs(cos_angle) > o.max_cos_angle) continue;
+        // +X = A->B and +Y = B->C turn clockwise on screen (positive cross product with v
+        // down): B - A = -e_A and C - B = e_C, so cross(-e_A, e_C) > 0.
+        const double cross = e1.x() * e2.y() - e1.y() * e2.x();
+        ReferenceTriple t;
+        t.b = b;
+        if (-cross > 0) {  // e1 is A (cross(-e1, e2) = -cross(e1, e2))
+          t.a = neighbours[i].index;
+          t.c = neighbours[j].index;
+        } else {
+          t.a = neighbours[j].index;
+          t.c = neighbours[i].index;
+        }
+        t.score = leg_error + std::abs(cos_angle);
+        triples.push_back(t);
+      }
+    }
+  }
+  std::sort(triples.begin(), triples.end(),
+            [](const ReferenceTriple& x, const ReferenceTriple& y) { return x.score < y.score; });
+  return triples;
+}
+
+}  // namespace zenith::detect

@@ -1,0 +1,52 @@
+// Detection stage 2: bright blobs by run-length extraction and union-find labelling,
+// with their statistics (pixel count, intensity-weighted sub-pixel centroid, second
+// moments). A blob too large to be a dot is thresholded again inside itself at a level
+// above its own median, so dots on a patch of sunlight are not lost in the patch.
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace zenith::detect {
+
+struct Blob {
+  int area_px = 0;
+  double weight = 0.0;  // sum of (value - background) over the pixels
+  Eigen::Vector2d centroid_px = Eigen::Vector2d::Zero();  // intensity-weighted
+  // Unweighted second central moments of the pixel coordinates (px^2).
+  double var_u = 0.0, var_v = 0.0, cov_uv = 0.0;
+  int u_min = 0, u_max = 0, v_min = 0, v_max = 0;  // bounding box, inclusive
+  double max_dn = 0.0;
+  bool split = false;  // came from re-thresholding a larger blob
+
+  // (var_u + var_v) * 2 pi / area: 1 for a filled disc, larger for spread-out shapes.
+  double SpreadRatio() const;
+  // sqrt of the ratio of the moment ellipse's axes: 1 for a disc.
+  double Elongation() const;
+  double EquivalentDiameterPx() const;
+};
+
+struct BlobOptions {
+  // Blobs larger than this are re-thresholded inside themselves (once).
+  int split_min_area_px = 600;
+  // ... at their median plus this fraction of full scale.
+  double split_contrast_fraction = 0.12;
+  // Above this many runs the frame is not a landmark image (a bright wall, a lens
+  // cover off): extraction stops and the frame gives no blobs.
+  int max_runs = 200000;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct BlobResult {
+  std::vector<Blob> blobs;
+  int runs = 0;
+  bool overflow = false;  // max_runs exceeded
+};
+
+BlobResult ExtractBlobs(const cv::Mat& image, double level_dn, double background_dn,
+                        double full_scale_dn, const BlobOptions& options);
+
+}  // namespace zenith::detect

@@ -1,0 +1,110 @@
+// The landmark detector: image in, decoded landmarks out.
+//
+// Stages, one file each under core/detect/:
+//   threshold.cpp         level from the image statistics (or fixed)
+//   blobs.cpp             run-length extraction, union-find labelling, statistics,
+//                         re-threshold inside oversize blobs
+//   blob_filter.cpp       size, spread and elongation tests
+//   grouping.cpp          single-linkage groups of dots
+//   reference_search.cpp  isosceles right triples (the references)
+//   grid_decode.cpp       grid fit, cell check, pattern
+//   detector.cpp          sub-pixel centroids, ID decode against the map, results
+#pragma once
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "zenith/camera_model/camera_model.hpp"
+#include "zenith/detect/blob_filter.hpp"
+#include "zenith/detect/blobs.hpp"
+#include "zenith/detect/grid_decode.hpp"
+#include "zenith/detect/grouping.hpp"
+#include "zenith/detect/reference_search.hpp"
+#include "zenith/detect/threshold.hpp"
+#include "zenith/map/landmark_map.hpp"
+
+namespace zenith::detect {
+
+struct CentroidOptions {
+  // Re-measure each accepted dot in a window around it, background-subtracted, instead
+  // of over the thresholded pixels only; removes the truncation bias of small dots.
+  bool refine = true;
+  // Window radius as a fraction of the landmark pitch (capped by the dot size).
+  double window_pitch_fraction = 0.45;
+  int iterations = 3;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct DetectorOptions {
+  ThresholdOptions threshold;
+  BlobOptions blobs;
+  BlobFilterOptions filter;
+  GroupingOptions grouping;
+  ReferenceSearchOptions reference;
+  GridOptions grid;
+  CentroidOptions centroid;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct DetectedDot {
+  int cell = 0;  // bit index x + 4y
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // image pixels, as captured
+};
+
+struct Detection {
+  int id = 0;
+  std::string type;
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // grid centre, image pixels
+  double yaw_image_rad = 0.0;  // +X axis in the image, from +u towards +v
+  double pitch_px = 0.0;
+  double rms_cells = 0.0;        // dot residual from the grid, in pitches
+  std::vector<DetectedDot> dots;  // every dot, in bit order
+};
+
+struct DetectionResult {
+  std::vector<Detection> landmarks;  // decoded and known (every valid ID without a map)
+  std::vector<Detection> unknown;    // decoded, but not in the map
+  struct Rejection {
+    Eigen::Vector2d center_px;
+    std::string reason;
+  };
+  std::vector<Rejection> rejected;  // reference triples that did not make a landmark
+  ThresholdResult threshold;
+  int blob_count = 0;     // before filtering
+  int dot_count = 0;      // after filtering
+  int group_count = 0;
+  bool overflow = false;  // too many bright runs: the frame was not searched
+};
+
+class Detector {
+ public:
+  // Throws InputError naming the option when options are not valid.
+  explicit Detector(DetectorOptions options = {});
+
+  // Undistort dot positions before fitting grids. The image size must then match.
+  void SetCamera(std::optional<CameraModel> camera);
+  // With a map, only its IDs (with their types) are landmarks; others are `unknown`.
+  void SetMap(std::optional<LandmarkMap> map);
+  // The type used to decode without a map (default: "default", not mirrored).
+  void SetDefaultType(const std::string& name, const LandmarkType& type);
+
+  // image: CV_8UC1 or CV_16UC1. Throws InputError for another format, or when the
+  // image size differs from the camera model's.
+  DetectionResult Detect(const cv::Mat& image) const;
+
+  const DetectorOptions& options() const { return options_; }
+
+ private:
+  DetectorOptions options_;
+  std::optional<CameraModel> camera_;
+  std::optional<LandmarkMap> map_;
+  std::string default_type_name_ = "default";
+  LandmarkType default_type_;
+};
+
+}  // namespace zenith::detect

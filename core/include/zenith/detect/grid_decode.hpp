@@ -1,0 +1,58 @@
+// Detection stage 6: fit the 4 x 4 grid through a reference triple, check every cell,
+// read the pattern. Rejects dots off the grid, two dots in one cell, a lit orientation
+// cell and grids partly outside the image.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "zenith/detect/reference_search.hpp"
+
+namespace zenith::detect {
+
+struct GridOptions {
+  // A dot belongs to a cell when within this many pitches of the cell centre.
+  double cell_tolerance = 0.3;
+  // Any group blob within this many pitches outside the outer cells, or inside the grid
+  // but in no cell, rejects the candidate.
+  double off_grid_margin = 0.7;
+  // Every cell centre must lie this many pitches inside the image, so that an empty
+  // cell is known to be empty.
+  double border_margin = 0.25;
+
+  bool IsValid(std::string* why) const;
+};
+
+enum class GridVerdict {
+  kOk,
+  kDegenerate,      // no homography through the dots
+  kDotOffGrid,      // a dot near the landmark but in no cell
+  kCellConflict,    // two dots in one cell
+  kOutsideImage,    // a cell centre outside the image
+  kBadPattern,      // orientation cell lit or no data dot
+};
+const char* ToString(GridVerdict verdict);
+
+struct GridFit {
+  GridVerdict verdict = GridVerdict::kDegenerate;
+  std::uint16_t pattern = 0;           // bit k set when cell k holds a dot
+  std::array<int, 16> dot_of_cell{};   // index into points, -1 for empty cells
+  Eigen::Matrix3d H_image_grid = Eigen::Matrix3d::Identity();  // grid (x, y) -> image
+  double pitch_px = 0.0;
+  double rms_cells = 0.0;  // RMS distance of the dots from their cell centres, pitches
+};
+
+// Tells whether a point of the fitting geometry lies at least margin_px inside the image.
+using InsideImageFn = std::function<bool(const Eigen::Vector2d& point, double margin_px)>;
+
+// points: blob centroids in the geometry used for fitting (ideal pixels when a camera
+// model is known, raw pixels otherwise).
+GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
+                const ReferenceTriple& triple, const GridOptions& options,
+                const InsideImageFn& inside_image);
+
+}  // namespace zenith::detect

@@ -1,0 +1,33 @@
+// Detection stage 5: the reference triple, dots (0,0), (3,0), (3,3): an isosceles right
+// triangle with the right angle at (3,0) (the seed paper's eq. 25: legs of similar
+// length, a dot product near zero). Tolerances allow for perspective, tilt and lens
+// distortion. Labelled so that (0,0)->(3,0) is +X and (3,0)->(3,3) is +Y, which turns
+// clockwise in the image (u right, v down), as every landmark does.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace zenith::detect {
+
+struct ReferenceSearchOptions {
+  double max_leg_ratio_error = 0.2;  // | |BA| - |BC| | / mean leg
+  double max_cos_angle = 0.2;        // |cos| of the angle at B (about +-11.5 degrees)
+  double min_leg_px = 6.0;           // 3 pitches of 2 px
+  double max_leg_px = 1e9;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct ReferenceTriple {
+  int a = -1, b = -1, c = -1;  // (0,0), (3,0), (3,3), as indices into the points
+  double score = 0.0;          // smaller is better: leg error + |cos|
+};
+
+// Every triple among `group` (indices into points) that passes the tests, best first.
+std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vector2d>& points,
+                                                  const std::vector<int>& group,
+                                                  const ReferenceSearchOptions& options);
+
+}  // namespace zenith::detect

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# zenith_test(<name> LABEL <label> TIMEOUT <s> SOURCES ... [LIBS ...]): a GoogleTest
+# executable whose tests are registered with CTest one by one, labelled and timed out.
+function(zenith_test name)
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gmock ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  zenith_target_defaults(${name})
+  target_compile_definitions(${name} PRIVATE ZENITH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    ZENITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+zenith_test(core_unit_tests LABEL unit TIMEOUT 120
+  SOURCES
+    unit/codec_test.cpp
+  LIBS zenith::core)
+
+# Install into a temporary prefix, then build a consumer that find_package(zenith).
+add_test(NAME install_and_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_install.cmake)
+set_tests_properties(install_and_find_package PROPERTIES LABELS integration TIMEOUT 300)

@@ -1,0 +1,14 @@
+# The zenith command line.
+add_executable(zenith
+  zenith/main.cpp
+  zenith/cli.cpp
+  zenith/commands/all_commands.cpp
+  zenith/commands/detect_command.cpp
+  zenith/commands/landmark_commands.cpp
+  zenith/commands/simulate_command.cpp
+  zenith/commands/self_check_command.cpp
+)
+target_include_directories(zenith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/zenith)
+target_link_libraries(zenith PRIVATE zenith::core zenith::camera opencv_imgcodecs)
+zenith_target_defaults(zenith)
+install(TARGETS zenith RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs every Debian package Zenith needs to build, test and run.
+# Idempotent: packages already installed are skipped; it says what it installs.
+# Usage: tools/setup-debian.sh            (as root, or with sudo available)
+set -euo pipefail
+
+packages=(
+  # tool chain
+  build-essential cmake ninja-build pkg-config git clang-format
+  # libraries the code links
+  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev
+  cyclonedds-dev cyclonedds-tools
+  libaravis-dev libusb-1.0-0-dev aravis-tools
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev
+  opencv-doc   # OpenCV's sample chessboards (left01.jpg ... left14.jpg) for calibration tests
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+echo "setup: installing ${#missing[@]} package(s): ${missing[*]}"
+as_root=()
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "setup: need root or sudo to install packages" >&2; exit 1; }
+  as_root=(sudo)
+fi
+"${as_root[@]}" apt-get update -qq
+DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "setup: done"

@@ -1,0 +1,13 @@
+#include "commands.hpp"
+
+namespace zenith::cli {
+
+std::vector<CommandSpec> AllCommands() {
+  std::vector<CommandSpec> all;
+  for (auto group : {DetectCommands, LandmarkCommands, SimulateCommands, SelfCheckCommands}) {
+    for (auto& command : group()) all.push_back(std::move(command));
+  }
+  return all;
+}
+
+}  // namespace zenith::cli

@@ -1,0 +1,103 @@
+// zenith detect: landmarks in images, as JSON Lines (FORMATS.md).
+#include <chrono>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "json.hpp"
+#include "zenith/camera/frame_source.hpp"
+#include "zenith/detect/detector.hpp"
+#include "zenith/io/error.hpp"
+
+namespace zenith::cli {
+
+namespace {
+
+std::string DetectionJson(const detect::Detection& d) {
+  std::ostringstream out;
+  out << "{\"id\": " << d.id << ", \"center_px\": " << json::Point(d.center_px)
+      << ", \"yaw_image_rad\": " << json::Number(d.yaw_image_rad) << ", \"dots_px\": [";
+  for (std::size_t i = 0; i < d.dots.size(); ++i) out << (i ? ", " : "") << json::Point(d.dots[i].center_px);
+  out << "], \"dot_cells\": [";
+  for (std::size_t i = 0; i < d.dots.size(); ++i) out << (i ? ", " : "") << d.dots[i].cell;
+  out << "], \"pitch_px\": " << json::Number(d.pitch_px) << ", \"type\": " << json::Quote(d.type) << "}";
+  return out.str();
+}
+
+}  // namespace
+
+detect::Detector MakeDetectorFromArgs(const ParsedArgs& args) {
+  detect::Detector detector;
+  const std::string type_name = args.GetOr("type", "default");
+  std::optional<LandmarkMap> map;
+  if (const auto path = args.GetOptional("map")) map = LoadLandmarkMap(*path);
+  if (map) {
+    const LandmarkType* type = map->FindType(type_name);
+    if (!type) throw InputError(*args.GetOptional("map") + ": no landmark type '" + type_name + "'");
+    detector.SetDefaultType(type_name, *type);
+  } else if (type_name == "led08") {
+    detector.SetDefaultType(type_name, LandmarkType{0.08, 0.01, false});
+  } else if (type_name != "default") {
+    throw UsageError("--type " + type_name + ": without --map only 'default' and 'led08' are known");
+  }
+  detector.SetMap(std::move(map));
+  if (const auto calib = args.GetOptional("calib")) detector.SetCamera(LoadCameraInfo(*calib));
+  return detector;
+}
+
+namespace {
+
+int RunDetect(const ParsedArgs& args) {
+  const detect::Detector detector = MakeDetectorFromArgs(args);
+  const bool as_json = args.Has("json");
+  int failures = 0;
+  for (const auto& path : args.positionals()) {
+    std::ostringstream line;
+    try {
+      const cv::Mat image = camera::ReadGreyImage(path);
+      const auto start = std::chrono::steady_clock::now();
+      const detect::DetectionResult result = detector.Detect(image);
+      const auto time_us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start).count();
+      if (as_json) {
+        line << "{\"image\": " << json::Quote(path) << ", \"landmarks\": [";
+        for (std::size_t i = 0; i < result.landmarks.size(); ++i) line << (i ? ", " : "") << DetectionJson(result.landmarks[i]);
+        line << "], \"unknown\": [";
+        for (std::size_t i = 0; i < result.unknown.size(); ++i) line << (i ? ", " : "") << DetectionJson(result.unknown[i]);
+        line << "], \"pose\": null, \"time_us\": " << time_us << "}";
+      } else {
+        line << path << ": " << result.landmarks.size() << " landmark(s)";
+        for (const auto& d : result.landmarks) {
+          line << "  id " << d.id << " at (" << json::Number(std::round(d.center_px.x() * 100) / 100) << ", "
+               << json::Number(std::round(d.center_px.y() * 100) / 100) << ") yaw "
+               << json::Number(std::round(d.yaw_image_rad * 180 / M_PI * 100) / 100) << " deg";
+        }
+        if (!result.unknown.empty()) line << "; " << result.unknown.size() << " unknown ID(s)";
+        line << " [" << time_us << " us]";
+      }
+      std::cout << line.str() << "\n";
+    } catch (const InputError& e) {
+      ++failures;
+      std::cerr << "zenith detect: " << e.what() << "\n";
+      if (as_json) std::cout << "{\"image\": " << json::Quote(path) << ", \"error\": " << json::Quote(e.what()) << "}\n";
+    }
+  }
+  std::cout.flush();
+  if (failures) throw InputError(std::to_string(failures) + " of " + std::to_string(args.positionals().size()) + " images could not be processed");
+  return 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> DetectCommands() {
+  return {{"detect", "find and decode landmarks in images", "IMAGE...", true,
+           {{"map", "MAP", "landmark map: only its IDs are landmarks, others are reported as unknown"},
+            {"calib", "CALIB", "ROS camera_info YAML: undistort before fitting grids"},
+            {"type", "NAME", "landmark type to decode with (default: default)"},
+            {"json", "", "JSON Lines on stdout, one object per image"}},
+           "Images: PNG, JPEG, PGM, TIFF; 8 or 16 bit; grey or colour. An image that cannot be\n"
+           "read is reported (and in --json gets an \"error\" object); the others are still processed.",
+           RunDetect}};
+}
+
+}  // namespace zenith::cli
