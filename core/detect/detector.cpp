@@ -114,12 +114,13 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   const std::vector<int> kept = FilterBlobs(blobs.blobs, options_.filter);
   result.dot_count = static_cast<int>(kept.size());
   std::vector<Eigen::Vector2d> raw(kept.size()), points(kept.size());
-  std::vector<double> diameters(kept.size());
+  std::vector<double> diameters(kept.size()), flux(kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) {
     const Blob& b = blobs.blobs[kept[i]];
     raw[i] = b.centroid_px;
     points[i] = camera_ ? camera_->UndistortPixel(b.centroid_px) : b.centroid_px;
     diameters[i] = b.EquivalentDiameterPx();
+    flux[i] = b.weight;
   }
   // Ideal (fitting) geometry back to captured pixels.
   const auto to_raw = [this](const Eigen::Vector2d& p) -> Eigen::Vector2d {
@@ -142,7 +143,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   std::vector<Accepted> accepted;
   for (const auto& group : groups) {
     for (const ReferenceTriple& triple : FindReferenceTriples(points, group, options_.reference)) {
-      GridFit fit = FitGrid(points, group, triple, options_.grid, inside);
+      GridFit fit = FitGrid(points, flux, group, triple, options_.grid, inside);
       if (fit.verdict != GridVerdict::kOk) {
         result.rejected.push_back({raw[triple.b], ToString(fit.verdict)});
         continue;
@@ -224,7 +225,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       grid.emplace_back(cell.x, cell.y);
       fitted.push_back(camera_ ? camera_->UndistortPixel(c) : c);
     }
-    const Eigen::Matrix3d H = FitHomography(grid, fitted).value_or(a.fit.H_image_grid);
+    const Eigen::Matrix3d H = FitProjectiveOrAffine(grid, fitted).value_or(a.fit.H_image_grid);
     d.center_px = to_raw(ApplyHomography(H, {1.5, 1.5}));
     const Eigen::Vector2d ahead = to_raw(ApplyHomography(H, {1.5 + 1e-3, 1.5}));
     d.yaw_image_rad = std::atan2(ahead.y() - d.center_px.y(), ahead.x() - d.center_px.x());

@@ -1,6 +1,7 @@
 // Stage 6: grid through the references, every cell checked, the pattern read.
 #include "zenith/detect/grid_decode.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "zenith/geometry/homography.hpp"
@@ -16,6 +17,7 @@ bool GridOptions::IsValid(std::string* why) const {
   if (!(cell_tolerance > 0.0 && cell_tolerance < 0.5)) return fail("cell_tolerance must be in (0, 0.5) pitches");
   if (!(off_grid_margin >= 0.0)) return fail("off_grid_margin must be >= 0");
   if (!(border_margin >= 0.0)) return fail("border_margin must be >= 0");
+  if (!(min_relative_flux >= 0.0 && min_relative_flux < 1.0)) return fail("min_relative_flux must be in [0, 1)");
   return true;
 }
 
@@ -36,6 +38,7 @@ namespace {
 // Assigns group points to cells through H (grid -> image). Returns the verdict.
 GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
                    const Eigen::Matrix3d& H, const GridOptions& o, GridFit& fit) {
+  // `group` here holds only the blobs bright enough to be dots of this landmark.
   const Eigen::Matrix3d H_inv = H.inverse();
   fit.dot_of_cell.fill(-1);
   std::array<double, 16> best{};
@@ -70,9 +73,16 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
 
 }  // namespace
 
-GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
-                const ReferenceTriple& triple, const GridOptions& o, const InsideImageFn& inside_image) {
+GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
+                const std::vector<int>& all_in_group, const ReferenceTriple& triple, const GridOptions& o,
+                const InsideImageFn& inside_image) {
   GridFit fit;
+  double reference_flux[3] = {flux[triple.a], flux[triple.b], flux[triple.c]};
+  std::sort(reference_flux, reference_flux + 3);
+  std::vector<int> group;
+  for (int g : all_in_group) {
+    if (flux[g] >= o.min_relative_flux * reference_flux[1]) group.push_back(g);
+  }
   const Eigen::Vector2d A = points[triple.a], B = points[triple.b], C = points[triple.c];
   const Eigen::Vector2d ex = (B - A) / 3.0, ey = (C - B) / 3.0;
   fit.pitch_px = 0.5 * (ex.norm() + ey.norm());
@@ -92,8 +102,8 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<in
       grid.emplace_back(c.x, c.y);
       image.push_back(points[fit.dot_of_cell[k]]);
     }
-    const auto refined = FitHomography(grid, image);
-    if (!refined) break;  // e.g. the references plus one collinear dot: keep the affine fit
+    const auto refined = FitProjectiveOrAffine(grid, image);
+    if (!refined) break;
     H = *refined;
   }
   fit.H_image_grid = H;

@@ -31,15 +31,14 @@ std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& poi
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return points[a].x() < points[b].x(); });
-  double max_diameter = o.min_dot_diameter_px;
-  for (double d : diameters_px) max_diameter = std::max(max_diameter, d);
+  // The link scale is the smaller dot of the pair, so one large blob (a lamp fragment)
+  // cannot reach across the ceiling.
   for (int i = 0; i < n; ++i) {
     const int a = order[i];
-    const double da = std::max(diameters_px[a], o.min_dot_diameter_px);
-    const double reach = o.link_factor * std::max(da, max_diameter);
+    const double reach = o.link_factor * std::max(diameters_px[a], o.min_dot_diameter_px);
     for (int j = i + 1; j < n && points[order[j]].x() - points[a].x() <= reach; ++j) {
       const int b = order[j];
-      const double link = o.link_factor * std::max(da, std::max(diameters_px[b], o.min_dot_diameter_px));
+      const double link = o.link_factor * std::max(std::min(diameters_px[a], diameters_px[b]), o.min_dot_diameter_px);
       if ((points[a] - points[b]).squaredNorm() <= link * link) {
         const int ra = find(a), rb = find(b);
         if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);

@@ -50,4 +50,49 @@ std::optional<Eigen::Matrix3d> FitHomography(const std::vector<Eigen::Vector2d>&
   return H;
 }
 
+bool DeterminesHomography(const std::vector<Eigen::Vector2d>& points) {
+  const std::size_t n = points.size();
+  if (n < 4) return false;
+  const double scale = (points[0] - points[1]).norm() + 1e-12;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const Eigen::Vector2d d = points[j] - points[i];
+      if (d.norm() < 1e-9 * scale) continue;
+      std::size_t on_line = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const Eigen::Vector2d e = points[k] - points[i];
+        if (std::abs(d.x() * e.y() - d.y() * e.x()) <= 1e-6 * d.norm() * scale) ++on_line;
+      }
+      if (on_line + 1 >= n) return false;
+    }
+  }
+  return true;
+}
+
+std::optional<Eigen::Matrix3d> FitAffine(const std::vector<Eigen::Vector2d>& src,
+                                         const std::vector<Eigen::Vector2d>& dst) {
+  const std::size_t n = src.size();
+  if (n < 3 || dst.size() != n) return std::nullopt;
+  Eigen::MatrixXd A(n, 3);
+  Eigen::MatrixXd B(n, 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    A.row(i) << src[i].x(), src[i].y(), 1.0;
+    B.row(i) = dst[i].transpose();
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  if (qr.rank() < 3) return std::nullopt;
+  const Eigen::MatrixXd X = qr.solve(B);  // 3 x 2
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H.topRows<2>() = X.transpose();
+  return H;
+}
+
+std::optional<Eigen::Matrix3d> FitProjectiveOrAffine(const std::vector<Eigen::Vector2d>& src,
+                                                     const std::vector<Eigen::Vector2d>& dst) {
+  if (DeterminesHomography(src)) {
+    if (auto H = FitHomography(src, dst)) return H;
+  }
+  return FitAffine(src, dst);
+}
+
 }  // namespace zenith

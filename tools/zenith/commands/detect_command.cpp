@@ -76,6 +76,15 @@ int RunDetect(const ParsedArgs& args) {
         line << " [" << time_us << " us]";
       }
       std::cout << line.str() << "\n";
+      if (args.Has("verbose")) {
+        std::cerr << path << ": threshold " << result.threshold.level_dn << " DN (background "
+                  << result.threshold.background_dn << ", noise " << result.threshold.noise_dn << "), "
+                  << result.blob_count << " blobs, " << result.dot_count << " dot-like, " << result.group_count
+                  << " groups\n";
+        for (const auto& r : result.rejected) {
+          std::cerr << "  rejected candidate at (" << r.center_px.x() << ", " << r.center_px.y() << "): " << r.reason << "\n";
+        }
+      }
     } catch (const InputError& e) {
       ++failures;
       std::cerr << "zenith detect: " << e.what() << "\n";
@@ -94,7 +103,8 @@ std::vector<CommandSpec> DetectCommands() {
            {{"map", "MAP", "landmark map: only its IDs are landmarks, others are reported as unknown"},
             {"calib", "CALIB", "ROS camera_info YAML: undistort before fitting grids"},
             {"type", "NAME", "landmark type to decode with (default: default)"},
-            {"json", "", "JSON Lines on stdout, one object per image"}},
+            {"json", "", "JSON Lines on stdout, one object per image"},
+            {"verbose", "", "explain on stderr: threshold, blob counts, rejected candidates"}},
            "Images: PNG, JPEG, PGM, TIFF; 8 or 16 bit; grey or colour. An image that cannot be\n"
            "read is reported (and in --json gets an \"error\" object); the others are still processed.",
            RunDetect}};

@@ -23,6 +23,9 @@ struct GridOptions {
   // Every cell centre must lie this many pitches inside the image, so that an empty
   // cell is known to be empty.
   double border_margin = 0.25;
+  // Blobs fainter than this fraction of the reference dots' median flux are not dots of
+  // this landmark (noise at a sunlight edge, a faint speck) and are ignored.
+  double min_relative_flux = 0.4;
 
   bool IsValid(std::string* why) const;
 };
@@ -50,8 +53,9 @@ struct GridFit {
 using InsideImageFn = std::function<bool(const Eigen::Vector2d& point, double margin_px)>;
 
 // points: blob centroids in the geometry used for fitting (ideal pixels when a camera
-// model is known, raw pixels otherwise).
-GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
+// model is known, raw pixels otherwise); flux: their summed brightness above background.
+GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
+                const std::vector<int>& group,
                 const ReferenceTriple& triple, const GridOptions& options,
                 const InsideImageFn& inside_image);
 

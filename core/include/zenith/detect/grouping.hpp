@@ -1,5 +1,5 @@
 // Detection stage 4: group dot blobs into landmark candidates by single linkage. Two
-// blobs link when closer than link_factor times the larger dot diameter: dots of one
+// blobs link when closer than link_factor times the smaller dot diameter: dots of one
 // landmark are at most 3 pitches (7.5 dot diameters for the default type) from a
 // neighbour, while landmarks are mounted far apart.
 #pragma once

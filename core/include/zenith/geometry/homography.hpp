@@ -12,6 +12,19 @@ namespace zenith {
 std::optional<Eigen::Matrix3d> FitHomography(const std::vector<Eigen::Vector2d>& src,
                                              const std::vector<Eigen::Vector2d>& dst);
 
+// True when the points fix a homography: at least 4 of them, no line through all but
+// one (then 4 of them are in general position).
+bool DeterminesHomography(const std::vector<Eigen::Vector2d>& points);
+
+// Least-squares affine map dst ~ A * [src; 1] as a 3x3 matrix with last row (0, 0, 1),
+// from at least 3 non-collinear correspondences.
+std::optional<Eigen::Matrix3d> FitAffine(const std::vector<Eigen::Vector2d>& src,
+                                         const std::vector<Eigen::Vector2d>& dst);
+
+// FitHomography where the points determine one, FitAffine otherwise.
+std::optional<Eigen::Matrix3d> FitProjectiveOrAffine(const std::vector<Eigen::Vector2d>& src,
+                                                     const std::vector<Eigen::Vector2d>& dst);
+
 inline Eigen::Vector2d ApplyHomography(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
   const Eigen::Vector3d q = H * p.homogeneous();
   return q.hnormalized();
