@@ -18,6 +18,7 @@ endfunction()
 zenith_test(core_unit_tests LABEL unit TIMEOUT 120
   SOURCES
     unit/codec_test.cpp
+    unit/detect_test.cpp
   LIBS zenith::core)
 
 # Install into a temporary prefix, then build a consumer that find_package(zenith).

@@ -83,20 +83,51 @@ inline int SkipDark(const std::uint16_t* row, int u, int end, int level) {
   return u;
 }
 
+// Per-column levels and backgrounds for the rows of one tile row, or constant ones.
+class Levels {
+ public:
+  Levels(const ThresholdResult& t, int cols) : t_(&t), level_(cols), background_(cols) {}
+  Levels(int level, float background, int cols) : level_(cols, level), background_(cols, background) {}
+  // Prepares row v; returns whether the row's levels changed.
+  void Row(int v) {
+    if (!t_ || v / t_->tile_px == tile_row_) return;
+    tile_row_ = v / t_->tile_px;
+    for (int u = 0; u < static_cast<int>(level_.size()); ++u) {
+      level_[u] = t_->TileLevel(u, v);
+      background_[u] = t_->TileBackground(u, v);
+    }
+  }
+  int tile_px() const { return t_ ? t_->tile_px : 1 << 20; }
+  const int* level() const { return level_.data(); }
+  const float* background() const { return background_.data(); }
+
+ private:
+  const ThresholdResult* t_ = nullptr;
+  int tile_row_ = -1;
+  std::vector<int> level_;
+  std::vector<float> background_;
+};
+
 // Appends the bright runs of row v within [u_begin, u_end). False when max_runs is hit.
+// Dark stretches are skipped tile by tile at the tile's level.
 template <typename T>
-bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, int level, int max_runs,
+bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& levels, int max_runs,
               std::vector<Run>& runs) {
+  levels.Row(v);
   const T* row = image.ptr<T>(v);
+  const int* level = levels.level();
+  const int tile = levels.tile_px();
   int u = u_begin;
-  while (true) {
-    u = SkipDark(row, u, u_end, level);
-    if (u >= u_end) return true;
+  while (u < u_end) {
+    const int tile_end = std::min(u_end, (u / tile + 1) * tile);
+    u = SkipDark(row, u, tile_end, level[u]);
+    if (u >= tile_end) continue;
     const int start = u;
-    while (u < u_end && row[u] >= level) ++u;
+    while (u < u_end && row[u] >= level[u]) ++u;
     if (static_cast<int>(runs.size()) >= max_runs) return false;
     runs.push_back({v, start, u});
   }
+  return true;
 }
 
 int Find(std::vector<int>& parent, int i) {
@@ -152,7 +183,7 @@ struct Moments {
 
 template <typename T>
 std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs, const std::vector<int>& label,
-                          int blob_count, double background_dn, std::vector<std::vector<int>>* runs_of_blob) {
+                          int blob_count, Levels& levels, std::vector<std::vector<int>>* runs_of_blob) {
   std::vector<Moments> m(blob_count);
   if (runs_of_blob) runs_of_blob->assign(blob_count, {});
   for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -161,9 +192,11 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs, co
     const Run& run = runs[r];
     const T* row = image.ptr<T>(run.v);
     const double v = run.v;
+    levels.Row(run.v);
+    const float* background = levels.background();
     for (int u = run.u0; u < run.u1; ++u) {
       const double value = row[u];
-      const double w = std::max(value - background_dn, 1.0);
+      const double w = std::max(value - background[u], 1.0);
       b.w += w;
       b.wu += w * u;
       b.wv += w * v;
@@ -207,13 +240,13 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs, co
 }
 
 template <typename T>
-BlobResult Extract(const cv::Mat& image, double level_dn, double background_dn, double full_scale_dn,
-                   const BlobOptions& options) {
+BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold, const BlobOptions& options) {
   BlobResult result;
-  const int level = static_cast<int>(std::ceil(std::max(1.0, level_dn)));
+  const double full_scale_dn = threshold.full_scale_dn;
+  Levels levels(threshold, image.cols);
   std::vector<Run> runs;
   for (int v = 0; v < image.rows; ++v) {
-    if (!ScanSpan<T>(image, v, 0, image.cols, level, options.max_runs, runs)) {
+    if (!ScanSpan<T>(image, v, 0, image.cols, levels, options.max_runs, runs)) {
       result.overflow = true;
       result.runs = static_cast<int>(runs.size());
       return result;
@@ -223,7 +256,7 @@ BlobResult Extract(const cv::Mat& image, double level_dn, double background_dn, 
   int count = 0;
   const std::vector<int> label = LabelRuns(runs, &count);
   std::vector<std::vector<int>> runs_of_blob;
-  std::vector<Blob> blobs = Measure<T>(image, runs, label, count, background_dn, &runs_of_blob);
+  std::vector<Blob> blobs = Measure<T>(image, runs, label, count, levels, &runs_of_blob);
 
   for (int i = 0; i < count; ++i) {
     if (blobs[i].area_px < options.split_min_area_px) {
@@ -243,12 +276,13 @@ BlobResult Extract(const cv::Mat& image, double level_dn, double background_dn, 
     result.blobs.push_back(blobs[i]);  // kept whole too; the size filter drops it
     if (inner_level > full_scale_dn) continue;  // saturated plateau (a lamp): nothing inside
     std::vector<Run> inner;
+    Levels inner_levels(inner_level, static_cast<float>(median), image.cols);
     for (int r : runs_of_blob[i]) {
-      ScanSpan<T>(image, runs[r].v, runs[r].u0, runs[r].u1, inner_level, options.max_runs, inner);
+      ScanSpan<T>(image, runs[r].v, runs[r].u0, runs[r].u1, inner_levels, options.max_runs, inner);
     }
     int inner_count = 0;
     const std::vector<int> inner_label = LabelRuns(inner, &inner_count);
-    for (Blob& b : Measure<T>(image, inner, inner_label, inner_count, median, nullptr)) {
+    for (Blob& b : Measure<T>(image, inner, inner_label, inner_count, inner_levels, nullptr)) {
       b.split = true;
       result.blobs.push_back(b);
     }
@@ -258,12 +292,12 @@ BlobResult Extract(const cv::Mat& image, double level_dn, double background_dn, 
 
 }  // namespace
 
-BlobResult ExtractBlobs(const cv::Mat& image, double level_dn, double background_dn, double full_scale_dn,
-                        const BlobOptions& options) {
+BlobResult ExtractBlobs(const cv::Mat& image, const ThresholdResult& threshold, const BlobOptions& options) {
   if (image.empty()) return {};
   CV_Assert(image.channels() == 1 && (image.depth() == CV_8U || image.depth() == CV_16U));
-  return image.depth() == CV_8U ? Extract<std::uint8_t>(image, level_dn, background_dn, full_scale_dn, options)
-                                : Extract<std::uint16_t>(image, level_dn, background_dn, full_scale_dn, options);
+  CV_Assert(threshold.tiles_x * threshold.tile_px >= image.cols && threshold.tiles_y * threshold.tile_px >= image.rows);
+  return image.depth() == CV_8U ? Extract<std::uint8_t>(image, threshold, options)
+                                : Extract<std::uint16_t>(image, threshold, options);
 }
 
 }  // namespace zenith::detect

@@ -3,6 +3,7 @@
 #include "zenith/detect/detector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "zenith/geometry/homography.hpp"
@@ -22,6 +23,15 @@ bool CentroidOptions::IsValid(std::string* why) const {
   return true;
 }
 
+bool CellCheckOptions::IsValid(std::string* why) const {
+  if (!(absent_fraction >= 0.0 && absent_fraction < present_fraction && present_fraction <= 1.0 &&
+        max_fraction >= 1.0 && between_fraction > 0.0)) {
+    if (why) *why = "cells: need 0 <= absent_fraction < present_fraction <= 1 <= max_fraction";
+    return false;
+  }
+  return true;
+}
+
 bool DetectorOptions::IsValid(std::string* why) const {
   std::string reason;
   const auto check = [&](bool ok, const char* stage) {
@@ -31,7 +41,7 @@ bool DetectorOptions::IsValid(std::string* why) const {
   return check(threshold.IsValid(&reason), "threshold") && check(blobs.IsValid(&reason), "blobs") &&
          check(filter.IsValid(&reason), "filter") && check(grouping.IsValid(&reason), "grouping") &&
          check(reference.IsValid(&reason), "reference") && check(grid.IsValid(&reason), "grid") &&
-         check(centroid.IsValid(&reason), "centroid");
+         check(centroid.IsValid(&reason), "centroid") && check(cells.IsValid(&reason), "cells");
 }
 
 Detector::Detector(DetectorOptions options) : options_(std::move(options)) {
@@ -48,12 +58,19 @@ void Detector::SetDefaultType(const std::string& name, const LandmarkType& type)
 
 namespace {
 
-// Background-subtracted centroid in a disc window, re-centred each iteration. The
-// background is the lower quartile of a ring just outside the window, which tolerates a
-// neighbouring dot entering part of the ring.
+struct Spot {
+  Eigen::Vector2d center_px;
+  double flux = 0.0;  // sum of (value - background) in the window, signed: unbiased in noise
+};
+
+// Background-subtracted centroid and flux in a disc window, re-centred each iteration
+// when `recentre`. The background is the median of a ring just outside the window,
+// which tolerates a neighbouring dot entering part of the ring. The centroid weighs
+// pixels by their positive excess only.
 template <typename T>
-Eigen::Vector2d RefineCentroid(const cv::Mat& image, Eigen::Vector2d c, double radius, int iterations) {
+Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int iterations, bool recentre) {
   std::vector<double> ring;
+  Spot spot{c, 0.0};
   for (int it = 0; it < iterations; ++it) {
     const double outer = radius + 1.5;
     const int u0 = std::max(0, static_cast<int>(std::floor(c.x() - outer)));
@@ -68,27 +85,37 @@ Eigen::Vector2d RefineCentroid(const cv::Mat& image, Eigen::Vector2d c, double r
         if (r > radius && r <= outer) ring.push_back(row[u]);
       }
     }
-    if (ring.empty()) return c;
-    std::nth_element(ring.begin(), ring.begin() + ring.size() / 4, ring.end());
-    const double background = ring[ring.size() / 4];
-    double w = 0, wu = 0, wv = 0;
+    if (ring.empty()) return spot;
+    std::nth_element(ring.begin(), ring.begin() + ring.size() / 2, ring.end());
+    const double background = ring[ring.size() / 2];
+    double w = 0, wu = 0, wv = 0, signed_flux = 0;
     for (int v = v0; v <= v1; ++v) {
       const T* row = image.ptr<T>(v);
       for (int u = u0; u <= u1; ++u) {
         if (std::hypot(u - c.x(), v - c.y()) > radius) continue;
+        signed_flux += row[u] - background;
         const double weight = std::max(0.0, row[u] - background);
         w += weight;
         wu += weight * u;
         wv += weight * v;
       }
     }
-    if (w <= 0.0) return c;
+    spot.flux = signed_flux;
+    if (w <= 0.0 || !recentre) return spot;
     const Eigen::Vector2d next(wu / w, wv / w);
     const bool converged = (next - c).squaredNorm() < 1e-6;
+    // A window that wanders more than its radius has lost its dot.
+    if ((next - spot.center_px).norm() > radius) return spot;
     c = next;
+    spot.center_px = c;
     if (converged) break;
   }
-  return c;
+  return spot;
+}
+
+Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, double radius, int iterations, bool recentre) {
+  return image.depth() == CV_8U ? MeasureSpot<std::uint8_t>(image, c, radius, iterations, recentre)
+                                : MeasureSpot<std::uint16_t>(image, c, radius, iterations, recentre);
 }
 
 }  // namespace
@@ -105,8 +132,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   }
   DetectionResult result;
   result.threshold = ComputeThreshold(image, options_.threshold);
-  const BlobResult blobs = ExtractBlobs(image, result.threshold.level_dn, result.threshold.background_dn,
-                                        result.threshold.full_scale_dn, options_.blobs);
+  const BlobResult blobs = ExtractBlobs(image, result.threshold, options_.blobs);
   result.blob_count = static_cast<int>(blobs.blobs.size());
   result.overflow = blobs.overflow;
   if (blobs.overflow) return result;
@@ -138,34 +164,74 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   struct Accepted {
     Detection detection;
     GridFit fit;
-    bool known;
+    std::uint16_t pattern = 0;
+    std::array<Eigen::Vector2d, 16> cell_px;  // captured pixels: dot or predicted centre
+    bool known = false;
   };
   std::vector<Accepted> accepted;
   for (const auto& group : groups) {
     for (const ReferenceTriple& triple : FindReferenceTriples(points, group, options_.reference)) {
-      GridFit fit = FitGrid(points, flux, group, triple, options_.grid, inside);
-      if (fit.verdict != GridVerdict::kOk) {
-        result.rejected.push_back({raw[triple.b], ToString(fit.verdict)});
+      Accepted a;
+      a.fit = FitGrid(points, flux, group, triple, options_.grid, inside);
+      if (a.fit.verdict != GridVerdict::kOk) {
+        result.rejected.push_back({raw[triple.b], ToString(a.fit.verdict)});
+        continue;
+      }
+      // Every cell from the image: flux at the predicted centre against the references'.
+      const double window = std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
+      std::array<double, 16> cell_flux{};
+      for (int k = 0; k < kCellCount; ++k) {
+        const Cell c = CellOfBit(k);
+        a.cell_px[k] = a.fit.dot_of_cell[k] >= 0 ? raw[a.fit.dot_of_cell[k]]
+                                                  : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
+        cell_flux[k] = Measure(image, a.cell_px[k], window, 1, false).flux;
+      }
+      double ref[3] = {cell_flux[0], cell_flux[3], cell_flux[15]};
+      std::sort(ref, ref + 3);
+      const char* problem = ref[1] > 0.0 ? nullptr : "no reference flux";
+      for (int k = 0; k < kCellCount && !problem; ++k) {
+        const double relative = cell_flux[k] / ref[1];
+        if (relative > options_.cells.max_fraction) {
+          problem = "dots of unequal brightness";
+        } else if (relative >= options_.cells.present_fraction) {
+          a.pattern |= static_cast<std::uint16_t>(1u << k);
+        } else if (relative > options_.cells.absent_fraction) {
+          problem = "uncertain cell";
+        }
+      }
+      // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
+      const double between_window = std::max(1.0, 0.3 * a.fit.pitch_px);
+      for (int y = 0; y < 3 && !problem; ++y) {
+        for (int x = 0; x < 3 && !problem; ++x) {
+          const Eigen::Vector2d p = to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
+          if (Measure(image, p, between_window, 1, false).flux > options_.cells.between_fraction * ref[1]) {
+            problem = "light between the cells";
+          }
+        }
+      }
+      if (!problem && (a.pattern & kReferenceMask) != kReferenceMask) problem = "reference dot too faint";
+      if (!problem && (a.pattern & kOrientationMask)) problem = "orientation cell lit";
+      if (problem) {
+        result.rejected.push_back({raw[triple.b], problem});
         continue;
       }
       // The ID: under the default type without a map; with a map, under each of its
       // types' handedness, and it must be in the map with that type.
-      Detection d;
-      bool known = false;
+      Detection& d = a.detection;
       if (!map_) {
-        const DecodeResult decoded = DecodePattern(fit.pattern, default_type_.mirrored);
+        const DecodeResult decoded = DecodePattern(a.pattern, default_type_.mirrored);
         if (decoded.status != DecodeStatus::kOk) {
           result.rejected.push_back({raw[triple.b], ToString(decoded.status)});
           continue;
         }
         d.id = decoded.id;
         d.type = default_type_name_;
-        known = true;
+        a.known = true;
       } else {
         int matches = 0;
-        DecodeResult plain = DecodePattern(fit.pattern, false);
+        const DecodeResult plain = DecodePattern(a.pattern, false);
         for (bool mirrored : {false, true}) {
-          const DecodeResult decoded = DecodePattern(fit.pattern, mirrored);
+          const DecodeResult decoded = DecodePattern(a.pattern, mirrored);
           if (decoded.status != DecodeStatus::kOk) continue;
           const MapLandmark* entry = map_->Find(decoded.id);
           if (!entry || map_->FindType(entry->type)->mirrored != mirrored) continue;
@@ -185,9 +251,9 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
           d.id = plain.id;
           d.type = default_type_name_;
         }
-        known = matches == 1;
+        a.known = matches == 1;
       }
-      accepted.push_back({std::move(d), std::move(fit), known});
+      accepted.push_back(std::move(a));
     }
   }
 
@@ -209,16 +275,16 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     d.pitch_px = a.fit.pitch_px;
     d.rms_cells = a.fit.rms_cells;
     std::vector<Eigen::Vector2d> grid, fitted;
-    const double radius_cap = options_.centroid.window_pitch_fraction * a.fit.pitch_px;
+    const double radius_cap = std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
     for (int k = 0; k < kCellCount; ++k) {
+      if (!(a.pattern & (1u << k))) continue;
       const int g = a.fit.dot_of_cell[k];
-      if (g < 0) continue;
-      Eigen::Vector2d c = raw[g];
-      if (options_.centroid.refine) {
-        const Blob& b = blobs.blobs[kept[g]];
-        const double radius = std::max(1.5, std::min(radius_cap, 0.5 * b.EquivalentDiameterPx() + 1.5));
-        c = image.depth() == CV_8U ? RefineCentroid<std::uint8_t>(image, c, radius, options_.centroid.iterations)
-                                   : RefineCentroid<std::uint16_t>(image, c, radius, options_.centroid.iterations);
+      Eigen::Vector2d c = a.cell_px[k];
+      if (options_.centroid.refine || g < 0) {
+        const double radius =
+            g < 0 ? radius_cap
+                  : std::max(1.5, std::min(radius_cap, 0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
+        c = Measure(image, c, radius, options_.centroid.iterations, true).center_px;
       }
       d.dots.push_back({k, c});
       const Cell cell = CellOfBit(k);

@@ -56,7 +56,10 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
       continue;
     }
     const double m = o.off_grid_margin;
-    if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) return GridVerdict::kDotOffGrid;
+    if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) {
+
+      return GridVerdict::kDotOffGrid;
+    }
   }
   fit.pattern = 0;
   double sum_sq = 0.0;
@@ -77,6 +80,7 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
                 const std::vector<int>& all_in_group, const ReferenceTriple& triple, const GridOptions& o,
                 const InsideImageFn& inside_image) {
   GridFit fit;
+
   double reference_flux[3] = {flux[triple.a], flux[triple.b], flux[triple.c]};
   std::sort(reference_flux, reference_flux + 3);
   std::vector<int> group;

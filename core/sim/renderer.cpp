@@ -181,6 +181,8 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
       M.col(0) = J * axis_x_C * radius_m;
       M.col(1) = J * axis_y_C * radius_m;
       const double radius_px = std::sqrt(std::abs(M.determinant()));
+      truth.cells_px[k] = cell_px;
+      truth.dot_radius_px = radius_px;
       const bool inside = InsideImage(camera, cell_px, radius_px + 2.0 * options.blur_sigma_px + 1.0);
       all_cells_inside = all_cells_inside && inside;
       if (!(pattern & (1u << k))) continue;
@@ -201,6 +203,22 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
     cv::Mat lamps(irradiance.size(), CV_32F, cv::Scalar(0));
     for (const auto& lamp : scene.lamps) DrawLamp(lamps, lamp, camera, T_camera_world, lamp.level_dn);
     cv::max(irradiance, lamps, irradiance);
+    // A cell whose dot (with blur) touches a lamp is lost in the glare.
+    for (auto& truth : frame.landmarks) {
+      const int reach = static_cast<int>(std::ceil(truth.dot_radius_px + 3.0 * options.blur_sigma_px + 1.0));
+      for (const auto& c : truth.cells_px) {
+        const int u0 = static_cast<int>(c.x()), v0 = static_cast<int>(c.y());
+        for (int v = std::max(0, v0 - reach); v <= std::min(lamps.rows - 1, v0 + reach) && !truth.occluded; ++v) {
+          for (int u = std::max(0, u0 - reach); u <= std::min(lamps.cols - 1, u0 + reach); ++u) {
+            if (lamps.at<float>(v, u) > 0.0f) {
+              truth.occluded = true;
+              break;
+            }
+          }
+        }
+      }
+      if (truth.occluded) truth.fully_visible = false;
+    }
   }
   std::mt19937_64 rng(options.seed);
   for (int i = 0; i < options.sun_patches; ++i) AddSunPatch(irradiance, rng, options.sun_level_dn);

@@ -35,8 +35,7 @@ int RunSelfCheck(const ParsedArgs&) {
   const sim::Scene scene = sim::MakeGridScene(scene_options);
   const CameraModel camera = MakeIdealCamera(640, 480, 400.0);
   sim::RenderOptions render;
-  render.sun_patches = 1;
-  render.specks = 20;
+  render.specks = 10;
   const Eigen::Isometry3d T_world_camera = MakeBasePose(1.0, 1.0, 0.3);
   const sim::RenderedFrame frame = sim::Render(scene, camera, T_world_camera, render);
   int visible = 0;

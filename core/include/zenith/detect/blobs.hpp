@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "zenith/detect/threshold.hpp"
+
 namespace zenith::detect {
 
 struct Blob {
@@ -46,7 +48,8 @@ struct BlobResult {
   bool overflow = false;  // max_runs exceeded
 };
 
-BlobResult ExtractBlobs(const cv::Mat& image, double level_dn, double background_dn,
-                        double full_scale_dn, const BlobOptions& options);
+// Pixels at or above their tile's level (see ThresholdResult) are bright; blob weights
+// are measured above the tile's background.
+BlobResult ExtractBlobs(const cv::Mat& image, const ThresholdResult& threshold, const BlobOptions& options);
 
 }  // namespace zenith::detect

@@ -39,6 +39,24 @@ struct CentroidOptions {
   bool IsValid(std::string* why) const;
 };
 
+// The final word on every cell comes from the image itself: the background-subtracted
+// flux in a window at the cell centre the grid predicts, relative to the reference
+// dots' median flux. This catches dots the threshold missed (small, dim ones) and specks
+// that passed for dots.
+struct CellCheckOptions {
+  double present_fraction = 0.5;  // at or above: a dot
+  double absent_fraction = 0.2;   // at or below: empty; in between the candidate is rejected
+  // Dots of one landmark are alike; a cell brighter than this is a lamp fragment or a
+  // glint, and a set of random specks rarely stays within the band.
+  double max_fraction = 2.0;
+  // Light at the points between four cells above this fraction rejects the candidate
+  // (lamp edges and sunlight). Looser than absent_fraction: at small pitches the tails
+  // of four blurred dots meet there.
+  double between_fraction = 0.35;
+
+  bool IsValid(std::string* why) const;
+};
+
 struct DetectorOptions {
   ThresholdOptions threshold;
   BlobOptions blobs;
@@ -47,6 +65,7 @@ struct DetectorOptions {
   ReferenceSearchOptions reference;
   GridOptions grid;
   CentroidOptions centroid;
+  CellCheckOptions cells;
 
   bool IsValid(std::string* why) const;
 };

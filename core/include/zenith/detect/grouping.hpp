@@ -15,7 +15,7 @@ struct GroupingOptions {
   // Dot diameters below this are taken as this (blurred tiny dots measure small).
   double min_dot_diameter_px = 1.6;
   int min_group_size = 4;    // 3 reference dots and at least one data dot
-  int max_group_size = 64;   // larger groups are clutter (e.g. a grid of ceiling tiles)
+  int max_group_size = 256;  // larger groups are clutter (e.g. a grid of ceiling lights)
 
   bool IsValid(std::string* why) const;
 };

@@ -1,8 +1,15 @@
 // Detection stage 1: the brightness level that separates dots from the background.
+//
+// Automatic mode works on a grid of tiles: each tile's background is the median of its
+// subsampled pixels, smoothed by the median of the 3 x 3 tiles around it (robust to a
+// dot or lamp covering a few tiles, unbiased on the slope of a sunlight patch). The level
+// is that background plus a contrast from the noise and the full scale. Lamps and
+// sunlight thus raise the level where they are, and nowhere else.
 #pragma once
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace zenith::detect {
 
@@ -14,12 +21,13 @@ struct ThresholdOptions {
   Mode mode = Mode::kAutomatic;
   // Level in image DN (8-bit: 0..255; 16-bit images: their own range) for kFixed.
   double fixed_level_dn = 100.0;
-  // kAutomatic: level = background + max(min_contrast, noise_k * noise), where background
-  // is the median and noise the MAD-derived sigma of a subsampled image. Raising
-  // min_contrast_fraction (of full scale) rejects more faint clutter but loses dim dots
-  // at the edge of the illuminator's beam.
-  double min_contrast_fraction = 0.12;
+  // kAutomatic: level = local background + max(min_contrast_fraction * full scale,
+  // noise_k * noise). Raising min_contrast_fraction rejects more faint clutter but loses
+  // dim dots at the edge of the illuminator's beam.
+  double min_contrast_fraction = 0.08;
   double noise_k = 8.0;
+  // Tile side in pixels (a multiple of 16). Dots up to about 2 tiles across are fine.
+  int tile_px = 16;
   // Every sample_stride-th pixel of every sample_stride-th row feeds the statistics.
   int sample_stride = 4;
 
@@ -27,10 +35,17 @@ struct ThresholdOptions {
 };
 
 struct ThresholdResult {
-  double level_dn = 0.0;       // pixels >= level are bright
-  double background_dn = 0.0;  // median of the samples
+  double level_dn = 0.0;       // median of the tile levels (the fixed level in kFixed)
+  double background_dn = 0.0;  // median of the tile backgrounds
   double noise_dn = 0.0;       // robust standard deviation of the background
   double full_scale_dn = 255.0;
+  int tile_px = 16;
+  int tiles_x = 0, tiles_y = 0;
+  std::vector<int> tile_level_dn;        // row-major; pixels >= their tile's level are bright
+  std::vector<float> tile_background_dn;  // row-major
+
+  int TileLevel(int u, int v) const { return tile_level_dn[(v / tile_px) * tiles_x + u / tile_px]; }
+  float TileBackground(int u, int v) const { return tile_background_dn[(v / tile_px) * tiles_x + u / tile_px]; }
 };
 
 // image: CV_8UC1 or CV_16UC1 (16-bit full scale taken as the image's maximum-bit range,

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
@@ -57,9 +58,12 @@ struct LandmarkTruth {
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // projected grid centre
   double yaw_image_rad = 0.0;  // angle of +X in the image, from +u towards +v
   double pitch_px = 0.0;       // mean image distance of neighbouring cells
-  bool fully_visible = false;  // every cell, with its dot and blur, inside the image
+  bool fully_visible = false;  // every cell inside the image (with its dot and blur), none under a lamp
+  bool occluded = false;       // a lamp's light covers or touches a cell
   bool partly_visible = false; // some dot inside the image, but not all cells
   std::vector<DotTruth> dots;  // the dots the landmark carries, in bit order
+  std::array<Eigen::Vector2d, 16> cells_px;  // projected centre of every cell
+  double dot_radius_px = 0.0;
 };
 
 struct RenderedFrame {
