@@ -19,7 +19,9 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
   SOURCES
     unit/codec_test.cpp
     unit/detect_test.cpp
-  LIBS zenith::core)
+    unit/io_test.cpp
+    unit/detect_input_test.cpp
+  LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc)
 
 # Install into a temporary prefix, then build a consumer that find_package(zenith).
 add_test(NAME install_and_find_package

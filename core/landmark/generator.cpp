@@ -38,7 +38,7 @@ std::string Num(double v) {
 
 Drawing DrawLandmark(int id, const LandmarkType& type, const std::string& type_name) {
   const double p = type.pitch_m, r = type.dot_diameter_m / 2;
-  const double margin = std::max(0.6 * p, 0.012);
+  const double margin = std::max(0.2 * p, 0.008);  // the default type fits A4 and letter
   const double text_size = std::clamp(0.18 * p, 0.003, 0.012);
   Drawing d;
   d.width_m = 3 * p + 2 * r + 2 * margin;

@@ -1,0 +1,177 @@
+// Degenerate and hostile input, maps with unknown IDs and mirrored types, and the
+// printable generator read back by the detector.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "zenith/camera/frame_source.hpp"
+#include "zenith/detect/detector.hpp"
+#include "zenith/geometry/robot_config.hpp"
+#include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
+#include "zenith/landmark/generator.hpp"
+#include "zenith/sim/renderer.hpp"
+
+namespace zenith {
+namespace {
+
+sim::RenderedFrame RenderOne(int id, bool mirrored, int bit_depth = 8) {
+  sim::Scene scene;
+  scene.map.landmark_types["default"].mirrored = mirrored;
+  MapLandmark l;
+  l.id = id;
+  l.z_m = 2.5;
+  l.yaw_rad = 0.4;
+  scene.map.landmarks.push_back(l);
+  sim::RenderOptions options;
+  options.bit_depth = bit_depth;
+  return sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(0.05, -0.03, 0.0), options);
+}
+
+TEST(DetectInput, DegenerateImagesGiveNoLandmarkAndNoCrash) {
+  const detect::Detector detector;
+  EXPECT_TRUE(detector.Detect(cv::Mat()).landmarks.empty());
+  EXPECT_TRUE(detector.Detect(cv::Mat(1, 1, CV_8U, cv::Scalar(7))).landmarks.empty());
+  EXPECT_TRUE(detector.Detect(cv::Mat(3, 5000, CV_8U, cv::Scalar(200))).landmarks.empty());
+  EXPECT_TRUE(detector.Detect(cv::Mat(480, 640, CV_8U, cv::Scalar(255))).landmarks.empty());
+  EXPECT_TRUE(detector.Detect(cv::Mat(480, 640, CV_8U, cv::Scalar(0))).landmarks.empty());
+  EXPECT_TRUE(detector.Detect(cv::Mat(480, 640, CV_16U, cv::Scalar(65535))).landmarks.empty());
+  cv::Mat noise(480, 640, CV_8U);
+  cv::randu(noise, 0, 256);
+  const auto r = detector.Detect(noise);
+  EXPECT_TRUE(r.landmarks.empty());
+  cv::Mat huge(6000, 8000, CV_8U, cv::Scalar(10));
+  EXPECT_TRUE(detector.Detect(huge).landmarks.empty());
+  EXPECT_THROW(detector.Detect(cv::Mat(10, 10, CV_32F)), InputError);
+  EXPECT_THROW(detector.Detect(cv::Mat(10, 10, CV_8UC3)), InputError);
+}
+
+TEST(DetectInput, SixteenBitImagesDecodeLikeEightBit) {
+  for (int depth : {10, 12, 16}) {
+    const auto frame = RenderOne(530, false, depth);
+    ASSERT_EQ(frame.image.depth(), CV_16U);
+    const auto r = detect::Detector().Detect(frame.image);
+    ASSERT_EQ(r.landmarks.size(), 1u) << depth;
+    EXPECT_EQ(r.landmarks[0].id, 530);
+    EXPECT_LT((r.landmarks[0].center_px - frame.landmarks[0].center_px).norm(), 0.1);
+  }
+}
+
+TEST(DetectInput, WithAMapUnknownIdsAreNeverLandmarks) {
+  const auto frame = RenderOne(530, false);
+  LandmarkMap map;
+  MapLandmark other;
+  other.id = 1094;
+  map.landmarks.push_back(other);
+  detect::Detector detector;
+  detector.SetMap(map);
+  const auto r = detector.Detect(frame.image);
+  EXPECT_TRUE(r.landmarks.empty());
+  ASSERT_EQ(r.unknown.size(), 1u);
+  EXPECT_EQ(r.unknown[0].id, 530);
+}
+
+TEST(DetectInput, MirroredTypesDecodeThroughTheReflection) {
+  // 2 is cell (1,0); mirrored it is drawn at (3,2), which unmirrored reads as 2048.
+  const auto frame = RenderOne(2, true);
+  EXPECT_EQ(detect::Detector().Detect(frame.image).landmarks.at(0).id, 2048);
+  LandmarkMap map;
+  map.landmark_types["mirrored"] = LandmarkType{0.05, 0.02, true};
+  MapLandmark l;
+  l.id = 2;
+  l.type = "mirrored";
+  map.landmarks.push_back(l);
+  detect::Detector detector;
+  detector.SetMap(map);
+  const auto r = detector.Detect(frame.image);
+  ASSERT_EQ(r.landmarks.size(), 1u);
+  EXPECT_EQ(r.landmarks[0].id, 2);
+  EXPECT_EQ(r.landmarks[0].type, "mirrored");
+}
+
+TEST(DetectInput, CalibrationOfAnotherSizeIsAClearError) {
+  detect::Detector detector;
+  detector.SetCamera(MakeIdealCamera(1280, 1024, 800.0));
+  try {
+    detector.Detect(RenderOne(530, false).image);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("1280x1024"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DetectInput, LandmarkHalfOutsideTheImageIsRejected) {
+  sim::Scene scene;
+  MapLandmark l;
+  l.id = 530;
+  l.z_m = 2.5;
+  scene.map.landmarks.push_back(l);
+  // The landmark centre 3 px inside the left edge: about half of it is outside.
+  const double x = -(319.5 - 3) / 400.0 * 2.5;
+  const auto frame = sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(-x, 0.0, 0.0), {});
+  EXPECT_TRUE(detect::Detector().Detect(frame.image).landmarks.empty());
+}
+
+TEST(DetectInput, CorruptAndMissingFilesAreClearErrors) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("zenith_corrupt_" + std::to_string(::getpid()) + ".png")).string();
+  WriteFileAtomic(path, std::string("\x89PNG\r\n\x1a\n garbage that is not a png", 40));
+  EXPECT_THROW(camera::ReadGreyImage(path), InputError);
+  WriteFileAtomic(path, "");
+  EXPECT_THROW(camera::ReadGreyImage(path), InputError);
+  std::filesystem::remove(path);
+  EXPECT_THROW(camera::ReadGreyImage("/no/such/image.png"), InputError);
+}
+
+TEST(DetectInput, ColourImagesAreReadAsGrey) {
+  const auto frame = RenderOne(530, false);
+  cv::Mat colour;
+  cv::cvtColor(frame.image, colour, cv::COLOR_GRAY2BGR);
+  const std::string path = (std::filesystem::temp_directory_path() / ("zenith_colour_" + std::to_string(::getpid()) + ".png")).string();
+  cv::imwrite(path, colour);
+  const cv::Mat grey = camera::ReadGreyImage(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(grey.channels(), 1);
+  EXPECT_EQ(detect::Detector().Detect(grey).landmarks.at(0).id, 530);
+}
+
+// The printed dots, seen as the camera sees retro-reflectors (bright on dark; the ink of
+// the marks and text does not reflect), decode to the printed ID: the generator and the
+// detector agree on orientation and bit order.
+TEST(Generator, PrintedLandmarkDecodesToItsId) {
+  for (int id : {2, 530, 1094, 0x6FF6}) {
+    Drawing d = DrawLandmark(id, LandmarkType{}, "default");
+    d.lines.clear();
+    d.texts.clear();
+    cv::Mat image = DrawingToImage(d, 30.0);
+    cv::Mat inverted = 255 - image;
+    cv::Mat padded;
+    cv::copyMakeBorder(inverted, padded, 40, 40, 40, 40, cv::BORDER_CONSTANT, cv::Scalar(0));
+    const auto r = detect::Detector().Detect(padded);
+    ASSERT_EQ(r.landmarks.size(), 1u) << id;
+    EXPECT_EQ(r.landmarks[0].id, id);
+    EXPECT_NEAR(r.landmarks[0].yaw_image_rad, 0.0, 0.01);  // +X to the right on the sheet
+    EXPECT_NEAR(r.landmarks[0].pitch_px, 0.05 / 0.0254 * 30, 0.3);  // 50 mm at 30 dpi
+  }
+}
+
+TEST(Generator, WritesSvgPdfAndPngWithScale) {
+  const Drawing d = DrawLandmark(530, LandmarkType{}, "default");
+  const std::string svg = DrawingToSvg(d);
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("ID 530"), std::string::npos);
+  const std::string pdf = DrawingsToPdf(DrawSheets({2, 4, 6, 18, 20}, LandmarkType{}, "default", Paper::kA4));
+  EXPECT_EQ(pdf.rfind("%PDF-1.4", 0), 0u);
+  EXPECT_NE(pdf.find("%%EOF"), std::string::npos);
+  EXPECT_NE(pdf.find("/Count 5"), std::string::npos);  // one 190 mm label per A4 page
+  EXPECT_NE(pdf.find("/MediaBox [0 0 595.2756 841.8898]"), std::string::npos);  // A4 in points
+  const std::string png = EncodePngWithDpi(DrawingToImage(d, 300.0), 300.0);
+  EXPECT_NE(png.find("pHYs"), std::string::npos);
+  const cv::Mat back = cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_GRAYSCALE);
+  EXPECT_EQ(back.cols, static_cast<int>(std::lround(d.width_m / 0.0254 * 300)));
+}
+
+}  // namespace
+}  // namespace zenith
