@@ -31,3 +31,14 @@ add_test(NAME install_and_find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_install.cmake)
 set_tests_properties(install_and_find_package PROPERTIES LABELS integration TIMEOUT 300)
+
+# Benchmarks: `make bench` runs them in full; CTest runs a short smoke pass (label bench).
+find_package(benchmark REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
+add_executable(detect_bench bench/detect_bench.cpp)
+target_link_libraries(detect_bench PRIVATE zenith::core benchmark::benchmark PkgConfig::APRILTAG opencv_aruco opencv_imgproc)
+zenith_target_defaults(detect_bench)
+add_test(NAME detect_bench_smoke COMMAND detect_bench --benchmark_min_time=0.01)
+set_tests_properties(detect_bench_smoke PROPERTIES LABELS bench TIMEOUT 300)

@@ -1,0 +1,191 @@
+// Detection speed next to baselines in the same process and run (ratios, not absolute
+// times): a cv::threshold pass over the same frame, and the AprilTag 3 library and
+// OpenCV's ArUco detector on their own markers at the same resolution. OpenCV runs on
+// one thread, as the detector does, so the ratios compare equal work.
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <opencv2/aruco.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <string>
+
+#include "zenith/detect/detector.hpp"
+#include "zenith/geometry/robot_config.hpp"
+#include "zenith/sim/renderer.hpp"
+
+namespace {
+
+using namespace zenith;
+
+// A ceiling with `landmarks` landmarks (on a grid) and lamps between them, seen level.
+cv::Mat LandmarkFrame(int width, int height, int landmarks) {
+  const double focal = width * 0.625;  // 640 px -> f = 400 px
+  sim::Scene scene;
+  const auto ids = SelectIds(std::max(landmarks, 1), 2, 2);
+  const double height_m = 2.5, spacing_m = 0.55;
+  const int columns = 5;
+  for (int i = 0; i < landmarks; ++i) {
+    MapLandmark l;
+    l.id = ids[i];
+    l.x_m = (i % columns - 2) * spacing_m;
+    l.y_m = (i / columns - 0.5) * spacing_m * 1.2;
+    l.z_m = height_m;
+    l.yaw_rad = 0.3 * i;
+    scene.map.landmarks.push_back(l);
+  }
+  for (int i = 0; i < 4; ++i) {
+    sim::CeilingLamp lamp;
+    lamp.shape = i % 2 ? sim::CeilingLamp::Shape::kDownlight : sim::CeilingLamp::Shape::kTube;
+    lamp.center_world_m = {(i - 1.5) * 0.55 + 0.27, 0.75, height_m + 0.01};
+    lamp.length_m = 0.4;
+    scene.lamps.push_back(lamp);
+  }
+  sim::RenderOptions options;
+  options.specks = 10;
+  return sim::Render(scene, MakeIdealCamera(width, height, focal), Eigen::Isometry3d::Identity(), options).image;
+}
+
+// White-on-black is what the IR camera sees; the peers' markers are black-bordered on
+// white, so they get their natural polarity: dark markers on a light frame.
+cv::Mat AprilTagFrame(int width, int height, int tags) {
+  cv::Mat frame(height, width, CV_8U, cv::Scalar(200));
+  apriltag_family_t* family = tag36h11_create();
+  const int side = width / 12;
+  for (int i = 0; i < tags; ++i) {
+    image_u8_t* tag = apriltag_to_image(family, i);
+    cv::Mat tag_image(tag->height, tag->width, CV_8U, tag->buf, tag->stride), scaled;
+    cv::resize(tag_image, scaled, cv::Size(side, side), 0, 0, cv::INTER_NEAREST);
+    scaled.copyTo(frame(cv::Rect(side / 2 + (i % 5) * 2 * side, side + (i / 5) * 2 * side, side, side)));
+    // image_u8_destroy is not exported by Debian's libapriltag; it frees these two.
+    std::free(tag->buf);
+    std::free(tag);
+  }
+  tag36h11_destroy(family);
+  return frame;
+}
+
+cv::Mat ArucoFrame(int width, int height, int markers) {
+  cv::Mat frame(height, width, CV_8U, cv::Scalar(200));
+  const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
+  const int side = width / 12;
+  for (int i = 0; i < markers; ++i) {
+    cv::Mat marker;
+    cv::aruco::drawMarker(dictionary, i, side, marker);
+    marker.copyTo(frame(cv::Rect(side / 2 + (i % 5) * 2 * side, side + (i / 5) * 2 * side, side, side)));
+  }
+  return frame;
+}
+
+void ZenithDetect(benchmark::State& state) {
+  const cv::Mat frame = LandmarkFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                                      static_cast<int>(state.range(2)));
+  const detect::Detector detector;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const auto result = detector.Detect(frame);
+    found = result.landmarks.size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["found"] = static_cast<double>(found);
+}
+
+void CvThreshold(benchmark::State& state) {
+  const cv::Mat frame = LandmarkFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                                      static_cast<int>(state.range(2)));
+  cv::Mat binary;
+  for (auto _ : state) {
+    cv::threshold(frame, binary, 40, 255, cv::THRESH_BINARY);
+    benchmark::DoNotOptimize(binary.data);
+  }
+}
+
+void AprilTag3(benchmark::State& state) {
+  const cv::Mat frame = AprilTagFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                                      static_cast<int>(state.range(2)));
+  apriltag_family_t* family = tag36h11_create();
+  apriltag_detector_t* detector = apriltag_detector_create();
+  apriltag_detector_add_family(detector, family);
+  detector->nthreads = 1;
+  image_u8_t image{frame.cols, frame.rows, static_cast<int32_t>(frame.step), frame.data};
+  int found = 0;
+  for (auto _ : state) {
+    zarray_t* detections = apriltag_detector_detect(detector, &image);
+    found = zarray_size(detections);
+    apriltag_detections_destroy(detections);
+  }
+  state.counters["found"] = found;
+  apriltag_detector_destroy(detector);
+  tag36h11_destroy(family);
+}
+
+void ArucoDetect(benchmark::State& state) {
+  const cv::Mat frame = ArucoFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                                   static_cast<int>(state.range(2)));
+  const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
+  const auto parameters = cv::aruco::DetectorParameters::create();
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  for (auto _ : state) {
+    cv::aruco::detectMarkers(frame, dictionary, corners, ids, parameters);
+    benchmark::DoNotOptimize(ids.data());
+  }
+  state.counters["found"] = static_cast<double>(ids.size());
+}
+
+void Sizes(benchmark::internal::Benchmark* b) {
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 1024}}) {
+    for (int n : {0, 1, 10}) b->Args({w, h, n});
+  }
+  b->Unit(benchmark::kMicrosecond);
+}
+
+BENCHMARK(ZenithDetect)->Apply(Sizes);
+BENCHMARK(CvThreshold)->Apply(Sizes);
+BENCHMARK(AprilTag3)->Apply(Sizes);
+BENCHMARK(ArucoDetect)->Apply(Sizes);
+
+// Prints, after the table, each baseline's time over the detector's for the same frame.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const auto& run : runs) {
+      const std::string name = run.benchmark_name();
+      const auto slash = name.find('/');
+      times_[name.substr(0, slash)][name.substr(slash + 1)] = run.GetAdjustedRealTime();
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    std::printf("\nratios (same run; > 1 means the detector is faster):\n");
+    for (const auto& [args, detect_time] : times_["ZenithDetect"]) {
+      const auto ratio = [&](const char* peer) {
+        const auto& t = times_[peer];
+        const auto it = t.find(args);
+        return it == t.end() ? 0.0 : it->second / detect_time;
+      };
+      std::printf("  %-16s detect/threshold %.2f   AprilTag3/detect %.1f   ArUco/detect %.1f\n", args.c_str(),
+                  1.0 / ratio("CvThreshold"), ratio("AprilTag3"), ratio("ArucoDetect"));
+    }
+  }
+
+ private:
+  std::map<std::string, std::map<std::string, double>> times_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
