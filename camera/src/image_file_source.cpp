@@ -14,13 +14,15 @@ cv::Mat ReadGreyImage(const std::string& path) {
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot decode image (" + e.what() + ")");
   }
-  if (image.empty()) throw InputError(path + ": cannot read image (missing, corrupt or not an image)");
+  if (image.empty())
+    throw InputError(path + ": cannot read image (missing, corrupt or not an image)");
   if (image.channels() == 3) {
     cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);
   } else if (image.channels() == 4) {
     cv::cvtColor(image, image, cv::COLOR_BGRA2GRAY);
   } else if (image.channels() != 1) {
-    throw InputError(path + ": expected a grey or colour image, got " + std::to_string(image.channels()) + " channels");
+    throw InputError(path + ": expected a grey or colour image, got " +
+                     std::to_string(image.channels()) + " channels");
   }
   if (image.depth() != CV_8U && image.depth() != CV_16U) {
     throw InputError(path + ": expected 8- or 16-bit pixels");

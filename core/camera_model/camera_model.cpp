@@ -12,9 +12,12 @@ namespace zenith {
 
 const char* ToString(DistortionModel model) {
   switch (model) {
-    case DistortionModel::kNone: return "none";
-    case DistortionModel::kPlumbBob: return "plumb_bob";
-    case DistortionModel::kRationalPolynomial: return "rational_polynomial";
+    case DistortionModel::kNone:
+      return "none";
+    case DistortionModel::kPlumbBob:
+      return "plumb_bob";
+    case DistortionModel::kRationalPolynomial:
+      return "rational_polynomial";
   }
   return "unknown";
 }
@@ -82,8 +85,10 @@ Eigen::Vector2d CameraModel::Undistort(const Eigen::Vector2d& pixel) const {
     const Eigen::Vector2d f = Distort(x) - target;
     if (f.squaredNorm() < 1e-26) break;
     Eigen::Matrix2d J;
-    J.col(0) = (Distort(x + Eigen::Vector2d(kStep, 0)) - Distort(x - Eigen::Vector2d(kStep, 0))) / (2 * kStep);
-    J.col(1) = (Distort(x + Eigen::Vector2d(0, kStep)) - Distort(x - Eigen::Vector2d(0, kStep))) / (2 * kStep);
+    J.col(0) = (Distort(x + Eigen::Vector2d(kStep, 0)) - Distort(x - Eigen::Vector2d(kStep, 0))) /
+               (2 * kStep);
+    J.col(1) = (Distort(x + Eigen::Vector2d(0, kStep)) - Distort(x - Eigen::Vector2d(0, kStep))) /
+               (2 * kStep);
     x -= J.partialPivLu().solve(f);
   }
   return x;
@@ -102,15 +107,16 @@ CameraModel MakeIdealCamera(int width_px, int height_px, double focal_px) {
 
 namespace {
 
-std::vector<double> ReadMatrix(const std::string& src, const YAML::Node& root, const std::string& key,
-                               int rows, int cols_min, int cols_max) {
+std::vector<double> ReadMatrix(const std::string& src, const YAML::Node& root,
+                               const std::string& key, int rows, int cols_min, int cols_max) {
   const YAML::Node m = yaml::Required(src, root, key);
   const long long r = yaml::ToInteger(src, yaml::Required(src, m, "rows"), key + ".rows");
   const long long c = yaml::ToInteger(src, yaml::Required(src, m, "cols"), key + ".cols");
   const YAML::Node data = yaml::Required(src, m, "data");
   if (r != rows || c < cols_min || c > cols_max) {
-    yaml::Fail(src, m, key, std::to_string(rows) + " rows and " + std::to_string(cols_min) +
-                                (cols_min == cols_max ? "" : " to " + std::to_string(cols_max)) + " columns");
+    yaml::Fail(src, m, key,
+               std::to_string(rows) + " rows and " + std::to_string(cols_min) +
+                   (cols_min == cols_max ? "" : " to " + std::to_string(cols_max)) + " columns");
   }
   if (!data.IsSequence() || static_cast<long long>(data.size()) != r * c) {
     yaml::Fail(src, data, key + ".data", std::to_string(r * c) + " numbers");
@@ -126,8 +132,10 @@ CameraModel ParseCameraInfo(const std::string& text, const std::string& src) {
   const YAML::Node root = yaml::Parse(src, text);
   if (!root.IsMap()) throw InputError(src + ": expected a ROS camera_info YAML mapping");
   CameraModel c;
-  c.width_px = static_cast<int>(yaml::ToInteger(src, yaml::Required(src, root, "image_width"), "image_width"));
-  c.height_px = static_cast<int>(yaml::ToInteger(src, yaml::Required(src, root, "image_height"), "image_height"));
+  c.width_px = static_cast<int>(
+      yaml::ToInteger(src, yaml::Required(src, root, "image_width"), "image_width"));
+  c.height_px = static_cast<int>(
+      yaml::ToInteger(src, yaml::Required(src, root, "image_height"), "image_height"));
   if (root["camera_name"]) c.name = yaml::ToString(src, root["camera_name"], "camera_name");
   const auto K = ReadMatrix(src, root, "camera_matrix", 3, 3, 3);
   if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
@@ -148,10 +156,12 @@ CameraModel ParseCameraInfo(const std::string& text, const std::string& src) {
     c.distortion_model = DistortionModel::kRationalPolynomial;
     max_coefficients = 8;
   } else {
-    yaml::Fail(src, root["distortion_model"], "distortion_model", "plumb_bob or rational_polynomial");
+    yaml::Fail(src, root["distortion_model"], "distortion_model",
+               "plumb_bob or rational_polynomial");
   }
   if (root["distortion_coefficients"]) {
-    const auto D = ReadMatrix(src, root, "distortion_coefficients", 1, 0, static_cast<int>(max_coefficients));
+    const auto D =
+        ReadMatrix(src, root, "distortion_coefficients", 1, 0, static_cast<int>(max_coefficients));
     for (std::size_t i = 0; i < D.size(); ++i) c.distortion[i] = D[i];
   }
   std::string why;
@@ -159,7 +169,9 @@ CameraModel ParseCameraInfo(const std::string& text, const std::string& src) {
   return c;
 }
 
-CameraModel LoadCameraInfo(const std::string& path) { return ParseCameraInfo(ReadFile(path), path); }
+CameraModel LoadCameraInfo(const std::string& path) {
+  return ParseCameraInfo(ReadFile(path), path);
+}
 
 std::string SerializeCameraInfo(const CameraModel& c, const std::string& extra_yaml) {
   const auto n = [](double v) { return FormatDouble(v); };
@@ -171,21 +183,25 @@ std::string SerializeCameraInfo(const CameraModel& c, const std::string& extra_y
       << "camera_matrix: {rows: 3, cols: 3, data: [" << n(c.fx_px) << ", " << n(c.skew_px) << ", "
       << n(c.cx_px) << ", 0, " << n(c.fy_px) << ", " << n(c.cy_px) << ", 0, 0, 1]}\n"
       << "distortion_model: "
-      << (c.distortion_model == DistortionModel::kRationalPolynomial ? "rational_polynomial" : "plumb_bob")
+      << (c.distortion_model == DistortionModel::kRationalPolynomial ? "rational_polynomial"
+                                                                     : "plumb_bob")
       << "\n"
       << "distortion_coefficients: {rows: 1, cols: " << count << ", data: [";
   for (int i = 0; i < count; ++i) out << (i ? ", " : "") << n(c.distortion[i]);
   out << "]}\n"
       << "rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n"
-      << "projection_matrix: {rows: 3, cols: 4, data: [" << n(c.fx_px) << ", " << n(c.skew_px) << ", "
-      << n(c.cx_px) << ", 0, 0, " << n(c.fy_px) << ", " << n(c.cy_px) << ", 0, 0, 0, 1, 0]}\n"
+      << "projection_matrix: {rows: 3, cols: 4, data: [" << n(c.fx_px) << ", " << n(c.skew_px)
+      << ", " << n(c.cx_px) << ", 0, 0, " << n(c.fy_px) << ", " << n(c.cy_px)
+      << ", 0, 0, 0, 1, 0]}\n"
       << extra_yaml;
   return out.str();
 }
 
-void SaveCameraInfo(const CameraModel& camera, const std::string& path, const std::string& extra_yaml) {
+void SaveCameraInfo(const CameraModel& camera, const std::string& path,
+                    const std::string& extra_yaml) {
   std::string why;
-  if (!camera.IsValid(&why)) throw InputError(path + ": refusing to write an invalid calibration: " + why);
+  if (!camera.IsValid(&why))
+    throw InputError(path + ": refusing to write an invalid calibration: " + why);
   WriteFileAtomic(path, SerializeCameraInfo(camera, extra_yaml));
 }
 

@@ -8,7 +8,8 @@ bool BlobFilterOptions::IsValid(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
-  if (min_area_px < 1 || max_area_px < min_area_px) return fail("need 1 <= min_area_px <= max_area_px");
+  if (min_area_px < 1 || max_area_px < min_area_px)
+    return fail("need 1 <= min_area_px <= max_area_px");
   if (shape_min_area_px < 1) return fail("shape_min_area_px must be >= 1");
   if (!(max_spread_ratio >= 1.0)) return fail("max_spread_ratio must be >= 1 (a disc is 1)");
   if (!(max_elongation >= 1.0)) return fail("max_elongation must be >= 1 (a disc is 1)");

@@ -87,7 +87,8 @@ inline int SkipDark(const std::uint16_t* row, int u, int end, int level) {
 class Levels {
  public:
   Levels(const ThresholdResult& t, int cols) : t_(&t), level_(cols), background_(cols) {}
-  Levels(int level, float background, int cols) : level_(cols, level), background_(cols, background) {}
+  Levels(int level, float background, int cols)
+      : level_(cols, level), background_(cols, background) {}
   // Prepares row v; returns whether the row's levels changed.
   void Row(int v) {
     if (!t_ || v / t_->tile_px == tile_row_) return;
@@ -182,8 +183,9 @@ struct Moments {
 };
 
 template <typename T>
-std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs, const std::vector<int>& label,
-                          int blob_count, Levels& levels, std::vector<std::vector<int>>* runs_of_blob) {
+std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
+                          const std::vector<int>& label, int blob_count, Levels& levels,
+                          std::vector<std::vector<int>>* runs_of_blob) {
   std::vector<Moments> m(blob_count);
   if (runs_of_blob) runs_of_blob->assign(blob_count, {});
   for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -205,7 +207,8 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs, co
     const long long len = run.u1 - run.u0;
     const double first = run.u0, last = run.u1 - 1;
     const double sum_u = (first + last) * len / 2.0;
-    const double sum_uu = (last * (last + 1) * (2 * last + 1) - (first - 1) * first * (2 * first - 1)) / 6.0;
+    const double sum_uu =
+        (last * (last + 1) * (2 * last + 1) - (first - 1) * first * (2 * first - 1)) / 6.0;
     b.n += len;
     b.su += sum_u;
     b.sv += v * len;
@@ -240,7 +243,8 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs, co
 }
 
 template <typename T>
-BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold, const BlobOptions& options) {
+BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
+                   const BlobOptions& options) {
   BlobResult result;
   const double full_scale_dn = threshold.full_scale_dn;
   Levels levels(threshold, image.cols);
@@ -267,13 +271,17 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold, const
     std::vector<int> histogram(static_cast<std::size_t>(full_scale_dn) + 2, 0);
     for (int r : runs_of_blob[i]) {
       const T* row = image.ptr<T>(runs[r].v);
-      for (int u = runs[r].u0; u < runs[r].u1; ++u) ++histogram[std::min<int>(row[u], static_cast<int>(full_scale_dn))];
+      for (int u = runs[r].u0; u < runs[r].u1; ++u)
+        ++histogram[std::min<int>(row[u], static_cast<int>(full_scale_dn))];
     }
     long long cumulative = 0, half = (blobs[i].area_px + 1) / 2;
     int median = 0;
-    while (median < static_cast<int>(histogram.size()) - 1 && (cumulative += histogram[median]) < half) ++median;
-    const int inner_level = static_cast<int>(std::ceil(median + options.split_contrast_fraction * full_scale_dn));
-    result.blobs.push_back(blobs[i]);  // kept whole too; the size filter drops it
+    while (median < static_cast<int>(histogram.size()) - 1 &&
+           (cumulative += histogram[median]) < half)
+      ++median;
+    const int inner_level =
+        static_cast<int>(std::ceil(median + options.split_contrast_fraction * full_scale_dn));
+    result.blobs.push_back(blobs[i]);           // kept whole too; the size filter drops it
     if (inner_level > full_scale_dn) continue;  // saturated plateau (a lamp): nothing inside
     std::vector<Run> inner;
     Levels inner_levels(inner_level, static_cast<float>(median), image.cols);
@@ -292,10 +300,12 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold, const
 
 }  // namespace
 
-BlobResult ExtractBlobs(const cv::Mat& image, const ThresholdResult& threshold, const BlobOptions& options) {
+BlobResult ExtractBlobs(const cv::Mat& image, const ThresholdResult& threshold,
+                        const BlobOptions& options) {
   if (image.empty()) return {};
   CV_Assert(image.channels() == 1 && (image.depth() == CV_8U || image.depth() == CV_16U));
-  CV_Assert(threshold.tiles_x * threshold.tile_px >= image.cols && threshold.tiles_y * threshold.tile_px >= image.rows);
+  CV_Assert(threshold.tiles_x * threshold.tile_px >= image.cols &&
+            threshold.tiles_y * threshold.tile_px >= image.rows);
   return image.depth() == CV_8U ? Extract<std::uint8_t>(image, threshold, options)
                                 : Extract<std::uint16_t>(image, threshold, options);
 }

@@ -68,7 +68,8 @@ struct Spot {
 // which tolerates a neighbouring dot entering part of the ring. The centroid weighs
 // pixels by their positive excess only.
 template <typename T>
-Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int iterations, bool recentre) {
+Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int iterations,
+                 bool recentre) {
   std::vector<double> ring;
   Spot spot{c, 0.0};
   for (int it = 0; it < iterations; ++it) {
@@ -113,9 +114,11 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int ite
   return spot;
 }
 
-Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, double radius, int iterations, bool recentre) {
-  return image.depth() == CV_8U ? MeasureSpot<std::uint8_t>(image, c, radius, iterations, recentre)
-                                : MeasureSpot<std::uint16_t>(image, c, radius, iterations, recentre);
+Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, double radius, int iterations,
+             bool recentre) {
+  return image.depth() == CV_8U
+             ? MeasureSpot<std::uint8_t>(image, c, radius, iterations, recentre)
+             : MeasureSpot<std::uint16_t>(image, c, radius, iterations, recentre);
 }
 
 }  // namespace
@@ -127,8 +130,8 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   }
   if (camera_ && (camera_->width_px != image.cols || camera_->height_px != image.rows)) {
     throw InputError("calibration is for " + std::to_string(camera_->width_px) + "x" +
-                     std::to_string(camera_->height_px) + " images, the image is " + std::to_string(image.cols) +
-                     "x" + std::to_string(image.rows));
+                     std::to_string(camera_->height_px) + " images, the image is " +
+                     std::to_string(image.cols) + "x" + std::to_string(image.rows));
   }
   DetectionResult result;
   result.threshold = ComputeThreshold(image, options_.threshold);
@@ -155,7 +158,8 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   };
   const auto inside = [&](const Eigen::Vector2d& p, double margin) {
     const Eigen::Vector2d q = to_raw(p);
-    return q.x() >= margin && q.y() >= margin && q.x() <= image.cols - 1 - margin && q.y() <= image.rows - 1 - margin;
+    return q.x() >= margin && q.y() >= margin && q.x() <= image.cols - 1 - margin &&
+           q.y() <= image.rows - 1 - margin;
   };
 
   const auto groups = GroupBlobs(points, diameters, options_.grouping);
@@ -182,8 +186,9 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       std::array<double, 16> cell_flux{};
       for (int k = 0; k < kCellCount; ++k) {
         const Cell c = CellOfBit(k);
-        a.cell_px[k] = a.fit.dot_of_cell[k] >= 0 ? raw[a.fit.dot_of_cell[k]]
-                                                  : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
+        a.cell_px[k] = a.fit.dot_of_cell[k] >= 0
+                           ? raw[a.fit.dot_of_cell[k]]
+                           : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
         cell_flux[k] = Measure(image, a.cell_px[k], window, 1, false).flux;
       }
       double ref[3] = {cell_flux[0], cell_flux[3], cell_flux[15]};
@@ -203,13 +208,16 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       const double between_window = std::max(1.0, 0.3 * a.fit.pitch_px);
       for (int y = 0; y < 3 && !problem; ++y) {
         for (int x = 0; x < 3 && !problem; ++x) {
-          const Eigen::Vector2d p = to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
-          if (Measure(image, p, between_window, 1, false).flux > options_.cells.between_fraction * ref[1]) {
+          const Eigen::Vector2d p =
+              to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
+          if (Measure(image, p, between_window, 1, false).flux >
+              options_.cells.between_fraction * ref[1]) {
             problem = "light between the cells";
           }
         }
       }
-      if (!problem && (a.pattern & kReferenceMask) != kReferenceMask) problem = "reference dot too faint";
+      if (!problem && (a.pattern & kReferenceMask) != kReferenceMask)
+        problem = "reference dot too faint";
       if (!problem && (a.pattern & kOrientationMask)) problem = "orientation cell lit";
       if (problem) {
         result.rejected.push_back({raw[triple.b], problem});
@@ -268,22 +276,26 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     bool shared = false;
     for (int g : a.fit.dot_of_cell) shared = shared || (g >= 0 && claims[g] > 1);
     if (shared) {
-      result.rejected.push_back({to_raw(ApplyHomography(a.fit.H_image_grid, {1.5, 1.5})), "ambiguous: shares dots"});
+      result.rejected.push_back(
+          {to_raw(ApplyHomography(a.fit.H_image_grid, {1.5, 1.5})), "ambiguous: shares dots"});
       continue;
     }
     Detection& d = a.detection;
     d.pitch_px = a.fit.pitch_px;
     d.rms_cells = a.fit.rms_cells;
     std::vector<Eigen::Vector2d> grid, fitted;
-    const double radius_cap = std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
+    const double radius_cap =
+        std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
     for (int k = 0; k < kCellCount; ++k) {
       if (!(a.pattern & (1u << k))) continue;
       const int g = a.fit.dot_of_cell[k];
       Eigen::Vector2d c = a.cell_px[k];
       if (options_.centroid.refine || g < 0) {
         const double radius =
-            g < 0 ? radius_cap
-                  : std::max(1.5, std::min(radius_cap, 0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
+            g < 0
+                ? radius_cap
+                : std::max(1.5, std::min(radius_cap,
+                                         0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
         c = Measure(image, c, radius, options_.centroid.iterations, true).center_px;
       }
       d.dots.push_back({k, c});

@@ -14,21 +14,29 @@ bool GridOptions::IsValid(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
-  if (!(cell_tolerance > 0.0 && cell_tolerance < 0.5)) return fail("cell_tolerance must be in (0, 0.5) pitches");
+  if (!(cell_tolerance > 0.0 && cell_tolerance < 0.5))
+    return fail("cell_tolerance must be in (0, 0.5) pitches");
   if (!(off_grid_margin >= 0.0)) return fail("off_grid_margin must be >= 0");
   if (!(border_margin >= 0.0)) return fail("border_margin must be >= 0");
-  if (!(min_relative_flux >= 0.0 && min_relative_flux < 1.0)) return fail("min_relative_flux must be in [0, 1)");
+  if (!(min_relative_flux >= 0.0 && min_relative_flux < 1.0))
+    return fail("min_relative_flux must be in [0, 1)");
   return true;
 }
 
 const char* ToString(GridVerdict verdict) {
   switch (verdict) {
-    case GridVerdict::kOk: return "ok";
-    case GridVerdict::kDegenerate: return "degenerate grid";
-    case GridVerdict::kDotOffGrid: return "dot off the grid";
-    case GridVerdict::kCellConflict: return "two dots in one cell";
-    case GridVerdict::kOutsideImage: return "partly outside the image";
-    case GridVerdict::kBadPattern: return "orientation cell lit";
+    case GridVerdict::kOk:
+      return "ok";
+    case GridVerdict::kDegenerate:
+      return "degenerate grid";
+    case GridVerdict::kDotOffGrid:
+      return "dot off the grid";
+    case GridVerdict::kCellConflict:
+      return "two dots in one cell";
+    case GridVerdict::kOutsideImage:
+      return "partly outside the image";
+    case GridVerdict::kBadPattern:
+      return "orientation cell lit";
   }
   return "unknown";
 }
@@ -57,7 +65,6 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
     }
     const double m = o.off_grid_margin;
     if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) {
-
       return GridVerdict::kDotOffGrid;
     }
   }
@@ -77,8 +84,8 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
 }  // namespace
 
 GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
-                const std::vector<int>& all_in_group, const ReferenceTriple& triple, const GridOptions& o,
-                const InsideImageFn& inside_image) {
+                const std::vector<int>& all_in_group, const ReferenceTriple& triple,
+                const GridOptions& o, const InsideImageFn& inside_image) {
   GridFit fit;
 
   double reference_flux[3] = {flux[triple.a], flux[triple.b], flux[triple.c]};
@@ -117,7 +124,8 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
   }
   for (int k = 0; k < kCellCount; ++k) {
     const Cell c = CellOfBit(k);
-    if (!inside_image(ApplyHomography(H, Eigen::Vector2d(c.x, c.y)), o.border_margin * fit.pitch_px)) {
+    if (!inside_image(ApplyHomography(H, Eigen::Vector2d(c.x, c.y)),
+                      o.border_margin * fit.pitch_px)) {
       fit.verdict = GridVerdict::kOutsideImage;
       return fit;
     }

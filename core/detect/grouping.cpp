@@ -13,13 +13,15 @@ bool GroupingOptions::IsValid(std::string* why) const {
   };
   if (!(link_factor > 0.0)) return fail("link_factor must be > 0");
   if (!(min_dot_diameter_px > 0.0)) return fail("min_dot_diameter_px must be > 0");
-  if (min_group_size < 4) return fail("min_group_size must be >= 4 (three references and one data dot)");
+  if (min_group_size < 4)
+    return fail("min_group_size must be >= 4 (three references and one data dot)");
   if (max_group_size < min_group_size) return fail("max_group_size must be >= min_group_size");
   return true;
 }
 
 std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& points,
-                                         const std::vector<double>& diameters_px, const GroupingOptions& o) {
+                                         const std::vector<double>& diameters_px,
+                                         const GroupingOptions& o) {
   const int n = static_cast<int>(points.size());
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
@@ -30,7 +32,8 @@ std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& poi
   // Sorted by u, so each point only looks at the points within reach to its right.
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return points[a].x() < points[b].x(); });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return points[a].x() < points[b].x(); });
   // The link scale is the smaller dot of the pair, so one large blob (a lamp fragment)
   // cannot reach across the ceiling.
   for (int i = 0; i < n; ++i) {
@@ -38,7 +41,8 @@ std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& poi
     const double reach = o.link_factor * std::max(diameters_px[a], o.min_dot_diameter_px);
     for (int j = i + 1; j < n && points[order[j]].x() - points[a].x() <= reach; ++j) {
       const int b = order[j];
-      const double link = o.link_factor * std::max(std::min(diameters_px[a], diameters_px[b]), o.min_dot_diameter_px);
+      const double link = o.link_factor * std::max(std::min(diameters_px[a], diameters_px[b]),
+                                                   o.min_dot_diameter_px);
       if ((points[a] - points[b]).squaredNorm() <= link * link) {
         const int ra = find(a), rb = find(b);
         if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);

@@ -11,14 +11,17 @@ bool ReferenceSearchOptions::IsValid(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
-  if (!(max_leg_ratio_error > 0.0 && max_leg_ratio_error < 1.0)) return fail("max_leg_ratio_error must be in (0, 1)");
+  if (!(max_leg_ratio_error > 0.0 && max_leg_ratio_error < 1.0))
+    return fail("max_leg_ratio_error must be in (0, 1)");
   if (!(max_cos_angle > 0.0 && max_cos_angle < 1.0)) return fail("max_cos_angle must be in (0, 1)");
-  if (!(min_leg_px > 0.0) || !(max_leg_px >= min_leg_px)) return fail("need 0 < min_leg_px <= max_leg_px");
+  if (!(min_leg_px > 0.0) || !(max_leg_px >= min_leg_px))
+    return fail("need 0 < min_leg_px <= max_leg_px");
   return true;
 }
 
 std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vector2d>& points,
-                                                  const std::vector<int>& group, const ReferenceSearchOptions& o) {
+                                                  const std::vector<int>& group,
+                                                  const ReferenceSearchOptions& o) {
   std::vector<ReferenceTriple> triples;
   struct Neighbour {
     int index;
@@ -30,7 +33,8 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
     for (int other : group) {
       if (other == b) continue;
       const double d = (points[other] - points[b]).norm();
-      if (d >= o.min_leg_px * (1 - o.max_leg_ratio_error) && d <= o.max_leg_px * (1 + o.max_leg_ratio_error)) {
+      if (d >= o.min_leg_px * (1 - o.max_leg_ratio_error) &&
+          d <= o.max_leg_px * (1 + o.max_leg_ratio_error)) {
         neighbours.push_back({other, d});
       }
     }

@@ -14,13 +14,17 @@ RobotConfig ParseRobotConfig(const std::string& text, const std::string& src) {
   RobotConfig robot;
   if (root["frame_id"]) robot.frame_id = yaml::ToString(src, root["frame_id"], "frame_id");
   const YAML::Node mount = yaml::Required(src, root, "camera_mount");
-  if (!mount.IsMap()) yaml::Fail(src, mount, "camera_mount", "a mapping {x, y, z, roll, pitch, yaw}");
+  if (!mount.IsMap())
+    yaml::Fail(src, mount, "camera_mount", "a mapping {x, y, z, roll, pitch, yaw}");
   const auto get = [&](const char* key) { return yaml::OptionalDouble(src, mount, key, 0.0); };
-  robot.T_base_camera = MakeTransform(get("x"), get("y"), get("z"), get("roll"), get("pitch"), get("yaw"));
+  robot.T_base_camera =
+      MakeTransform(get("x"), get("y"), get("z"), get("roll"), get("pitch"), get("yaw"));
   return robot;
 }
 
-RobotConfig LoadRobotConfig(const std::string& path) { return ParseRobotConfig(ReadFile(path), path); }
+RobotConfig LoadRobotConfig(const std::string& path) {
+  return ParseRobotConfig(ReadFile(path), path);
+}
 
 std::string SerializeRobotConfig(const RobotConfig& robot) {
   const Eigen::Vector3d t = robot.T_base_camera.translation();
@@ -33,7 +37,8 @@ std::string SerializeRobotConfig(const RobotConfig& robot) {
   return out.str();
 }
 
-Eigen::Isometry3d MakeBasePose(double x_m, double y_m, double yaw_rad, double roll_rad, double pitch_rad) {
+Eigen::Isometry3d MakeBasePose(double x_m, double y_m, double yaw_rad, double roll_rad,
+                               double pitch_rad) {
   return MakeTransform(x_m, y_m, 0.0, roll_rad, pitch_rad, yaw_rad);
 }
 

@@ -21,7 +21,8 @@ std::vector<int> AllValidIds() {
 std::uint16_t ReflectPattern(std::uint16_t pattern) {
   std::uint16_t reflected = 0;
   for (int k = 0; k < kCellCount; ++k) {
-    if (pattern & (1u << k)) reflected |= static_cast<std::uint16_t>(1u << BitIndex(Reflect(CellOfBit(k))));
+    if (pattern & (1u << k))
+      reflected |= static_cast<std::uint16_t>(1u << BitIndex(Reflect(CellOfBit(k))));
   }
   return reflected;
 }
@@ -34,10 +35,14 @@ std::uint16_t EncodePattern(int id, bool mirrored) {
 
 const char* ToString(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::kOk: return "ok";
-    case DecodeStatus::kMissingReference: return "missing reference dot";
-    case DecodeStatus::kOrientationLit: return "orientation cell lit";
-    case DecodeStatus::kNoDataBits: return "no data dot";
+    case DecodeStatus::kOk:
+      return "ok";
+    case DecodeStatus::kMissingReference:
+      return "missing reference dot";
+    case DecodeStatus::kOrientationLit:
+      return "orientation cell lit";
+    case DecodeStatus::kNoDataBits:
+      return "no data dot";
   }
   return "unknown";
 }
@@ -52,7 +57,8 @@ DecodeResult DecodePattern(std::uint16_t pattern, bool mirrored) {
 }
 
 int HammingDistance(int id_a, int id_b) {
-  return static_cast<int>(std::bitset<16>(static_cast<unsigned>((id_a ^ id_b) & kDataMask)).count());
+  return static_cast<int>(
+      std::bitset<16>(static_cast<unsigned>((id_a ^ id_b) & kDataMask)).count());
 }
 
 std::vector<int> SelectIds(int count, int min_distance, int min_weight) {

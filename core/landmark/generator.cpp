@@ -25,7 +25,8 @@ void AddArrow(Drawing& d, double x0, double y0, double x1, double y1, double wid
 void Append(Drawing& page, const Drawing& label, double dx, double dy) {
   for (auto c : label.circles) page.circles.push_back({c.cx_m + dx, c.cy_m + dy, c.r_m});
   for (auto t : label.texts) page.texts.push_back({t.x_m + dx, t.y_m + dy, t.size_m, t.text});
-  for (auto l : label.lines) page.lines.push_back({l.x0_m + dx, l.y0_m + dy, l.x1_m + dx, l.y1_m + dy, l.width_m});
+  for (auto l : label.lines)
+    page.lines.push_back({l.x0_m + dx, l.y0_m + dy, l.x1_m + dx, l.y1_m + dy, l.width_m});
 }
 
 std::string Num(double v) {
@@ -87,7 +88,8 @@ std::vector<Drawing> DrawSheets(const std::vector<int>& ids, const LandmarkType&
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const int slot = static_cast<int>(i % static_cast<std::size_t>(columns * rows));
     if (slot == 0) pages.push_back(Drawing{page_w, page_h, {}, {}, {}});
-    Append(pages.back(), DrawLandmark(ids[i], type, type_name), page_margin + (slot % columns) * probe.width_m,
+    Append(pages.back(), DrawLandmark(ids[i], type, type_name),
+           page_margin + (slot % columns) * probe.width_m,
            page_margin + (slot / columns) * probe.height_m);
   }
   return pages;
@@ -97,22 +99,24 @@ std::string DrawingToSvg(const Drawing& d) {
   std::ostringstream out;
   const double mm = 1000.0;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(d.width_m * mm) << "mm\" height=\""
-      << Num(d.height_m * mm) << "mm\" viewBox=\"0 0 " << Num(d.width_m * mm) << " " << Num(d.height_m * mm)
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(d.width_m * mm)
+      << "mm\" height=\"" << Num(d.height_m * mm) << "mm\" viewBox=\"0 0 " << Num(d.width_m * mm)
+      << " " << Num(d.height_m * mm)
       << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   for (const auto& c : d.circles) {
-    out << "<circle cx=\"" << Num(c.cx_m * mm) << "\" cy=\"" << Num(c.cy_m * mm) << "\" r=\"" << Num(c.r_m * mm)
-        << "\" fill=\"black\"/>\n";
+    out << "<circle cx=\"" << Num(c.cx_m * mm) << "\" cy=\"" << Num(c.cy_m * mm) << "\" r=\""
+        << Num(c.r_m * mm) << "\" fill=\"black\"/>\n";
   }
   for (const auto& l : d.lines) {
-    out << "<line x1=\"" << Num(l.x0_m * mm) << "\" y1=\"" << Num(l.y0_m * mm) << "\" x2=\"" << Num(l.x1_m * mm)
-        << "\" y2=\"" << Num(l.y1_m * mm) << "\" stroke=\"black\" stroke-width=\"" << Num(l.width_m * mm)
+    out << "<line x1=\"" << Num(l.x0_m * mm) << "\" y1=\"" << Num(l.y0_m * mm) << "\" x2=\""
+        << Num(l.x1_m * mm) << "\" y2=\"" << Num(l.y1_m * mm)
+        << "\" stroke=\"black\" stroke-width=\"" << Num(l.width_m * mm)
         << "\" stroke-linecap=\"round\"/>\n";
   }
   for (const auto& t : d.texts) {
     out << "<text x=\"" << Num(t.x_m * mm) << "\" y=\"" << Num(t.y_m * mm)
-        << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"" << Num(t.size_m * mm) << "\">" << t.text
-        << "</text>\n";
+        << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"" << Num(t.size_m * mm)
+        << "\">" << t.text << "</text>\n";
   }
   out << "</svg>\n";
   return out.str();
@@ -136,14 +140,18 @@ std::string DrawingsToPdf(const std::vector<Drawing>& pages) {
       const double k = kBezierCircle * c.r_m;
       const double x = c.cx_m, y = c.cy_m, r = c.r_m;
       s << X(x + r) << " " << Y(y) << " m\n"
-        << X(x + r) << " " << Y(y + k) << " " << X(x + k) << " " << Y(y + r) << " " << X(x) << " " << Y(y + r) << " c\n"
-        << X(x - k) << " " << Y(y + r) << " " << X(x - r) << " " << Y(y + k) << " " << X(x - r) << " " << Y(y) << " c\n"
-        << X(x - r) << " " << Y(y - k) << " " << X(x - k) << " " << Y(y - r) << " " << X(x) << " " << Y(y - r) << " c\n"
-        << X(x + k) << " " << Y(y - r) << " " << X(x + r) << " " << Y(y - k) << " " << X(x + r) << " " << Y(y) << " c\nf\n";
+        << X(x + r) << " " << Y(y + k) << " " << X(x + k) << " " << Y(y + r) << " " << X(x) << " "
+        << Y(y + r) << " c\n"
+        << X(x - k) << " " << Y(y + r) << " " << X(x - r) << " " << Y(y + k) << " " << X(x - r)
+        << " " << Y(y) << " c\n"
+        << X(x - r) << " " << Y(y - k) << " " << X(x - k) << " " << Y(y - r) << " " << X(x) << " "
+        << Y(y - r) << " c\n"
+        << X(x + k) << " " << Y(y - r) << " " << X(x + r) << " " << Y(y - k) << " " << X(x + r)
+        << " " << Y(y) << " c\nf\n";
     }
     for (const auto& l : d.lines) {
-      s << Num(l.width_m * kPointsPerMetre) << " w " << X(l.x0_m) << " " << Y(l.y0_m) << " m " << X(l.x1_m) << " "
-        << Y(l.y1_m) << " l S\n";
+      s << Num(l.width_m * kPointsPerMetre) << " w " << X(l.x0_m) << " " << Y(l.y0_m) << " m "
+        << X(l.x1_m) << " " << Y(l.y1_m) << " l S\n";
     }
     for (const auto& t : d.texts) {
       std::string escaped;
@@ -151,18 +159,21 @@ std::string DrawingsToPdf(const std::vector<Drawing>& pages) {
         if (ch == '(' || ch == ')' || ch == '\\') escaped += '\\';
         escaped += ch;
       }
-      s << "BT /F1 " << Num(t.size_m * kPointsPerMetre) << " Tf " << X(t.x_m) << " " << Y(t.y_m) << " Td ("
-        << escaped << ") Tj ET\n";
+      s << "BT /F1 " << Num(t.size_m * kPointsPerMetre) << " Tf " << X(t.x_m) << " " << Y(t.y_m)
+        << " Td (" << escaped << ") Tj ET\n";
     }
     const std::string content = s.str();
     const std::size_t content_id = objects.size() + 2;  // page is objects.size() + 1
-    objects.push_back("<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " + Num(d.width_m * kPointsPerMetre) + " " +
-                      Num(H) + "] /Resources << /Font << /F1 3 0 R >> >> /Contents " + std::to_string(content_id) +
-                      " 0 R >>");
+    objects.push_back("<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " +
+                      Num(d.width_m * kPointsPerMetre) + " " + Num(H) +
+                      "] /Resources << /Font << /F1 3 0 R >> >> /Contents " +
+                      std::to_string(content_id) + " 0 R >>");
     kids += std::to_string(objects.size()) + " 0 R ";
-    objects.push_back("<< /Length " + std::to_string(content.size()) + " >>\nstream\n" + content + "endstream");
+    objects.push_back("<< /Length " + std::to_string(content.size()) + " >>\nstream\n" + content +
+                      "endstream");
   }
-  objects[1] = "<< /Type /Pages /Kids [" + kids + "] /Count " + std::to_string(pages.size()) + " >>";
+  objects[1] =
+      "<< /Type /Pages /Kids [" + kids + "] /Count " + std::to_string(pages.size()) + " >>";
   std::string pdf = "%PDF-1.4\n";
   std::vector<std::size_t> offsets;
   for (std::size_t i = 0; i < objects.size(); ++i) {
@@ -176,23 +187,24 @@ std::string DrawingsToPdf(const std::vector<Drawing>& pages) {
     std::snprintf(entry, sizeof entry, "%010zu 00000 n \n", offset);
     pdf += entry;
   }
-  pdf += "trailer\n<< /Size " + std::to_string(objects.size() + 1) + " /Root 1 0 R >>\nstartxref\n" +
-         std::to_string(xref) + "\n%%EOF\n";
+  pdf += "trailer\n<< /Size " + std::to_string(objects.size() + 1) +
+         " /Root 1 0 R >>\nstartxref\n" + std::to_string(xref) + "\n%%EOF\n";
   return pdf;
 }
 
 cv::Mat DrawingToImage(const Drawing& d, double dpi) {
   const double px_per_m = dpi / 0.0254;
-  cv::Mat image(static_cast<int>(std::lround(d.height_m * px_per_m)), static_cast<int>(std::lround(d.width_m * px_per_m)),
-                CV_8UC1, cv::Scalar(255));
+  cv::Mat image(static_cast<int>(std::lround(d.height_m * px_per_m)),
+                static_cast<int>(std::lround(d.width_m * px_per_m)), CV_8UC1, cv::Scalar(255));
   constexpr int kShift = 4;
   const auto P = [&](double x, double y) {
     return cv::Point(static_cast<int>(std::lround(x * px_per_m * (1 << kShift))),
                      static_cast<int>(std::lround(y * px_per_m * (1 << kShift))));
   };
   for (const auto& c : d.circles) {
-    cv::circle(image, P(c.cx_m, c.cy_m), static_cast<int>(std::lround(c.r_m * px_per_m * (1 << kShift))),
-               cv::Scalar(0), cv::FILLED, cv::LINE_AA, kShift);
+    cv::circle(image, P(c.cx_m, c.cy_m),
+               static_cast<int>(std::lround(c.r_m * px_per_m * (1 << kShift))), cv::Scalar(0),
+               cv::FILLED, cv::LINE_AA, kShift);
   }
   for (const auto& l : d.lines) {
     cv::line(image, P(l.x0_m, l.y0_m), P(l.x1_m, l.y1_m), cv::Scalar(0),
@@ -201,8 +213,10 @@ cv::Mat DrawingToImage(const Drawing& d, double dpi) {
   for (const auto& t : d.texts) {
     // Hershey simplex capitals are about 22 units tall at scale 1.
     const double scale = t.size_m * px_per_m / 30.0;
-    cv::putText(image, t.text, cv::Point(static_cast<int>(t.x_m * px_per_m), static_cast<int>(t.y_m * px_per_m)),
-                cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0), std::max(1, static_cast<int>(scale * 1.5)), cv::LINE_AA);
+    cv::putText(image, t.text,
+                cv::Point(static_cast<int>(t.x_m * px_per_m), static_cast<int>(t.y_m * px_per_m)),
+                cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0),
+                std::max(1, static_cast<int>(scale * 1.5)), cv::LINE_AA);
   }
   return image;
 }
@@ -224,7 +238,8 @@ std::uint32_t Crc32(const unsigned char* data, std::size_t size, std::uint32_t c
 }
 
 void PutBigEndian(std::string& out, std::uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>((v >> shift) & 0xFF));
+  for (int shift = 24; shift >= 0; shift -= 8)
+    out.push_back(static_cast<char>((v >> shift) & 0xFF));
 }
 
 }  // namespace
@@ -242,7 +257,8 @@ std::string EncodePngWithDpi(const cv::Mat& image, double dpi) {
   std::string framed;
   PutBigEndian(framed, 9);
   framed += chunk;
-  PutBigEndian(framed, Crc32(reinterpret_cast<const unsigned char*>(chunk.data()), chunk.size()) ^ 0xFFFFFFFFu);
+  PutBigEndian(framed, Crc32(reinterpret_cast<const unsigned char*>(chunk.data()), chunk.size()) ^
+                           0xFFFFFFFFu);
   bytes.insert(33, framed);
   return bytes;
 }

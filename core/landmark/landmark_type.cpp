@@ -9,7 +9,8 @@ bool LandmarkType::IsValid(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
-  if (!std::isfinite(pitch_m) || pitch_m <= 0.0) return fail("pitch_m must be a positive number of metres");
+  if (!std::isfinite(pitch_m) || pitch_m <= 0.0)
+    return fail("pitch_m must be a positive number of metres");
   if (!std::isfinite(dot_diameter_m) || dot_diameter_m <= 0.0)
     return fail("dot_diameter_m must be a positive number of metres");
   if (dot_diameter_m >= pitch_m) return fail("dot_diameter_m must be smaller than pitch_m");

@@ -134,7 +134,9 @@ LandmarkMap ParseLandmarkMap(const std::string& text, const std::string& src) {
   return map;
 }
 
-LandmarkMap LoadLandmarkMap(const std::string& path) { return ParseLandmarkMap(ReadFile(path), path); }
+LandmarkMap LoadLandmarkMap(const std::string& path) {
+  return ParseLandmarkMap(ReadFile(path), path);
+}
 
 std::string SerializeLandmarkMap(const LandmarkMap& map) {
   std::ostringstream out;

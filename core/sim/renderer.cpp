@@ -17,7 +17,8 @@ bool RenderOptions::IsValid(std::string* why) const {
   if (!(blur_sigma_px >= 0.0)) return fail("blur_sigma_px must be >= 0");
   if (!(reference_distance_m > 0.0)) return fail("reference_distance_m must be > 0");
   if (!(exposure >= 0.0)) return fail("exposure must be >= 0");
-  if (!(read_noise_dn >= 0.0) || !(electrons_per_dn >= 0.0)) return fail("noise levels must be >= 0");
+  if (!(read_noise_dn >= 0.0) || !(electrons_per_dn >= 0.0))
+    return fail("noise levels must be >= 0");
   if (bit_depth != 8 && bit_depth != 10 && bit_depth != 12 && bit_depth != 16) {
     return fail("bit_depth must be 8, 10, 12 or 16");
   }
@@ -28,7 +29,8 @@ bool RenderOptions::IsValid(std::string* why) const {
 namespace {
 
 // Jacobian of the pixel projection with respect to the camera-frame point.
-Eigen::Matrix<double, 2, 3> ProjectionJacobian(const CameraModel& camera, const Eigen::Vector3d& p) {
+Eigen::Matrix<double, 2, 3> ProjectionJacobian(const CameraModel& camera,
+                                               const Eigen::Vector3d& p) {
   Eigen::Matrix<double, 2, 3> J;
   const double h = 1e-6 * std::max(1.0, p.norm());
   for (int i = 0; i < 3; ++i) {
@@ -51,9 +53,11 @@ void AddEllipse(cv::Mat& irradiance, const Eigen::Vector2d& center, const Eigen:
   const double half_u = std::hypot(M(0, 0), M(0, 1));
   const double half_v = std::hypot(M(1, 0), M(1, 1));
   const int u0 = std::max(0, static_cast<int>(std::floor(center.x() - half_u - 0.5)));
-  const int u1 = std::min(irradiance.cols - 1, static_cast<int>(std::ceil(center.x() + half_u + 0.5)));
+  const int u1 =
+      std::min(irradiance.cols - 1, static_cast<int>(std::ceil(center.x() + half_u + 0.5)));
   const int v0 = std::max(0, static_cast<int>(std::floor(center.y() - half_v - 0.5)));
-  const int v1 = std::min(irradiance.rows - 1, static_cast<int>(std::ceil(center.y() + half_v + 0.5)));
+  const int v1 =
+      std::min(irradiance.rows - 1, static_cast<int>(std::ceil(center.y() + half_v + 0.5)));
   if (u0 > u1 || v0 > v1) return;
   const Eigen::Matrix2d M_inv = M.inverse();
   const double step = 1.0 / supersampling;
@@ -89,20 +93,23 @@ void DrawLamp(cv::Mat& lamps, const CeilingLamp& lamp, const CameraModel& camera
     constexpr int kSides = 32;
     for (int s = 0; s < kSides; ++s) {
       const double phi = 2 * M_PI * s / kSides;
-      outline_m.emplace_back(lamp.diameter_m / 2 * std::cos(phi), lamp.diameter_m / 2 * std::sin(phi));
+      outline_m.emplace_back(lamp.diameter_m / 2 * std::cos(phi),
+                             lamp.diameter_m / 2 * std::sin(phi));
     }
   }
   const double c = std::cos(lamp.yaw_rad), s = std::sin(lamp.yaw_rad);
   std::vector<cv::Point> polygon;
   constexpr int kShift = 4;  // 1/16 pixel vertex precision
   for (const auto& q : outline_m) {
-    const Eigen::Vector3d p_world = lamp.center_world_m + Eigen::Vector3d(c * q.x() - s * q.y(), s * q.x() + c * q.y(), 0);
+    const Eigen::Vector3d p_world =
+        lamp.center_world_m + Eigen::Vector3d(c * q.x() - s * q.y(), s * q.x() + c * q.y(), 0);
     const auto px = camera.Project(T_camera_world * p_world);
     if (!px || std::abs(px->x()) > 1e5 || std::abs(px->y()) > 1e5) return;  // behind or far outside
     polygon.emplace_back(static_cast<int>(std::lround(px->x() * (1 << kShift))),
                          static_cast<int>(std::lround(px->y() * (1 << kShift))));
   }
-  cv::fillPoly(lamps, std::vector<std::vector<cv::Point>>{polygon}, cv::Scalar(level), cv::LINE_8, kShift);
+  cv::fillPoly(lamps, std::vector<std::vector<cv::Point>>{polygon}, cv::Scalar(level), cv::LINE_8,
+               kShift);
 }
 
 void AddSunPatch(cv::Mat& irradiance, std::mt19937_64& rng, double level) {
@@ -113,8 +120,10 @@ void AddSunPatch(cv::Mat& irradiance, std::mt19937_64& rng, double level) {
   const double angle = unit(rng) * M_PI, edge = 0.3;  // soft edge, fraction of the radius
   const double ca = std::cos(angle), sa = std::sin(angle);
   const double reach = std::max(ru, rv) * (1 + edge);
-  const int u0 = std::max(0, static_cast<int>(cu - reach)), u1 = std::min(irradiance.cols - 1, static_cast<int>(cu + reach));
-  const int v0 = std::max(0, static_cast<int>(cv_ - reach)), v1 = std::min(irradiance.rows - 1, static_cast<int>(cv_ + reach));
+  const int u0 = std::max(0, static_cast<int>(cu - reach)),
+            u1 = std::min(irradiance.cols - 1, static_cast<int>(cu + reach));
+  const int v0 = std::max(0, static_cast<int>(cv_ - reach)),
+            v1 = std::min(irradiance.rows - 1, static_cast<int>(cv_ + reach));
   const double plateau = level * (0.6 + 0.4 * unit(rng));
   for (int v = v0; v <= v1; ++v) {
     float* row = irradiance.ptr<float>(v);
@@ -164,7 +173,8 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
     const Eigen::Matrix<double, 2, 3> J_center = ProjectionJacobian(camera, center_C);
     const Eigen::Vector2d x_dir = J_center * axis_x_C;
     truth.yaw_image_rad = std::atan2(x_dir.y(), x_dir.x());
-    truth.pitch_px = 0.5 * ((J_center * axis_x_C).norm() + (J_center * axis_y_C).norm()) * type->pitch_m;
+    truth.pitch_px =
+        0.5 * ((J_center * axis_x_C).norm() + (J_center * axis_y_C).norm()) * type->pitch_m;
 
     const std::uint16_t pattern = EncodePattern(landmark.id, type->mirrored);
     const double radius_m = type->dot_diameter_m / 2;
@@ -183,14 +193,16 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
       const double radius_px = std::sqrt(std::abs(M.determinant()));
       truth.cells_px[k] = cell_px;
       truth.dot_radius_px = radius_px;
-      const bool inside = InsideImage(camera, cell_px, radius_px + 2.0 * options.blur_sigma_px + 1.0);
+      const bool inside =
+          InsideImage(camera, cell_px, radius_px + 2.0 * options.blur_sigma_px + 1.0);
       all_cells_inside = all_cells_inside && inside;
       if (!(pattern & (1u << k))) continue;
       DotTruth dot{k, cell_px, InsideImage(camera, cell_px, 0.0)};
       any_dot_inside = any_dot_inside || dot.in_image;
       truth.dots.push_back(dot);
       const double distance = cell_C.norm(), cos_off_axis = cell_C.z() / distance;
-      const double level = options.dot_level_dn * std::pow(options.reference_distance_m / distance, 2) *
+      const double level = options.dot_level_dn *
+                           std::pow(options.reference_distance_m / distance, 2) *
                            std::pow(cos_off_axis, options.falloff_exponent);
       AddEllipse(irradiance, cell_px, M, level, options.supersampling);
     }
@@ -201,14 +213,17 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
 
   if (!scene.lamps.empty()) {
     cv::Mat lamps(irradiance.size(), CV_32F, cv::Scalar(0));
-    for (const auto& lamp : scene.lamps) DrawLamp(lamps, lamp, camera, T_camera_world, lamp.level_dn);
+    for (const auto& lamp : scene.lamps)
+      DrawLamp(lamps, lamp, camera, T_camera_world, lamp.level_dn);
     cv::max(irradiance, lamps, irradiance);
     // A cell whose dot (with blur) touches a lamp is lost in the glare.
     for (auto& truth : frame.landmarks) {
-      const int reach = static_cast<int>(std::ceil(truth.dot_radius_px + 3.0 * options.blur_sigma_px + 1.0));
+      const int reach =
+          static_cast<int>(std::ceil(truth.dot_radius_px + 3.0 * options.blur_sigma_px + 1.0));
       for (const auto& c : truth.cells_px) {
         const int u0 = static_cast<int>(c.x()), v0 = static_cast<int>(c.y());
-        for (int v = std::max(0, v0 - reach); v <= std::min(lamps.rows - 1, v0 + reach) && !truth.occluded; ++v) {
+        for (int v = std::max(0, v0 - reach);
+             v <= std::min(lamps.rows - 1, v0 + reach) && !truth.occluded; ++v) {
           for (int u = std::max(0, u0 - reach); u <= std::min(lamps.cols - 1, u0 + reach); ++u) {
             if (lamps.at<float>(v, u) > 0.0f) {
               truth.occluded = true;
@@ -226,8 +241,8 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
 
   irradiance += cv::Scalar(options.background_dn);
   if (options.blur_sigma_px > 0.0) {
-    cv::GaussianBlur(irradiance, irradiance, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px,
-                     cv::BORDER_REPLICATE);
+    cv::GaussianBlur(irradiance, irradiance, cv::Size(0, 0), options.blur_sigma_px,
+                     options.blur_sigma_px, cv::BORDER_REPLICATE);
   }
   irradiance *= options.exposure * scale;
 
@@ -246,7 +261,8 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
   }
   const double full_scale = (1 << options.bit_depth) - 1;
   cv::min(irradiance, full_scale, irradiance);
-  irradiance.convertTo(frame.image, options.bit_depth == 8 ? CV_8U : CV_16U);  // rounds, clamps at 0
+  irradiance.convertTo(frame.image,
+                       options.bit_depth == 8 ? CV_8U : CV_16U);  // rounds, clamps at 0
   return frame;
 }
 

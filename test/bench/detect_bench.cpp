@@ -48,7 +48,9 @@ cv::Mat LandmarkFrame(int width, int height, int landmarks) {
   }
   sim::RenderOptions options;
   options.specks = 10;
-  return sim::Render(scene, MakeIdealCamera(width, height, focal), Eigen::Isometry3d::Identity(), options).image;
+  return sim::Render(scene, MakeIdealCamera(width, height, focal), Eigen::Isometry3d::Identity(),
+                     options)
+      .image;
 }
 
 // White-on-black is what the IR camera sees; the peers' markers are black-bordered on
@@ -61,7 +63,8 @@ cv::Mat AprilTagFrame(int width, int height, int tags) {
     image_u8_t* tag = apriltag_to_image(family, i);
     cv::Mat tag_image(tag->height, tag->width, CV_8U, tag->buf, tag->stride), scaled;
     cv::resize(tag_image, scaled, cv::Size(side, side), 0, 0, cv::INTER_NEAREST);
-    scaled.copyTo(frame(cv::Rect(side / 2 + (i % 5) * 2 * side, side + (i / 5) * 2 * side, side, side)));
+    scaled.copyTo(
+        frame(cv::Rect(side / 2 + (i % 5) * 2 * side, side + (i / 5) * 2 * side, side, side)));
     // image_u8_destroy is not exported by Debian's libapriltag; it frees these two.
     std::free(tag->buf);
     std::free(tag);
@@ -77,14 +80,16 @@ cv::Mat ArucoFrame(int width, int height, int markers) {
   for (int i = 0; i < markers; ++i) {
     cv::Mat marker;
     cv::aruco::drawMarker(dictionary, i, side, marker);
-    marker.copyTo(frame(cv::Rect(side / 2 + (i % 5) * 2 * side, side + (i / 5) * 2 * side, side, side)));
+    marker.copyTo(
+        frame(cv::Rect(side / 2 + (i % 5) * 2 * side, side + (i / 5) * 2 * side, side, side)));
   }
   return frame;
 }
 
 void ZenithDetect(benchmark::State& state) {
-  const cv::Mat frame = LandmarkFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                                      static_cast<int>(state.range(2)));
+  const cv::Mat frame =
+      LandmarkFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                    static_cast<int>(state.range(2)));
   const detect::Detector detector;
   std::size_t found = 0;
   for (auto _ : state) {
@@ -96,8 +101,9 @@ void ZenithDetect(benchmark::State& state) {
 }
 
 void CvThreshold(benchmark::State& state) {
-  const cv::Mat frame = LandmarkFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                                      static_cast<int>(state.range(2)));
+  const cv::Mat frame =
+      LandmarkFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                    static_cast<int>(state.range(2)));
   cv::Mat binary;
   for (auto _ : state) {
     cv::threshold(frame, binary, 40, 255, cv::THRESH_BINARY);
@@ -106,8 +112,9 @@ void CvThreshold(benchmark::State& state) {
 }
 
 void AprilTag3(benchmark::State& state) {
-  const cv::Mat frame = AprilTagFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                                      static_cast<int>(state.range(2)));
+  const cv::Mat frame =
+      AprilTagFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                    static_cast<int>(state.range(2)));
   apriltag_family_t* family = tag36h11_create();
   apriltag_detector_t* detector = apriltag_detector_create();
   apriltag_detector_add_family(detector, family);
@@ -125,8 +132,9 @@ void AprilTag3(benchmark::State& state) {
 }
 
 void ArucoDetect(benchmark::State& state) {
-  const cv::Mat frame = ArucoFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                                   static_cast<int>(state.range(2)));
+  const cv::Mat frame =
+      ArucoFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                 static_cast<int>(state.range(2)));
   const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
   const auto parameters = cv::aruco::DetectorParameters::create();
   std::vector<std::vector<cv::Point2f>> corners;
@@ -170,8 +178,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
         const auto it = t.find(args);
         return it == t.end() ? 0.0 : it->second / detect_time;
       };
-      std::printf("  %-16s detect/threshold %.2f   AprilTag3/detect %.1f   ArUco/detect %.1f\n", args.c_str(),
-                  1.0 / ratio("CvThreshold"), ratio("AprilTag3"), ratio("ArucoDetect"));
+      std::printf("  %-16s detect/threshold %.2f   AprilTag3/detect %.1f   ArUco/detect %.1f\n",
+                  args.c_str(), 1.0 / ratio("CvThreshold"), ratio("AprilTag3"),
+                  ratio("ArucoDetect"));
     }
   }
 

@@ -105,7 +105,8 @@ TEST(Codec, SelectedIdsWithDistanceTwoSurviveEverySingleDotError) {
     }
   }
   for (std::size_t i = 0; i < ids.size(); i += 37) {
-    for (std::size_t j = i + 1; j < ids.size(); j += 41) EXPECT_GE(HammingDistance(ids[i], ids[j]), 2);
+    for (std::size_t j = i + 1; j < ids.size(); j += 41)
+      EXPECT_GE(HammingDistance(ids[i], ids[j]), 2);
   }
 }
 

@@ -28,7 +28,8 @@ sim::RenderedFrame RenderOne(int id, bool mirrored, int bit_depth = 8) {
   scene.map.landmarks.push_back(l);
   sim::RenderOptions options;
   options.bit_depth = bit_depth;
-  return sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(0.05, -0.03, 0.0), options);
+  return sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(0.05, -0.03, 0.0),
+                     options);
 }
 
 TEST(DetectInput, DegenerateImagesGiveNoLandmarkAndNoCrash) {
@@ -111,12 +112,15 @@ TEST(DetectInput, LandmarkHalfOutsideTheImageIsRejected) {
   scene.map.landmarks.push_back(l);
   // The landmark centre 3 px inside the left edge: about half of it is outside.
   const double x = -(319.5 - 3) / 400.0 * 2.5;
-  const auto frame = sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(-x, 0.0, 0.0), {});
+  const auto frame =
+      sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(-x, 0.0, 0.0), {});
   EXPECT_TRUE(detect::Detector().Detect(frame.image).landmarks.empty());
 }
 
 TEST(DetectInput, CorruptAndMissingFilesAreClearErrors) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("zenith_corrupt_" + std::to_string(::getpid()) + ".png")).string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("zenith_corrupt_" + std::to_string(::getpid()) + ".png"))
+                               .string();
   WriteFileAtomic(path, std::string("\x89PNG\r\n\x1a\n garbage that is not a png", 40));
   EXPECT_THROW(camera::ReadGreyImage(path), InputError);
   WriteFileAtomic(path, "");
@@ -129,7 +133,9 @@ TEST(DetectInput, ColourImagesAreReadAsGrey) {
   const auto frame = RenderOne(530, false);
   cv::Mat colour;
   cv::cvtColor(frame.image, colour, cv::COLOR_GRAY2BGR);
-  const std::string path = (std::filesystem::temp_directory_path() / ("zenith_colour_" + std::to_string(::getpid()) + ".png")).string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("zenith_colour_" + std::to_string(::getpid()) + ".png"))
+                               .string();
   cv::imwrite(path, colour);
   const cv::Mat grey = camera::ReadGreyImage(path);
   std::filesystem::remove(path);
@@ -152,7 +158,7 @@ TEST(Generator, PrintedLandmarkDecodesToItsId) {
     const auto r = detect::Detector().Detect(padded);
     ASSERT_EQ(r.landmarks.size(), 1u) << id;
     EXPECT_EQ(r.landmarks[0].id, id);
-    EXPECT_NEAR(r.landmarks[0].yaw_image_rad, 0.0, 0.01);  // +X to the right on the sheet
+    EXPECT_NEAR(r.landmarks[0].yaw_image_rad, 0.0, 0.01);           // +X to the right on the sheet
     EXPECT_NEAR(r.landmarks[0].pitch_px, 0.05 / 0.0254 * 30, 0.3);  // 50 mm at 30 dpi
   }
 }
@@ -162,14 +168,16 @@ TEST(Generator, WritesSvgPdfAndPngWithScale) {
   const std::string svg = DrawingToSvg(d);
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   EXPECT_NE(svg.find("ID 530"), std::string::npos);
-  const std::string pdf = DrawingsToPdf(DrawSheets({2, 4, 6, 18, 20}, LandmarkType{}, "default", Paper::kA4));
+  const std::string pdf =
+      DrawingsToPdf(DrawSheets({2, 4, 6, 18, 20}, LandmarkType{}, "default", Paper::kA4));
   EXPECT_EQ(pdf.rfind("%PDF-1.4", 0), 0u);
   EXPECT_NE(pdf.find("%%EOF"), std::string::npos);
   EXPECT_NE(pdf.find("/Count 5"), std::string::npos);  // one 190 mm label per A4 page
   EXPECT_NE(pdf.find("/MediaBox [0 0 595.2756 841.8898]"), std::string::npos);  // A4 in points
   const std::string png = EncodePngWithDpi(DrawingToImage(d, 300.0), 300.0);
   EXPECT_NE(png.find("pHYs"), std::string::npos);
-  const cv::Mat back = cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_GRAYSCALE);
+  const cv::Mat back =
+      cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_GRAYSCALE);
   EXPECT_EQ(back.cols, static_cast<int>(std::lround(d.width_m / 0.0254 * 300)));
 }
 

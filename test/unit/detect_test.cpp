@@ -96,7 +96,8 @@ Outcome RunTrial(const Trial& t) {
       out.yaw_error_rad = std::abs(WrapAngle(d.yaw_image_rad - truth->yaw_image_rad));
       for (const auto& dot : d.dots) {
         for (const auto& true_dot : truth->dots) {
-          if (true_dot.cell == dot.cell) out.dot_errors_px.push_back((dot.center_px - true_dot.center_px).norm());
+          if (true_dot.cell == dot.cell)
+            out.dot_errors_px.push_back((dot.center_px - true_dot.center_px).norm());
         }
       }
     } else {
@@ -115,10 +116,14 @@ struct Sweep {
   void Add(const Outcome& o) {
     if (!o.visible) return;
     if ((!o.found || o.wrong_id || o.false_landmarks) && reported++ < 8) {
-      std::printf("  %s: id %d pitch %.1f px yaw %.3f tilt %.1f deg noise %.1f blur %.1f clutter %d seed %llu\n",
-                  o.wrong_id ? "wrong id" : o.found ? "false landmark" : "missed", o.id, o.trial.pitch_px,
-                  o.trial.yaw_rad, o.trial.tilt_deg, o.trial.noise_dn, o.trial.blur_px, o.trial.clutter,
-                  static_cast<unsigned long long>(o.trial.seed));
+      std::printf(
+          "  %s: id %d pitch %.1f px yaw %.3f tilt %.1f deg noise %.1f blur %.1f clutter %d seed "
+          "%llu\n",
+          o.wrong_id ? "wrong id"
+          : o.found  ? "false landmark"
+                     : "missed",
+          o.id, o.trial.pitch_px, o.trial.yaw_rad, o.trial.tilt_deg, o.trial.noise_dn,
+          o.trial.blur_px, o.trial.clutter, static_cast<unsigned long long>(o.trial.seed));
     }
     ++visible;
     found += o.found;
@@ -165,9 +170,10 @@ TEST(DetectSweep, CleanScenesOverDistanceYawAndTilt) {
   EXPECT_LE(sweep.dot_rms_px(), kDotRmsPx);
   EXPECT_LE(sweep.worst_center_px, kCenterTolerancePx);
   EXPECT_LE(sweep.worst_yaw_rad, kYawToleranceRad);
-  std::printf("clean: recall %.4f (%d/%d), dot RMS %.4f px, worst centre %.3f px, worst yaw %.4f rad\n",
-              sweep.recall(), sweep.found, sweep.visible, sweep.dot_rms_px(), sweep.worst_center_px,
-              sweep.worst_yaw_rad);
+  std::printf(
+      "clean: recall %.4f (%d/%d), dot RMS %.4f px, worst centre %.3f px, worst yaw %.4f rad\n",
+      sweep.recall(), sweep.found, sweep.visible, sweep.dot_rms_px(), sweep.worst_center_px,
+      sweep.worst_yaw_rad);
 }
 
 TEST(DetectSweep, NoiseAndBlur) {

@@ -16,7 +16,9 @@ namespace zenith {
 namespace {
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("zenith_io_test_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("zenith_io_test_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 LandmarkMap SampleMap() {
@@ -88,17 +90,26 @@ TEST(LandmarkMapFile, RejectsMalformedMapsWithFileLineAndKey) {
   ExpectRejected("landmarks: []\n", "missing key 'format'");
   ExpectRejected("format: other/2\nlandmarks: []\n", "key 'format'");
   ExpectRejected("format: zenith-landmark-map/1\n", "missing key 'landmarks'");
-  ExpectRejected(head + "  - {id: 530, x: 0, y: 0, z: 2.8, yaw: 0}\n  - {id: 530, x: 1, y: 0, z: 2.8, yaw: 0}\n",
-                 "duplicate landmark ID");
-  ExpectRejected(head + "  - {id: 530, x: 0, y: 0, z: 2.8, yaw: 0}\n  - {id: 531, x: 1, y: 0, z: 2.8, yaw: 0}\n",
-                 "bad.yaml:4: key 'id'");  // 531 has corner bit 1
-  ExpectRejected(head + "  - {id: 530, type: nope, x: 0, y: 0, z: 2.8, yaw: 0}\n", "unknown landmark type");
-  ExpectRejected(head + "  - {id: 530, x: .nan, y: 0, z: 2.8, yaw: 0}\n", "key 'x': expected a finite number");
+  ExpectRejected(
+      head +
+          "  - {id: 530, x: 0, y: 0, z: 2.8, yaw: 0}\n  - {id: 530, x: 1, y: 0, z: 2.8, yaw: 0}\n",
+      "duplicate landmark ID");
+  ExpectRejected(
+      head +
+          "  - {id: 530, x: 0, y: 0, z: 2.8, yaw: 0}\n  - {id: 531, x: 1, y: 0, z: 2.8, yaw: 0}\n",
+      "bad.yaml:4: key 'id'");  // 531 has corner bit 1
+  ExpectRejected(head + "  - {id: 530, type: nope, x: 0, y: 0, z: 2.8, yaw: 0}\n",
+                 "unknown landmark type");
+  ExpectRejected(head + "  - {id: 530, x: .nan, y: 0, z: 2.8, yaw: 0}\n",
+                 "key 'x': expected a finite number");
   ExpectRejected(head + "  - {id: 530, x: 0, y: 0, yaw: 0}\n", "missing key 'z'");
   ExpectRejected(head + "  - {id: 530, x: zero, y: 0, z: 1, yaw: 0}\n", "key 'x'");
-  ExpectRejected("format: zenith-landmark-map/1\nreference_id: 2\nlandmarks: []\n", "reference_id 2 is not in the map");
-  ExpectRejected("format: zenith-landmark-map/1\nlandmark_types:\n  t: {pitch_m: 0.01, dot_diameter_m: 0.02}\nlandmarks: []\n",
-                 "smaller than pitch_m");
+  ExpectRejected("format: zenith-landmark-map/1\nreference_id: 2\nlandmarks: []\n",
+                 "reference_id 2 is not in the map");
+  ExpectRejected(
+      "format: zenith-landmark-map/1\nlandmark_types:\n  t: {pitch_m: 0.01, dot_diameter_m: "
+      "0.02}\nlandmarks: []\n",
+      "smaller than pitch_m");
   ExpectRejected("format: [unclosed\n", "not valid YAML");
   ExpectRejected("- just\n- a list\n", "expected a landmark map");
 }
@@ -108,7 +119,8 @@ TEST(AtomicWrite, ReplacesWholeFilesAndLeavesNoTemporaries) {
   WriteFileAtomic(path, "old");
   WriteFileAtomic(path, "new contents");
   EXPECT_EQ(ReadFile(path), "new contents");
-  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
     EXPECT_EQ(entry.path().string().find(path + ".tmp"), std::string::npos) << entry.path();
   }
   std::remove(path.c_str());
@@ -120,13 +132,15 @@ TEST(CameraInfoFile, RoundTripsAndReadsRosFiles) {
   CameraModel c = MakeIdealCamera(640, 480, 400.0);
   c.name = "ceiling_cam";
   c.distortion = {-0.21, 0.05, 0.001, -0.0005, 0.002, 0, 0, 0};
-  const CameraModel back = ParseCameraInfo(SerializeCameraInfo(c, "rms_reprojection_error_px: 0.12\n"), "x");
+  const CameraModel back =
+      ParseCameraInfo(SerializeCameraInfo(c, "rms_reprojection_error_px: 0.12\n"), "x");
   EXPECT_EQ(back.width_px, 640);
   EXPECT_EQ(back.fx_px, c.fx_px);
   EXPECT_EQ(back.cy_px, c.cy_px);
   EXPECT_EQ(back.distortion, c.distortion);
   EXPECT_EQ(back.name, "ceiling_cam");
-  const CameraModel sample = LoadCameraInfo(ZENITH_SOURCE_DIR "/config/calibration/sim_640x480.yaml");
+  const CameraModel sample =
+      LoadCameraInfo(ZENITH_SOURCE_DIR "/config/calibration/sim_640x480.yaml");
   EXPECT_EQ(sample.width_px, 640);
 }
 
@@ -159,7 +173,9 @@ TEST(CameraModel, UndistortInvertsDistort) {
 
 TEST(RobotFile, RoundTrips) {
   const RobotConfig robot = ParseRobotConfig(
-      "frame_id: base_link\ncamera_mount: {x: 0.1, y: -0.02, z: 0.3, roll: 0.01, pitch: -0.02, yaw: 1.5}\n", "r.yaml");
+      "frame_id: base_link\ncamera_mount: {x: 0.1, y: -0.02, z: 0.3, roll: 0.01, pitch: -0.02, "
+      "yaw: 1.5}\n",
+      "r.yaml");
   const RobotConfig back = ParseRobotConfig(SerializeRobotConfig(robot), "r2.yaml");
   EXPECT_TRUE(back.T_base_camera.isApprox(robot.T_base_camera, 1e-12));
   EXPECT_THROW(ParseRobotConfig("frame_id: base_link\n", "r.yaml"), InputError);

@@ -7,7 +7,8 @@
 
 namespace zenith::cli {
 
-ParsedArgs::ParsedArgs(const CommandSpec& spec, const std::vector<std::string>& argv) : spec_(spec) {
+ParsedArgs::ParsedArgs(const CommandSpec& spec, const std::vector<std::string>& argv)
+    : spec_(spec) {
   bool options_done = false;
   for (std::size_t i = 0; i < argv.size(); ++i) {
     const std::string& arg = argv[i];
@@ -42,7 +43,8 @@ ParsedArgs::ParsedArgs(const CommandSpec& spec, const std::vector<std::string>& 
     if (option->value_name.empty()) {
       if (has_inline_value) throw UsageError("option '--" + name + "' takes no value");
     } else if (!has_inline_value) {
-      if (i + 1 >= argv.size()) throw UsageError("option '--" + name + "' needs a value " + option->value_name);
+      if (i + 1 >= argv.size())
+        throw UsageError("option '--" + name + "' needs a value " + option->value_name);
       value = argv[++i];
     }
     values_.emplace_back(name, value);
@@ -123,8 +125,10 @@ std::string HelpText(const CommandSpec& spec) {
     out << "\noptions:\n";
     for (const auto& o : spec.options) {
       std::string left = "  --" + o.name + (o.value_name.empty() ? "" : " " + o.value_name);
-      if (left.size() < 26) left.resize(26, ' ');
-      else left += "\n" + std::string(26, ' ');
+      if (left.size() < 26)
+        left.resize(26, ' ');
+      else
+        left += "\n" + std::string(26, ' ');
       out << left << o.help << "\n";
     }
     out << "  --help                  print this help and exit\n";

@@ -24,8 +24,8 @@ struct OptionSpec {
 class ParsedArgs;
 
 struct CommandSpec {
-  std::string name;     // "detect", "landmark print", ...
-  std::string summary;  // one line for `zenith --help`
+  std::string name;             // "detect", "landmark print", ...
+  std::string summary;          // one line for `zenith --help`
   std::string positional_name;  // empty when the command takes no positional argument
   bool positional_required = false;
   std::vector<OptionSpec> options;

@@ -12,10 +12,18 @@ inline std::string Quote(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buffer[8];
@@ -31,6 +39,8 @@ inline std::string Quote(const std::string& s) {
 
 inline std::string Number(double v) { return std::isfinite(v) ? FormatDouble(v) : "null"; }
 
-inline std::string Point(const Eigen::Vector2d& p) { return "[" + Number(p.x()) + ", " + Number(p.y()) + "]"; }
+inline std::string Point(const Eigen::Vector2d& p) {
+  return "[" + Number(p.x()) + ", " + Number(p.y()) + "]";
+}
 
 }  // namespace zenith::cli::json

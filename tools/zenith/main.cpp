@@ -18,7 +18,8 @@ void PrintOverview(std::ostream& out, const std::vector<zenith::cli::CommandSpec
     if (left.size() < 22) left.resize(22, ' ');
     out << left << c.summary << "\n";
   }
-  out << "\n`zenith COMMAND --help` describes one command; `zenith --version` prints the version.\n";
+  out << "\n`zenith COMMAND --help` describes one command; `zenith --version` prints the "
+         "version.\n";
 }
 
 }  // namespace
@@ -53,7 +54,8 @@ int main(int argc, char** argv) {
     if (is_group) {
       std::cerr << "zenith " << args[0] << ": expected a subcommand:";
       for (const auto& c : commands) {
-        if (c.name.rfind(args[0] + " ", 0) == 0) std::cerr << " " << c.name.substr(args[0].size() + 1);
+        if (c.name.rfind(args[0] + " ", 0) == 0)
+          std::cerr << " " << c.name.substr(args[0].size() + 1);
       }
       std::cerr << "\n";
     } else {

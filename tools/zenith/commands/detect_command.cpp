@@ -18,10 +18,12 @@ std::string DetectionJson(const detect::Detection& d) {
   std::ostringstream out;
   out << "{\"id\": " << d.id << ", \"center_px\": " << json::Point(d.center_px)
       << ", \"yaw_image_rad\": " << json::Number(d.yaw_image_rad) << ", \"dots_px\": [";
-  for (std::size_t i = 0; i < d.dots.size(); ++i) out << (i ? ", " : "") << json::Point(d.dots[i].center_px);
+  for (std::size_t i = 0; i < d.dots.size(); ++i)
+    out << (i ? ", " : "") << json::Point(d.dots[i].center_px);
   out << "], \"dot_cells\": [";
   for (std::size_t i = 0; i < d.dots.size(); ++i) out << (i ? ", " : "") << d.dots[i].cell;
-  out << "], \"pitch_px\": " << json::Number(d.pitch_px) << ", \"type\": " << json::Quote(d.type) << "}";
+  out << "], \"pitch_px\": " << json::Number(d.pitch_px) << ", \"type\": " << json::Quote(d.type)
+      << "}";
   return out.str();
 }
 
@@ -34,12 +36,14 @@ detect::Detector MakeDetectorFromArgs(const ParsedArgs& args) {
   if (const auto path = args.GetOptional("map")) map = LoadLandmarkMap(*path);
   if (map) {
     const LandmarkType* type = map->FindType(type_name);
-    if (!type) throw InputError(*args.GetOptional("map") + ": no landmark type '" + type_name + "'");
+    if (!type)
+      throw InputError(*args.GetOptional("map") + ": no landmark type '" + type_name + "'");
     detector.SetDefaultType(type_name, *type);
   } else if (type_name == "led08") {
     detector.SetDefaultType(type_name, LandmarkType{0.08, 0.01, false});
   } else if (type_name != "default") {
-    throw UsageError("--type " + type_name + ": without --map only 'default' and 'led08' are known");
+    throw UsageError("--type " + type_name +
+                     ": without --map only 'default' and 'led08' are known");
   }
   detector.SetMap(std::move(map));
   if (const auto calib = args.GetOptional("calib")) detector.SetCamera(LoadCameraInfo(*calib));
@@ -58,17 +62,22 @@ int RunDetect(const ParsedArgs& args) {
       const cv::Mat image = camera::ReadGreyImage(path);
       const auto start = std::chrono::steady_clock::now();
       const detect::DetectionResult result = detector.Detect(image);
-      const auto time_us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start).count();
+      const auto time_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                               std::chrono::steady_clock::now() - start)
+                               .count();
       if (as_json) {
         line << "{\"image\": " << json::Quote(path) << ", \"landmarks\": [";
-        for (std::size_t i = 0; i < result.landmarks.size(); ++i) line << (i ? ", " : "") << DetectionJson(result.landmarks[i]);
+        for (std::size_t i = 0; i < result.landmarks.size(); ++i)
+          line << (i ? ", " : "") << DetectionJson(result.landmarks[i]);
         line << "], \"unknown\": [";
-        for (std::size_t i = 0; i < result.unknown.size(); ++i) line << (i ? ", " : "") << DetectionJson(result.unknown[i]);
+        for (std::size_t i = 0; i < result.unknown.size(); ++i)
+          line << (i ? ", " : "") << DetectionJson(result.unknown[i]);
         line << "], \"pose\": null, \"time_us\": " << time_us << "}";
       } else {
         line << path << ": " << result.landmarks.size() << " landmark(s)";
         for (const auto& d : result.landmarks) {
-          line << "  id " << d.id << " at (" << json::Number(std::round(d.center_px.x() * 100) / 100) << ", "
+          line << "  id " << d.id << " at ("
+               << json::Number(std::round(d.center_px.x() * 100) / 100) << ", "
                << json::Number(std::round(d.center_px.y() * 100) / 100) << ") yaw "
                << json::Number(std::round(d.yaw_image_rad * 180 / M_PI * 100) / 100) << " deg";
         }
@@ -78,36 +87,45 @@ int RunDetect(const ParsedArgs& args) {
       std::cout << line.str() << "\n";
       if (args.Has("verbose")) {
         std::cerr << path << ": threshold " << result.threshold.level_dn << " DN (background "
-                  << result.threshold.background_dn << ", noise " << result.threshold.noise_dn << "), "
-                  << result.blob_count << " blobs, " << result.dot_count << " dot-like, " << result.group_count
-                  << " groups\n";
+                  << result.threshold.background_dn << ", noise " << result.threshold.noise_dn
+                  << "), " << result.blob_count << " blobs, " << result.dot_count << " dot-like, "
+                  << result.group_count << " groups\n";
         for (const auto& r : result.rejected) {
-          std::cerr << "  rejected candidate at (" << r.center_px.x() << ", " << r.center_px.y() << "): " << r.reason << "\n";
+          std::cerr << "  rejected candidate at (" << r.center_px.x() << ", " << r.center_px.y()
+                    << "): " << r.reason << "\n";
         }
       }
     } catch (const InputError& e) {
       ++failures;
       std::cerr << "zenith detect: " << e.what() << "\n";
-      if (as_json) std::cout << "{\"image\": " << json::Quote(path) << ", \"error\": " << json::Quote(e.what()) << "}\n";
+      if (as_json)
+        std::cout << "{\"image\": " << json::Quote(path) << ", \"error\": " << json::Quote(e.what())
+                  << "}\n";
     }
   }
   std::cout.flush();
-  if (failures) throw InputError(std::to_string(failures) + " of " + std::to_string(args.positionals().size()) + " images could not be processed");
+  if (failures)
+    throw InputError(std::to_string(failures) + " of " + std::to_string(args.positionals().size()) +
+                     " images could not be processed");
   return 0;
 }
 
 }  // namespace
 
 std::vector<CommandSpec> DetectCommands() {
-  return {{"detect", "find and decode landmarks in images", "IMAGE...", true,
-           {{"map", "MAP", "landmark map: only its IDs are landmarks, others are reported as unknown"},
-            {"calib", "CALIB", "ROS camera_info YAML: undistort before fitting grids"},
-            {"type", "NAME", "landmark type to decode with (default: default)"},
-            {"json", "", "JSON Lines on stdout, one object per image"},
-            {"verbose", "", "explain on stderr: threshold, blob counts, rejected candidates"}},
-           "Images: PNG, JPEG, PGM, TIFF; 8 or 16 bit; grey or colour. An image that cannot be\n"
-           "read is reported (and in --json gets an \"error\" object); the others are still processed.",
-           RunDetect}};
+  return {
+      {"detect",
+       "find and decode landmarks in images",
+       "IMAGE...",
+       true,
+       {{"map", "MAP", "landmark map: only its IDs are landmarks, others are reported as unknown"},
+        {"calib", "CALIB", "ROS camera_info YAML: undistort before fitting grids"},
+        {"type", "NAME", "landmark type to decode with (default: default)"},
+        {"json", "", "JSON Lines on stdout, one object per image"},
+        {"verbose", "", "explain on stderr: threshold, blob counts, rejected candidates"}},
+       "Images: PNG, JPEG, PGM, TIFF; 8 or 16 bit; grey or colour. An image that cannot be\n"
+       "read is reported (and in --json gets an \"error\" object); the others are still processed.",
+       RunDetect}};
 }
 
 }  // namespace zenith::cli

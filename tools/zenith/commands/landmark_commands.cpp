@@ -20,7 +20,8 @@ int RunIds(const ParsedArgs& args) {
   if (count < 1 || count > kValidIdCount) throw UsageError("--count: expected 1..4095");
   if (min_distance < 1 || min_distance > 12) throw UsageError("--min-distance: expected 1..12");
   if (min_weight < 1 || min_weight > 12) throw UsageError("--min-dots: expected 1..12");
-  const auto ids = SelectIds(static_cast<int>(count), static_cast<int>(min_distance), static_cast<int>(min_weight));
+  const auto ids = SelectIds(static_cast<int>(count), static_cast<int>(min_distance),
+                             static_cast<int>(min_weight));
   if (static_cast<long long>(ids.size()) < count) {
     throw InputError("only " + std::to_string(ids.size()) + " IDs have pairwise distance >= " +
                      std::to_string(min_distance) + " (asked for " + std::to_string(count) + ")");
@@ -39,11 +40,14 @@ std::string Extension(const std::string& path) {
 int RunPrint(const ParsedArgs& args) {
   std::vector<int> ids;
   for (const auto& text : args.positionals()) ids.push_back(static_cast<int>(ParseInt("ID", text)));
-  if (const auto id = args.GetOptional("id")) ids.insert(ids.begin(), static_cast<int>(ParseInt("--id", *id)));
+  if (const auto id = args.GetOptional("id"))
+    ids.insert(ids.begin(), static_cast<int>(ParseInt("--id", *id)));
   if (ids.empty()) throw UsageError("give --id N (or several IDs as arguments with --sheet)");
   for (int id : ids) {
     if (!IsValidId(id)) {
-      throw UsageError("ID " + std::to_string(id) + " is not a valid landmark ID (no corner bit 1, 8, 4096, 32768; at least one data bit)");
+      throw UsageError(
+          "ID " + std::to_string(id) +
+          " is not a valid landmark ID (no corner bit 1, 8, 4096, 32768; at least one data bit)");
     }
   }
   const std::string type_name = args.GetOr("type", "default");
@@ -56,7 +60,8 @@ int RunPrint(const ParsedArgs& args) {
   } else if (type_name == "led08") {
     type = LandmarkType{0.08, 0.01, false};
   } else if (type_name != "default") {
-    throw UsageError("--type " + type_name + ": without --map only 'default' and 'led08' are known");
+    throw UsageError("--type " + type_name +
+                     ": without --map only 'default' and 'led08' are known");
   }
   if (args.Has("mirrored")) type.mirrored = true;
   const std::string out = args.Get("out");
@@ -64,9 +69,12 @@ int RunPrint(const ParsedArgs& args) {
   std::vector<Drawing> pages;
   if (const auto sheet = args.GetOptional("sheet")) {
     Paper paper;
-    if (*sheet == "A4" || *sheet == "a4") paper = Paper::kA4;
-    else if (*sheet == "letter") paper = Paper::kLetter;
-    else throw UsageError("--sheet: expected A4 or letter");
+    if (*sheet == "A4" || *sheet == "a4")
+      paper = Paper::kA4;
+    else if (*sheet == "letter")
+      paper = Paper::kLetter;
+    else
+      throw UsageError("--sheet: expected A4 or letter");
     pages = DrawSheets(ids, type, type_name, paper);
   } else {
     if (ids.size() > 1) throw UsageError("several IDs need --sheet A4|letter");
@@ -77,15 +85,17 @@ int RunPrint(const ParsedArgs& args) {
   if (ext == "pdf") {
     WriteFileAtomic(out, DrawingsToPdf(pages));
   } else if (ext == "svg" || ext == "png") {
-    if (pages.size() > 1) throw UsageError(std::to_string(pages.size()) + " pages do not fit in one ." + ext + "; use .pdf");
+    if (pages.size() > 1)
+      throw UsageError(std::to_string(pages.size()) + " pages do not fit in one ." + ext +
+                       "; use .pdf");
     WriteFileAtomic(out, ext == "svg" ? DrawingToSvg(pages.front())
                                       : EncodePngWithDpi(DrawingToImage(pages.front(), dpi), dpi));
   } else {
     throw UsageError("--out: expected a .svg, .pdf or .png file name");
   }
-  std::cerr << "wrote " << out << " (" << ids.size() << " landmark" << (ids.size() > 1 ? "s" : "") << ", "
-            << pages.size() << " page" << (pages.size() > 1 ? "s" : "") << ", pitch " << type.pitch_m * 1000
-            << " mm, dot " << type.dot_diameter_m * 1000 << " mm)\n";
+  std::cerr << "wrote " << out << " (" << ids.size() << " landmark" << (ids.size() > 1 ? "s" : "")
+            << ", " << pages.size() << " page" << (pages.size() > 1 ? "s" : "") << ", pitch "
+            << type.pitch_m * 1000 << " mm, dot " << type.dot_diameter_m * 1000 << " mm)\n";
   return 0;
 }
 
@@ -93,14 +103,20 @@ int RunPrint(const ParsedArgs& args) {
 
 std::vector<CommandSpec> LandmarkCommands() {
   return {
-      {"landmark ids", "choose landmark IDs with a minimum Hamming distance", "", false,
+      {"landmark ids",
+       "choose landmark IDs with a minimum Hamming distance",
+       "",
+       false,
        {{"count", "N", "how many IDs", true},
         {"min-distance", "D", "minimum number of differing data dots (default 2)"},
         {"min-dots", "W", "minimum number of data dots per ID (default 1)"}},
        "With --min-distance 2 a single missed or spurious dot turns a landmark into an ID that\n"
        "is not in the installation, instead of into another landmark. Prints one ID a line.",
        RunIds},
-      {"landmark print", "draw landmarks at exact scale as SVG, PDF or PNG", "[ID...]", false,
+      {"landmark print",
+       "draw landmarks at exact scale as SVG, PDF or PNG",
+       "[ID...]",
+       false,
        {{"id", "N", "the landmark ID"},
         {"type", "T", "landmark type: default (50 mm pitch), led08, or one from --map"},
         {"map", "MAP", "take the landmark type from this map"},

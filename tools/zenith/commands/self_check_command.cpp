@@ -27,7 +27,8 @@ int RunSelfCheck(const ParsedArgs&) {
     round_trips += DecodePattern(EncodePattern(id, false), false).id == id &&
                    DecodePattern(EncodePattern(id, true), true).id == id;
   }
-  report(round_trips == kValidIdCount, "landmark codec: " + std::to_string(round_trips) + " of 4095 IDs round-trip");
+  report(round_trips == kValidIdCount,
+         "landmark codec: " + std::to_string(round_trips) + " of 4095 IDs round-trip");
 
   sim::GridSceneOptions scene_options;
   scene_options.size_x_m = 2.0;
@@ -45,7 +46,8 @@ int RunSelfCheck(const ParsedArgs&) {
   detector.SetMap(scene.map);
   const auto start = std::chrono::steady_clock::now();
   const detect::DetectionResult result = detector.Detect(frame.image);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   int correct = 0;
   double worst_px = 0.0;
   for (const auto& d : result.landmarks) {
@@ -56,10 +58,11 @@ int RunSelfCheck(const ParsedArgs&) {
       }
     }
   }
-  report(visible > 0 && correct == visible && result.landmarks.size() == static_cast<std::size_t>(correct),
+  report(visible > 0 && correct == visible &&
+             result.landmarks.size() == static_cast<std::size_t>(correct),
          "simulated frame: " + std::to_string(correct) + " of " + std::to_string(visible) +
-             " visible landmarks detected, worst centre error " + std::to_string(worst_px) + " px, " +
-             std::to_string(ms) + " ms");
+             " visible landmarks detected, worst centre error " + std::to_string(worst_px) +
+             " px, " + std::to_string(ms) + " ms");
   std::cout << (failed ? "self-check FAILED\n" : "self-check passed\n");
   return failed ? 1 : 0;
 }
@@ -67,8 +70,13 @@ int RunSelfCheck(const ParsedArgs&) {
 }  // namespace
 
 std::vector<CommandSpec> SelfCheckCommands() {
-  return {{"self-check", "check that codec, simulator and detector work on this machine", "", false, {},
-           "Renders a simulated ceiling, detects it back and compares with the ground truth.", RunSelfCheck}};
+  return {{"self-check",
+           "check that codec, simulator and detector work on this machine",
+           "",
+           false,
+           {},
+           "Renders a simulated ceiling, detects it back and compares with the ground truth.",
+           RunSelfCheck}};
 }
 
 }  // namespace zenith::cli

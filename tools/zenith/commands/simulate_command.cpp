@@ -15,13 +15,15 @@ namespace zenith::cli {
 
 namespace {
 
-std::vector<double> ParseList(const std::string& option, const std::string& text, std::size_t count) {
+std::vector<double> ParseList(const std::string& option, const std::string& text,
+                              std::size_t count) {
   std::vector<double> values;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) values.push_back(ParseDouble(option, item));
   if (values.size() != count) {
-    throw UsageError(option + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
+    throw UsageError(option + ": expected " + std::to_string(count) +
+                     " comma-separated numbers, got '" + text + "'");
   }
   return values;
 }
@@ -29,7 +31,8 @@ std::vector<double> ParseList(const std::string& option, const std::string& text
 int RunSimulate(const ParsedArgs& args) {
   sim::Scene scene;
   scene.map = LoadLandmarkMap(args.Get("map"));
-  const CameraModel camera = args.Has("calib") ? LoadCameraInfo(args.Get("calib")) : MakeIdealCamera(640, 480, 400.0);
+  const CameraModel camera =
+      args.Has("calib") ? LoadCameraInfo(args.Get("calib")) : MakeIdealCamera(640, 480, 400.0);
   const RobotConfig robot = args.Has("robot") ? LoadRobotConfig(args.Get("robot")) : RobotConfig{};
   const auto pose = ParseList("--pose", args.Get("pose"), 3);
   const auto tilt = ParseList("--tilt-deg", args.GetOr("tilt-deg", "0,0"), 2);
@@ -51,7 +54,8 @@ int RunSimulate(const ParsedArgs& args) {
   if (!options.IsValid(&why)) throw UsageError(why);
   const Eigen::Isometry3d T_world_base =
       MakeBasePose(pose[0], pose[1], pose[2], tilt[0] * M_PI / 180, tilt[1] * M_PI / 180);
-  const sim::RenderedFrame frame = sim::Render(scene, camera, T_world_base * robot.T_base_camera, options);
+  const sim::RenderedFrame frame =
+      sim::Render(scene, camera, T_world_base * robot.T_base_camera, options);
   const std::string out = args.Get("out");
   std::vector<unsigned char> bytes;
   const auto dot = out.find_last_of('.');
@@ -63,8 +67,10 @@ int RunSimulate(const ParsedArgs& args) {
   truth << "{\"image\": " << json::Quote(out) << ", \"landmarks\": [";
   for (std::size_t i = 0; i < frame.landmarks.size(); ++i) {
     const auto& l = frame.landmarks[i];
-    truth << (i ? ", " : "") << "{\"id\": " << l.id << ", \"center_px\": " << json::Point(l.center_px)
-          << ", \"yaw_image_rad\": " << json::Number(l.yaw_image_rad) << ", \"pitch_px\": " << json::Number(l.pitch_px)
+    truth << (i ? ", " : "") << "{\"id\": " << l.id
+          << ", \"center_px\": " << json::Point(l.center_px)
+          << ", \"yaw_image_rad\": " << json::Number(l.yaw_image_rad)
+          << ", \"pitch_px\": " << json::Number(l.pitch_px)
           << ", \"fully_visible\": " << (l.fully_visible ? "true" : "false") << "}";
   }
   truth << "]}";
@@ -75,22 +81,26 @@ int RunSimulate(const ParsedArgs& args) {
 }  // namespace
 
 std::vector<CommandSpec> SimulateCommands() {
-  return {{"simulate", "render a simulated ceiling camera image with ground truth", "", false,
-           {{"map", "MAP", "landmark map to render", true},
-            {"pose", "X,Y,YAW", "robot pose in the map frame (m, m, rad)", true},
-            {"out", "IMAGE", "output image (.png, .pgm, .tiff)", true},
-            {"calib", "CALIB", "camera (default: 640x480, f = 400 px, no distortion)"},
-            {"robot", "ROBOT", "robot file with the camera mount (default: camera at the base origin)"},
-            {"tilt-deg", "ROLL,PITCH", "tilt of the robot base in degrees (default 0,0)"},
-            {"noise-dn", "SIGMA", "read noise in DN (default 2)"},
-            {"blur-px", "SIGMA", "optical blur in pixels (default 0.6)"},
-            {"lamps", "", "add a fluorescent tube next to every landmark"},
-            {"sun", "N", "sunlight patches"},
-            {"specks", "N", "bright specks"},
-            {"bit-depth", "B", "8, 10, 12 or 16 (default 8)"},
-            {"seed", "S", "random seed (default 1)"}},
-           "Prints the ground truth (visible landmarks, their image centres and yaw) as one JSON line.",
-           RunSimulate}};
+  return {
+      {"simulate",
+       "render a simulated ceiling camera image with ground truth",
+       "",
+       false,
+       {{"map", "MAP", "landmark map to render", true},
+        {"pose", "X,Y,YAW", "robot pose in the map frame (m, m, rad)", true},
+        {"out", "IMAGE", "output image (.png, .pgm, .tiff)", true},
+        {"calib", "CALIB", "camera (default: 640x480, f = 400 px, no distortion)"},
+        {"robot", "ROBOT", "robot file with the camera mount (default: camera at the base origin)"},
+        {"tilt-deg", "ROLL,PITCH", "tilt of the robot base in degrees (default 0,0)"},
+        {"noise-dn", "SIGMA", "read noise in DN (default 2)"},
+        {"blur-px", "SIGMA", "optical blur in pixels (default 0.6)"},
+        {"lamps", "", "add a fluorescent tube next to every landmark"},
+        {"sun", "N", "sunlight patches"},
+        {"specks", "N", "bright specks"},
+        {"bit-depth", "B", "8, 10, 12 or 16 (default 8)"},
+        {"seed", "S", "random seed (default 1)"}},
+       "Prints the ground truth (visible landmarks, their image centres and yaw) as one JSON line.",
+       RunSimulate}};
 }
 
 }  // namespace zenith::cli

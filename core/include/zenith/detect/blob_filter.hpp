@@ -10,7 +10,7 @@
 namespace zenith::detect {
 
 struct BlobFilterOptions {
-  int min_area_px = 1;  // tiny dots may cross the threshold in one pixel; the cell check decides
+  int min_area_px = 1;     // tiny dots may cross the threshold in one pixel; the cell check decides
   int max_area_px = 2500;  // a dot of ~56 px diameter; lamps are larger
   // Shape tests apply from this area on; smaller blobs are too coarse to have a shape.
   int shape_min_area_px = 12;

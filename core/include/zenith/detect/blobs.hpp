@@ -50,6 +50,7 @@ struct BlobResult {
 
 // Pixels at or above their tile's level (see ThresholdResult) are bright; blob weights
 // are measured above the tile's background.
-BlobResult ExtractBlobs(const cv::Mat& image, const ThresholdResult& threshold, const BlobOptions& options);
+BlobResult ExtractBlobs(const cv::Mat& image, const ThresholdResult& threshold,
+                        const BlobOptions& options);
 
 }  // namespace zenith::detect

@@ -71,7 +71,7 @@ struct DetectorOptions {
 };
 
 struct DetectedDot {
-  int cell = 0;  // bit index x + 4y
+  int cell = 0;                                         // bit index x + 4y
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // image pixels, as captured
 };
 
@@ -79,9 +79,9 @@ struct Detection {
   int id = 0;
   std::string type;
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // grid centre, image pixels
-  double yaw_image_rad = 0.0;  // +X axis in the image, from +u towards +v
+  double yaw_image_rad = 0.0;                           // +X axis in the image, from +u towards +v
   double pitch_px = 0.0;
-  double rms_cells = 0.0;        // dot residual from the grid, in pitches
+  double rms_cells = 0.0;         // dot residual from the grid, in pitches
   std::vector<DetectedDot> dots;  // every dot, in bit order
 };
 
@@ -94,8 +94,8 @@ struct DetectionResult {
   };
   std::vector<Rejection> rejected;  // reference triples that did not make a landmark
   ThresholdResult threshold;
-  int blob_count = 0;     // before filtering
-  int dot_count = 0;      // after filtering
+  int blob_count = 0;  // before filtering
+  int dot_count = 0;   // after filtering
   int group_count = 0;
   bool overflow = false;  // too many bright runs: the frame was not searched
 };

@@ -32,18 +32,18 @@ struct GridOptions {
 
 enum class GridVerdict {
   kOk,
-  kDegenerate,      // no homography through the dots
-  kDotOffGrid,      // a dot near the landmark but in no cell
-  kCellConflict,    // two dots in one cell
-  kOutsideImage,    // a cell centre outside the image
-  kBadPattern,      // orientation cell lit or no data dot
+  kDegenerate,    // no homography through the dots
+  kDotOffGrid,    // a dot near the landmark but in no cell
+  kCellConflict,  // two dots in one cell
+  kOutsideImage,  // a cell centre outside the image
+  kBadPattern,    // orientation cell lit or no data dot
 };
 const char* ToString(GridVerdict verdict);
 
 struct GridFit {
   GridVerdict verdict = GridVerdict::kDegenerate;
-  std::uint16_t pattern = 0;           // bit k set when cell k holds a dot
-  std::array<int, 16> dot_of_cell{};   // index into points, -1 for empty cells
+  std::uint16_t pattern = 0;          // bit k set when cell k holds a dot
+  std::array<int, 16> dot_of_cell{};  // index into points, -1 for empty cells
   Eigen::Matrix3d H_image_grid = Eigen::Matrix3d::Identity();  // grid (x, y) -> image
   double pitch_px = 0.0;
   double rms_cells = 0.0;  // RMS distance of the dots from their cell centres, pitches
@@ -55,8 +55,7 @@ using InsideImageFn = std::function<bool(const Eigen::Vector2d& point, double ma
 // points: blob centroids in the geometry used for fitting (ideal pixels when a camera
 // model is known, raw pixels otherwise); flux: their summed brightness above background.
 GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
-                const std::vector<int>& group,
-                const ReferenceTriple& triple, const GridOptions& options,
-                const InsideImageFn& inside_image);
+                const std::vector<int>& group, const ReferenceTriple& triple,
+                const GridOptions& options, const InsideImageFn& inside_image);
 
 }  // namespace zenith::detect

@@ -41,11 +41,13 @@ struct ThresholdResult {
   double full_scale_dn = 255.0;
   int tile_px = 16;
   int tiles_x = 0, tiles_y = 0;
-  std::vector<int> tile_level_dn;        // row-major; pixels >= their tile's level are bright
+  std::vector<int> tile_level_dn;         // row-major; pixels >= their tile's level are bright
   std::vector<float> tile_background_dn;  // row-major
 
   int TileLevel(int u, int v) const { return tile_level_dn[(v / tile_px) * tiles_x + u / tile_px]; }
-  float TileBackground(int u, int v) const { return tile_background_dn[(v / tile_px) * tiles_x + u / tile_px]; }
+  float TileBackground(int u, int v) const {
+    return tile_background_dn[(v / tile_px) * tiles_x + u / tile_px];
+  }
 };
 
 // image: CV_8UC1 or CV_16UC1 (16-bit full scale taken as the image's maximum-bit range,

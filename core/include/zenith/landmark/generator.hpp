@@ -14,10 +14,17 @@
 namespace zenith {
 
 struct Drawing {
-  struct Circle { double cx_m, cy_m, r_m; };
-  struct Text { double x_m, y_m, size_m; std::string text; };
-  struct Line { double x0_m, y0_m, x1_m, y1_m, width_m; };
-  double width_m = 0.0;   // page or label size; origin top-left, y down
+  struct Circle {
+    double cx_m, cy_m, r_m;
+  };
+  struct Text {
+    double x_m, y_m, size_m;
+    std::string text;
+  };
+  struct Line {
+    double x0_m, y0_m, x1_m, y1_m, width_m;
+  };
+  double width_m = 0.0;  // page or label size; origin top-left, y down
   double height_m = 0.0;
   std::vector<Circle> circles;  // filled black
   std::vector<Text> texts;

@@ -37,9 +37,9 @@ struct RenderOptions {
   double electrons_per_dn = 0.0;
   int bit_depth = 8;  // 8 gives CV_8UC1; 10, 12 or 16 give CV_16UC1
   // Image-space clutter.
-  int sun_patches = 0;           // soft bright patches of sunlight
-  double sun_level_dn = 70.0;    // their plateau above background
-  int specks = 0;                // small bright specks (glints, hot pixels)
+  int sun_patches = 0;         // soft bright patches of sunlight
+  double sun_level_dn = 70.0;  // their plateau above background
+  int specks = 0;              // small bright specks (glints, hot pixels)
   double speck_level_dn = 180.0;
   std::uint64_t seed = 1;  // same seed, same image
 
@@ -47,7 +47,7 @@ struct RenderOptions {
 };
 
 struct DotTruth {
-  int cell = 0;                                   // bit index x + 4y
+  int cell = 0;                                         // bit index x + 4y
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // projected dot centre
   bool in_image = false;
 };
@@ -58,10 +58,11 @@ struct LandmarkTruth {
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // projected grid centre
   double yaw_image_rad = 0.0;  // angle of +X in the image, from +u towards +v
   double pitch_px = 0.0;       // mean image distance of neighbouring cells
-  bool fully_visible = false;  // every cell inside the image (with its dot and blur), none under a lamp
-  bool occluded = false;       // a lamp's light covers or touches a cell
-  bool partly_visible = false; // some dot inside the image, but not all cells
-  std::vector<DotTruth> dots;  // the dots the landmark carries, in bit order
+  bool fully_visible =
+      false;              // every cell inside the image (with its dot and blur), none under a lamp
+  bool occluded = false;  // a lamp's light covers or touches a cell
+  bool partly_visible = false;               // some dot inside the image, but not all cells
+  std::vector<DotTruth> dots;                // the dots the landmark carries, in bit order
   std::array<Eigen::Vector2d, 16> cells_px;  // projected centre of every cell
   double dot_radius_px = 0.0;
 };
