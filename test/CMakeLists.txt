@@ -42,3 +42,6 @@ target_link_libraries(detect_bench PRIVATE zenith::core benchmark::benchmark Pkg
 zenith_target_defaults(detect_bench)
 add_test(NAME detect_bench_smoke COMMAND detect_bench --benchmark_min_time=0.01)
 set_tests_properties(detect_bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+
+add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:zenith> ${PROJECT_SOURCE_DIR}/config)
+set_tests_properties(cli_end_to_end PROPERTIES LABELS integration TIMEOUT 120)

@@ -1,4 +1,5 @@
 #include <chrono>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -8,6 +9,9 @@
 namespace zenith::camera {
 
 cv::Mat ReadGreyImage(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error))
+    throw InputError(path + ": no such image file");
   cv::Mat image;
   try {
     image = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);

@@ -17,4 +17,10 @@ bool LandmarkType::IsValid(std::string* why) const {
   return true;
 }
 
+std::optional<LandmarkType> BuiltInLandmarkType(const std::string& name) {
+  if (name == "default") return LandmarkType{};
+  if (name == "led08") return LandmarkType{0.08, 0.01, false};
+  return std::nullopt;
+}
+
 }  // namespace zenith

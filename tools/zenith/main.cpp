@@ -2,6 +2,7 @@
 // Exit status: 0 success, 1 runtime error (bad file, bad data), 2 usage error.
 #include <exception>
 #include <iostream>
+#include <opencv2/core/utils/logger.hpp>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,8 @@ void PrintOverview(std::ostream& out, const std::vector<zenith::cli::CommandSpec
 
 int main(int argc, char** argv) {
   using namespace zenith::cli;
+  // Errors reach the user as one line each from zenith itself, not as OpenCV's log.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   const std::vector<CommandSpec> commands = AllCommands();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {

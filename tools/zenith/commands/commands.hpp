@@ -13,6 +13,10 @@ std::vector<CommandSpec> DetectCommands();
 std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SelfCheckCommands();
 
+// The landmark type named by --type (default "default"): from `map` when given, else a
+// built-in type. Throws InputError / UsageError naming the type.
+LandmarkType LandmarkTypeFromArgs(const ParsedArgs& args, const LandmarkMap* map);
+
 // A detector configured from --map, --calib and --type.
 detect::Detector MakeDetectorFromArgs(const ParsedArgs& args);
 

@@ -29,22 +29,25 @@ std::string DetectionJson(const detect::Detection& d) {
 
 }  // namespace
 
+LandmarkType LandmarkTypeFromArgs(const ParsedArgs& args, const LandmarkMap* map) {
+  const std::string name = args.GetOr("type", "default");
+  if (map) {
+    const LandmarkType* type = map->FindType(name);
+    if (!type) throw InputError(args.Get("map") + ": no landmark type '" + name + "'");
+    return *type;
+  }
+  const auto type = BuiltInLandmarkType(name);
+  if (!type)
+    throw UsageError("--type " + name + ": without --map only 'default' and 'led08' are known");
+  return *type;
+}
+
 detect::Detector MakeDetectorFromArgs(const ParsedArgs& args) {
   detect::Detector detector;
-  const std::string type_name = args.GetOr("type", "default");
   std::optional<LandmarkMap> map;
   if (const auto path = args.GetOptional("map")) map = LoadLandmarkMap(*path);
-  if (map) {
-    const LandmarkType* type = map->FindType(type_name);
-    if (!type)
-      throw InputError(*args.GetOptional("map") + ": no landmark type '" + type_name + "'");
-    detector.SetDefaultType(type_name, *type);
-  } else if (type_name == "led08") {
-    detector.SetDefaultType(type_name, LandmarkType{0.08, 0.01, false});
-  } else if (type_name != "default") {
-    throw UsageError("--type " + type_name +
-                     ": without --map only 'default' and 'led08' are known");
-  }
+  detector.SetDefaultType(args.GetOr("type", "default"),
+                          LandmarkTypeFromArgs(args, map ? &*map : nullptr));
   detector.SetMap(std::move(map));
   if (const auto calib = args.GetOptional("calib")) detector.SetCamera(LoadCameraInfo(*calib));
   return detector;

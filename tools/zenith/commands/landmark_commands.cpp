@@ -51,18 +51,9 @@ int RunPrint(const ParsedArgs& args) {
     }
   }
   const std::string type_name = args.GetOr("type", "default");
-  LandmarkType type;
-  if (const auto map_path = args.GetOptional("map")) {
-    const LandmarkMap map = LoadLandmarkMap(*map_path);
-    const LandmarkType* found = map.FindType(type_name);
-    if (!found) throw InputError(*map_path + ": no landmark type '" + type_name + "'");
-    type = *found;
-  } else if (type_name == "led08") {
-    type = LandmarkType{0.08, 0.01, false};
-  } else if (type_name != "default") {
-    throw UsageError("--type " + type_name +
-                     ": without --map only 'default' and 'led08' are known");
-  }
+  std::optional<LandmarkMap> map;
+  if (const auto path = args.GetOptional("map")) map = LoadLandmarkMap(*path);
+  LandmarkType type = LandmarkTypeFromArgs(args, map ? &*map : nullptr);
   if (args.Has("mirrored")) type.mirrored = true;
   const std::string out = args.Get("out");
   const std::string ext = Extension(out);

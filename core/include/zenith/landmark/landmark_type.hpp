@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 
 #include "zenith/landmark/codec.hpp"
@@ -24,5 +25,9 @@ struct LandmarkType {
     return {(c.x - 1.5) * pitch_m, (c.y - 1.5) * pitch_m, 0.0};
   }
 };
+
+// Types known without a map: "default" (printed sheet, 50 mm pitch, 20 mm dots) and
+// "led08" (LED boards, 80 mm pitch, 10 mm LEDs). nullopt for any other name.
+std::optional<LandmarkType> BuiltInLandmarkType(const std::string& name);
 
 }  // namespace zenith

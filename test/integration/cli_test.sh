@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The zenith command line as a user runs it: help, version, exit codes, and a simulated
+# frame detected back through the JSON Lines output.
+set -u
+zenith="$1"; config="$2"
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+fail=0
+check() {  # check EXPECTED_STATUS DESCRIPTION COMMAND...
+  local want=$1 what=$2; shift 2
+  "$@" >"$work/out" 2>"$work/err"; local got=$?
+  if [ "$got" -ne "$want" ]; then echo "FAIL: $what: exit $got, expected $want"; cat "$work/err"; fail=1; else echo "ok: $what"; fi
+}
+check 0 "--version" "$zenith" --version
+for c in detect simulate self-check "landmark ids" "landmark print"; do
+  # shellcheck disable=SC2086
+  check 0 "$c --help" "$zenith" $c --help
+done
+check 2 "unknown command" "$zenith" frobnicate
+check 2 "unknown option" "$zenith" detect --frob x.png
+check 2 "missing value" "$zenith" landmark ids --count
+check 2 "invalid ID" "$zenith" landmark print --id 531 --out "$work/x.svg"
+check 1 "missing image" "$zenith" detect "$work/none.png"
+[ "$(wc -l < "$work/err")" -eq 2 ] || { echo "FAIL: error is not one line per image plus a summary"; fail=1; }
+check 1 "malformed map" "$zenith" detect --map "$config/robots/default.yaml" "$work/none.png"
+grep -q "missing key 'format'" "$work/err" || { echo "FAIL: malformed map error does not name the key"; fail=1; }
+check 0 "landmark ids" "$zenith" landmark ids --count 5 --min-distance 2
+[ "$(wc -l < "$work/out")" -eq 5 ] || { echo "FAIL: expected 5 IDs"; fail=1; }
+check 0 "landmark print pdf" "$zenith" landmark print --id 530 --out "$work/l.pdf"
+head -c 8 "$work/l.pdf" | grep -q "%PDF" || { echo "FAIL: not a PDF"; fail=1; }
+check 0 "simulate" "$zenith" simulate --map "$config/maps/example.yaml" --pose 0.75,0,0.2 --out "$work/f.png"
+check 0 "detect --json" "$zenith" detect --json --map "$config/maps/example.yaml" "$work/f.png"
+grep -q '"id": 530' "$work/out" && grep -q '"id": 1094' "$work/out" || { echo "FAIL: landmarks 530 and 1094 not detected"; cat "$work/out"; fail=1; }
+check 0 "self-check" "$zenith" self-check
+exit $fail
