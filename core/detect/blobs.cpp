@@ -89,13 +89,17 @@ class Levels {
   Levels(const ThresholdResult& t, int cols) : t_(&t), level_(cols), background_(cols) {}
   Levels(int level, float background, int cols)
       : level_(cols, level), background_(cols, background) {}
-  // Prepares row v; returns whether the row's levels changed.
+  // Prepares the levels of row v (they change once per tile row).
   void Row(int v) {
     if (!t_ || v / t_->tile_px == tile_row_) return;
     tile_row_ = v / t_->tile_px;
-    for (int u = 0; u < static_cast<int>(level_.size()); ++u) {
-      level_[u] = t_->TileLevel(u, v);
-      background_[u] = t_->TileBackground(u, v);
+    const int tile = t_->tile_px, cols = static_cast<int>(level_.size());
+    for (int tx = 0; tx < t_->tiles_x; ++tx) {
+      const int i = tile_row_ * t_->tiles_x + tx;
+      const int end = std::min(cols, (tx + 1) * tile);
+      std::fill(level_.begin() + tx * tile, level_.begin() + end, t_->tile_level_dn[i]);
+      std::fill(background_.begin() + tx * tile, background_.begin() + end,
+                t_->tile_background_dn[i]);
     }
   }
   int tile_px() const { return t_ ? t_->tile_px : 1 << 20; }
@@ -249,11 +253,31 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
   const double full_scale_dn = threshold.full_scale_dn;
   Levels levels(threshold, image.cols);
   std::vector<Run> runs;
-  for (int v = 0; v < image.rows; ++v) {
-    if (!ScanSpan<T>(image, v, 0, image.cols, levels, options.max_runs, runs)) {
-      result.overflow = true;
-      result.runs = static_cast<int>(runs.size());
-      return result;
+  // Only active tiles hold pixels at or above the global level; inactive ones are skipped.
+  std::vector<std::pair<int, int>> spans;  // column ranges of consecutive active tiles
+  const int tile = threshold.tile_px;
+  for (int ty = 0; ty < threshold.tiles_y; ++ty) {
+    spans.clear();
+    const std::uint8_t* active = threshold.tile_active.data() + ty * threshold.tiles_x;
+    for (int tx = 0; tx < threshold.tiles_x;) {
+      if (!active[tx]) {
+        ++tx;
+        continue;
+      }
+      int end = tx;
+      while (end < threshold.tiles_x && active[end]) ++end;
+      spans.emplace_back(tx * tile, std::min(image.cols, end * tile));
+      tx = end;
+    }
+    if (spans.empty()) continue;
+    for (int v = ty * tile; v < std::min(image.rows, (ty + 1) * tile); ++v) {
+      for (const auto& [u0, u1] : spans) {
+        if (!ScanSpan<T>(image, v, u0, u1, levels, options.max_runs, runs)) {
+          result.overflow = true;
+          result.runs = static_cast<int>(runs.size());
+          return result;
+        }
+      }
     }
   }
   result.runs = static_cast<int>(runs.size());

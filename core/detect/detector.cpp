@@ -25,8 +25,11 @@ bool CentroidOptions::IsValid(std::string* why) const {
 
 bool CellCheckOptions::IsValid(std::string* why) const {
   if (!(absent_fraction >= 0.0 && absent_fraction < present_fraction && present_fraction <= 1.0 &&
-        max_fraction >= 1.0 && between_fraction > 0.0)) {
-    if (why) *why = "cells: need 0 <= absent_fraction < present_fraction <= 1 <= max_fraction";
+        max_fraction >= 1.0 && between_fraction > 0.0 && window_pitch_fraction > 0.0 &&
+        window_pitch_fraction <= 0.5)) {
+    if (why)
+      *why =
+          "need 0 <= absent_fraction < present_fraction <= 1 <= max_fraction, window in (0, 0.5]";
     return false;
   }
   return true;
@@ -69,8 +72,7 @@ struct Spot {
 // pixels by their positive excess only.
 template <typename T>
 Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int iterations,
-                 bool recentre) {
-  std::vector<double> ring;
+                 std::vector<int>& ring, bool recentre) {
   Spot spot{c, 0.0};
   for (int it = 0; it < iterations; ++it) {
     const double outer = radius + 1.5;
@@ -78,12 +80,14 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int ite
     const int u1 = std::min(image.cols - 1, static_cast<int>(std::ceil(c.x() + outer)));
     const int v0 = std::max(0, static_cast<int>(std::floor(c.y() - outer)));
     const int v1 = std::min(image.rows - 1, static_cast<int>(std::ceil(c.y() + outer)));
+    const double r2_in = radius * radius, r2_out = outer * outer;
     ring.clear();
     for (int v = v0; v <= v1; ++v) {
       const T* row = image.ptr<T>(v);
+      const double dv2 = (v - c.y()) * (v - c.y());
       for (int u = u0; u <= u1; ++u) {
-        const double r = std::hypot(u - c.x(), v - c.y());
-        if (r > radius && r <= outer) ring.push_back(row[u]);
+        const double r2 = (u - c.x()) * (u - c.x()) + dv2;
+        if (r2 > r2_in && r2 <= r2_out) ring.push_back(row[u]);
       }
     }
     if (ring.empty()) return spot;
@@ -92,8 +96,9 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int ite
     double w = 0, wu = 0, wv = 0, signed_flux = 0;
     for (int v = v0; v <= v1; ++v) {
       const T* row = image.ptr<T>(v);
+      const double dv2 = (v - c.y()) * (v - c.y());
       for (int u = u0; u <= u1; ++u) {
-        if (std::hypot(u - c.x(), v - c.y()) > radius) continue;
+        if ((u - c.x()) * (u - c.x()) + dv2 > r2_in) continue;
         signed_flux += row[u] - background;
         const double weight = std::max(0.0, row[u] - background);
         w += weight;
@@ -114,11 +119,12 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int ite
   return spot;
 }
 
+// `ring` is scratch space, reused between calls.
 Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, double radius, int iterations,
-             bool recentre) {
+             std::vector<int>& ring, bool recentre) {
   return image.depth() == CV_8U
-             ? MeasureSpot<std::uint8_t>(image, c, radius, iterations, recentre)
-             : MeasureSpot<std::uint16_t>(image, c, radius, iterations, recentre);
+             ? MeasureSpot<std::uint8_t>(image, c, radius, iterations, ring, recentre)
+             : MeasureSpot<std::uint16_t>(image, c, radius, iterations, ring, recentre);
 }
 
 }  // namespace
@@ -173,6 +179,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     bool known = false;
   };
   std::vector<Accepted> accepted;
+  std::vector<int> ring;  // scratch for the spot measurements
   for (const auto& group : groups) {
     for (const ReferenceTriple& triple : FindReferenceTriples(points, group, options_.reference)) {
       Accepted a;
@@ -182,14 +189,14 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         continue;
       }
       // Every cell from the image: flux at the predicted centre against the references'.
-      const double window = std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
+      const double window = std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px);
       std::array<double, 16> cell_flux{};
       for (int k = 0; k < kCellCount; ++k) {
         const Cell c = CellOfBit(k);
         a.cell_px[k] = a.fit.dot_of_cell[k] >= 0
                            ? raw[a.fit.dot_of_cell[k]]
                            : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
-        cell_flux[k] = Measure(image, a.cell_px[k], window, 1, false).flux;
+        cell_flux[k] = Measure(image, a.cell_px[k], window, 1, ring, false).flux;
       }
       double ref[3] = {cell_flux[0], cell_flux[3], cell_flux[15]};
       std::sort(ref, ref + 3);
@@ -210,7 +217,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         for (int x = 0; x < 3 && !problem; ++x) {
           const Eigen::Vector2d p =
               to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
-          if (Measure(image, p, between_window, 1, false).flux >
+          if (Measure(image, p, between_window, 1, ring, false).flux >
               options_.cells.between_fraction * ref[1]) {
             problem = "light between the cells";
           }
@@ -296,7 +303,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                 ? radius_cap
                 : std::max(1.5, std::min(radius_cap,
                                          0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
-        c = Measure(image, c, radius, options_.centroid.iterations, true).center_px;
+        c = Measure(image, c, radius, options_.centroid.iterations, ring, true).center_px;
       }
       d.dots.push_back({k, c});
       const Cell cell = CellOfBit(k);

@@ -100,8 +100,8 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
   Eigen::Matrix3d H;
   H << ex.x(), ey.x(), A.x(), ex.y(), ey.y(), A.y(), 0, 0, 1;
   if (std::abs(H.determinant()) < 1e-9) return fit;
-  // Affine guess from the references, then up to two homography refinements through
-  // every dot found, each followed by a fresh assignment.
+  // Affine guess from the references, then up to two least-squares affine refinements
+  // through every dot found, each followed by a fresh assignment.
   for (int round = 0; round < 3; ++round) {
     fit.verdict = Assign(points, group, H, o, fit);
     if (fit.verdict != GridVerdict::kOk) return fit;
@@ -113,7 +113,9 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
       grid.emplace_back(c.x, c.y);
       image.push_back(points[fit.dot_of_cell[k]]);
     }
-    const auto refined = FitProjectiveOrAffine(grid, image);
+    // Affine is enough to assign dots to cells (tilt is small); the detector fits the
+    // homography once for the landmark it accepts.
+    const auto refined = FitAffine(grid, image);
     if (!refined) break;
     H = *refined;
   }

@@ -65,12 +65,16 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
           t.c = neighbours[i].index;
         }
         t.score = leg_error + std::abs(cos_angle);
+        t.leg_px = mean;
         triples.push_back(t);
       }
     }
   }
-  std::sort(triples.begin(), triples.end(),
-            [](const ReferenceTriple& x, const ReferenceTriple& y) { return x.score < y.score; });
+  // Largest first: the references span the whole landmark, so they come before the
+  // smaller right triangles that any grid of dots contains.
+  std::sort(triples.begin(), triples.end(), [](const ReferenceTriple& x, const ReferenceTriple& y) {
+    return x.leg_px != y.leg_px ? x.leg_px > y.leg_px : x.score < y.score;
+  });
   return triples;
 }
 

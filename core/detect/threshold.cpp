@@ -1,10 +1,15 @@
-// Stage 1: per-tile threshold levels from subsampled tile statistics.
+// Stage 1: global level from a sparse histogram, SIMD tile maxima, local levels for the
+// active tiles.
 #include "zenith/detect/threshold.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace zenith::detect {
 
@@ -15,11 +20,13 @@ bool ThresholdOptions::IsValid(std::string* why) const {
   };
   if (!std::isfinite(fixed_level_dn) || fixed_level_dn < 1)
     return fail("fixed_level_dn must be >= 1");
-  if (!(min_contrast_fraction > 0.0 && min_contrast_fraction < 1.0))
+  if (!(min_contrast_fraction > 0.0 && min_contrast_fraction < 1.0)) {
     return fail("min_contrast_fraction must be in (0, 1)");
+  }
   if (!(noise_k >= 0.0)) return fail("noise_k must be >= 0");
-  if (tile_px < 16 || tile_px % 16 != 0 || tile_px > 256)
+  if (tile_px < 16 || tile_px % 16 != 0 || tile_px > 256) {
     return fail("tile_px must be a multiple of 16 in 16..256");
+  }
   if (sample_stride < 1 || sample_stride > tile_px)
     return fail("sample_stride must be in 1..tile_px");
   return true;
@@ -27,99 +34,181 @@ bool ThresholdOptions::IsValid(std::string* why) const {
 
 namespace {
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
+// Maximum of every tile in one pass over the image: for each 16-byte column chunk of a
+// tile row, the element-wise maximum over the tile's rows, then one horizontal maximum.
 template <typename T>
-void TileStatistics(const cv::Mat& image, int tile, int stride, int tiles_x, int tiles_y,
-                    std::vector<double>& low, std::vector<double>& spread, int* max_value) {
-  std::vector<int> samples;
+void TileMaxima(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
+                std::vector<int>& tile_max) {
+  tile_max.assign(static_cast<std::size_t>(tiles_x) * tiles_y, 0);
+  constexpr int kLanes = 16 / sizeof(T);
+  const int chunks = image.cols / kLanes;  // whole SIMD chunks per row
   for (int ty = 0; ty < tiles_y; ++ty) {
-    for (int tx = 0; tx < tiles_x; ++tx) {
-      samples.clear();
-      const int v_end = std::min(image.rows, (ty + 1) * tile),
-                u_end = std::min(image.cols, (tx + 1) * tile);
-      for (int v = ty * tile + stride / 2; v < v_end; v += stride) {
-        const T* row = image.ptr<T>(v);
-        for (int u = tx * tile + stride / 2; u < u_end; u += stride) samples.push_back(row[u]);
+    const int v0 = ty * tile, v_end = std::min(image.rows, (ty + 1) * tile);
+    int* row_max = tile_max.data() + ty * tiles_x;
+    int c = 0;
+#if defined(__SSE2__)
+    alignas(16) T lanes[kLanes];
+    for (; c < chunks; ++c) {
+      __m128i m = _mm_setzero_si128();
+      for (int v = v0; v < v_end; ++v) {
+        const __m128i x =
+            _mm_loadu_si128(reinterpret_cast<const __m128i*>(image.ptr<T>(v) + c * kLanes));
+        if constexpr (sizeof(T) == 1) {
+          m = _mm_max_epu8(m, x);
+        } else {  // SSE2 has no max_epu16: max(a, b) = (a -sat b) + b
+          m = _mm_add_epi16(_mm_subs_epu16(x, m), m);
+        }
       }
-      if (samples.empty()) samples.push_back(image.ptr<T>(ty * tile)[tx * tile]);
-      // The median as the background (it follows the slope of a sunlight patch), its
-      // distance to the 25th percentile as the noise spread (0.674 sigma for Gaussian noise).
-      const auto quarter = samples.begin() + samples.size() / 4,
-                 half = samples.begin() + samples.size() / 2;
-      std::nth_element(samples.begin(), half, samples.end());
-      std::nth_element(samples.begin(), quarter, half);
-      low[ty * tiles_x + tx] = *half;
-      spread[ty * tiles_x + tx] = *half - *quarter;
-      for (int s : samples) *max_value = std::max(*max_value, s);
+      // Horizontal maximum: fold the halves together until one lane holds it.
+      for (int shift = 8; shift >= static_cast<int>(sizeof(T)); shift /= 2) {
+        const __m128i folded = shift == 8   ? _mm_srli_si128(m, 8)
+                               : shift == 4 ? _mm_srli_si128(m, 4)
+                               : shift == 2 ? _mm_srli_si128(m, 2)
+                                            : _mm_srli_si128(m, 1);
+        if constexpr (sizeof(T) == 1) {
+          m = _mm_max_epu8(m, folded);
+        } else {
+          m = _mm_add_epi16(_mm_subs_epu16(folded, m), m);
+        }
+      }
+      _mm_store_si128(reinterpret_cast<__m128i*>(lanes), m);
+      const int best = lanes[0];
+      int& slot = row_max[c * kLanes / tile];
+      slot = std::max(slot, best);
+    }
+#endif
+    for (int v = v0; v < v_end; ++v) {
+      const T* row = image.ptr<T>(v);
+      for (int u = c * kLanes; u < image.cols; ++u) {
+        int& slot = row_max[u / tile];
+        slot = std::max<int>(slot, row[u]);
+      }
     }
   }
 }
 
-}  // namespace
+template <typename T>
+double TileMedian(const cv::Mat& image, int tx, int ty, int tile, int stride) {
+  std::array<int, 64> samples{};  // tile_px <= 256 and stride >= tile/8 is not assumed:
+  int n = 0;                      // keep at most 64 evenly spread samples
+  const int v_end = std::min(image.rows, (ty + 1) * tile),
+            u_end = std::min(image.cols, (tx + 1) * tile);
+  const int step = std::max(stride, tile / 8);
+  for (int v = ty * tile + step / 2; v < v_end && n < 64; v += step) {
+    const T* row = image.ptr<T>(v);
+    for (int u = tx * tile + step / 2; u < u_end && n < 64; u += step) {
+      // Insertion into the sorted prefix.
+      int value = row[u], i = n++;
+      while (i > 0 && samples[i - 1] > value) {
+        samples[i] = samples[i - 1];
+        --i;
+      }
+      samples[i] = value;
+    }
+  }
+  if (n == 0) return image.ptr<T>(ty * tile)[tx * tile];
+  return samples[n / 2];
+}
 
-ThresholdResult ComputeThreshold(const cv::Mat& image, const ThresholdOptions& options) {
+template <typename T>
+ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   ThresholdResult result;
   const int tile = options.tile_px;
   result.tile_px = tile;
   result.tiles_x = std::max(1, (image.cols + tile - 1) / tile);
   result.tiles_y = std::max(1, (image.rows + tile - 1) / tile);
   const int n = result.tiles_x * result.tiles_y;
-  const bool is16 = image.depth() == CV_16U;
-  std::vector<double> low(n, 0.0), spread(n, 0.0);
-  int max_value = 0;
-  if (!image.empty()) {
-    if (is16) {
-      TileStatistics<std::uint16_t>(image, tile, options.sample_stride, result.tiles_x,
-                                    result.tiles_y, low, spread, &max_value);
-    } else {
-      TileStatistics<std::uint8_t>(image, tile, options.sample_stride, result.tiles_x,
-                                   result.tiles_y, low, spread, &max_value);
+  const bool is16 = sizeof(T) == 2;
+
+  // Global statistics from a sparse subsample.
+  const int shift = is16 ? 4 : 0;
+  std::vector<int> histogram(is16 ? 4096 : 256, 0);
+  long long total = 0;
+  int max_sample = 0;
+  const int s = 2 * options.sample_stride;
+  for (int v = s / 2; v < image.rows; v += s) {
+    const T* row = image.ptr<T>(v);
+    for (int u = s / 2; u < image.cols; u += s) {
+      ++histogram[row[u] >> shift];
+      max_sample = std::max<int>(max_sample, row[u]);
+      ++total;
     }
   }
-  result.full_scale_dn = !is16               ? 255.0
-                         : max_value <= 1023 ? 1023.0
-                         : max_value <= 4095 ? 4095.0
-                                             : 65535.0;
-  // Median of the 3 x 3 tiles around each tile.
-  result.tile_background_dn.resize(n);
-  std::array<double, 9> window{};
+  if (total == 0 && !image.empty()) {
+    ++histogram[image.ptr<T>(0)[0] >> shift];
+    total = 1;
+  }
+  long long cumulative = 0;
+  int median_bin = 0;
+  for (; median_bin < static_cast<int>(histogram.size()) - 1; ++median_bin) {
+    cumulative += histogram[median_bin];
+    if (2 * cumulative >= total) break;
+  }
+  long long inside = histogram[median_bin];
+  int r = 0;
+  while (2 * inside < total && r < static_cast<int>(histogram.size())) {
+    ++r;
+    if (median_bin - r >= 0) inside += histogram[median_bin - r];
+    if (median_bin + r < static_cast<int>(histogram.size())) inside += histogram[median_bin + r];
+  }
+  const double bin = is16 ? 16.0 : 1.0;
+  result.background_dn = (median_bin + (is16 ? 0.5 : 0.0)) * bin;
+  // Quantisation makes the MAD of clean 8-bit noise 0 or 1 DN: at least half a DN.
+  result.noise_dn = 1.4826 * std::max(0.5, static_cast<double>(r)) * bin;
+  result.full_scale_dn = !is16                ? 255.0
+                         : max_sample <= 1023 ? 1023.0
+                         : max_sample <= 4095 ? 4095.0
+                                              : 65535.0;
+  const double contrast = std::max(options.min_contrast_fraction * result.full_scale_dn,
+                                   options.noise_k * result.noise_dn);
+  const bool fixed = options.mode == ThresholdOptions::Mode::kFixed;
+  result.level_dn =
+      std::clamp(fixed ? options.fixed_level_dn : std::ceil(result.background_dn + contrast), 1.0,
+                 result.full_scale_dn);
+
+  std::vector<int> tile_max;
+  TileMaxima<T>(image, tile, result.tiles_x, result.tiles_y, tile_max);
+  result.tile_active.assign(n, 0);
+  result.tile_level_dn.assign(n, static_cast<int>(result.level_dn));
+  result.tile_background_dn.assign(n, static_cast<float>(result.background_dn));
+  std::vector<double> median(n, -1.0);  // computed on demand
+  const auto tile_median = [&](int tx, int ty) {
+    double& m = median[ty * result.tiles_x + tx];
+    if (m < 0) m = TileMedian<T>(image, tx, ty, tile, options.sample_stride);
+    return m;
+  };
   for (int ty = 0; ty < result.tiles_y; ++ty) {
     for (int tx = 0; tx < result.tiles_x; ++tx) {
+      const int i = ty * result.tiles_x + tx;
+      if (tile_max[i] < result.level_dn) continue;
+      result.tile_active[i] = 1;
+      if (fixed) continue;
+      std::array<double, 9> window{};
       int count = 0;
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = tx + dx, y = ty + dy;
           if (x >= 0 && y >= 0 && x < result.tiles_x && y < result.tiles_y)
-            window[count++] = low[y * result.tiles_x + x];
+            window[count++] = tile_median(x, y);
         }
       }
       std::nth_element(window.begin(), window.begin() + count / 2, window.begin() + count);
-      result.tile_background_dn[ty * result.tiles_x + tx] = static_cast<float>(window[count / 2]);
+      const double background = window[count / 2];
+      result.tile_background_dn[i] = static_cast<float>(background);
+      // Never below the global level; saturated pixels are always bright, so a lamp
+      // stays one blob across tiles.
+      result.tile_level_dn[i] = static_cast<int>(std::clamp(
+          std::max(result.level_dn, std::ceil(background + contrast)), 1.0, result.full_scale_dn));
     }
   }
-  // Quantisation makes the spread of clean 8-bit noise 0 or 1 DN: at least half a DN.
-  result.noise_dn = std::max(0.5, Median(spread)) / 0.6745;
-  result.background_dn = Median(
-      std::vector<double>(result.tile_background_dn.begin(), result.tile_background_dn.end()));
-  const double contrast = std::max(options.min_contrast_fraction * result.full_scale_dn,
-                                   options.noise_k * result.noise_dn);
-  result.tile_level_dn.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const double level = options.mode == ThresholdOptions::Mode::kFixed
-                             ? options.fixed_level_dn
-                             : std::ceil(result.tile_background_dn[i] + contrast);
-    // Saturated pixels are always bright, so a lamp stays one blob across tiles.
-    result.tile_level_dn[i] = static_cast<int>(std::clamp(level, 1.0, result.full_scale_dn));
-  }
-  result.level_dn = options.mode == ThresholdOptions::Mode::kFixed
-                        ? options.fixed_level_dn
-                        : std::ceil(result.background_dn + contrast);
   return result;
+}
+
+}  // namespace
+
+ThresholdResult ComputeThreshold(const cv::Mat& image, const ThresholdOptions& options) {
+  if (image.depth() == CV_16U) return Compute<std::uint16_t>(image, options);
+  return Compute<std::uint8_t>(image, options);
 }
 
 }  // namespace zenith::detect

@@ -28,19 +28,25 @@ std::optional<Eigen::Matrix3d> FitHomography(const std::vector<Eigen::Vector2d>&
   const std::size_t n = src.size();
   if (n < 4 || dst.size() != n) return std::nullopt;
   const Eigen::Matrix3d Ts = NormalisingTransform(src), Td = NormalisingTransform(dst);
-  Eigen::MatrixXd A(2 * n, 9);
+  // The null vector of the 2n x 9 DLT system A h = 0 is the eigenvector of A^T A with the
+  // smallest eigenvalue; in normalised coordinates A^T A is well conditioned.
+  Eigen::Matrix<double, 9, 9> AtA = Eigen::Matrix<double, 9, 9>::Zero();
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d m = Ts * src[i].homogeneous();
     const Eigen::Vector3d d = Td * dst[i].homogeneous();
     const double u = d.x() / d.z(), v = d.y() / d.z();
-    A.row(2 * i) << m.transpose(), 0, 0, 0, -u * m.transpose();
-    A.row(2 * i + 1) << 0, 0, 0, m.transpose(), -v * m.transpose();
+    Eigen::Matrix<double, 9, 1> r1, r2;
+    r1 << m, Eigen::Vector3d::Zero(), -u * m;
+    r2 << Eigen::Vector3d::Zero(), m, -v * m;
+    AtA.selfadjointView<Eigen::Lower>().rankUpdate(r1);
+    AtA.selfadjointView<Eigen::Lower>().rankUpdate(r2);
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  // Rank below 8: the points do not determine a homography.
-  if (sv(7) <= 1e-10 * sv(0)) return std::nullopt;
-  const Eigen::VectorXd h = svd.matrixV().col(8);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> eigen(
+      AtA.selfadjointView<Eigen::Lower>());
+  const auto& ev = eigen.eigenvalues();  // ascending
+  // A second (near-)zero eigenvalue: the points do not determine a homography.
+  if (ev(1) <= 1e-12 * ev(8)) return std::nullopt;
+  const Eigen::Matrix<double, 9, 1> h = eigen.eigenvectors().col(0);
   Eigen::Matrix3d Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
   Eigen::Matrix3d H = Td.inverse() * Hn * Ts;
@@ -73,18 +79,28 @@ std::optional<Eigen::Matrix3d> FitAffine(const std::vector<Eigen::Vector2d>& src
                                          const std::vector<Eigen::Vector2d>& dst) {
   const std::size_t n = src.size();
   if (n < 3 || dst.size() != n) return std::nullopt;
-  Eigen::MatrixXd A(n, 3);
-  Eigen::MatrixXd B(n, 2);
+  // Normal equations around the source centroid (well conditioned for small sets).
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : src) mean += p;
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 2> AtB = Eigen::Matrix<double, 3, 2>::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    A.row(i) << src[i].x(), src[i].y(), 1.0;
-    B.row(i) = dst[i].transpose();
+    const Eigen::Vector3d a((src[i] - mean).x(), (src[i] - mean).y(), 1.0);
+    AtA += a * a.transpose();
+    AtB += a * dst[i].transpose();
   }
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
-  if (qr.rank() < 3) return std::nullopt;
-  const Eigen::MatrixXd X = qr.solve(B);  // 3 x 2
-  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
-  H.topRows<2>() = X.transpose();
-  return H;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(AtA);
+  if (ldlt.info() != Eigen::Success ||
+      !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) {
+    return std::nullopt;  // collinear sources
+  }
+  const Eigen::Matrix<double, 3, 2> X = ldlt.solve(AtB);
+  Eigen::Matrix3d centred = Eigen::Matrix3d::Identity();
+  centred.topRows<2>() = X.transpose();
+  Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
+  shift.topRightCorner<2, 1>() = -mean;
+  return Eigen::Matrix3d(centred * shift);
 }
 
 std::optional<Eigen::Matrix3d> FitProjectiveOrAffine(const std::vector<Eigen::Vector2d>& src,

@@ -34,7 +34,7 @@ struct CentroidOptions {
   bool refine = true;
   // Window radius as a fraction of the landmark pitch (capped by the dot size).
   double window_pitch_fraction = 0.45;
-  int iterations = 3;
+  int iterations = 2;
 
   bool IsValid(std::string* why) const;
 };
@@ -44,6 +44,8 @@ struct CentroidOptions {
 // dots' median flux. This catches dots the threshold missed (small, dim ones) and specks
 // that passed for dots.
 struct CellCheckOptions {
+  // Window radius at each cell, in pitches. Smaller is faster; the dot must stay inside.
+  double window_pitch_fraction = 0.45;
   double present_fraction = 0.5;  // at or above: a dot
   double absent_fraction = 0.2;   // at or below: empty; in between the candidate is rejected
   // Dots of one landmark are alike; a cell brighter than this is a lamp fragment or a

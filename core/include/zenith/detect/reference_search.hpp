@@ -23,9 +23,11 @@ struct ReferenceSearchOptions {
 struct ReferenceTriple {
   int a = -1, b = -1, c = -1;  // (0,0), (3,0), (3,3), as indices into the points
   double score = 0.0;          // smaller is better: leg error + |cos|
+  double leg_px = 0.0;         // mean leg length
 };
 
-// Every triple among `group` (indices into points) that passes the tests, best first.
+// Every triple among `group` (indices into points) that passes the tests, largest first
+// (the references span the whole landmark; smaller right triangles lie inside it).
 std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vector2d>& points,
                                                   const std::vector<int>& group,
                                                   const ReferenceSearchOptions& options);

@@ -1,12 +1,15 @@
 // Detection stage 1: the brightness level that separates dots from the background.
 //
-// Automatic mode works on a grid of tiles: each tile's background is the median of its
-// subsampled pixels, smoothed by the median of the 3 x 3 tiles around it (robust to a
-// dot or lamp covering a few tiles, unbiased on the slope of a sunlight patch). The level
-// is that background plus a contrast from the noise and the full scale. Lamps and
-// sunlight thus raise the level where they are, and nowhere else.
+// A global level comes from the median and noise of a sparse subsample. One SIMD pass
+// finds each 16 x 16 tile's maximum; only tiles with a pixel at or above the global level
+// are "active", and only they are searched further. An active tile's background is the
+// median of the 3 x 3 tile medians around it (robust to a dot or lamp covering a few
+// tiles, unbiased on the slope of a sunlight patch), and its level that background plus
+// the contrast, never below the global level. Lamps and sunlight thus raise the level
+// where they are, and nowhere else, and dark tiles cost one pass of SIMD maxima.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -28,21 +31,23 @@ struct ThresholdOptions {
   double noise_k = 8.0;
   // Tile side in pixels (a multiple of 16). Dots up to about 2 tiles across are fine.
   int tile_px = 16;
-  // Every sample_stride-th pixel of every sample_stride-th row feeds the statistics.
+  // Every sample_stride-th pixel of every sample_stride-th row of a tile feeds its
+  // median; the global statistics use twice the stride.
   int sample_stride = 4;
 
   bool IsValid(std::string* why) const;
 };
 
 struct ThresholdResult {
-  double level_dn = 0.0;       // median of the tile levels (the fixed level in kFixed)
-  double background_dn = 0.0;  // median of the tile backgrounds
+  double level_dn = 0.0;       // the global level (the fixed level in kFixed)
+  double background_dn = 0.0;  // median of the global subsample
   double noise_dn = 0.0;       // robust standard deviation of the background
   double full_scale_dn = 255.0;
   int tile_px = 16;
   int tiles_x = 0, tiles_y = 0;
   std::vector<int> tile_level_dn;         // row-major; pixels >= their tile's level are bright
   std::vector<float> tile_background_dn;  // row-major
+  std::vector<std::uint8_t> tile_active;  // row-major; 0: no pixel reaches the global level
 
   int TileLevel(int u, int v) const { return tile_level_dn[(v / tile_px) * tiles_x + u / tile_px]; }
   float TileBackground(int u, int v) const {
