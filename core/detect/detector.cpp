@@ -127,6 +127,64 @@ Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, double radius, int 
              : MeasureSpot<std::uint16_t>(image, c, radius, iterations, ring, recentre);
 }
 
+// Pixel offsets of a disc of the given radius around an integer centre.
+std::vector<std::pair<int, int>> DiscOffsets(double radius) {
+  std::vector<std::pair<int, int>> offsets;
+  const int r = static_cast<int>(std::ceil(radius));
+  for (int dv = -r; dv <= r; ++dv) {
+    for (int du = -r; du <= r; ++du) {
+      if (du * du + dv * dv <= radius * radius) offsets.emplace_back(du, dv);
+    }
+  }
+  return offsets;
+}
+
+// 24 pixel offsets on two circles just outside a disc of the given radius.
+constexpr int kRingSamples = 24;
+std::vector<std::pair<int, int>> RingOffsets(double radius) {
+  std::vector<std::pair<int, int>> offsets;
+  for (int k = 0; k < kRingSamples; ++k) {
+    const double angle = k * M_PI / 12, r = radius + (k % 2 ? 1.5 : 0.75);
+    offsets.emplace_back(static_cast<int>(std::lround(r * std::cos(angle))),
+                         static_cast<int>(std::lround(r * std::sin(angle))));
+  }
+  return offsets;
+}
+
+struct Window {
+  std::vector<std::pair<int, int>> disc, ring;
+  explicit Window(double radius) : disc(DiscOffsets(radius)), ring(RingOffsets(radius)) {}
+};
+
+// Sum of (value - local background) over a disc at the pixel nearest to `c`; the
+// background is the median of 24 pixels on a ring just outside it, which tolerates a
+// neighbouring dot covering part of the ring. Pixels outside the image are skipped.
+template <typename T>
+double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
+  const int u0 = static_cast<int>(std::lround(c.x())), v0 = static_cast<int>(std::lround(c.y()));
+  std::array<int, kRingSamples> ring{};
+  int n = 0;
+  for (const auto& [du, dv] : window.ring) {
+    const int u = u0 + du, v = v0 + dv;
+    if (u >= 0 && v >= 0 && u < image.cols && v < image.rows) ring[n++] = image.ptr<T>(v)[u];
+  }
+  if (n == 0) return 0.0;
+  std::nth_element(ring.begin(), ring.begin() + n / 2, ring.begin() + n);
+  const double background = ring[n / 2];
+  double sum = 0.0;
+  for (const auto& [du, dv] : window.disc) {
+    const int u = u0 + du, v = v0 + dv;
+    if (u < 0 || v < 0 || u >= image.cols || v >= image.rows) continue;
+    sum += image.ptr<T>(v)[u] - background;
+  }
+  return sum;
+}
+
+double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
+  return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, c, window)
+                                : DiscFlux<std::uint16_t>(image, c, window);
+}
+
 }  // namespace
 
 DetectionResult Detector::Detect(const cv::Mat& image) const {
@@ -189,14 +247,14 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         continue;
       }
       // Every cell from the image: flux at the predicted centre against the references'.
-      const double window = std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px);
+      const Window window(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
       std::array<double, 16> cell_flux{};
       for (int k = 0; k < kCellCount; ++k) {
         const Cell c = CellOfBit(k);
         a.cell_px[k] = a.fit.dot_of_cell[k] >= 0
                            ? raw[a.fit.dot_of_cell[k]]
                            : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
-        cell_flux[k] = Measure(image, a.cell_px[k], window, 1, ring, false).flux;
+        cell_flux[k] = DiscFlux(image, a.cell_px[k], window);
       }
       double ref[3] = {cell_flux[0], cell_flux[3], cell_flux[15]};
       std::sort(ref, ref + 3);
@@ -212,13 +270,12 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         }
       }
       // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
-      const double between_window = std::max(1.0, 0.3 * a.fit.pitch_px);
+      const Window between_window(std::max(1.0, 0.3 * a.fit.pitch_px));
       for (int y = 0; y < 3 && !problem; ++y) {
         for (int x = 0; x < 3 && !problem; ++x) {
           const Eigen::Vector2d p =
               to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
-          if (Measure(image, p, between_window, 1, ring, false).flux >
-              options_.cells.between_fraction * ref[1]) {
+          if (DiscFlux(image, p, between_window) > options_.cells.between_fraction * ref[1]) {
             problem = "light between the cells";
           }
         }
