@@ -11,6 +11,7 @@ zenith_library(core SOURCES
   map/landmark_map.cpp
   sim/scene.cpp
   sim/renderer.cpp
+  sim/trajectory.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -20,6 +20,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/codec_test.cpp
     unit/detect_test.cpp
     unit/io_test.cpp
+    unit/trajectory_test.cpp
     unit/detect_input_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc)
 

@@ -10,6 +10,7 @@
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
 #include "zenith/sim/renderer.hpp"
+#include "zenith/sim/trajectory.hpp"
 
 namespace zenith::cli {
 
@@ -34,7 +35,6 @@ int RunSimulate(const ParsedArgs& args) {
   const CameraModel camera =
       args.Has("calib") ? LoadCameraInfo(args.Get("calib")) : MakeIdealCamera(640, 480, 400.0);
   const RobotConfig robot = args.Has("robot") ? LoadRobotConfig(args.Get("robot")) : RobotConfig{};
-  const auto pose = ParseList("--pose", args.Get("pose"), 3);
   const auto tilt = ParseList("--tilt-deg", args.GetOr("tilt-deg", "0,0"), 2);
   sim::RenderOptions options;
   options.read_noise_dn = args.GetDouble("noise-dn", options.read_noise_dn);
@@ -52,29 +52,78 @@ int RunSimulate(const ParsedArgs& args) {
   }
   std::string why;
   if (!options.IsValid(&why)) throw UsageError(why);
-  const Eigen::Isometry3d T_world_base =
-      MakeBasePose(pose[0], pose[1], pose[2], tilt[0] * M_PI / 180, tilt[1] * M_PI / 180);
-  const sim::RenderedFrame frame =
-      sim::Render(scene, camera, T_world_base * robot.T_base_camera, options);
-  const std::string out = args.Get("out");
-  std::vector<unsigned char> bytes;
-  const auto dot = out.find_last_of('.');
-  if (dot == std::string::npos || !cv::imencode(out.substr(dot), frame.image, bytes)) {
-    throw UsageError("--out: cannot encode '" + out + "' (use .png, .pgm or .tiff)");
+  const auto render = [&](double x, double y, double yaw, std::uint64_t seed,
+                          const std::string& out) {
+    sim::RenderOptions frame_options = options;
+    frame_options.seed = seed;
+    const Eigen::Isometry3d T_world_base =
+        MakeBasePose(x, y, yaw, tilt[0] * M_PI / 180, tilt[1] * M_PI / 180);
+    const sim::RenderedFrame frame =
+        sim::Render(scene, camera, T_world_base * robot.T_base_camera, frame_options);
+    std::vector<unsigned char> bytes;
+    const auto dot = out.find_last_of('.');
+    if (dot == std::string::npos || !cv::imencode(out.substr(dot), frame.image, bytes)) {
+      throw UsageError("cannot encode '" + out + "' (use .png, .pgm or .tiff)");
+    }
+    WriteFileAtomic(out, std::string(bytes.begin(), bytes.end()));
+    std::ostringstream truth;
+    truth << "{\"image\": " << json::Quote(out) << ", \"robot\": {\"x\": " << json::Number(x)
+          << ", \"y\": " << json::Number(y) << ", \"yaw\": " << json::Number(yaw)
+          << "}, \"landmarks\": [";
+    for (std::size_t i = 0; i < frame.landmarks.size(); ++i) {
+      const auto& l = frame.landmarks[i];
+      truth << (i ? ", " : "") << "{\"id\": " << l.id
+            << ", \"center_px\": " << json::Point(l.center_px)
+            << ", \"yaw_image_rad\": " << json::Number(l.yaw_image_rad)
+            << ", \"pitch_px\": " << json::Number(l.pitch_px)
+            << ", \"fully_visible\": " << (l.fully_visible ? "true" : "false") << "}";
+    }
+    truth << "]}";
+    return truth.str();
+  };
+  if (const auto kind = args.GetOptional("trajectory")) {
+    if (scene.map.landmarks.empty())
+      throw InputError(args.Get("map") + ": no landmarks to drive under");
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const auto& l : scene.map.landmarks) {
+      x0 = std::min(x0, l.x_m), y0 = std::min(y0, l.y_m), x1 = std::max(x1, l.x_m),
+      y1 = std::max(y1, l.y_m);
+    }
+    std::vector<sim::TrajectoryPose> poses;
+    if (*kind == "loop") {
+      sim::LoopOptions loop;
+      loop.center_x_m = (x0 + x1) / 2;
+      loop.center_y_m = (y0 + y1) / 2;
+      loop.size_x_m = std::max(0.5, x1 - x0);
+      loop.size_y_m = std::max(0.5, y1 - y0);
+      poses = sim::LoopTrajectory(loop);
+    } else if (*kind == "lawnmower") {
+      sim::LawnmowerOptions mower;
+      mower.x0_m = x0, mower.y0_m = y0, mower.x1_m = x1, mower.y1_m = y1;
+      poses = sim::LawnmowerTrajectory(mower);
+    } else {
+      throw UsageError("--trajectory: expected loop or lawnmower");
+    }
+    const long long frames = args.GetInt("frames", static_cast<long long>(poses.size()));
+    if (frames < 1) throw UsageError("--frames: expected at least 1");
+    const std::string dir = args.Get("out");
+    std::string lines;
+    for (long long i = 0; i < frames && i < static_cast<long long>(poses.size()); ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/frame_%05lld.png", i);
+      const auto& p = poses[i];
+      lines += render(p.x_m, p.y_m, p.yaw_rad, options.seed + static_cast<std::uint64_t>(i),
+                      dir + name) +
+               "\n";
+    }
+    WriteFileAtomic(dir + "/truth.jsonl", lines);
+    std::cerr << "wrote " << std::min<long long>(frames, static_cast<long long>(poses.size()))
+              << " frames and " << dir << "/truth.jsonl\n";
+    return 0;
   }
-  WriteFileAtomic(out, std::string(bytes.begin(), bytes.end()));
-  std::ostringstream truth;
-  truth << "{\"image\": " << json::Quote(out) << ", \"landmarks\": [";
-  for (std::size_t i = 0; i < frame.landmarks.size(); ++i) {
-    const auto& l = frame.landmarks[i];
-    truth << (i ? ", " : "") << "{\"id\": " << l.id
-          << ", \"center_px\": " << json::Point(l.center_px)
-          << ", \"yaw_image_rad\": " << json::Number(l.yaw_image_rad)
-          << ", \"pitch_px\": " << json::Number(l.pitch_px)
-          << ", \"fully_visible\": " << (l.fully_visible ? "true" : "false") << "}";
-  }
-  truth << "]}";
-  std::cout << truth.str() << "\n";
+  if (!args.Has("pose")) throw UsageError("give --pose X,Y,YAW (or --trajectory loop|lawnmower)");
+  const auto pose = ParseList("--pose", args.Get("pose"), 3);
+  std::cout << render(pose[0], pose[1], pose[2], options.seed, args.Get("out")) << "\n";
   return 0;
 }
 
@@ -87,8 +136,10 @@ std::vector<CommandSpec> SimulateCommands() {
        "",
        false,
        {{"map", "MAP", "landmark map to render", true},
-        {"pose", "X,Y,YAW", "robot pose in the map frame (m, m, rad)", true},
-        {"out", "IMAGE", "output image (.png, .pgm, .tiff)", true},
+        {"pose", "X,Y,YAW", "robot pose in the map frame (m, m, rad)"},
+        {"out", "PATH", "output image (.png, .pgm, .tiff), or folder with --trajectory", true},
+        {"trajectory", "KIND", "loop or lawnmower over the map's landmarks: a sequence of frames"},
+        {"frames", "N", "with --trajectory: at most N frames"},
         {"calib", "CALIB", "camera (default: 640x480, f = 400 px, no distortion)"},
         {"robot", "ROBOT", "robot file with the camera mount (default: camera at the base origin)"},
         {"tilt-deg", "ROLL,PITCH", "tilt of the robot base in degrees (default 0,0)"},
@@ -99,7 +150,9 @@ std::vector<CommandSpec> SimulateCommands() {
         {"specks", "N", "bright specks"},
         {"bit-depth", "B", "8, 10, 12 or 16 (default 8)"},
         {"seed", "S", "random seed (default 1)"}},
-       "Prints the ground truth (visible landmarks, their image centres and yaw) as one JSON line.",
+       "Prints the ground truth (robot pose, visible landmarks, their image centres and yaw) as "
+       "one\n"
+       "JSON line; with --trajectory, writes frame_NNNNN.png and truth.jsonl into the folder.",
        RunSimulate}};
 }
 

@@ -1,0 +1,36 @@
+// Robot trajectories for simulated sequences: poses on the floor at a constant speed and
+// frame rate, heading along the direction of travel.
+#pragma once
+
+#include <vector>
+
+namespace zenith::sim {
+
+struct TrajectoryPose {
+  double time_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+};
+
+struct LoopOptions {
+  double center_x_m = 0.0, center_y_m = 0.0;
+  double size_x_m = 4.0, size_y_m = 2.0;  // outer extent of the loop
+  double corner_radius_m = 0.5;           // rounded rectangle; half the smaller size = stadium
+  double speed_mps = 0.5;
+  double frame_rate_hz = 30.0;
+  int laps = 1;
+};
+// Counter-clockwise rounded rectangle, starting mid-way along the bottom edge.
+std::vector<TrajectoryPose> LoopTrajectory(const LoopOptions& options);
+
+struct LawnmowerOptions {
+  double x0_m = 0.0, y0_m = 0.0, x1_m = 30.0, y1_m = 10.0;  // area covered
+  double lane_spacing_m = 1.0;  // turns are half circles of half this radius
+  double speed_mps = 1.0;
+  double frame_rate_hz = 10.0;
+};
+// Lanes along x, from (x0, y0) upwards in y, turning at the ends.
+std::vector<TrajectoryPose> LawnmowerTrajectory(const LawnmowerOptions& options);
+
+}  // namespace zenith::sim
