@@ -21,7 +21,7 @@ build: setup
 	cmake --build --preset $(PRESET)
 
 bench: build
-	ctest --preset $(PRESET) -L bench --verbose
+	$(BUILD_DIR)/test/zenith_bench --benchmark_min_time=0.5
 
 format: build
 	cmake --build $(BUILD_DIR) --target format

@@ -12,12 +12,14 @@ zenith_library(core SOURCES
   sim/scene.cpp
   sim/renderer.cpp
   sim/trajectory.cpp
+  calib/calibration.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(zenith_core
-  PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d Ceres::ceres yaml-cpp)
+  # Ceres is public: zenith/calib/reprojection_residual.hpp is a Ceres cost functor.
+  PUBLIC Eigen3::Eigen opencv_core Ceres::ceres
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp @ONLY)
 target_include_directories(zenith_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/zenith)

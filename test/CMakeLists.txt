@@ -21,8 +21,9 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/detect_test.cpp
     unit/io_test.cpp
     unit/trajectory_test.cpp
+    unit/calib_test.cpp
     unit/detect_input_test.cpp
-  LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc)
+  LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
 # Install into a temporary prefix, then build a consumer that find_package(zenith).
 add_test(NAME install_and_find_package
@@ -38,11 +39,12 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
-add_executable(detect_bench bench/detect_bench.cpp)
-target_link_libraries(detect_bench PRIVATE zenith::core benchmark::benchmark PkgConfig::APRILTAG opencv_aruco opencv_imgproc)
-zenith_target_defaults(detect_bench)
-add_test(NAME detect_bench_smoke COMMAND detect_bench --benchmark_min_time=0.01)
-set_tests_properties(detect_bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp)
+target_link_libraries(zenith_bench PRIVATE zenith::core benchmark::benchmark PkgConfig::APRILTAG
+  opencv_aruco opencv_imgproc opencv_imgcodecs opencv_calib3d)
+zenith_target_defaults(zenith_bench)
+add_test(NAME bench_smoke COMMAND zenith_bench --benchmark_min_time=0.01)
+set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
 add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:zenith> ${PROJECT_SOURCE_DIR}/config)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS integration TIMEOUT 120)

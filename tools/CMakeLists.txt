@@ -3,6 +3,7 @@ add_executable(zenith
   zenith/main.cpp
   zenith/cli.cpp
   zenith/commands/all_commands.cpp
+  zenith/commands/calibrate_command.cpp
   zenith/commands/detect_command.cpp
   zenith/commands/landmark_commands.cpp
   zenith/commands/simulate_command.cpp

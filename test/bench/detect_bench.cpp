@@ -8,7 +8,6 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <opencv2/aruco.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -158,43 +157,4 @@ BENCHMARK(CvThreshold)->Apply(Sizes);
 BENCHMARK(AprilTag3)->Apply(Sizes);
 BENCHMARK(ArucoDetect)->Apply(Sizes);
 
-// Prints, after the table, each baseline's time over the detector's for the same frame.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& run : runs) {
-      const std::string name = run.benchmark_name();
-      const auto slash = name.find('/');
-      times_[name.substr(0, slash)][name.substr(slash + 1)] = run.GetAdjustedRealTime();
-    }
-    ConsoleReporter::ReportRuns(runs);
-  }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    std::printf("\nratios (same run; > 1 means the detector is faster):\n");
-    for (const auto& [args, detect_time] : times_["ZenithDetect"]) {
-      const auto ratio = [&](const char* peer) {
-        const auto& t = times_[peer];
-        const auto it = t.find(args);
-        return it == t.end() ? 0.0 : it->second / detect_time;
-      };
-      std::printf("  %-16s detect/threshold %.2f   AprilTag3/detect %.1f   ArUco/detect %.1f\n",
-                  args.c_str(), 1.0 / ratio("CvThreshold"), ratio("AprilTag3"),
-                  ratio("ArucoDetect"));
-    }
-  }
-
- private:
-  std::map<std::string, std::map<std::string, double>> times_;
-};
-
 }  // namespace
-
-int main(int argc, char** argv) {
-  cv::setNumThreads(1);
-  benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
-}

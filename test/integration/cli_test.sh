@@ -11,7 +11,7 @@ check() {  # check EXPECTED_STATUS DESCRIPTION COMMAND...
   if [ "$got" -ne "$want" ]; then echo "FAIL: $what: exit $got, expected $want"; cat "$work/err"; fail=1; else echo "ok: $what"; fi
 }
 check 0 "--version" "$zenith" --version
-for c in detect simulate self-check "landmark ids" "landmark print"; do
+for c in calibrate detect simulate self-check "landmark ids" "landmark print"; do
   # shellcheck disable=SC2086
   check 0 "$c --help" "$zenith" $c --help
 done
@@ -30,5 +30,19 @@ head -c 8 "$work/l.pdf" | grep -q "%PDF" || { echo "FAIL: not a PDF"; fail=1; }
 check 0 "simulate" "$zenith" simulate --map "$config/maps/example.yaml" --pose 0.75,0,0.2 --out "$work/f.png"
 check 0 "detect --json" "$zenith" detect --json --map "$config/maps/example.yaml" "$work/f.png"
 grep -q '"id": 530' "$work/out" && grep -q '"id": 1094' "$work/out" || { echo "FAIL: landmarks 530 and 1094 not detected"; cat "$work/out"; fail=1; }
+samples=/usr/share/doc/opencv-doc/examples/data
+"$zenith" landmark print --id 530 --dpi 100 --out "$work/label.png" 2>/dev/null
+check 0 "calibrate OpenCV samples" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 --square-m 0.025 \
+  --fix-aspect --k3 --out "$work/cal.yaml" "$samples"/left0[1-9].jpg "$samples"/left1[1-4].jpg
+grep -q '"rms_px": 0.40' "$work/out" || { echo "FAIL: calibration RMS not 0.40x px"; cat "$work/out"; fail=1; }
+grep -q "rms_reprojection_error_px" "$work/cal.yaml" || { echo "FAIL: calibration file lacks the RMS"; fail=1; }
+check 1 "calibrate too few views" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 --square-m 0.025 \
+  --out "$work/cal2.yaml" "$samples"/left01.jpg "$samples"/left02.jpg
+grep -q "at least 3 usable views" "$work/err" || { echo "FAIL: too-few-views error unclear"; cat "$work/err"; fail=1; }
+check 1 "calibrate mixed image sizes" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 --square-m 0.025 \
+  --out "$work/cal3.yaml" "$samples"/left01.jpg "$work/label.png"
+grep -q "one camera mode" "$work/err" || { echo "FAIL: mixed-size error unclear"; cat "$work/err"; fail=1; }
+[ ! -e "$work/cal2.yaml" ] && [ ! -e "$work/cal3.yaml" ] || { echo "FAIL: a failed calibration wrote a file"; fail=1; }
+check 2 "calibrate bad pattern" "$zenith" calibrate --pattern stars --rows 6 --cols 9 --square-m 0.025 --out x.yaml a.png
 check 0 "self-check" "$zenith" self-check
 exit $fail

@@ -9,6 +9,7 @@
 namespace zenith::cli {
 
 std::vector<CommandSpec> LandmarkCommands();
+std::vector<CommandSpec> CalibrateCommands();
 std::vector<CommandSpec> DetectCommands();
 std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SelfCheckCommands();

@@ -1,0 +1,109 @@
+// Camera calibration from views of a planar target: Zhang's method (the seed paper's
+// eqs. 13-19: normalised DLT homographies refined on the reprojection error, the
+// constraints on B = A^-T A^-1 solved for the intrinsics, extrinsics from the
+// homographies), then Levenberg-Marquardt over all views jointly with Ceres: intrinsics,
+// plumb_bob or rational distortion, and one pose per view (eq. 24).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <map>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "zenith/camera_model/camera_model.hpp"
+
+namespace zenith::calib {
+
+enum class Pattern { kChessboard, kSymmetricCircles, kAsymmetricCircles };
+
+struct Board {
+  Pattern pattern = Pattern::kChessboard;
+  int rows = 6;             // inner corners (chessboard) or circles per column
+  int cols = 9;             // inner corners (chessboard) or circles per row
+  double square_m = 0.025;  // corner spacing; for asymmetric grids the circle spacing
+
+  bool IsValid(std::string* why) const;
+  // Target points (z = 0) in the order the detector reports them.
+  std::vector<Eigen::Vector3d> ObjectPoints() const;
+};
+
+// The pattern's points in a grey image (chessboard corners refined to sub-pixel), or
+// nullopt when the whole pattern is not found.
+std::optional<std::vector<Eigen::Vector2d>> DetectPattern(const cv::Mat& grey, const Board& board);
+
+struct View {
+  std::string name;                       // image file, for reports
+  std::vector<Eigen::Vector2d> image_px;  // one per Board::ObjectPoints() entry
+};
+
+struct CalibrationOptions {
+  // Keep fx / fy = 1 (square pixels), as OpenCV's CALIB_FIX_ASPECT_RATIO with a unit guess.
+  bool fix_aspect_ratio = false;
+  bool estimate_skew = false;        // most sensors have none; estimating it costs stability
+  bool fix_principal_point = false;  // at the image centre
+  bool estimate_tangential = true;   // p1, p2
+  bool estimate_k3 = false;          // sixth-order radial term; wide lenses need it
+  bool rational = false;             // k4..k6 (rational_polynomial model); implies k3
+  // Huber loss scale in pixels; 0 uses plain least squares.
+  double huber_px = 0.0;
+  // After a first solve, corners whose residual exceeds this many RMS are dropped and the
+  // problem solved again; views with fewer than half their corners left are dropped. 0 off.
+  double outlier_rms_factor = 0.0;
+  int max_iterations = 200;
+  // Parameter standard deviations from the covariance of the solution.
+  bool compute_covariance = true;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct ViewReport {
+  std::string name;
+  Eigen::Isometry3d T_camera_board = Eigen::Isometry3d::Identity();
+  double rms_px = 0.0;
+  int points = 0;
+  bool used = true;
+};
+
+struct CalibrationSummary {
+  int iterations = 0;
+  double initial_cost = 0.0;  // Ceres cost: half the sum of squared residuals (px^2)
+  double final_cost = 0.0;
+  double initial_rms_px = 0.0;  // after the closed-form initialisation
+  double rms_px = 0.0;          // sqrt(sum |r|^2 / points), as cv::calibrateCamera reports
+  int views_used = 0;
+  int points_used = 0;
+  int outliers_removed = 0;
+  std::string termination;  // Ceres' reason
+  double solve_seconds = 0.0;
+
+  std::string BriefReport() const;
+  std::string FullReport() const;
+};
+
+struct CalibrationResult {
+  CameraModel camera;
+  // Standard deviations by name: fx, fy, cx, cy, skew, k1, k2, p1, p2, k3, ... (estimated
+  // parameters only).
+  std::map<std::string, double> std_dev;
+  std::vector<ViewReport> views;
+  CalibrationSummary summary;
+};
+
+// Throws InputError when fewer than three views are usable, when a view's point count
+// does not match the board, or when the views are degenerate (e.g. all parallel).
+CalibrationResult Calibrate(const Board& board, const std::vector<View>& views, int width_px,
+                            int height_px, const CalibrationOptions& options);
+
+// The closed-form steps, exposed for tests.
+// Homography target plane -> image, normalised DLT then refined on the reprojection error.
+std::optional<Eigen::Matrix3d> EstimateViewHomography(const std::vector<Eigen::Vector3d>& object,
+                                                      const std::vector<Eigen::Vector2d>& image_px);
+// Intrinsic matrix A from three or more homographies (eqs. 14-19); nullopt if degenerate.
+std::optional<Eigen::Matrix3d> IntrinsicsFromHomographies(
+    const std::vector<Eigen::Matrix3d>& homographies, bool zero_skew);
+// T_camera_board from A and H (eq. 19), rotation projected onto SO(3).
+Eigen::Isometry3d PoseFromHomography(const Eigen::Matrix3d& A, const Eigen::Matrix3d& H);
+
+}  // namespace zenith::calib

@@ -1,0 +1,150 @@
+// zenith calibrate: camera intrinsics from images of a chessboard or circle grid.
+#include <ctime>
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "json.hpp"
+#include "zenith/calib/calibration.hpp"
+#include "zenith/camera/frame_source.hpp"
+#include "zenith/io/error.hpp"
+
+namespace zenith::cli {
+
+namespace {
+
+int RunCalibrate(const ParsedArgs& args) {
+  calib::Board board;
+  const std::string pattern = args.Get("pattern");
+  if (pattern == "chessboard")
+    board.pattern = calib::Pattern::kChessboard;
+  else if (pattern == "circles")
+    board.pattern = calib::Pattern::kSymmetricCircles;
+  else if (pattern == "acircles")
+    board.pattern = calib::Pattern::kAsymmetricCircles;
+  else
+    throw UsageError("--pattern: expected chessboard, circles or acircles");
+  board.rows = static_cast<int>(args.GetInt("rows", 0));
+  board.cols = static_cast<int>(args.GetInt("cols", 0));
+  board.square_m = args.GetDouble("square-m", 0.0);
+  std::string why;
+  if (!board.IsValid(&why)) throw UsageError(why);
+  calib::CalibrationOptions options;
+  options.fix_aspect_ratio = args.Has("fix-aspect");
+  options.estimate_k3 = args.Has("k3");
+  options.rational = args.Has("rational");
+  options.estimate_skew = args.Has("skew");
+  options.huber_px = args.GetDouble("huber-px", 0.0);
+  options.outlier_rms_factor = args.GetDouble("reject-outliers", 0.0);
+  if (!options.IsValid(&why)) throw UsageError(why);
+
+  std::vector<calib::View> views;
+  int width = 0, height = 0, unreadable = 0;
+  std::string first_image;
+  for (const auto& path : args.positionals()) {
+    cv::Mat image;
+    try {
+      image = camera::ReadGreyImage(path);
+    } catch (const InputError& e) {
+      std::cerr << e.what() << ", skipped\n";
+      ++unreadable;
+      continue;
+    }
+    if (width == 0) {
+      width = image.cols, height = image.rows, first_image = path;
+    } else if (image.cols != width || image.rows != height) {
+      throw InputError(path + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                       ", but " + first_image + " is " + std::to_string(width) + "x" +
+                       std::to_string(height) + " (all images must come from one camera mode)");
+    }
+    if (image.depth() != CV_8U) image.convertTo(image, CV_8U, 255.0 / 65535.0);
+    if (auto points = calib::DetectPattern(image, board)) {
+      std::cerr << path << ": " << points->size() << " points\n";
+      views.push_back({path, *points});
+    } else {
+      std::cerr << path << ": pattern not found, skipped\n";
+    }
+  }
+  if (width == 0)
+    throw InputError("no readable image among " + std::to_string(args.positionals().size()));
+  const calib::CalibrationResult r = calib::Calibrate(board, views, width, height, options);
+  std::cerr << r.summary.BriefReport() << "\n";
+
+  std::ostringstream extra;
+  char date[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  extra << "rms_reprojection_error_px: " << FormatDouble(r.summary.rms_px) << "\n"
+        << "num_views: " << r.summary.views_used << "\n"
+        << "calibration_date: \"" << date << "\"\n"
+        << "standard_deviations: {";
+  bool first = true;
+  for (const auto& [name, sigma] : r.std_dev) {
+    extra << (first ? "" : ", ") << name << ": " << FormatDouble(sigma);
+    first = false;
+  }
+  extra << "}\n";
+  CameraModel camera = r.camera;
+  camera.name = args.GetOr("camera-name", "camera");
+  SaveCameraInfo(camera, args.Get("out"), extra.str());
+
+  const auto value = [&](const char* name, double v) {
+    std::string s = std::string("\"") + name + "\": {\"value\": " + json::Number(v);
+    if (r.std_dev.count(name)) s += ", \"std\": " + json::Number(r.std_dev.at(name));
+    return s + "}";
+  };
+  std::ostringstream out;
+  const auto& d = camera.distortion;
+  out << "{\"calibration\": " << json::Quote(args.Get("out"))
+      << ", \"rms_px\": " << json::Number(r.summary.rms_px)
+      << ", \"views_used\": " << r.summary.views_used
+      << ", \"images\": " << args.positionals().size() << ", \"unreadable\": " << unreadable
+      << ", \"parameters\": {" << value("fx", camera.fx_px) << ", " << value("fy", camera.fy_px)
+      << ", " << value("cx", camera.cx_px) << ", " << value("cy", camera.cy_px) << ", "
+      << value("skew", camera.skew_px) << ", " << value("k1", d[0]) << ", " << value("k2", d[1])
+      << ", " << value("p1", d[2]) << ", " << value("p2", d[3]) << ", " << value("k3", d[4]);
+  if (options.rational)
+    out << ", " << value("k4", d[5]) << ", " << value("k5", d[6]) << ", " << value("k6", d[7]);
+  out << "}, \"views\": [";
+  for (std::size_t i = 0; i < r.views.size(); ++i) {
+    out << (i ? ", " : "") << "{\"image\": " << json::Quote(r.views[i].name)
+        << ", \"rms_px\": " << json::Number(r.views[i].rms_px)
+        << ", \"points\": " << r.views[i].points << "}";
+  }
+  out << "], \"iterations\": " << r.summary.iterations
+      << ", \"initial_rms_px\": " << json::Number(r.summary.initial_rms_px)
+      << ", \"outliers_removed\": " << r.summary.outliers_removed
+      << ", \"termination\": " << json::Quote(r.summary.termination)
+      << ", \"time_s\": " << json::Number(r.summary.solve_seconds) << "}";
+  std::cout << out.str() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> CalibrateCommands() {
+  return {
+      {"calibrate",
+       "camera intrinsics and distortion from images of a calibration target",
+       "IMAGE...",
+       true,
+       {{"pattern", "KIND", "chessboard, circles (symmetric grid) or acircles (asymmetric grid)",
+         true},
+        {"rows", "R", "inner corners (chessboard) or circles along a column", true},
+        {"cols", "C", "inner corners (chessboard) or circles along a row", true},
+        {"square-m", "S", "corner or circle spacing in metres", true},
+        {"out", "CALIB", "ROS camera_info YAML to write (atomically)", true},
+        {"fix-aspect", "", "square pixels: fx = fy"},
+        {"k3", "", "estimate the sixth-order radial term"},
+        {"rational", "", "rational_polynomial model (k1..k6)"},
+        {"skew", "", "estimate skew"},
+        {"huber-px", "PX", "robust Huber loss with this scale"},
+        {"reject-outliers", "K", "drop corners beyond K times the RMS and solve again"},
+        {"camera-name", "NAME", "camera_name in the file (default camera)"}},
+       "Zhang's closed form, then Levenberg-Marquardt over all views (Ceres). Prints a JSON\n"
+       "summary (RMS, per-view errors, parameters with standard deviations); progress on stderr.",
+       RunCalibrate}};
+}
+
+}  // namespace zenith::cli
