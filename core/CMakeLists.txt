@@ -13,6 +13,7 @@ zenith_library(core SOURCES
   sim/renderer.cpp
   sim/trajectory.cpp
   calib/calibration.cpp
+  localize/localizer.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
