@@ -40,7 +40,7 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
-add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp)
+add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp bench/localize_bench.cpp)
 target_link_libraries(zenith_bench PRIVATE zenith::core benchmark::benchmark PkgConfig::APRILTAG
   opencv_aruco opencv_imgproc opencv_imgcodecs opencv_calib3d)
 zenith_target_defaults(zenith_bench)

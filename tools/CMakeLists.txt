@@ -6,6 +6,7 @@ add_executable(zenith
   zenith/commands/calibrate_command.cpp
   zenith/commands/detect_command.cpp
   zenith/commands/landmark_commands.cpp
+  zenith/commands/localize_command.cpp
   zenith/commands/simulate_command.cpp
   zenith/commands/self_check_command.cpp
 )

@@ -18,6 +18,8 @@ bool LocalizerOptions::IsValid(std::string* why) const {
   if (tilt_min_landmarks < 2) return fail("tilt_min_landmarks must be >= 2");
   if (!(tilt_min_pitch_px > 0.0)) return fail("tilt_min_pitch_px must be > 0");
   if (!(outlier_sigma > 1.0)) return fail("outlier_sigma must be > 1");
+  if (!(tilt_prior_sigma_rad > 0.0)) return fail("tilt_prior_sigma_rad must be > 0");
+  if (!(tilt_max_std_rad > 0.0)) return fail("tilt_max_std_rad must be > 0");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   return true;
 }
@@ -131,11 +133,16 @@ std::optional<RobotPose> Localizer::Locate(
     }
     return obs;
   };
-  const int free = estimate_tilt ? 5 : 3;
+  int free = estimate_tilt ? 5 : 3;
   const auto residuals = [&](const Params& q, const std::vector<Observation>& obs,
                              Eigen::VectorXd& r) {
     const Eigen::Isometry3d T_camera_world = (BasePose(q) * T_base_camera).inverse();
-    r.resize(2 * obs.size());
+    r.resize(2 * obs.size() + (estimate_tilt ? 2 : 0));
+    if (estimate_tilt) {  // the level-floor prior, in the units of a dot residual
+      const double w = options_.dot_sigma_px / options_.tilt_prior_sigma_rad;
+      r(2 * obs.size()) = w * q(3);
+      r(2 * obs.size() + 1) = w * q(4);
+    }
     for (std::size_t k = 0; k < obs.size(); ++k) {
       const auto px = camera_.Project(T_camera_world * obs[k].point_world);
       if (!px) return false;
@@ -169,6 +176,18 @@ std::optional<RobotPose> Localizer::Locate(
     return residuals(p, obs, r);
   };
   if (!solve()) return std::nullopt;
+  if (estimate_tilt) {
+    const Eigen::MatrixXd tilt_covariance =
+        (J.transpose() * J).ldlt().solve(Eigen::MatrixXd::Identity(free, free)) *
+        (options_.dot_sigma_px * options_.dot_sigma_px);
+    if (std::sqrt(std::max(tilt_covariance(3, 3), tilt_covariance(4, 4))) >
+        options_.tilt_max_std_rad) {
+      estimate_tilt = false;  // the landmarks in view do not fix the tilt: level
+      free = 3;
+      p(3) = p(4) = 0.0;
+      if (!solve()) return std::nullopt;
+    }
+  }
 
   // Drop a landmark whose dots disagree with the others, then solve again.
   const double limit = options_.outlier_sigma * options_.dot_sigma_px * std::sqrt(2.0);
@@ -217,7 +236,8 @@ std::optional<RobotPose> Localizer::Locate(
     if (active[i]) pose.landmarks_used.push_back(used[i]->id);
   }
   pose.landmarks_rejected = rejected;
-  pose.rms_px = std::sqrt(r.squaredNorm() / std::max<Eigen::Index>(1, r.size() / 2));
+  pose.rms_px =
+      std::sqrt(r.head(2 * obs.size()).squaredNorm() / std::max<std::size_t>(1, obs.size()));
   const Eigen::MatrixXd information =
       J.transpose() * J / (options_.dot_sigma_px * options_.dot_sigma_px);
   const Eigen::MatrixXd covariance =

@@ -44,5 +44,17 @@ check 1 "calibrate mixed image sizes" "$zenith" calibrate --pattern chessboard -
 grep -q "one camera mode" "$work/err" || { echo "FAIL: mixed-size error unclear"; cat "$work/err"; fail=1; }
 [ ! -e "$work/cal2.yaml" ] && [ ! -e "$work/cal3.yaml" ] || { echo "FAIL: a failed calibration wrote a file"; fail=1; }
 check 2 "calibrate bad pattern" "$zenith" calibrate --pattern stars --rows 6 --cols 9 --square-m 0.025 --out x.yaml a.png
+check 0 "simulate with a robot mount" "$zenith" simulate --map "$config/maps/example.yaml" \
+  --robot "$config/robots/default.yaml" --pose 0.7,0.1,0.3 --out "$work/loc.png"
+check 0 "localize" "$zenith" localize --map "$config/maps/example.yaml" --calib "$config/calibration/sim_640x480.yaml" \
+  --robot "$config/robots/default.yaml" "$work/loc.png"
+grep -q '"landmarks_used": \[' "$work/out" || { echo "FAIL: no pose"; cat "$work/out"; fail=1; }
+"$zenith" simulate --map "$config/maps/example.yaml" --pose 50,50,0 --out "$work/empty.png" >/dev/null
+check 0 "localize without landmarks gives a null pose" "$zenith" localize --map "$config/maps/example.yaml" \
+  --calib "$config/calibration/sim_640x480.yaml" "$work/empty.png"
+grep -q '"pose": null' "$work/out" || { echo "FAIL: expected a null pose"; cat "$work/out"; fail=1; }
+check 1 "localize with a calibration of another size" "$zenith" localize --map "$config/maps/example.yaml" \
+  --calib "$config/calibration/sim_640x480.yaml" "$work/label.png"
+grep -q "calibration is for 640x480" "$work/err" || { echo "FAIL: size mismatch not named"; cat "$work/err"; fail=1; }
 check 0 "self-check" "$zenith" self-check
 exit $fail

@@ -4,8 +4,8 @@ namespace zenith::cli {
 
 std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
-  for (auto group :
-       {CalibrateCommands, DetectCommands, LandmarkCommands, SimulateCommands, SelfCheckCommands}) {
+  for (auto group : {CalibrateCommands, DetectCommands, LocalizeCommands, LandmarkCommands,
+                     SimulateCommands, SelfCheckCommands}) {
     for (auto& command : group()) all.push_back(std::move(command));
   }
   return all;

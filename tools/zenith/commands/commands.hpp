@@ -11,12 +11,16 @@ namespace zenith::cli {
 std::vector<CommandSpec> LandmarkCommands();
 std::vector<CommandSpec> CalibrateCommands();
 std::vector<CommandSpec> DetectCommands();
+std::vector<CommandSpec> LocalizeCommands();
 std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SelfCheckCommands();
 
 // The landmark type named by --type (default "default"): from `map` when given, else a
 // built-in type. Throws InputError / UsageError naming the type.
 LandmarkType LandmarkTypeFromArgs(const ParsedArgs& args, const LandmarkMap* map);
+
+// One detection as the JSON object of FORMATS.md.
+std::string DetectionJson(const detect::Detection& detection);
 
 // A detector configured from --map, --calib and --type.
 detect::Detector MakeDetectorFromArgs(const ParsedArgs& args);

@@ -12,8 +12,6 @@
 
 namespace zenith::cli {
 
-namespace {
-
 std::string DetectionJson(const detect::Detection& d) {
   std::ostringstream out;
   out << "{\"id\": " << d.id << ", \"center_px\": " << json::Point(d.center_px)
@@ -26,8 +24,6 @@ std::string DetectionJson(const detect::Detection& d) {
       << "}";
   return out.str();
 }
-
-}  // namespace
 
 LandmarkType LandmarkTypeFromArgs(const ParsedArgs& args, const LandmarkMap* map) {
   const std::string name = args.GetOr("type", "default");

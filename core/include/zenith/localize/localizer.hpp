@@ -30,6 +30,13 @@ struct LocalizerOptions {
   // IMU, the camera is taken as level.
   int tilt_min_landmarks = 2;
   double tilt_min_pitch_px = 25.0;
+  // Floors are nearly level: a Gaussian prior on roll and pitch with this standard
+  // deviation keeps badly observed tilt (landmarks on one line) from trading against
+  // position; well spread landmarks override it.
+  double tilt_prior_sigma_rad = 0.035;
+  // If the fitted tilt is this uncertain (standard deviation), the geometry does not
+  // carry it and the camera is taken as level instead: at 2.5 m, 0.001 rad is 2.5 mm.
+  double tilt_max_std_rad = 0.001;
   // A landmark whose dots have an RMS residual above this many dot_sigma_px after the
   // joint fit is dropped (with 3 or more landmarks, or 2 when one fits far worse).
   double outlier_sigma = 10.0;
