@@ -194,6 +194,36 @@ TEST(Localize, TiltedThreeDegreesWithTwoOrMoreLandmarks) {
   EXPECT_GT(Stats::Percentile(planar, 0.5), 0.05);  // the paper's error source, for contrast
 }
 
+// One landmark cannot fix the tilt; an IMU's gravity vector can.
+TEST(Localize, GravityFromAnImuCorrectsTiltWithOneLandmark) {
+  const World w;
+  const Localizer localizer(w.scene.map, w.camera, Robot());
+  const MapLandmark& l = w.scene.map.landmarks[6];
+  const double roll = 0.03, pitch = -0.04, yaw = 0.7;
+  const double x = l.x_m - 0.05, y = l.y_m + 0.04;
+  const Eigen::Isometry3d T_world_base = MakeBasePose(x, y, yaw, roll, pitch);
+  sim::Scene one = w.scene;
+  one.map.landmarks = {l};
+  const auto frame = sim::Render(one, w.camera, T_world_base * Robot().T_base_camera, {});
+  detect::Detector detector;
+  detector.SetMap(w.scene.map);
+  const auto detections = detector.Detect(frame.image).landmarks;
+  ASSERT_EQ(detections.size(), 1u);
+  const Eigen::Vector3d gravity_base =
+      T_world_base.linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  const auto with_imu = localizer.Locate(detections, 0, gravity_base);
+  const auto without = localizer.Locate(detections, 0);
+  ASSERT_TRUE(with_imu && without);
+  EXPECT_NEAR(with_imu->roll_rad, roll, 1e-9);
+  EXPECT_NEAR(with_imu->pitch_rad, pitch, 1e-9);
+  const double error_imu = std::hypot(with_imu->x_m - x, with_imu->y_m - y);
+  const double error_level = std::hypot(without->x_m - x, without->y_m - y);
+  std::printf("one landmark, tilt 2.9 deg: with IMU %.2f mm, assumed level %.1f mm\n",
+              error_imu * 1e3, error_level * 1e3);
+  EXPECT_LT(error_imu, 0.003);
+  EXPECT_GT(error_level, 0.05);
+}
+
 TEST(Localize, CovarianceIsConsistent) {
   const World w;
   const Localizer localizer(w.scene.map, w.camera, Robot());
