@@ -90,7 +90,8 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
 
   double reference_flux[3] = {flux[triple.a], flux[triple.b], flux[triple.c]};
   std::sort(reference_flux, reference_flux + 3);
-  std::vector<int> group;
+  thread_local std::vector<int> group;  // the group's blobs bright enough to be dots here
+  group.clear();
   for (int g : all_in_group) {
     if (flux[g] >= o.min_relative_flux * reference_flux[1]) group.push_back(g);
   }
@@ -106,18 +107,34 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
     fit.verdict = Assign(points, group, H, o, fit);
     if (fit.verdict != GridVerdict::kOk) return fit;
     if (round == 2) break;
-    std::vector<Eigen::Vector2d> grid, image;
+    // Normal equations of image = A [x y 1]^T over the assigned cells, centred on the
+    // cells' mean; affine is enough to assign dots to cells (tilt is small), the detector
+    // fits the homography once for the landmark it accepts.
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    int count = 0;
     for (int k = 0; k < kCellCount; ++k) {
       if (fit.dot_of_cell[k] < 0) continue;
-      const Cell c = CellOfBit(k);
-      grid.emplace_back(c.x, c.y);
-      image.push_back(points[fit.dot_of_cell[k]]);
+      mean += Eigen::Vector2d(k % 4, k / 4);
+      ++count;
     }
-    // Affine is enough to assign dots to cells (tilt is small); the detector fits the
-    // homography once for the landmark it accepts.
-    const auto refined = FitAffine(grid, image);
-    if (!refined) break;
-    H = *refined;
+    mean /= count;
+    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+    Eigen::Matrix<double, 3, 2> AtB = Eigen::Matrix<double, 3, 2>::Zero();
+    for (int k = 0; k < kCellCount; ++k) {
+      if (fit.dot_of_cell[k] < 0) continue;
+      const Eigen::Vector3d a(k % 4 - mean.x(), k / 4 - mean.y(), 1.0);
+      AtA += a * a.transpose();
+      AtB += a * points[fit.dot_of_cell[k]].transpose();
+    }
+    const Eigen::Matrix3d AtA_copy = AtA;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(AtA_copy);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9)) break;
+    const Eigen::Matrix<double, 3, 2> X = ldlt.solve(AtB);
+    Eigen::Matrix3d centred = Eigen::Matrix3d::Identity();
+    centred.topRows<2>() = X.transpose();
+    Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
+    shift.topRightCorner<2, 1>() = -mean;
+    H = centred * shift;
   }
   fit.H_image_grid = H;
   if (fit.pattern & kOrientationMask) {

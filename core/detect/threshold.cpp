@@ -171,12 +171,18 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   result.tile_active.assign(n, 0);
   result.tile_level_dn.assign(n, static_cast<int>(result.level_dn));
   result.tile_background_dn.assign(n, static_cast<float>(result.background_dn));
-  std::vector<double> median(n, -1.0);  // computed on demand
-  const auto tile_median = [&](int tx, int ty) {
-    double& m = median[ty * result.tiles_x + tx];
-    if (m < 0) m = TileMedian<T>(image, tx, ty, tile, options.sample_stride);
-    return m;
-  };
+  // Medians of the active tiles; an inactive tile has no pixel at the global level, so
+  // the global background stands in for it in its neighbours' windows.
+  std::vector<double> median(n, result.background_dn);
+  if (!fixed) {
+    for (int i = 0; i < n; ++i) {
+      if (tile_max[i] >= result.level_dn) {
+        median[i] = TileMedian<T>(image, i % result.tiles_x, i / result.tiles_x, tile,
+                                  options.sample_stride);
+      }
+    }
+  }
+  const auto tile_median = [&](int tx, int ty) { return median[ty * result.tiles_x + tx]; };
   for (int ty = 0; ty < result.tiles_y; ++ty) {
     for (int tx = 0; tx < result.tiles_x; ++tx) {
       const int i = ty * result.tiles_x + tx;
