@@ -14,6 +14,7 @@ zenith_library(core SOURCES
   sim/trajectory.cpp
   calib/calibration.cpp
   localize/localizer.cpp
+  map/map_builder.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -15,7 +15,23 @@ constexpr int kDistortionCount = 8;
 // Pose block: angle-axis rotation, then translation; T_camera_board.
 constexpr int kPoseCount = 6;
 
-// Residual in pixels. With fix_aspect, fy is taken equal to fx.
+// A camera-frame point through the pinhole and the OpenCV distortion model (plumb_bob,
+// or rational when k4..k6 are non-zero) to pixels; fy is taken equal to fx when
+// same_focal. Shared by calibration and map optimisation.
+template <typename T>
+void ProjectToPixel(const T* intrinsics, const T* d, const T* p, bool same_focal, T* pixel) {
+  const T xn = p[0] / p[2], yn = p[1] / p[2];
+  const T r2 = xn * xn + yn * yn, r4 = r2 * r2, r6 = r4 * r2;
+  const T radial =
+      (T(1) + d[0] * r2 + d[1] * r4 + d[4] * r6) / (T(1) + d[5] * r2 + d[6] * r4 + d[7] * r6);
+  const T xd = xn * radial + T(2) * d[2] * xn * yn + d[3] * (r2 + T(2) * xn * xn);
+  const T yd = yn * radial + d[2] * (r2 + T(2) * yn * yn) + T(2) * d[3] * xn * yn;
+  const T fy = same_focal ? intrinsics[kFx] : intrinsics[kFy];
+  pixel[0] = intrinsics[kFx] * xd + intrinsics[kSkew] * yd + intrinsics[kCx];
+  pixel[1] = fy * yd + intrinsics[kCy];
+}
+
+// Residual in pixels of one target point seen in one view. With fix_aspect, fy = fx.
 struct ReprojectionResidual {
   ReprojectionResidual(const Eigen::Vector3d& object, const Eigen::Vector2d& image, bool same_focal)
       : X(object), x(image), fix_aspect(same_focal) {}
@@ -28,15 +44,10 @@ struct ReprojectionResidual {
     p[0] += pose[3];
     p[1] += pose[4];
     p[2] += pose[5];
-    const T xn = p[0] / p[2], yn = p[1] / p[2];
-    const T r2 = xn * xn + yn * yn, r4 = r2 * r2, r6 = r4 * r2;
-    const T radial =
-        (T(1) + d[0] * r2 + d[1] * r4 + d[4] * r6) / (T(1) + d[5] * r2 + d[6] * r4 + d[7] * r6);
-    const T xd = xn * radial + T(2) * d[2] * xn * yn + d[3] * (r2 + T(2) * xn * xn);
-    const T yd = yn * radial + d[2] * (r2 + T(2) * yn * yn) + T(2) * d[3] * xn * yn;
-    const T fy = fix_aspect ? intrinsics[kFx] : intrinsics[kFy];
-    r[0] = intrinsics[kFx] * xd + intrinsics[kSkew] * yd + intrinsics[kCx] - x.x();
-    r[1] = fy * yd + intrinsics[kCy] - x.y();
+    T pixel[2];
+    ProjectToPixel(intrinsics, d, p, fix_aspect, pixel);
+    r[0] = pixel[0] - x.x();
+    r[1] = pixel[1] - x.y();
     return true;
   }
 

@@ -34,6 +34,7 @@ struct GridSceneOptions {
   double size_x_m = 6.0;
   double size_y_m = 4.0;
   double spacing_m = 1.0;
+  double spacing_y_m = 0.0;  // 0: same as spacing_m
   double z_min_m = 2.8;
   double z_max_m = 2.8;
   bool random_yaw = true;

@@ -1,0 +1,91 @@
+// Building a landmark map from frames in which landmarks were detected.
+//
+// 1. The fixed world frame (seed paper 4.1): the reference landmark's frame projected to
+//    the floor is the world; the reference is at (0, 0, z) with yaw 0.
+// 2. Chaining (seed paper eq. 31), the initial guess: a frame that sees a known landmark
+//    gives the camera pose, and the camera pose gives every unknown landmark in the same
+//    frame (its height from its apparent size). Repeated until nothing new is added.
+// 3. Global optimisation (Ceres) over every dot of every observation: landmark poses
+//    (x, y, z, yaw) and one camera pose per frame used, Huber loss, the reference fixed
+//    (the gauge). Chaining accumulates error along a corridor; the optimum does not.
+// 4. Quality: per-landmark standard deviations from the covariance, observation counts,
+//    landmarks seen in one frame only, loop closures (a landmark seen again after a gap).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "zenith/camera_model/camera_model.hpp"
+#include "zenith/detect/detector.hpp"
+#include "zenith/geometry/robot_config.hpp"
+#include "zenith/map/landmark_map.hpp"
+
+namespace zenith::map {
+
+struct FrameObservation {
+  std::int64_t time_ns = 0;
+  std::string source;  // image name, for reports
+  std::vector<detect::Detection> landmarks;
+};
+
+struct MapBuildOptions {
+  // The landmark that fixes the world frame; 0 takes the first landmark detected. With an
+  // existing map, its reference stays.
+  int reference_id = 0;
+  bool optimize = true;
+  double huber_px = 1.0;  // robust loss scale on dot residuals
+  int max_iterations = 50;
+  bool estimate_height = true;  // landmark z (the apparent size constrains it)
+  bool compute_covariance = true;
+  // A landmark observed again at least this many frames after it was last seen counts as
+  // a loop closure.
+  int loop_gap_frames = 100;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct MapBuildSummary {
+  int frames = 0;
+  int frames_used = 0;   // frames with a pose (they saw a mapped landmark)
+  int observations = 0;  // landmark detections used
+  int landmarks = 0;
+  int loop_closures = 0;
+  std::vector<int> seen_once;  // landmarks observed in a single frame: poorly constrained
+  int iterations = 0;
+  double initial_rms_px = 0.0;  // dot reprojection RMS of the chained map
+  double final_rms_px = 0.0;
+  double solve_seconds = 0.0;
+  std::string termination;
+
+  std::string BriefReport() const;
+};
+
+struct MapBuildResult {
+  LandmarkMap chained;                              // the initial guess
+  LandmarkMap optimized;                            // equals chained when options.optimize is false
+  std::map<int, Eigen::Isometry3d> T_world_camera;  // by frame index, for the frames used
+  MapBuildSummary summary;
+};
+
+// `types`: the landmark types the detections refer to. `existing` (optional): a map to
+// extend: its landmarks are the starting point and are refined, new ones are added.
+// Throws InputError when no frame holds the reference landmark or a detection's type is
+// unknown.
+MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const CameraModel& camera,
+                        const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
+                        const MapBuildOptions& options, const LandmarkMap* existing = nullptr);
+
+struct LandmarkDifference {
+  int id = 0;
+  bool only_in_a = false, only_in_b = false;
+  double dx_m = 0, dy_m = 0, dz_m = 0, dyaw_rad = 0;
+  double distance_m = 0;  // horizontal
+};
+// Per-landmark differences b - a, by ID.
+std::vector<LandmarkDifference> DiffMaps(const LandmarkMap& a, const LandmarkMap& b);
+
+}  // namespace zenith::map

@@ -1,0 +1,368 @@
+#include "zenith/map/map_builder.hpp"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "zenith/calib/reprojection_residual.hpp"
+#include "zenith/geometry/pose.hpp"
+#include "zenith/io/error.hpp"
+#include "zenith/localize/localizer.hpp"
+
+namespace zenith::map {
+
+bool MapBuildOptions::IsValid(std::string* why) const {
+  auto fail = [why](const char* reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  if (reference_id != 0 && !IsValidId(reference_id))
+    return fail("reference_id is not a valid landmark ID");
+  if (!(huber_px > 0.0)) return fail("huber_px must be > 0");
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (loop_gap_frames < 1) return fail("loop_gap_frames must be >= 1");
+  return true;
+}
+
+std::string MapBuildSummary::BriefReport() const {
+  std::ostringstream out;
+  out << "map: " << landmarks << " landmarks from " << frames_used << " of " << frames
+      << " frames (" << observations << " observations, " << loop_closures << " loop closures, "
+      << seen_once.size() << " seen once); dot RMS " << initial_rms_px << " px chained, "
+      << final_rms_px << " px optimised, " << iterations << " iterations, " << solve_seconds
+      << " s";
+  return out.str();
+}
+
+namespace {
+
+// One dot of one landmark observation. Landmark block: x, y, z, yaw (roll = pitch = 0);
+// camera block: T_camera_world as angle-axis and translation.
+struct DotResidual {
+  DotResidual(const Eigen::Vector2d& cell_L, const Eigen::Vector2d& pixel,
+              const CameraModel& camera)
+      : cell(cell_L), measured(pixel) {
+    intrinsics[calib::kFx] = camera.fx_px;
+    intrinsics[calib::kFy] = camera.fy_px;
+    intrinsics[calib::kCx] = camera.cx_px;
+    intrinsics[calib::kCy] = camera.cy_px;
+    intrinsics[calib::kSkew] = camera.skew_px;
+    for (int i = 0; i < calib::kDistortionCount; ++i) {
+      distortion[i] =
+          camera.distortion_model == DistortionModel::kNone ? 0.0 : camera.distortion[i];
+    }
+  }
+
+  template <typename T>
+  bool operator()(const T* landmark, const T* camera, T* r) const {
+    const T c = cos(landmark[3]), s = sin(landmark[3]);
+    const T world[3] = {landmark[0] + c * cell.x() - s * cell.y(),
+                        landmark[1] + s * cell.x() + c * cell.y(), landmark[2]};
+    T p[3];
+    ceres::AngleAxisRotatePoint(camera, world, p);
+    p[0] += camera[3];
+    p[1] += camera[4];
+    p[2] += camera[5];
+    T k[calib::kIntrinsicCount], d[calib::kDistortionCount], pixel[2];
+    for (int i = 0; i < calib::kIntrinsicCount; ++i) k[i] = T(intrinsics[i]);
+    for (int i = 0; i < calib::kDistortionCount; ++i) d[i] = T(distortion[i]);
+    calib::ProjectToPixel(k, d, p, false, pixel);
+    r[0] = pixel[0] - measured.x();
+    r[1] = pixel[1] - measured.y();
+    return true;
+  }
+
+  Eigen::Vector2d cell, measured;
+  double intrinsics[calib::kIntrinsicCount];
+  double distortion[calib::kDistortionCount];
+};
+
+std::array<double, 6> ToBlock(const Eigen::Isometry3d& T_camera_world) {
+  const Eigen::AngleAxisd aa(T_camera_world.linear());
+  const Eigen::Vector3d r = aa.angle() * aa.axis(), t = T_camera_world.translation();
+  return {r.x(), r.y(), r.z(), t.x(), t.y(), t.z()};
+}
+
+Eigen::Isometry3d FromBlock(const std::array<double, 6>& b) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d r(b[0], b[1], b[2]);
+  if (r.norm() > 0) T.linear() = Eigen::AngleAxisd(r.norm(), r / r.norm()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(b[3], b[4], b[5]);
+  return T;
+}
+
+// A new landmark's pose from the camera pose: its height along the optical axis from its
+// apparent size, its position along the ray through its centre, its yaw from its +X axis.
+std::optional<MapLandmark> LandmarkFromCamera(const detect::Detection& d, const LandmarkType& type,
+                                              const CameraModel& camera,
+                                              const Eigen::Isometry3d& T_world_camera) {
+  const Eigen::Vector2d* corners[3] = {nullptr, nullptr, nullptr};
+  for (const auto& dot : d.dots) {
+    if (dot.cell == 0) corners[0] = &dot.center_px;
+    if (dot.cell == 3) corners[1] = &dot.center_px;
+    if (dot.cell == 15) corners[2] = &dot.center_px;
+  }
+  if (!corners[0] || !corners[1] || !corners[2]) return std::nullopt;
+  const Eigen::Vector2d a = camera.Undistort(*corners[0]), b = camera.Undistort(*corners[1]),
+                        c = camera.Undistort(*corners[2]);
+  const double legs = 0.5 * ((b - a).norm() + (c - b).norm());  // 3 pitches over the distance
+  if (!(legs > 0)) return std::nullopt;
+  const double depth_m = 3 * type.pitch_m / legs;
+  const Eigen::Vector2d n = camera.Undistort(d.center_px);
+  const Eigen::Vector3d centre_world =
+      T_world_camera * (depth_m * Eigen::Vector3d(n.x(), n.y(), 1.0));
+  const Eigen::Vector3d x_axis_world =
+      T_world_camera.linear() * Eigen::Vector3d((b - a).x(), (b - a).y(), 0.0);
+  MapLandmark l;
+  l.id = d.id;
+  l.type = d.type;
+  l.x_m = centre_world.x();
+  l.y_m = centre_world.y();
+  l.z_m = centre_world.z();
+  l.yaw_rad = std::atan2(x_axis_world.y(), x_axis_world.x());
+  return l;
+}
+
+}  // namespace
+
+MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const CameraModel& camera,
+                        const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
+                        const MapBuildOptions& options, const LandmarkMap* existing) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("map build options: " + why);
+  for (const auto& f : frames) {
+    for (const auto& d : f.landmarks) {
+      if (!types.count(d.type))
+        throw InputError(f.source + ": landmark " + std::to_string(d.id) + " has unknown type '" +
+                         d.type + "'");
+    }
+  }
+  const auto start = std::chrono::steady_clock::now();
+  LandmarkMap known;
+  known.landmark_types = types;
+  if (existing) {
+    known = *existing;
+    for (const auto& [name, type] : types) known.landmark_types.emplace(name, type);
+  }
+
+  // 1. The reference landmark fixes the world frame.
+  if (known.landmarks.empty()) {
+    for (const auto& f : frames) {
+      for (const auto& d : f.landmarks) {
+        if (options.reference_id != 0 && d.id != options.reference_id) continue;
+        // In its own frame: camera pose from the landmark alone, then the landmark at the
+        // origin with yaw 0 and its height above the floor.
+        const LandmarkType& type = types.at(d.type);
+        const auto l = LandmarkFromCamera(d, type, camera,
+                                          robot.T_base_camera);  // camera frame = base frame here
+        if (!l) continue;
+        MapLandmark reference;
+        reference.id = d.id;
+        reference.type = d.type;
+        reference.z_m = l->z_m;
+        known.landmarks.push_back(reference);
+        known.reference_id = d.id;
+        break;
+      }
+      if (!known.landmarks.empty()) break;
+    }
+    if (known.landmarks.empty()) {
+      throw InputError(options.reference_id ? "no frame shows the reference landmark " +
+                                                  std::to_string(options.reference_id)
+                                            : "no frame shows any landmark");
+    }
+  } else if (!known.reference_id) {
+    known.reference_id = known.landmarks.front().id;
+  }
+
+  // 2. Chaining, pass after pass, until no frame adds a landmark.
+  MapBuildResult result;
+  std::map<int, Eigen::Isometry3d> T_world_camera;
+  bool added = true;
+  while (added) {
+    added = false;
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      std::vector<detect::Detection> seen_known;
+      bool has_unknown = false;
+      for (const auto& d : frames[f].landmarks) {
+        if (known.Find(d.id))
+          seen_known.push_back(d);
+        else
+          has_unknown = true;
+      }
+      if (seen_known.empty() || (T_world_camera.count(f) && !has_unknown)) continue;
+      const localize::Localizer localizer(known, camera, robot);
+      const auto pose = localizer.Locate(seen_known, frames[f].time_ns);
+      if (!pose) continue;
+      T_world_camera[f] = pose->T_world_camera;
+      for (const auto& d : frames[f].landmarks) {
+        if (known.Find(d.id)) continue;
+        if (auto l = LandmarkFromCamera(d, types.at(d.type), camera, pose->T_world_camera)) {
+          known.landmarks.push_back(*l);
+          added = true;
+        }
+      }
+    }
+  }
+  // Camera poses for the frames seen before all their landmarks were mapped.
+  {
+    const localize::Localizer localizer(known, camera, robot);
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      std::vector<detect::Detection> seen;
+      for (const auto& d : frames[f].landmarks) {
+        if (known.Find(d.id)) seen.push_back(d);
+      }
+      if (seen.empty()) continue;
+      if (const auto pose = localizer.Locate(seen, frames[f].time_ns))
+        T_world_camera[f] = pose->T_world_camera;
+    }
+  }
+  result.chained = known;
+
+  // 3. Global optimisation over every dot.
+  std::map<int, std::array<double, 4>> landmark_blocks;
+  for (const auto& l : known.landmarks) landmark_blocks[l.id] = {l.x_m, l.y_m, l.z_m, l.yaw_rad};
+  std::map<int, std::array<double, 6>> camera_blocks;
+  for (const auto& [f, T] : T_world_camera) camera_blocks[f] = ToBlock(T.inverse());
+  ceres::Problem problem;
+  std::map<int, int> observations;
+  std::map<int, int> last_seen;
+  std::map<int, std::set<int>> frames_of_landmark;
+  int dots = 0;
+  for (auto& [f, block] : camera_blocks) {
+    for (const auto& d : frames[f].landmarks) {
+      auto it = landmark_blocks.find(d.id);
+      if (it == landmark_blocks.end()) continue;
+      const LandmarkType& type = *known.FindType(known.Find(d.id)->type);
+      for (const auto& dot : d.dots) {
+        const Eigen::Vector3d cell = type.CellCenter_L(CellOfBit(dot.cell));
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotResidual, 2, 4, 6>(
+                                     new DotResidual(cell.head<2>(), dot.center_px, camera)),
+                                 new ceres::HuberLoss(options.huber_px), it->second.data(),
+                                 block.data());
+        ++dots;
+      }
+      ++observations[d.id];
+      ++result.summary.observations;
+      frames_of_landmark[d.id].insert(f);
+      if (last_seen.count(d.id) && f - last_seen[d.id] >= options.loop_gap_frames)
+        ++result.summary.loop_closures;
+      last_seen[d.id] = f;
+    }
+  }
+  const int reference = *known.reference_id;
+  if (problem.HasParameterBlock(landmark_blocks[reference].data())) {
+    problem.SetParameterBlockConstant(landmark_blocks[reference].data());
+  }
+  if (!options.estimate_height) {
+    for (auto& [id, block] : landmark_blocks) {
+      if (id != reference && problem.HasParameterBlock(block.data())) {
+        problem.SetManifold(block.data(), new ceres::SubsetManifold(4, {2}));
+      }
+    }
+  }
+  const auto rms = [&] {
+    double cost = 0.0;
+    ceres::Problem::EvaluateOptions evaluate;
+    evaluate.apply_loss_function = false;
+    problem.Evaluate(evaluate, &cost, nullptr, nullptr, nullptr);
+    return dots ? std::sqrt(2.0 * cost / dots) : 0.0;
+  };
+  result.summary.initial_rms_px = rms();
+  std::map<int, std::pair<double, double>> std_xy_yaw;
+  if (options.optimize && dots > 0) {
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::DENSE_SCHUR;
+    solver.max_num_iterations = options.max_iterations;
+    solver.num_threads = 1;
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (auto& [f, block] : camera_blocks) ordering->AddElementToGroup(block.data(), 0);
+    for (auto& [id, block] : landmark_blocks) {
+      if (problem.HasParameterBlock(block.data())) ordering->AddElementToGroup(block.data(), 1);
+    }
+    solver.linear_solver_ordering.reset(ordering);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem, &summary);
+    result.summary.iterations = static_cast<int>(summary.iterations.size());
+    result.summary.termination = summary.message;
+    if (options.compute_covariance) {
+      ceres::Covariance::Options cov_options;
+      cov_options.algorithm_type = ceres::SPARSE_QR;
+      ceres::Covariance covariance(cov_options);
+      std::vector<std::pair<const double*, const double*>> blocks;
+      for (auto& [id, block] : landmark_blocks) {
+        if (id != reference && problem.HasParameterBlock(block.data()))
+          blocks.emplace_back(block.data(), block.data());
+      }
+      if (covariance.Compute(blocks, &problem)) {
+        // Scale by the residual variance per axis (Ceres assumes unit variance).
+        const double sigma2 = std::max(1e-12, 2.0 * summary.final_cost / std::max(1, 2 * dots));
+        for (auto& [id, block] : landmark_blocks) {
+          if (id == reference || !problem.HasParameterBlock(block.data())) continue;
+          double c[16];
+          covariance.GetCovarianceBlock(block.data(), block.data(), c);
+          std_xy_yaw[id] = {std::sqrt(std::max(0.0, (c[0] + c[5]) * sigma2)),
+                            std::sqrt(std::max(0.0, c[15] * sigma2))};
+        }
+      }
+    }
+  }
+  result.summary.final_rms_px = rms();
+
+  // 4. The maps and the quality report.
+  result.optimized = known;
+  for (auto& l : result.optimized.landmarks) {
+    const auto& b = landmark_blocks[l.id];
+    if (options.optimize) {
+      l.x_m = b[0], l.y_m = b[1], l.z_m = b[2], l.yaw_rad = WrapAngle(b[3]);
+    }
+    l.observations = observations.count(l.id) ? observations[l.id] : 0;
+    if (std_xy_yaw.count(l.id)) {
+      l.std_xy_m = std_xy_yaw[l.id].first;
+      l.std_yaw_rad = std_xy_yaw[l.id].second;
+    }
+    if (frames_of_landmark[l.id].size() == 1) result.summary.seen_once.push_back(l.id);
+  }
+  for (const auto& [f, block] : camera_blocks) {
+    result.T_world_camera[f] = options.optimize ? FromBlock(block).inverse() : T_world_camera[f];
+  }
+  result.summary.frames = static_cast<int>(frames.size());
+  result.summary.frames_used = static_cast<int>(camera_blocks.size());
+  result.summary.landmarks = static_cast<int>(result.optimized.landmarks.size());
+  result.summary.solve_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+std::vector<LandmarkDifference> DiffMaps(const LandmarkMap& a, const LandmarkMap& b) {
+  std::vector<LandmarkDifference> out;
+  for (const auto& la : a.landmarks) {
+    LandmarkDifference d;
+    d.id = la.id;
+    if (const MapLandmark* lb = b.Find(la.id)) {
+      d.dx_m = lb->x_m - la.x_m;
+      d.dy_m = lb->y_m - la.y_m;
+      d.dz_m = lb->z_m - la.z_m;
+      d.dyaw_rad = WrapAngle(lb->yaw_rad - la.yaw_rad);
+      d.distance_m = std::hypot(d.dx_m, d.dy_m);
+    } else {
+      d.only_in_a = true;
+    }
+    out.push_back(d);
+  }
+  for (const auto& lb : b.landmarks) {
+    if (!a.Find(lb.id)) {
+      LandmarkDifference d;
+      d.id = lb.id;
+      d.only_in_b = true;
+      out.push_back(d);
+    }
+  }
+  return out;
+}
+
+}  // namespace zenith::map
