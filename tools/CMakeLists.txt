@@ -7,6 +7,7 @@ add_executable(zenith
   zenith/commands/detect_command.cpp
   zenith/commands/landmark_commands.cpp
   zenith/commands/localize_command.cpp
+  zenith/commands/map_commands.cpp
   zenith/commands/simulate_command.cpp
   zenith/commands/self_check_command.cpp
 )

@@ -1,6 +1,7 @@
 #include "zenith/map/landmark_map.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -168,6 +169,16 @@ void SaveLandmarkMap(const LandmarkMap& map, const std::string& path) {
   std::string why;
   if (!map.IsValid(&why)) throw InputError(path + ": refusing to write an invalid map: " + why);
   WriteFileAtomic(path, SerializeLandmarkMap(map));
+}
+
+bool SaveLandmarkMapKeepingBackup(const LandmarkMap& map, const std::string& path) {
+  std::string why;
+  if (!map.IsValid(&why)) throw InputError(path + ": refusing to write an invalid map: " + why);
+  std::error_code error;
+  const bool had_old = std::filesystem::is_regular_file(path, error);
+  if (had_old) WriteFileAtomic(path + ".bak", ReadFile(path));
+  WriteFileAtomic(path, SerializeLandmarkMap(map));
+  return had_old;
 }
 
 }  // namespace zenith

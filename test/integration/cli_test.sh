@@ -11,7 +11,7 @@ check() {  # check EXPECTED_STATUS DESCRIPTION COMMAND...
   if [ "$got" -ne "$want" ]; then echo "FAIL: $what: exit $got, expected $want"; cat "$work/err"; fail=1; else echo "ok: $what"; fi
 }
 check 0 "--version" "$zenith" --version
-for c in calibrate detect simulate self-check "landmark ids" "landmark print"; do
+for c in calibrate detect localize simulate self-check "landmark ids" "landmark print" "map build" "map check" "map diff"; do
   # shellcheck disable=SC2086
   check 0 "$c --help" "$zenith" $c --help
 done
@@ -56,5 +56,28 @@ grep -q '"pose": null' "$work/out" || { echo "FAIL: expected a null pose"; cat "
 check 1 "localize with a calibration of another size" "$zenith" localize --map "$config/maps/example.yaml" \
   --calib "$config/calibration/sim_640x480.yaml" "$work/label.png"
 grep -q "calibration is for 640x480" "$work/err" || { echo "FAIL: size mismatch not named"; cat "$work/err"; fail=1; }
+four="$(dirname "$0")/../data/maps/four_landmarks.yaml"
+mkdir -p "$work/seq"
+check 0 "simulate a loop" "$zenith" simulate --map "$four" --robot "$config/robots/default.yaml" --trajectory loop \
+  --frames 200 --out "$work/seq"
+check 0 "map build" "$zenith" map build --calib "$config/calibration/sim_640x480.yaml" --robot "$config/robots/default.yaml" \
+  --reference 530 --out "$work/built.yaml" "$work"/seq/frame_*.png
+grep -q '"landmarks": 4' "$work/out" || { echo "FAIL: not all four landmarks mapped"; cat "$work/out"; fail=1; }
+check 0 "map check" "$zenith" map check "$work/built.yaml"
+check 0 "map diff" "$zenith" map diff "$four" "$work/built.yaml"
+python3 - "$work/out" <<'PY' || fail=1
+import json, sys
+rows = [json.loads(line) for line in open(sys.argv[1])]
+worst = max(r.get("distance_m", 0) for r in rows)
+if len(rows) != 4 or any("only_in" in r for r in rows) or worst > 0.005:
+    sys.exit(f"FAIL: map differs from the truth by {worst * 1000:.2f} mm over {len(rows)} landmarks")
+print(f"ok: built map within {worst * 1000:.2f} mm of the truth")
+PY
+check 0 "map build --update keeps a backup" "$zenith" map build --update --calib "$config/calibration/sim_640x480.yaml" \
+  --robot "$config/robots/default.yaml" --out "$work/built.yaml" "$work"/seq/frame_0000*.png
+[ -s "$work/built.yaml.bak" ] || { echo "FAIL: no backup of the previous map"; fail=1; }
+printf 'format: zenith-landmark-map/1\nlandmarks:\n  - {id: 530, x: 0, y: 0, z: 2.8}\n' > "$work/bad.yaml"
+check 1 "map check rejects a map without yaw" "$zenith" map check "$work/bad.yaml"
+grep -q "bad.yaml:3: missing key 'yaw'" "$work/err" || { echo "FAIL: map error does not name line and key"; cat "$work/err"; fail=1; }
 check 0 "self-check" "$zenith" self-check
 exit $fail

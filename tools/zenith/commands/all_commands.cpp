@@ -5,7 +5,7 @@ namespace zenith::cli {
 std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
   for (auto group : {CalibrateCommands, DetectCommands, LocalizeCommands, LandmarkCommands,
-                     SimulateCommands, SelfCheckCommands}) {
+                     MapCommands, SimulateCommands, SelfCheckCommands}) {
     for (auto& command : group()) all.push_back(std::move(command));
   }
   return all;

@@ -12,6 +12,7 @@ std::vector<CommandSpec> LandmarkCommands();
 std::vector<CommandSpec> CalibrateCommands();
 std::vector<CommandSpec> DetectCommands();
 std::vector<CommandSpec> LocalizeCommands();
+std::vector<CommandSpec> MapCommands();
 std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SelfCheckCommands();
 

@@ -54,4 +54,8 @@ std::string SerializeLandmarkMap(const LandmarkMap& map);
 // Writes the map atomically (see WriteFileAtomic). Throws InputError on failure.
 void SaveLandmarkMap(const LandmarkMap& map, const std::string& path);
 
+// As SaveLandmarkMap, but an existing file at `path` is first kept (atomically) as
+// `path` + ".bak", replacing an older backup. Returns whether a backup was made.
+bool SaveLandmarkMapKeepingBackup(const LandmarkMap& map, const std::string& path);
+
 }  // namespace zenith

@@ -1,0 +1,155 @@
+// zenith map build | check | diff
+#include <iostream>
+#include <sstream>
+
+#include "cli.hpp"
+#include "commands.hpp"
+#include "json.hpp"
+#include "zenith/camera/frame_source.hpp"
+#include "zenith/io/error.hpp"
+#include "zenith/map/map_builder.hpp"
+
+namespace zenith::cli {
+
+namespace {
+
+int RunBuild(const ParsedArgs& args) {
+  const CameraModel camera = LoadCameraInfo(args.Get("calib"));
+  const RobotConfig robot = LoadRobotConfig(args.Get("robot"));
+  const std::string out = args.Get("out");
+  std::optional<LandmarkMap> existing;
+  if (args.Has("update")) existing = LoadLandmarkMap(out);
+  std::map<std::string, LandmarkType> types;
+  if (existing) types = existing->landmark_types;
+  const std::string type_name = args.GetOr("type", "default");
+  if (!types.count(type_name)) {
+    const auto builtin = BuiltInLandmarkType(type_name);
+    if (!builtin)
+      throw UsageError("--type " + type_name +
+                       ": not a built-in type nor in the map being updated");
+    types[type_name] = *builtin;
+  }
+  detect::Detector detector;  // mapping mode: every valid ID is a landmark
+  detector.SetDefaultType(type_name, types.at(type_name));
+  detector.SetCamera(camera);
+  std::vector<map::FrameObservation> frames;
+  for (const auto& path : args.positionals()) {
+    try {
+      const cv::Mat image = camera::ReadGreyImage(path);
+      map::FrameObservation f;
+      f.source = path;
+      f.time_ns = static_cast<std::int64_t>(frames.size());
+      f.landmarks = detector.Detect(image).landmarks;
+      std::cerr << path << ": " << f.landmarks.size() << " landmark(s)\n";
+      frames.push_back(std::move(f));
+    } catch (const InputError& e) {
+      std::cerr << e.what() << ", skipped\n";
+    }
+  }
+  map::MapBuildOptions options;
+  options.reference_id = static_cast<int>(args.GetInt("reference", 0));
+  std::string why;
+  if (!options.IsValid(&why)) throw UsageError(why);
+  const map::MapBuildResult r =
+      map::BuildMap(frames, camera, robot, types, options, existing ? &*existing : nullptr);
+  const bool backup = SaveLandmarkMapKeepingBackup(r.optimized, out);
+  std::cerr << r.summary.BriefReport() << "\n";
+  if (backup) std::cerr << "previous map kept as " << out << ".bak\n";
+  std::cout << "{\"map\": " << json::Quote(out) << ", \"landmarks\": " << r.summary.landmarks
+            << ", \"frames\": " << r.summary.frames
+            << ", \"frames_used\": " << r.summary.frames_used
+            << ", \"observations\": " << r.summary.observations
+            << ", \"loop_closures\": " << r.summary.loop_closures
+            << ", \"rms_px\": " << json::Number(r.summary.final_rms_px)
+            << ", \"chained_rms_px\": " << json::Number(r.summary.initial_rms_px)
+            << ", \"seen_once\": " << r.summary.seen_once.size()
+            << ", \"time_s\": " << json::Number(r.summary.solve_seconds) << "}\n";
+  return 0;
+}
+
+int RunCheck(const ParsedArgs& args) {
+  const std::string path = args.positionals().at(0);
+  const LandmarkMap map = LoadLandmarkMap(path);  // validates; throws with file:line and key
+  int without_quality = 0, single = 0;
+  double worst_std = 0.0;
+  int worst_id = 0;
+  for (const auto& l : map.landmarks) {
+    if (!l.std_xy_m)
+      ++without_quality;
+    else if (*l.std_xy_m > worst_std)
+      worst_std = *l.std_xy_m, worst_id = l.id;
+    if (l.observations && *l.observations <= 1) ++single;
+  }
+  std::cout << path << ": valid, " << map.landmarks.size() << " landmarks, "
+            << map.landmark_types.size() << " types, reference "
+            << (map.reference_id ? std::to_string(*map.reference_id) : "none") << "\n";
+  if (worst_id)
+    std::cout << "  largest position std: " << worst_std * 1000 << " mm (landmark " << worst_id
+              << ")\n";
+  if (without_quality)
+    std::cout << "  " << without_quality << " landmarks without standard deviations (not mapped)\n";
+  if (single)
+    std::cout << "  warning: " << single << " landmarks observed once: poorly constrained\n";
+  for (const auto& l : map.landmarks) {
+    std::cout << "  " << l.id << "  x " << l.x_m << "  y " << l.y_m << "  z " << l.z_m << "  yaw "
+              << l.yaw_rad;
+    if (l.std_xy_m) std::cout << "  std_xy " << *l.std_xy_m * 1000 << " mm";
+    if (l.observations) std::cout << "  seen " << *l.observations;
+    std::cout << "\n";
+  }
+  return 0;
+}
+
+int RunDiff(const ParsedArgs& args) {
+  if (args.positionals().size() != 2) throw UsageError("expected two maps: A B");
+  const LandmarkMap a = LoadLandmarkMap(args.positionals()[0]),
+                    b = LoadLandmarkMap(args.positionals()[1]);
+  double worst = 0.0;
+  for (const auto& d : map::DiffMaps(a, b)) {
+    std::cout << "{\"id\": " << d.id;
+    if (d.only_in_a || d.only_in_b) {
+      std::cout << ", \"only_in\": \"" << (d.only_in_a ? "a" : "b") << "\"}\n";
+      continue;
+    }
+    worst = std::max(worst, d.distance_m);
+    std::cout << ", \"dx_m\": " << json::Number(d.dx_m) << ", \"dy_m\": " << json::Number(d.dy_m)
+              << ", \"dz_m\": " << json::Number(d.dz_m)
+              << ", \"dyaw_rad\": " << json::Number(d.dyaw_rad)
+              << ", \"distance_m\": " << json::Number(d.distance_m) << "}\n";
+  }
+  std::cerr << "largest horizontal difference: " << worst * 1000 << " mm\n";
+  return 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> MapCommands() {
+  return {
+      {"map build",
+       "build (or with --update, extend) a landmark map from images",
+       "IMAGE...",
+       true,
+       {{"calib", "CALIB", "ROS camera_info YAML of the camera", true},
+        {"robot", "ROBOT", "robot file with the camera mount", true},
+        {"out", "MAP", "map file to write (atomically)", true},
+        {"reference", "ID", "landmark that fixes the world frame (default: the first one seen)"},
+        {"type", "NAME", "landmark type of the installation (default: default)"},
+        {"update", "", "start from the map in --out: refine it, add new landmarks, keep MAP.bak"}},
+       "Images in driving order. Every frame with a mapped landmark gives the camera pose; the "
+       "pose\n"
+       "gives the unknown landmarks in view (chaining); then every dot of every frame is "
+       "optimised\n"
+       "together. Prints a JSON summary; the previous map, if any, is kept as MAP.bak.",
+       RunBuild},
+      {"map check", "validate a map and report its quality", "MAP", true, {}, "", RunCheck},
+      {"map diff",
+       "per-landmark differences between two maps (JSON Lines, B - A)",
+       "A B",
+       true,
+       {},
+       "",
+       RunDiff},
+  };
+}
+
+}  // namespace zenith::cli
