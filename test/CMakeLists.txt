@@ -42,11 +42,12 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
-add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp bench/localize_bench.cpp)
+add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp bench/localize_bench.cpp bench/map_bench.cpp)
 target_link_libraries(zenith_bench PRIVATE zenith::core benchmark::benchmark PkgConfig::APRILTAG
   opencv_aruco opencv_imgproc opencv_imgcodecs opencv_calib3d)
 zenith_target_defaults(zenith_bench)
-add_test(NAME bench_smoke COMMAND zenith_bench --benchmark_min_time=0.01)
+# The 4x map build (about 20 s) is left to `make bench`.
+add_test(NAME bench_smoke COMMAND zenith_bench --benchmark_min_time=0.01 --benchmark_filter=-ZenithMapBuild/4)
 set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
 add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:zenith> ${PROJECT_SOURCE_DIR}/config)

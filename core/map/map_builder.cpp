@@ -33,8 +33,9 @@ std::string MapBuildSummary::BriefReport() const {
   out << "map: " << landmarks << " landmarks from " << frames_used << " of " << frames
       << " frames (" << observations << " observations, " << loop_closures << " loop closures, "
       << seen_once.size() << " seen once); dot RMS " << initial_rms_px << " px chained, "
-      << final_rms_px << " px optimised, " << iterations << " iterations, " << solve_seconds
-      << " s";
+      << final_rms_px << " px optimised, " << iterations << " iterations; " << solve_seconds
+      << " s (chaining " << chaining_seconds << ", optimisation " << optimisation_seconds
+      << ", covariance " << covariance_seconds << ")";
   return out.str();
 }
 
@@ -79,6 +80,25 @@ struct DotResidual {
   Eigen::Vector2d cell, measured;
   double intrinsics[calib::kIntrinsicCount];
   double distortion[calib::kDistortionCount];
+};
+
+// The previous estimate of a landmark of an existing map, with its standard deviations,
+// in the units of a dot residual (a dot's error of kDotSigma_px weighs like one sigma).
+constexpr double kDotSigma_px = 0.05;
+struct PriorResidual {
+  PriorResidual(const MapLandmark& l) : x(l.x_m), y(l.y_m), z(l.z_m), yaw(l.yaw_rad) {
+    w_xy = kDotSigma_px / std::max(1e-6, *l.std_xy_m);
+    w_yaw = kDotSigma_px / std::max(1e-7, l.std_yaw_rad.value_or(*l.std_xy_m / 0.075));
+  }
+  template <typename T>
+  bool operator()(const T* landmark, T* r) const {
+    r[0] = w_xy * (landmark[0] - x);
+    r[1] = w_xy * (landmark[1] - y);
+    r[2] = w_xy * (landmark[2] - z);
+    r[3] = w_yaw * (landmark[3] - yaw);
+    return true;
+  }
+  double x, y, z, yaw, w_xy, w_yaw;
 };
 
 std::array<double, 6> ToBlock(const Eigen::Isometry3d& T_camera_world) {
@@ -233,6 +253,7 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
   std::map<int, int> last_seen;
   std::map<int, std::set<int>> frames_of_landmark;
   int dots = 0;
+  std::vector<ceres::ResidualBlockId> dot_blocks;
   for (auto& [f, block] : camera_blocks) {
     for (const auto& d : frames[f].landmarks) {
       auto it = landmark_blocks.find(d.id);
@@ -240,10 +261,10 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
       const LandmarkType& type = *known.FindType(known.Find(d.id)->type);
       for (const auto& dot : d.dots) {
         const Eigen::Vector3d cell = type.CellCenter_L(CellOfBit(dot.cell));
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotResidual, 2, 4, 6>(
-                                     new DotResidual(cell.head<2>(), dot.center_px, camera)),
-                                 new ceres::HuberLoss(options.huber_px), it->second.data(),
-                                 block.data());
+        dot_blocks.push_back(problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<DotResidual, 2, 4, 6>(
+                new DotResidual(cell.head<2>(), dot.center_px, camera)),
+            new ceres::HuberLoss(options.huber_px), it->second.data(), block.data()));
         ++dots;
       }
       ++observations[d.id];
@@ -252,6 +273,18 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
       if (last_seen.count(d.id) && f - last_seen[d.id] >= options.loop_gap_frames)
         ++result.summary.loop_closures;
       last_seen[d.id] = f;
+    }
+  }
+  // An existing map's landmarks keep what was known of them.
+  if (existing) {
+    for (const auto& l : existing->landmarks) {
+      auto it = landmark_blocks.find(l.id);
+      if (!l.std_xy_m || it == landmark_blocks.end() ||
+          !problem.HasParameterBlock(it->second.data()))
+        continue;
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PriorResidual, 4, 4>(new PriorResidual(l)), nullptr,
+          it->second.data());
     }
   }
   const int reference = *known.reference_id;
@@ -269,10 +302,13 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
     double cost = 0.0;
     ceres::Problem::EvaluateOptions evaluate;
     evaluate.apply_loss_function = false;
+    evaluate.residual_blocks = dot_blocks;  // the dots only, not the priors
     problem.Evaluate(evaluate, &cost, nullptr, nullptr, nullptr);
     return dots ? std::sqrt(2.0 * cost / dots) : 0.0;
   };
   result.summary.initial_rms_px = rms();
+  const double chain_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::map<int, std::pair<double, double>> std_xy_yaw;
   if (options.optimize && dots > 0) {
     ceres::Solver::Options solver;
@@ -287,6 +323,7 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
     solver.linear_solver_ordering.reset(ordering);
     ceres::Solver::Summary summary;
     ceres::Solve(solver, &problem, &summary);
+    result.summary.optimisation_seconds = summary.total_time_in_seconds;
     result.summary.iterations = static_cast<int>(summary.iterations.size());
     result.summary.termination = summary.message;
     if (options.compute_covariance) {
@@ -298,7 +335,12 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
         if (id != reference && problem.HasParameterBlock(block.data()))
           blocks.emplace_back(block.data(), block.data());
       }
-      if (covariance.Compute(blocks, &problem)) {
+      const auto covariance_start = std::chrono::steady_clock::now();
+      const bool computed = covariance.Compute(blocks, &problem);
+      result.summary.covariance_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - covariance_start)
+              .count();
+      if (computed) {
         // Scale by the residual variance per axis (Ceres assumes unit variance).
         const double sigma2 = std::max(1e-12, 2.0 * summary.final_cost / std::max(1, 2 * dots));
         for (auto& [id, block] : landmark_blocks) {
@@ -335,6 +377,7 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
   result.summary.landmarks = static_cast<int>(result.optimized.landmarks.size());
   result.summary.solve_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.summary.chaining_seconds = chain_s;
   return result;
 }
 

@@ -58,7 +58,10 @@ struct MapBuildSummary {
   int iterations = 0;
   double initial_rms_px = 0.0;  // dot reprojection RMS of the chained map
   double final_rms_px = 0.0;
-  double solve_seconds = 0.0;
+  double solve_seconds = 0.0;  // all of BuildMap
+  double chaining_seconds = 0.0;
+  double optimisation_seconds = 0.0;
+  double covariance_seconds = 0.0;
   std::string termination;
 
   std::string BriefReport() const;
