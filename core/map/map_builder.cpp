@@ -44,22 +44,13 @@ namespace {
 // One dot of one landmark observation. Landmark block: x, y, z, yaw (roll = pitch = 0);
 // camera block: T_camera_world as angle-axis and translation.
 struct DotResidual {
-  DotResidual(const Eigen::Vector2d& cell_L, const Eigen::Vector2d& pixel,
-              const CameraModel& camera)
-      : cell(cell_L), measured(pixel) {
-    intrinsics[calib::kFx] = camera.fx_px;
-    intrinsics[calib::kFy] = camera.fy_px;
-    intrinsics[calib::kCx] = camera.cx_px;
-    intrinsics[calib::kCy] = camera.cy_px;
-    intrinsics[calib::kSkew] = camera.skew_px;
-    for (int i = 0; i < calib::kDistortionCount; ++i) {
-      distortion[i] =
-          camera.distortion_model == DistortionModel::kNone ? 0.0 : camera.distortion[i];
-    }
-  }
+  DotResidual(const Eigen::Vector2d& cell_L, const Eigen::Vector2d& pixel)
+      : cell(cell_L), measured(pixel) {}
 
+  // With the camera's intrinsics and distortion as parameters (refined) ...
   template <typename T>
-  bool operator()(const T* landmark, const T* camera, T* r) const {
+  bool operator()(const T* landmark, const T* camera, const T* intrinsics, const T* distortion,
+                  T* r) const {
     const T c = cos(landmark[3]), s = sin(landmark[3]);
     const T world[3] = {landmark[0] + c * cell.x() - s * cell.y(),
                         landmark[1] + s * cell.x() + c * cell.y(), landmark[2]};
@@ -68,18 +59,34 @@ struct DotResidual {
     p[0] += camera[3];
     p[1] += camera[4];
     p[2] += camera[5];
-    T k[calib::kIntrinsicCount], d[calib::kDistortionCount], pixel[2];
-    for (int i = 0; i < calib::kIntrinsicCount; ++i) k[i] = T(intrinsics[i]);
-    for (int i = 0; i < calib::kDistortionCount; ++i) d[i] = T(distortion[i]);
-    calib::ProjectToPixel(k, d, p, false, pixel);
+    T pixel[2];
+    calib::ProjectToPixel(intrinsics, distortion, p, false, pixel);
     r[0] = pixel[0] - measured.x();
     r[1] = pixel[1] - measured.y();
     return true;
   }
 
   Eigen::Vector2d cell, measured;
-  double intrinsics[calib::kIntrinsicCount];
-  double distortion[calib::kDistortionCount];
+};
+
+// ... or fixed, which is cheaper to differentiate.
+struct FixedCameraDotResidual {
+  FixedCameraDotResidual(const Eigen::Vector2d& cell_L, const Eigen::Vector2d& pixel,
+                         const std::array<double, calib::kIntrinsicCount>& k,
+                         const std::array<double, calib::kDistortionCount>& d)
+      : dot(cell_L, pixel), intrinsics(k), distortion(d) {}
+
+  template <typename T>
+  bool operator()(const T* landmark, const T* camera, T* r) const {
+    T k[calib::kIntrinsicCount], d[calib::kDistortionCount];
+    for (int i = 0; i < calib::kIntrinsicCount; ++i) k[i] = T(intrinsics[i]);
+    for (int i = 0; i < calib::kDistortionCount; ++i) d[i] = T(distortion[i]);
+    return dot(landmark, camera, k, d, r);
+  }
+
+  DotResidual dot;
+  std::array<double, calib::kIntrinsicCount> intrinsics;
+  std::array<double, calib::kDistortionCount> distortion;
 };
 
 // The previous estimate of a landmark of an existing map, with its standard deviations,
@@ -248,6 +255,16 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
   for (const auto& l : known.landmarks) landmark_blocks[l.id] = {l.x_m, l.y_m, l.z_m, l.yaw_rad};
   std::map<int, std::array<double, 6>> camera_blocks;
   for (const auto& [f, T] : T_world_camera) camera_blocks[f] = ToBlock(T.inverse());
+  std::array<double, calib::kIntrinsicCount> intrinsics{};
+  intrinsics[calib::kFx] = camera.fx_px;
+  intrinsics[calib::kFy] = camera.fy_px;
+  intrinsics[calib::kCx] = camera.cx_px;
+  intrinsics[calib::kCy] = camera.cy_px;
+  intrinsics[calib::kSkew] = camera.skew_px;
+  std::array<double, calib::kDistortionCount> distortion{};
+  if (camera.distortion_model != DistortionModel::kNone) {
+    std::copy(camera.distortion.begin(), camera.distortion.end(), distortion.begin());
+  }
   ceres::Problem problem;
   std::map<int, int> observations;
   std::map<int, int> last_seen;
@@ -260,11 +277,20 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
       if (it == landmark_blocks.end()) continue;
       const LandmarkType& type = *known.FindType(known.Find(d.id)->type);
       for (const auto& dot : d.dots) {
-        const Eigen::Vector3d cell = type.CellCenter_L(CellOfBit(dot.cell));
-        dot_blocks.push_back(problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<DotResidual, 2, 4, 6>(
-                new DotResidual(cell.head<2>(), dot.center_px, camera)),
-            new ceres::HuberLoss(options.huber_px), it->second.data(), block.data()));
+        const Eigen::Vector2d cell_L = type.CellCenter_L(CellOfBit(dot.cell)).head<2>();
+        ceres::LossFunction* loss = new ceres::HuberLoss(options.huber_px);
+        if (options.refine_intrinsics) {
+          dot_blocks.push_back(problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<DotResidual, 2, 4, 6, calib::kIntrinsicCount,
+                                              calib::kDistortionCount>(
+                  new DotResidual(cell_L, dot.center_px)),
+              loss, it->second.data(), block.data(), intrinsics.data(), distortion.data()));
+        } else {
+          dot_blocks.push_back(problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<FixedCameraDotResidual, 2, 4, 6>(
+                  new FixedCameraDotResidual(cell_L, dot.center_px, intrinsics, distortion)),
+              loss, it->second.data(), block.data()));
+        }
         ++dots;
       }
       ++observations[d.id];
@@ -286,6 +312,16 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
           new ceres::AutoDiffCostFunction<PriorResidual, 4, 4>(new PriorResidual(l)), nullptr,
           it->second.data());
     }
+  }
+  if (options.refine_intrinsics && problem.HasParameterBlock(intrinsics.data())) {
+    // Principal point, k1 and k2. The focal length stays: seen from below a ceiling, a
+    // longer focal length and higher landmarks give the same images (the ambiguity of a
+    // fronto-parallel plane), so the map cannot fix it; skew and higher terms stay too.
+    problem.SetManifold(
+        intrinsics.data(),
+        new ceres::SubsetManifold(calib::kIntrinsicCount, {calib::kFx, calib::kFy, calib::kSkew}));
+    problem.SetManifold(distortion.data(),
+                        new ceres::SubsetManifold(calib::kDistortionCount, {2, 3, 4, 5, 6, 7}));
   }
   const int reference = *known.reference_id;
   if (problem.HasParameterBlock(landmark_blocks[reference].data())) {
@@ -319,6 +355,10 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
     for (auto& [f, block] : camera_blocks) ordering->AddElementToGroup(block.data(), 0);
     for (auto& [id, block] : landmark_blocks) {
       if (problem.HasParameterBlock(block.data())) ordering->AddElementToGroup(block.data(), 1);
+    }
+    if (options.refine_intrinsics) {
+      ordering->AddElementToGroup(intrinsics.data(), 1);
+      ordering->AddElementToGroup(distortion.data(), 1);
     }
     solver.linear_solver_ordering.reset(ordering);
     ceres::Solver::Summary summary;
@@ -371,6 +411,14 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
   }
   for (const auto& [f, block] : camera_blocks) {
     result.T_world_camera[f] = options.optimize ? FromBlock(block).inverse() : T_world_camera[f];
+  }
+  result.camera = camera;
+  if (options.refine_intrinsics) {
+    result.camera.fx_px = intrinsics[calib::kFx];
+    result.camera.fy_px = intrinsics[calib::kFy];
+    result.camera.cx_px = intrinsics[calib::kCx];
+    result.camera.cy_px = intrinsics[calib::kCy];
+    std::copy(distortion.begin(), distortion.end(), result.camera.distortion.begin());
   }
   result.summary.frames = static_cast<int>(frames.size());
   result.summary.frames_used = static_cast<int>(camera_blocks.size());

@@ -133,3 +133,64 @@ TEST(MapBuild, WarehouseLawnmowerOptimisedBeatsChained) {
 
 }  // namespace
 }  // namespace zenith::map
+
+namespace zenith::map {
+namespace {
+
+// Self-calibration: frames rendered through the true camera, mapped with a calibration
+// 4 px off in the principal point and with radial distortion it does not have.
+TEST(MapBuild, RefinesAWrongCalibration) {
+  sim::GridSceneOptions o;
+  o.size_x_m = 8;
+  o.size_y_m = 5;
+  o.spacing_m = 1.6;
+  o.spacing_y_m = 1.25;
+  o.z_min_m = 2.7;
+  o.z_max_m = 3.1;
+  o.lamps = false;
+  const sim::Scene scene = sim::MakeGridScene(o);
+  const CameraModel truth = MakeIdealCamera(640, 480, 400.0);
+  RobotConfig robot;
+  robot.T_base_camera.translation().z() = 0.3;
+  sim::LawnmowerOptions path;
+  path.x1_m = 8;
+  path.y1_m = 5;
+  path.lane_spacing_m = 0.6;
+  path.speed_mps = 1.0;
+  path.frame_rate_hz = 10;
+  detect::Detector detector;
+  std::vector<FrameObservation> frames;
+  for (const auto& p : sim::LawnmowerTrajectory(path)) {
+    sim::RenderOptions render;
+    render.seed = frames.size() + 1;
+    const auto frame = sim::Render(
+        scene, truth, MakeBasePose(p.x_m, p.y_m, p.yaw_rad) * robot.T_base_camera, render);
+    frames.push_back({0, "", detector.Detect(frame.image).landmarks});
+  }
+  CameraModel wrong = truth;
+  wrong.cx_px += 4.0;
+  wrong.cy_px -= 3.0;
+  wrong.distortion[0] = 0.02;
+  MapBuildOptions options;
+  options.reference_id = scene.map.landmarks.front().id;
+  options.compute_covariance = false;
+  const MapBuildResult fixed = BuildMap(frames, wrong, robot, scene.map.landmark_types, options);
+  options.refine_intrinsics = true;
+  const MapBuildResult refined = BuildMap(frames, wrong, robot, scene.map.landmark_types, options);
+  std::printf(
+      "refined camera: fx %.2f fy %.2f cx %.2f cy %.2f (truth 400, 400, 319.5, 239.5); dot RMS "
+      "%.3f px fixed, "
+      "%.3f px refined\n",
+      refined.camera.fx_px, refined.camera.fy_px, refined.camera.cx_px, refined.camera.cy_px,
+      fixed.summary.final_rms_px, refined.summary.final_rms_px);
+  EXPECT_EQ(refined.camera.fx_px, 400.0);  // not refined: unobservable from a ceiling
+  EXPECT_NEAR(refined.camera.cx_px, 319.5, 0.5);
+  EXPECT_NEAR(refined.camera.cy_px, 239.5, 0.5);
+  EXPECT_NEAR(refined.camera.distortion[0], 0.0, 0.005);
+  EXPECT_LT(refined.summary.final_rms_px, fixed.summary.final_rms_px);
+  EXPECT_LT(Compare(scene.map, refined.optimized, true).position_rms_m,
+            Compare(scene.map, fixed.optimized, true).position_rms_m);
+}
+
+}  // namespace
+}  // namespace zenith::map

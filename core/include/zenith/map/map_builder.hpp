@@ -40,6 +40,10 @@ struct MapBuildOptions {
   double huber_px = 1.0;  // robust loss scale on dot residuals
   int max_iterations = 50;
   bool estimate_height = true;  // landmark z (the apparent size constrains it)
+  // Refine the principal point and k1, k2 together with the map (self-calibration);
+  // useful when the calibration is old. The focal length is not observable from a
+  // ceiling (it trades against the landmark heights) and stays as calibrated.
+  bool refine_intrinsics = false;
   bool compute_covariance = true;
   // A landmark observed again at least this many frames after it was last seen counts as
   // a loop closure.
@@ -71,6 +75,7 @@ struct MapBuildResult {
   LandmarkMap chained;                              // the initial guess
   LandmarkMap optimized;                            // equals chained when options.optimize is false
   std::map<int, Eigen::Isometry3d> T_world_camera;  // by frame index, for the frames used
+  CameraModel camera;  // the camera, refined when options.refine_intrinsics
   MapBuildSummary summary;
 };
 
