@@ -22,16 +22,20 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ZenithTargetDefaults)
+include(ZenithIdl)
 
 # Dependencies (all from Debian; tools/setup-debian.sh installs them) -----------------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(Ceres 2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(CycloneDDS 0.10 REQUIRED)
 
 # Layers, each using only those above it (see ARCHITECTURE.md) -------------------------
 add_subdirectory(core)
 add_subdirectory(camera)
+add_subdirectory(idl)
+add_subdirectory(components)
 add_subdirectory(tools)
 
 if(ZENITH_BUILD_TESTS)
@@ -56,7 +60,8 @@ find_program(CLANG_FORMAT_EXE NAMES clang-format clang-format-14)
 if(CLANG_FORMAT_EXE)
   file(GLOB_RECURSE ZENITH_FORMAT_SOURCES CONFIGURE_DEPENDS
     ${CMAKE_CURRENT_SOURCE_DIR}/core/*.[ch]pp ${CMAKE_CURRENT_SOURCE_DIR}/camera/*.[ch]pp
-    ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.[ch]pp ${CMAKE_CURRENT_SOURCE_DIR}/test/*.[ch]pp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.[ch]pp ${CMAKE_CURRENT_SOURCE_DIR}/test/*.[ch]pp
+    ${CMAKE_CURRENT_SOURCE_DIR}/components/*.[ch]pp)
   add_custom_target(format-check
     COMMAND ${CLANG_FORMAT_EXE} --dry-run --Werror ${ZENITH_FORMAT_SOURCES}
     COMMENT "Checking formatting against .clang-format" VERBATIM)

@@ -52,3 +52,13 @@ set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
 add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh $<TARGET_FILE:zenith> ${PROJECT_SOURCE_DIR}/config)
 set_tests_properties(cli_end_to_end PROPERTIES LABELS integration TIMEOUT 120)
+
+# DDS: real Cyclone participants in two processes on loopback.
+add_executable(dds_echo_peer integration/dds_echo_peer.cpp)
+target_link_libraries(dds_echo_peer PRIVATE zenith::dds)
+zenith_target_defaults(dds_echo_peer)
+zenith_test(dds_tests LABEL integration TIMEOUT 120
+  SOURCES integration/dds_test.cpp
+  LIBS zenith::dds)
+target_compile_definitions(dds_tests PRIVATE ZENITH_DDS_PEER="$<TARGET_FILE:dds_echo_peer>")
+add_dependencies(dds_tests dds_echo_peer)

@@ -1,0 +1,212 @@
+// A thin RAII layer over the Cyclone DDS C API (Debian's Cyclone has no C++ binding).
+//
+// Entities are owned by move-only handles whose destructors delete them and never throw.
+// Every DDS return code passes through one function, Check(), which turns failures into
+// typed exceptions that say what was being done. Topic names follow ROS 2's mapping
+// (rt/<namespace>/<name>); type names are the IDL's (pkg::msg::dds_::Type_).
+#pragma once
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace zenith::dds {
+
+class Error : public std::runtime_error {
+ public:
+  Error(dds_return_t code, const std::string& what) : std::runtime_error(what), code_(code) {}
+  dds_return_t code() const { return code_; }
+
+ private:
+  dds_return_t code_;
+};
+class TimeoutError : public Error {
+ public:
+  using Error::Error;
+};
+class BadParameterError : public Error {
+ public:
+  using Error::Error;
+};
+class PreconditionError : public Error {
+ public:
+  using Error::Error;
+};
+class OutOfResourcesError : public Error {
+ public:
+  using Error::Error;
+};
+
+// Returns rc when it is not an error; throws the typed Error naming `what` otherwise.
+dds_return_t Check(dds_return_t rc, const char* what);
+
+// "rt/<namespace>/<name>" as ROS 2 maps topic names; namespace may be empty.
+std::string RosTopicName(const std::string& ros_namespace, const std::string& name);
+
+// A DDS entity, deleted with its children when the handle goes.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t handle) : handle_(handle) {}
+  ~Entity() { Reset(); }
+  Entity(Entity&& other) noexcept : handle_(std::exchange(other.handle_, 0)) {}
+  Entity& operator=(Entity&& other) noexcept {
+    if (this != &other) {
+      Reset();
+      handle_ = std::exchange(other.handle_, 0);
+    }
+    return *this;
+  }
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  dds_entity_t get() const { return handle_; }
+
+ private:
+  void Reset() noexcept {
+    if (handle_ > 0) dds_delete(handle_);  // return code ignored: destructors never throw
+    handle_ = 0;
+  }
+  dds_entity_t handle_ = 0;
+};
+
+// QoS for each kind of data (ARCHITECTURE.md, "DDS conventions").
+enum class QosProfile {
+  kState,    // poses, observations, states: reliable, keep-last 10, volatile
+  kMap,      // the map: reliable, transient-local, keep-last 1 (late joiners get it)
+  kImage,    // frames: best effort, keep-last 1
+  kCommand,  // requests and results: reliable, keep-last 32, volatile
+};
+
+class Qos {
+ public:
+  explicit Qos(QosProfile profile);
+  ~Qos() { dds_delete_qos(qos_); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  const dds_qos_t* get() const { return qos_; }
+
+ private:
+  dds_qos_t* qos_;
+};
+
+// A participant. `config` is Cyclone XML (a document or "file://path"), for example
+// config/cyclonedds-loopback.xml; empty uses the defaults and the CYCLONEDDS_URI
+// environment variable. Participants of one process on one domain share the domain (and
+// the configuration of the first one).
+class Participant {
+ public:
+  explicit Participant(dds_domainid_t domain, const std::string& config = "");
+  dds_entity_t get() const { return participant_.get(); }
+  dds_domainid_t domain() const { return domain_; }
+
+ private:
+  dds_domainid_t domain_;
+  Entity domain_entity_;
+  Entity participant_;
+};
+
+// The descriptor of a generated C type; specialised with ZENITH_DDS_TYPE.
+template <typename T>
+struct TypeTraits;
+
+#define ZENITH_DDS_TYPE(CType, descriptor_symbol)                                    \
+  template <>                                                                        \
+  struct zenith::dds::TypeTraits<CType> {                                            \
+    static const dds_topic_descriptor_t* descriptor() { return &descriptor_symbol; } \
+  }
+
+template <typename T>
+class Topic {
+ public:
+  Topic(const Participant& participant, const std::string& dds_name)
+      : name_(dds_name),
+        topic_(Check(dds_create_topic(participant.get(), TypeTraits<T>::descriptor(),
+                                      dds_name.c_str(), nullptr, nullptr),
+                     "create topic")) {}
+  dds_entity_t get() const { return topic_.get(); }
+  const std::string& name() const { return name_; }
+
+ private:
+  std::string name_;
+  Entity topic_;
+};
+
+template <typename T>
+class Writer {
+ public:
+  Writer(const Participant& participant, const Topic<T>& topic, QosProfile profile)
+      : writer_(
+            Check(dds_create_writer(participant.get(), topic.get(), Qos(profile).get(), nullptr),
+                  "create writer")) {}
+  void Write(const T& sample) { Check(dds_write(writer_.get(), &sample), "write"); }
+  // Number of matched readers.
+  int Matched() const {
+    dds_publication_matched_status_t status{};
+    Check(dds_get_publication_matched_status(writer_.get(), &status), "publication matched status");
+    return static_cast<int>(status.current_count);
+  }
+  dds_entity_t get() const { return writer_.get(); }
+
+ private:
+  Entity writer_;
+};
+
+template <typename T>
+class Reader {
+ public:
+  Reader(const Participant& participant, const Topic<T>& topic, QosProfile profile)
+      : reader_(
+            Check(dds_create_reader(participant.get(), topic.get(), Qos(profile).get(), nullptr),
+                  "create reader")),
+        waitset_(Check(dds_create_waitset(participant.get()), "create waitset")),
+        condition_(Check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
+                         "create read condition")) {
+    Check(dds_waitset_attach(waitset_.get(), condition_.get(), 0), "attach read condition");
+  }
+
+  // Waits until a sample is available or the timeout passes; false on timeout.
+  bool Wait(std::chrono::nanoseconds timeout) const {
+    dds_attach_t triggered = 0;
+    return Check(dds_waitset_wait(waitset_.get(), &triggered, 1, timeout.count()),
+                 "wait for data") > 0;
+  }
+
+  // Takes up to `max` samples and calls f(const T&, const dds_sample_info_t&) for each
+  // valid one; the samples are Cyclone's loans, valid only during the call. Returns how
+  // many valid samples were passed on.
+  template <typename F>
+  int TakeEach(F&& f, int max = 16) {
+    constexpr int kBatch = 16;
+    void* samples[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    int passed = 0;
+    while (max > 0) {
+      const int n = Check(dds_take(reader_.get(), samples, infos, kBatch,
+                                   static_cast<uint32_t>(std::min(max, kBatch))),
+                          "take");
+      for (int i = 0; i < n; ++i) {
+        if (infos[i].valid_data) {
+          f(*static_cast<const T*>(samples[i]), infos[i]);
+          ++passed;
+        }
+      }
+      if (n > 0) dds_return_loan(reader_.get(), samples, n);
+      if (n < kBatch) break;
+      max -= n;
+    }
+    return passed;
+  }
+
+  dds_entity_t get() const { return reader_.get(); }
+
+ private:
+  Entity reader_;
+  Entity waitset_;
+  Entity condition_;
+};
+
+}  // namespace zenith::dds
