@@ -62,3 +62,9 @@ zenith_test(dds_tests LABEL integration TIMEOUT 120
   LIBS zenith::dds)
 target_compile_definitions(dds_tests PRIVATE ZENITH_DDS_PEER="$<TARGET_FILE:dds_echo_peer>")
 add_dependencies(dds_tests dds_echo_peer)
+
+# Type names and field layout of every IDL struct against its ROS 2 message definition.
+add_test(NAME ros2_message_layout
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_ros2_layout.py
+    ${PROJECT_SOURCE_DIR}/idl ${CMAKE_CURRENT_SOURCE_DIR}/data/ros2_msgs)
+set_tests_properties(ros2_message_layout PROPERTIES LABELS unit TIMEOUT 60)

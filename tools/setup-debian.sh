@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(
   # tool chain
-  build-essential cmake ninja-build pkg-config git clang-format
+  build-essential cmake ninja-build pkg-config git clang-format python3
   # libraries the code links
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev
   cyclonedds-dev cyclonedds-tools

@@ -1,0 +1,10 @@
+std_msgs/Header header
+uint64 request_id
+string command
+string pattern
+uint16 rows
+uint16 cols
+float64 square_m
+uint16 views
+bool fix_aspect
+bool k3

@@ -1,0 +1,12 @@
+std_msgs/Header header
+uint64 request_id
+bool ok
+string error
+uint16 views_used
+float64 rms_px
+uint32 width
+uint32 height
+float64[9] k
+float64[] d
+string distortion_model
+string calibration_file

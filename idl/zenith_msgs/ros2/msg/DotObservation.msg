@@ -1,0 +1,3 @@
+uint8 cell
+float64 u
+float64 v

@@ -1,0 +1,11 @@
+uint16 id
+string type
+float64 x
+float64 y
+float64 z
+float64 yaw
+float64 roll
+float64 pitch
+float64 std_xy_m
+float64 std_yaw_rad
+int32 observations

@@ -1,0 +1,4 @@
+string name
+float64 pitch_m
+float64 dot_diameter_m
+bool mirrored
