@@ -34,6 +34,8 @@ add_test(NAME install_and_find_package
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_check
+    "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DCONSUMER_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/check_install.cmake)
 set_tests_properties(install_and_find_package PROPERTIES LABELS integration TIMEOUT 300)
 

@@ -121,7 +121,7 @@ TEST(DetectInput, CorruptAndMissingFilesAreClearErrors) {
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("zenith_corrupt_" + std::to_string(::getpid()) + ".png"))
                                .string();
-  WriteFileAtomic(path, std::string("\x89PNG\r\n\x1a\n garbage that is not a png", 40));
+  WriteFileAtomic(path, std::string("\x89PNG\r\n\x1a\n garbage that is not a png"));
   EXPECT_THROW(camera::ReadGreyImage(path), InputError);
   WriteFileAtomic(path, "");
   EXPECT_THROW(camera::ReadGreyImage(path), InputError);
