@@ -18,7 +18,8 @@ namespace {
 const std::string kConfig = ZENITH_SOURCE_DIR "/config/cyclonedds-loopback.xml";
 // Cyclone maps domain d to ports 7400 + 250 d: domains stay below 230.
 const int kDomain = 10 + static_cast<int>(::getpid() % 90);
-constexpr auto kDeadline = std::chrono::seconds(30);  // a deadline, not a wait: slow machines, sanitizers
+constexpr auto kDeadline =
+    std::chrono::seconds(30);  // a deadline, not a wait: slow machines, sanitizers
 
 bool Eventually(const std::function<bool()>& condition) {
   const auto end = std::chrono::steady_clock::now() + kDeadline;
