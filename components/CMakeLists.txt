@@ -1,3 +1,4 @@
-# Components and their infrastructure: the DDS wrapper (dds/), later the runtime and the
-# components themselves.
+# Components and their infrastructure: the DDS wrapper (dds/), the component runtime
+# (runtime/: lifecycle, parameters, registry); the components themselves come next.
 add_subdirectory(dds)
+add_subdirectory(runtime)

@@ -56,6 +56,10 @@ add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli
 set_tests_properties(cli_end_to_end PROPERTIES LABELS integration TIMEOUT 120)
 
 # DDS: real Cyclone participants in two processes on loopback.
+zenith_test(runtime_tests LABEL unit TIMEOUT 60
+  SOURCES unit/runtime_test.cpp
+  LIBS zenith::runtime)
+
 add_executable(dds_echo_peer integration/dds_echo_peer.cpp)
 target_link_libraries(dds_echo_peer PRIVATE zenith::dds)
 zenith_target_defaults(dds_echo_peer)

@@ -1,0 +1,135 @@
+// The component model (ARCHITECTURE.md): ROS 2's managed lifecycle, declared parameters
+// and a registry by name, without ROS.
+//
+// States: unconfigured, inactive, active, finalized. Transitions: configure
+// (unconfigured -> inactive), activate (inactive -> active), deactivate (active ->
+// inactive), cleanup (inactive -> unconfigured), shutdown (any -> finalized). A callback
+// answers success (the transition happens), failure (the state stays) or error (the
+// component is finalized). Parameters are validated before activation; a bad value
+// refuses the activation with a message naming the parameter.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace zenith::runtime {
+
+enum class State { kUnconfigured, kInactive, kActive, kFinalized };
+enum class Transition { kConfigure, kActivate, kDeactivate, kCleanup, kShutdown };
+enum class Result { kSuccess, kFailure, kError };
+
+const char* ToString(State state);
+const char* ToString(Transition transition);
+const char* ToString(Result result);
+std::optional<Transition> ParseTransition(const std::string& text);
+
+using ParameterValue = std::variant<bool, std::int64_t, double, std::string>;
+
+struct ParameterSpec {
+  ParameterSpec(std::string parameter, ParameterValue default_to, std::string text,
+                std::optional<double> lowest = std::nullopt,
+                std::optional<double> highest = std::nullopt)
+      : name(std::move(parameter)),
+        default_value(std::move(default_to)),
+        description(std::move(text)),
+        min(lowest),
+        max(highest) {}
+  std::string name;
+  ParameterValue default_value;
+  std::string description;
+  std::optional<double> min;  // numbers only
+  std::optional<double> max;
+};
+
+// Declared parameters with types, defaults, ranges and descriptions. Setting an undeclared
+// parameter, a value of another type or one out of range throws InputError naming it.
+class Parameters {
+ public:
+  void Declare(ParameterSpec spec);
+  void Set(const std::string& name, const ParameterValue& value);
+  // A YAML mapping of name: value (the component's section of a launch file).
+  void LoadYaml(const std::string& yaml_text, const std::string& source_name);
+  template <typename T>
+  T Get(const std::string& name) const {
+    return std::get<T>(Find(name).value);
+  }
+  const std::vector<ParameterSpec>& specs() const { return specs_; }
+  std::string Describe() const;  // one line per parameter: name, type, default, range, text
+
+ private:
+  struct Entry {
+    ParameterValue value;
+  };
+  const Entry& Find(const std::string& name) const;
+  std::vector<ParameterSpec> specs_;
+  std::map<std::string, Entry> values_;
+};
+
+class Component {
+ public:
+  explicit Component(std::string name) : name_(std::move(name)) {}
+  virtual ~Component() = default;
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+
+  const std::string& name() const { return name_; }
+  State state() const { return state_; }
+  Parameters& parameters() { return parameters_; }
+  const Parameters& parameters() const { return parameters_; }
+
+  // Runs the transition's callback by the rules above. An invalid transition for the
+  // current state is a failure with a message; a callback that throws is an error.
+  Result Apply(Transition transition, std::string* message);
+
+ protected:
+  virtual Result OnConfigure(std::string*) { return Result::kSuccess; }
+  virtual Result OnActivate(std::string*) { return Result::kSuccess; }
+  virtual Result OnDeactivate(std::string*) { return Result::kSuccess; }
+  virtual Result OnCleanup(std::string*) { return Result::kSuccess; }
+  virtual Result OnShutdown(std::string*) { return Result::kSuccess; }
+  // Checks beyond types and ranges (e.g. two parameters that must agree); called before
+  // activation. The default accepts.
+  virtual bool ValidateParameters(std::string*) const { return true; }
+
+ private:
+  std::string name_;
+  State state_ = State::kUnconfigured;
+  Parameters parameters_;
+};
+
+// Components by registered type name ("zenith::LocalizerComponent"), as ROS 2's
+// component container loads them.
+class Registry {
+ public:
+  using Factory = std::function<std::unique_ptr<Component>(const std::string& instance_name)>;
+  static Registry& Instance();
+  bool Register(const std::string& type_name, Factory factory);
+  // nullptr when the type is not registered.
+  std::unique_ptr<Component> Create(const std::string& type_name,
+                                    const std::string& instance_name) const;
+  std::vector<std::string> TypeNames() const;
+
+ private:
+  std::map<std::string, Factory> factories_;
+};
+
+}  // namespace zenith::runtime
+
+// Registers Class (a qualified name is fine) under type_name when the library holding it
+// is loaded.
+#define ZENITH_RUNTIME_CONCAT_(a, b) a##b
+#define ZENITH_RUNTIME_CONCAT(a, b) ZENITH_RUNTIME_CONCAT_(a, b)
+#define ZENITH_REGISTER_COMPONENT(Class, type_name)                                                \
+  namespace {                                                                                      \
+  const bool ZENITH_RUNTIME_CONCAT(zenith_registered_component_, __LINE__) =                       \
+      ::zenith::runtime::Registry::Instance().Register(type_name,                                  \
+                                                       [](const std::string& instance) {           \
+                                                         return std::make_unique<Class>(instance); \
+                                                       });                                         \
+  }

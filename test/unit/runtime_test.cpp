@@ -1,0 +1,136 @@
+// The component model: lifecycle transitions as ROS 2 defines them, declared parameters
+// from YAML with errors naming the parameter, refused activation, the registry.
+#include <gtest/gtest.h>
+
+#include "zenith/io/error.hpp"
+#include "zenith/runtime/component.hpp"
+
+namespace zenith::runtime {
+namespace {
+
+class Probe : public Component {
+ public:
+  explicit Probe(std::string name) : Component(std::move(name)) {
+    parameters().Declare({"rate_hz", 30.0, "frames per second", 1.0, 200.0});
+    parameters().Declare({"camera", std::string("sim"), "frame source"});
+    parameters().Declare({"queue", std::int64_t{4}, "frames buffered", 1.0, 64.0});
+    parameters().Declare({"publish_images", false, "also publish frames over DDS"});
+  }
+  Result configure_result = Result::kSuccess;
+  bool throw_on_activate = false;
+  int activations = 0;
+
+ protected:
+  Result OnConfigure(std::string* why) override {
+    if (configure_result != Result::kSuccess) *why = "camera not found";
+    return configure_result;
+  }
+  Result OnActivate(std::string*) override {
+    if (throw_on_activate) throw std::runtime_error("device gone");
+    ++activations;
+    return Result::kSuccess;
+  }
+  bool ValidateParameters(std::string* why) const override {
+    if (parameters().Get<bool>("publish_images") && parameters().Get<double>("rate_hz") > 60) {
+      *why = "parameter 'rate_hz': at most 60 when publish_images is true";
+      return false;
+    }
+    return true;
+  }
+};
+
+TEST(Lifecycle, FullCycleAndInvalidTransitions) {
+  Probe p("camera");
+  std::string why;
+  EXPECT_EQ(p.state(), State::kUnconfigured);
+  EXPECT_EQ(p.Apply(Transition::kActivate, &why), Result::kFailure);
+  EXPECT_EQ(why, "cannot activate from unconfigured");
+  EXPECT_EQ(p.Apply(Transition::kConfigure, &why), Result::kSuccess);
+  EXPECT_EQ(p.state(), State::kInactive);
+  EXPECT_EQ(p.Apply(Transition::kActivate, &why), Result::kSuccess);
+  EXPECT_EQ(p.state(), State::kActive);
+  EXPECT_EQ(p.Apply(Transition::kCleanup, &why), Result::kFailure);  // must deactivate first
+  EXPECT_EQ(p.Apply(Transition::kDeactivate, &why), Result::kSuccess);
+  EXPECT_EQ(p.Apply(Transition::kCleanup, &why), Result::kSuccess);
+  EXPECT_EQ(p.state(), State::kUnconfigured);
+  EXPECT_EQ(p.Apply(Transition::kShutdown, &why), Result::kSuccess);
+  EXPECT_EQ(p.state(), State::kFinalized);
+  EXPECT_EQ(p.Apply(Transition::kConfigure, &why), Result::kFailure);
+  EXPECT_EQ(p.activations, 1);
+}
+
+TEST(Lifecycle, FailureKeepsTheStateErrorFinalizes) {
+  Probe p("camera");
+  std::string why;
+  p.configure_result = Result::kFailure;
+  EXPECT_EQ(p.Apply(Transition::kConfigure, &why), Result::kFailure);
+  EXPECT_EQ(why, "camera not found");
+  EXPECT_EQ(p.state(), State::kUnconfigured);
+  p.configure_result = Result::kSuccess;
+  ASSERT_EQ(p.Apply(Transition::kConfigure, &why), Result::kSuccess);
+  p.throw_on_activate = true;
+  EXPECT_EQ(p.Apply(Transition::kActivate, &why), Result::kError);
+  EXPECT_EQ(why, "activate threw: device gone");
+  EXPECT_EQ(p.state(), State::kFinalized);
+}
+
+TEST(Lifecycle, BadParameterRefusesActivation) {
+  Probe p("camera");
+  std::string why;
+  p.parameters().LoadYaml("rate_hz: 100\npublish_images: true\n", "launch.yaml");
+  ASSERT_EQ(p.Apply(Transition::kConfigure, &why), Result::kSuccess);
+  EXPECT_EQ(p.Apply(Transition::kActivate, &why), Result::kFailure);
+  EXPECT_NE(why.find("rate_hz"), std::string::npos) << why;
+  EXPECT_EQ(p.state(), State::kInactive);
+  p.parameters().Set("rate_hz", 30.0);
+  EXPECT_EQ(p.Apply(Transition::kActivate, &why), Result::kSuccess);
+}
+
+TEST(Parameters, TypesRangesAndYamlErrorsNameTheParameter) {
+  Probe p("camera");
+  Parameters& params = p.parameters();
+  params.LoadYaml("rate_hz: 25\ncamera: gige-1\nqueue: 8\npublish_images: yes\n", "launch.yaml");
+  EXPECT_EQ(params.Get<double>("rate_hz"), 25.0);  // an integer for a number
+  EXPECT_EQ(params.Get<std::string>("camera"), "gige-1");
+  EXPECT_EQ(params.Get<std::int64_t>("queue"), 8);
+  EXPECT_TRUE(params.Get<bool>("publish_images"));
+  const auto rejected = [&](const std::string& yaml, const std::string& words) {
+    try {
+      params.LoadYaml(yaml, "launch.yaml");
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  rejected("rate_hz: 500\n", "launch.yaml:1: parameter 'rate_hz': 500 is outside [1, 200]");
+  rejected("queue: 2.5\n", "parameter 'queue': expected an integer, got a number (2.5)");
+  rejected("camera_name: x\n", "unknown parameter 'camera_name'");
+  rejected("publish_images: maybe\n", "parameter 'publish_images': expected a bool");
+  rejected("rate_hz: [1, 2]\n", "parameter 'rate_hz': expected a single value");
+  rejected("- not a mapping\n", "must be a mapping");
+  EXPECT_EQ(params.Get<double>("rate_hz"), 25.0);  // nothing changed by the rejected files
+  EXPECT_NE(
+      params.Describe().find("rate_hz (number, default 30, range [1, 200]): frames per second"),
+      std::string::npos);
+}
+
+}  // namespace
+}  // namespace zenith::runtime
+
+ZENITH_REGISTER_COMPONENT(zenith::runtime::Probe, "zenith::test::Probe")
+
+namespace zenith::runtime {
+namespace {
+
+TEST(Registry, CreatesRegisteredComponentsByName) {
+  auto component = Registry::Instance().Create("zenith::test::Probe", "probe1");
+  ASSERT_NE(component, nullptr);
+  EXPECT_EQ(component->name(), "probe1");
+  EXPECT_EQ(Registry::Instance().Create("zenith::NoSuchComponent", "x"), nullptr);
+  EXPECT_FALSE(Registry::Instance().Register("zenith::test::Probe", nullptr));  // names are unique
+  EXPECT_EQ(ParseTransition("activate"), Transition::kActivate);
+  EXPECT_FALSE(ParseTransition("explode").has_value());
+}
+
+}  // namespace
+}  // namespace zenith::runtime
