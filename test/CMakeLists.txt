@@ -67,6 +67,9 @@ zenith_test(dds_tests LABEL integration TIMEOUT 120
   SOURCES integration/dds_test.cpp
   LIBS zenith::dds)
 target_compile_definitions(dds_tests PRIVATE ZENITH_DDS_PEER="$<TARGET_FILE:dds_echo_peer>")
+zenith_test(lifecycle_dds_tests LABEL integration TIMEOUT 120
+  SOURCES integration/lifecycle_dds_test.cpp
+  LIBS zenith::runtime)
 add_dependencies(dds_tests dds_echo_peer)
 
 # Type names and field layout of every IDL struct against its ROS 2 message definition.

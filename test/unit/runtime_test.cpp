@@ -134,3 +134,68 @@ TEST(Registry, CreatesRegisteredComponentsByName) {
 
 }  // namespace
 }  // namespace zenith::runtime
+
+#include <thread>
+
+#include "zenith/runtime/channel.hpp"
+
+namespace zenith::runtime {
+namespace {
+
+struct Frame {
+  std::vector<std::uint8_t> pixels;
+  int sequence = 0;
+};
+
+TEST(Channel, SharesOneMessageWithEverySubscriberWithoutCopies) {
+  Channel<Frame> channel;
+  auto a = channel.Subscribe(), b = channel.Subscribe();
+  auto frame = std::make_shared<Frame>();
+  frame->pixels.resize(640 * 480);
+  const std::uint8_t* data = frame->pixels.data();
+  EXPECT_EQ(channel.Publish(std::move(frame)), 2);
+  const auto got_a = a->Pop(std::chrono::seconds(1)), got_b = b->Pop(std::chrono::seconds(1));
+  ASSERT_TRUE(got_a && got_b);
+  EXPECT_EQ((*got_a)->pixels.data(), data);  // the same buffer, not a copy
+  EXPECT_EQ(got_a->get(), got_b->get());
+  EXPECT_FALSE(a->Pop(std::chrono::milliseconds(1)).has_value());
+}
+
+TEST(Channel, SlowSubscribersDropTheOldestAndReleasedOnesAreForgotten) {
+  Channel<Frame> channel;
+  auto slow = channel.Subscribe(2);
+  { auto gone = channel.Subscribe(); }
+  for (int i = 0; i < 5; ++i) {
+    auto f = std::make_shared<Frame>();
+    f->sequence = i;
+    EXPECT_EQ(channel.Publish(std::move(f)), 1);
+  }
+  EXPECT_EQ(slow->dropped(), 3u);
+  EXPECT_EQ((*slow->Pop(std::chrono::seconds(1)))->sequence, 3);
+  EXPECT_EQ((*slow->Pop(std::chrono::seconds(1)))->sequence, 4);
+}
+
+TEST(Channel, HandsFramesAcrossThreads) {
+  Channel<Frame> channel;
+  auto sub = channel.Subscribe(64);
+  std::thread producer([&] {
+    for (int i = 0; i < 50; ++i) {
+      auto f = std::make_shared<Frame>();
+      f->sequence = i;
+      channel.Publish(std::move(f));
+    }
+  });
+  int received = 0, last = -1;
+  while (received < 50) {
+    const auto f = sub->Pop(std::chrono::seconds(5));
+    ASSERT_TRUE(f.has_value()) << "after " << received;
+    EXPECT_GT((*f)->sequence, last);
+    last = (*f)->sequence;
+    ++received;
+  }
+  producer.join();
+  EXPECT_EQ(sub->dropped(), 0u);
+}
+
+}  // namespace
+}  // namespace zenith::runtime

@@ -1,0 +1,39 @@
+// Lifecycle control and component state over DDS (ROS 2 services do not interoperate
+// across DDS vendors, so a pair of topics correlated by request id stands in):
+//   rt/<ns>/zenith/lifecycle        LifecycleCommand   (component, transition, request id)
+//   rt/<ns>/zenith/component_state  ComponentState     (state, result, message, request id)
+// A command for another component is ignored; a malformed one (unknown transition, empty
+// strings) is answered with result "failure" and a message, and the component carries on.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "zenith/dds/types.hpp"
+#include "zenith/runtime/component.hpp"
+
+namespace zenith::runtime {
+
+class LifecycleEndpoint {
+ public:
+  LifecycleEndpoint(const dds::Participant& participant, const std::string& ros_namespace,
+                    Component& component);
+
+  // Handles the commands that arrived; returns how many were for this component.
+  int Poll();
+  // Publishes the current state (request id 0), e.g. after a transition of its own.
+  void PublishState(Result result = Result::kSuccess, const std::string& message = "",
+                    std::uint64_t request_id = 0);
+
+  static std::string CommandTopic(const std::string& ros_namespace);
+  static std::string StateTopic(const std::string& ros_namespace);
+
+ private:
+  Component& component_;
+  dds::Topic<zenith_msgs_msg_dds__LifecycleCommand_> command_topic_;
+  dds::Topic<zenith_msgs_msg_dds__ComponentState_> state_topic_;
+  dds::Reader<zenith_msgs_msg_dds__LifecycleCommand_> commands_;
+  dds::Writer<zenith_msgs_msg_dds__ComponentState_> states_;
+};
+
+}  // namespace zenith::runtime
