@@ -107,34 +107,18 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
     fit.verdict = Assign(points, group, H, o, fit);
     if (fit.verdict != GridVerdict::kOk) return fit;
     if (round == 2) break;
-    // Normal equations of image = A [x y 1]^T over the assigned cells, centred on the
-    // cells' mean; affine is enough to assign dots to cells (tilt is small), the detector
-    // fits the homography once for the landmark it accepts.
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    int count = 0;
+    // Affine is enough to assign dots to cells (tilt is small); the detector fits the
+    // homography once for the landmark it accepts.
+    std::array<Eigen::Vector2d, kCellCount> grid, image;
+    std::size_t count = 0;
     for (int k = 0; k < kCellCount; ++k) {
       if (fit.dot_of_cell[k] < 0) continue;
-      mean += Eigen::Vector2d(k % 4, k / 4);
-      ++count;
+      grid[count] = Eigen::Vector2d(k % 4, k / 4);
+      image[count++] = points[fit.dot_of_cell[k]];
     }
-    mean /= count;
-    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-    Eigen::Matrix<double, 3, 2> AtB = Eigen::Matrix<double, 3, 2>::Zero();
-    for (int k = 0; k < kCellCount; ++k) {
-      if (fit.dot_of_cell[k] < 0) continue;
-      const Eigen::Vector3d a(k % 4 - mean.x(), k / 4 - mean.y(), 1.0);
-      AtA += a * a.transpose();
-      AtB += a * points[fit.dot_of_cell[k]].transpose();
-    }
-    const Eigen::Matrix3d AtA_copy = AtA;
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(AtA_copy);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9)) break;
-    const Eigen::Matrix<double, 3, 2> X = ldlt.solve(AtB);
-    Eigen::Matrix3d centred = Eigen::Matrix3d::Identity();
-    centred.topRows<2>() = X.transpose();
-    Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
-    shift.topRightCorner<2, 1>() = -mean;
-    H = centred * shift;
+    const auto refined = FitAffine(grid.data(), image.data(), count);
+    if (!refined) break;
+    H = *refined;
   }
   fit.H_image_grid = H;
   if (fit.pattern & kOrientationMask) {

@@ -77,11 +77,16 @@ bool DeterminesHomography(const std::vector<Eigen::Vector2d>& points) {
 
 std::optional<Eigen::Matrix3d> FitAffine(const std::vector<Eigen::Vector2d>& src,
                                          const std::vector<Eigen::Vector2d>& dst) {
-  const std::size_t n = src.size();
-  if (n < 3 || dst.size() != n) return std::nullopt;
+  if (dst.size() != src.size()) return std::nullopt;
+  return FitAffine(src.data(), dst.data(), src.size());
+}
+
+std::optional<Eigen::Matrix3d> FitAffine(const Eigen::Vector2d* src, const Eigen::Vector2d* dst,
+                                         std::size_t n) {
+  if (n < 3) return std::nullopt;
   // Normal equations around the source centroid (well conditioned for small sets).
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const auto& p : src) mean += p;
+  for (std::size_t i = 0; i < n; ++i) mean += src[i];
   mean /= static_cast<double>(n);
   Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
   Eigen::Matrix<double, 3, 2> AtB = Eigen::Matrix<double, 3, 2>::Zero();

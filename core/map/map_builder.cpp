@@ -209,6 +209,8 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
   // 2. Chaining, pass after pass, until no frame adds a landmark.
   MapBuildResult result;
   std::map<int, Eigen::Isometry3d> T_world_camera;
+  std::optional<localize::Localizer> localizer;
+  std::size_t localizer_size = 0;
   bool added = true;
   while (added) {
     added = false;
@@ -222,8 +224,12 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
           has_unknown = true;
       }
       if (seen_known.empty() || (T_world_camera.count(f) && !has_unknown)) continue;
-      const localize::Localizer localizer(known, camera, robot);
-      const auto pose = localizer.Locate(seen_known, frames[f].time_ns);
+      // A localizer over the map as it is; rebuilt only when the map grew.
+      if (!localizer || localizer_size != known.landmarks.size()) {
+        localizer.emplace(known, camera, robot);
+        localizer_size = known.landmarks.size();
+      }
+      const auto pose = localizer->Locate(seen_known, frames[f].time_ns);
       if (!pose) continue;
       T_world_camera[f] = pose->T_world_camera;
       for (const auto& d : frames[f].landmarks) {
@@ -237,14 +243,14 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
   }
   // Camera poses for the frames seen before all their landmarks were mapped.
   {
-    const localize::Localizer localizer(known, camera, robot);
+    localizer.emplace(known, camera, robot);
     for (std::size_t f = 0; f < frames.size(); ++f) {
       std::vector<detect::Detection> seen;
       for (const auto& d : frames[f].landmarks) {
         if (known.Find(d.id)) seen.push_back(d);
       }
       if (seen.empty()) continue;
-      if (const auto pose = localizer.Locate(seen, frames[f].time_ns))
+      if (const auto pose = localizer->Locate(seen, frames[f].time_ns))
         T_world_camera[f] = pose->T_world_camera;
     }
   }

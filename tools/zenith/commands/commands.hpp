@@ -1,6 +1,7 @@
 // One function per group of subcommands; cli.cpp's AllCommands() concatenates them.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "cli.hpp"
@@ -25,5 +26,8 @@ std::string DetectionJson(const detect::Detection& detection);
 
 // A detector configured from --map, --calib and --type.
 detect::Detector MakeDetectorFromArgs(const ParsedArgs& args);
+// The same from a map and camera already loaded (either may be absent).
+detect::Detector MakeDetector(const ParsedArgs& args, std::optional<LandmarkMap> map,
+                              std::optional<CameraModel> camera);
 
 }  // namespace zenith::cli

@@ -38,15 +38,22 @@ LandmarkType LandmarkTypeFromArgs(const ParsedArgs& args, const LandmarkMap* map
   return *type;
 }
 
-detect::Detector MakeDetectorFromArgs(const ParsedArgs& args) {
+detect::Detector MakeDetector(const ParsedArgs& args, std::optional<LandmarkMap> map,
+                              std::optional<CameraModel> camera) {
   detect::Detector detector;
-  std::optional<LandmarkMap> map;
-  if (const auto path = args.GetOptional("map")) map = LoadLandmarkMap(*path);
   detector.SetDefaultType(args.GetOr("type", "default"),
                           LandmarkTypeFromArgs(args, map ? &*map : nullptr));
   detector.SetMap(std::move(map));
-  if (const auto calib = args.GetOptional("calib")) detector.SetCamera(LoadCameraInfo(*calib));
+  detector.SetCamera(std::move(camera));
   return detector;
+}
+
+detect::Detector MakeDetectorFromArgs(const ParsedArgs& args) {
+  std::optional<LandmarkMap> map;
+  if (const auto path = args.GetOptional("map")) map = LoadLandmarkMap(*path);
+  std::optional<CameraModel> camera;
+  if (const auto calib = args.GetOptional("calib")) camera = LoadCameraInfo(*calib);
+  return MakeDetector(args, std::move(map), std::move(camera));
 }
 
 namespace {

@@ -15,9 +15,9 @@ namespace zenith::cli {
 namespace {
 
 int RunLocalize(const ParsedArgs& args) {
-  const detect::Detector detector = MakeDetectorFromArgs(args);  // --map, --calib, --type
   const LandmarkMap map = LoadLandmarkMap(args.Get("map"));
   const CameraModel camera = LoadCameraInfo(args.Get("calib"));
+  const detect::Detector detector = MakeDetector(args, map, camera);
   const RobotConfig robot = args.Has("robot") ? LoadRobotConfig(args.Get("robot")) : RobotConfig{};
   const localize::Localizer localizer(map, camera, robot);
   int failures = 0;

@@ -20,6 +20,9 @@ bool DeterminesHomography(const std::vector<Eigen::Vector2d>& points);
 // from at least 3 non-collinear correspondences.
 std::optional<Eigen::Matrix3d> FitAffine(const std::vector<Eigen::Vector2d>& src,
                                          const std::vector<Eigen::Vector2d>& dst);
+// The same over n points in arrays (no allocation, for hot loops).
+std::optional<Eigen::Matrix3d> FitAffine(const Eigen::Vector2d* src, const Eigen::Vector2d* dst,
+                                         std::size_t n);
 
 // FitHomography where the points determine one, FitAffine otherwise.
 std::optional<Eigen::Matrix3d> FitProjectiveOrAffine(const std::vector<Eigen::Vector2d>& src,
