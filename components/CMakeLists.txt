@@ -1,4 +1,8 @@
-# Components and their infrastructure: the DDS wrapper (dds/), the component runtime
-# (runtime/: lifecycle, parameters, registry); the components themselves come next.
+# Components and their infrastructure: the DDS wrapper (dds/), core <-> DDS samples
+# (messages/), the component runtime (runtime/: lifecycle, parameters, registry,
+# container), the components themselves (components/) and the container executable.
 add_subdirectory(dds)
+add_subdirectory(messages)
 add_subdirectory(runtime)
+add_subdirectory(components)
+add_subdirectory(container)

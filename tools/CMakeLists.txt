@@ -10,8 +10,12 @@ add_executable(zenith
   zenith/commands/map_commands.cpp
   zenith/commands/simulate_command.cpp
   zenith/commands/self_check_command.cpp
+  zenith/commands/dds_cli.cpp
+  zenith/commands/dds_commands.cpp
+  zenith/commands/monitor_command.cpp
 )
 target_include_directories(zenith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/zenith)
-target_link_libraries(zenith PRIVATE zenith::core zenith::camera opencv_imgcodecs)
+target_link_libraries(zenith PRIVATE zenith::core zenith::camera zenith::messages zenith::runtime
+  opencv_imgcodecs opencv_imgproc)
 zenith_target_defaults(zenith)
 install(TARGETS zenith RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

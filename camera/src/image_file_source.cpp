@@ -34,11 +34,12 @@ cv::Mat ReadGreyImage(const std::string& path) {
   return image;
 }
 
-ImageFileSource::ImageFileSource(std::vector<std::string> paths) : paths_(std::move(paths)) {}
+ImageFileSource::ImageFileSource(std::vector<std::string> paths, bool repeat)
+    : paths_(std::move(paths)), repeat_(repeat) {}
 
 std::optional<Frame> ImageFileSource::Next() {
-  if (next_ >= paths_.size()) return std::nullopt;
-  const std::string& path = paths_[next_];
+  if (paths_.empty() || (!repeat_ && next_ >= paths_.size())) return std::nullopt;
+  const std::string& path = paths_[next_ % paths_.size()];
   Frame frame;
   frame.sequence = next_++;
   frame.origin = path;

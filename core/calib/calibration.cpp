@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "zenith/calib/reprojection_residual.hpp"
 #include "zenith/geometry/homography.hpp"
 #include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
 
 namespace zenith::calib {
 
@@ -473,6 +475,29 @@ std::string CalibrationSummary::FullReport() const {
       << "  time                " << solve_seconds << " s\n"
       << "  termination         " << termination << "\n";
   return out.str();
+}
+
+void SaveCalibration(const CalibrationResult& r, const std::string& camera_name,
+                     const std::string& path) {
+  std::ostringstream extra;
+  char date[32];
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  extra << "rms_reprojection_error_px: " << FormatDouble(r.summary.rms_px) << "\n"
+        << "num_views: " << r.summary.views_used << "\n"
+        << "calibration_date: \"" << date << "\"\n"
+        << "standard_deviations: {";
+  bool first = true;
+  for (const auto& [name, sigma] : r.std_dev) {
+    extra << (first ? "" : ", ") << name << ": " << FormatDouble(sigma);
+    first = false;
+  }
+  extra << "}\n";
+  CameraModel camera = r.camera;
+  camera.name = camera_name;
+  SaveCameraInfo(camera, path, extra.str());
 }
 
 }  // namespace zenith::calib

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "zenith/io/error.hpp"
+
 namespace zenith::sim {
 
 namespace {
@@ -82,6 +84,39 @@ std::vector<TrajectoryPose> LawnmowerTrajectory(const LawnmowerOptions& o) {
     AppendArc(path, centre, r, -M_PI / 2, forward ? M_PI : -M_PI, kResolution_m);
   }
   return Resample(path, o.speed_mps, o.frame_rate_hz);
+}
+
+namespace {
+struct Box {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+};
+Box LandmarkBox(const LandmarkMap& map) {
+  if (map.landmarks.empty()) throw InputError("the map has no landmarks to drive under");
+  Box b;
+  for (const auto& l : map.landmarks) {
+    b.x0 = std::min(b.x0, l.x_m), b.y0 = std::min(b.y0, l.y_m);
+    b.x1 = std::max(b.x1, l.x_m), b.y1 = std::max(b.y1, l.y_m);
+  }
+  return b;
+}
+}  // namespace
+
+LoopOptions LoopOverMap(const LandmarkMap& map) {
+  const Box b = LandmarkBox(map);
+  LoopOptions loop;
+  loop.center_x_m = (b.x0 + b.x1) / 2;
+  loop.center_y_m = (b.y0 + b.y1) / 2;
+  loop.size_x_m = std::max(0.5, b.x1 - b.x0);
+  loop.size_y_m = std::max(0.5, b.y1 - b.y0);
+  return loop;
+}
+
+LawnmowerOptions LawnmowerOverMap(const LandmarkMap& map) {
+  const Box b = LandmarkBox(map);
+  LawnmowerOptions mower;
+  mower.x0_m = b.x0, mower.y0_m = b.y0;
+  mower.x1_m = std::max(b.x1, b.x0 + 0.5), mower.y1_m = std::max(b.y1, b.y0 + 0.5);
+  return mower;
 }
 
 }  // namespace zenith::sim

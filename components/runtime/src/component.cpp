@@ -226,6 +226,12 @@ Result Component::Apply(Transition t, std::string* message) {
   return result;
 }
 
+dds::Participant& Component::participant() const {
+  if (!context_.participant)
+    throw InputError("component '" + name_ + "': no DDS participant bound");
+  return *context_.participant;
+}
+
 Registry& Registry::Instance() {
   static Registry registry;
   return registry;

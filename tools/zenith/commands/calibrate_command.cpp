@@ -1,5 +1,4 @@
 // zenith calibrate: camera intrinsics from images of a chessboard or circle grid.
-#include <ctime>
 #include <iostream>
 #include <sstream>
 
@@ -71,23 +70,9 @@ int RunCalibrate(const ParsedArgs& args) {
   const calib::CalibrationResult r = calib::Calibrate(board, views, width, height, options);
   std::cerr << r.summary.BriefReport() << "\n";
 
-  std::ostringstream extra;
-  char date[32];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  extra << "rms_reprojection_error_px: " << FormatDouble(r.summary.rms_px) << "\n"
-        << "num_views: " << r.summary.views_used << "\n"
-        << "calibration_date: \"" << date << "\"\n"
-        << "standard_deviations: {";
-  bool first = true;
-  for (const auto& [name, sigma] : r.std_dev) {
-    extra << (first ? "" : ", ") << name << ": " << FormatDouble(sigma);
-    first = false;
-  }
-  extra << "}\n";
   CameraModel camera = r.camera;
   camera.name = args.GetOr("camera-name", "camera");
-  SaveCameraInfo(camera, args.Get("out"), extra.str());
+  calib::SaveCalibration(r, camera.name, args.Get("out"));
 
   const auto value = [&](const char* name, double v) {
     std::string s = std::string("\"") + name + "\": {\"value\": " + json::Number(v);

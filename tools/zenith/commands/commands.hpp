@@ -16,6 +16,8 @@ std::vector<CommandSpec> LocalizeCommands();
 std::vector<CommandSpec> MapCommands();
 std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SelfCheckCommands();
+std::vector<CommandSpec> DdsCommands();
+std::vector<CommandSpec> MonitorCommands();
 
 // The landmark type named by --type (default "default"): from `map` when given, else a
 // built-in type. Throws InputError / UsageError naming the type.

@@ -82,25 +82,11 @@ int RunSimulate(const ParsedArgs& args) {
     return truth.str();
   };
   if (const auto kind = args.GetOptional("trajectory")) {
-    if (scene.map.landmarks.empty())
-      throw InputError(args.Get("map") + ": no landmarks to drive under");
-    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-    for (const auto& l : scene.map.landmarks) {
-      x0 = std::min(x0, l.x_m), y0 = std::min(y0, l.y_m), x1 = std::max(x1, l.x_m),
-      y1 = std::max(y1, l.y_m);
-    }
     std::vector<sim::TrajectoryPose> poses;
     if (*kind == "loop") {
-      sim::LoopOptions loop;
-      loop.center_x_m = (x0 + x1) / 2;
-      loop.center_y_m = (y0 + y1) / 2;
-      loop.size_x_m = std::max(0.5, x1 - x0);
-      loop.size_y_m = std::max(0.5, y1 - y0);
-      poses = sim::LoopTrajectory(loop);
+      poses = sim::LoopTrajectory(sim::LoopOverMap(scene.map));
     } else if (*kind == "lawnmower") {
-      sim::LawnmowerOptions mower;
-      mower.x0_m = x0, mower.y0_m = y0, mower.x1_m = x1, mower.y1_m = y1;
-      poses = sim::LawnmowerTrajectory(mower);
+      poses = sim::LawnmowerTrajectory(sim::LawnmowerOverMap(scene.map));
     } else {
       throw UsageError("--trajectory: expected loop or lawnmower");
     }

@@ -1,6 +1,7 @@
 // Frame sources: one interface over cameras (Aravis), simulated cameras and image files.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
@@ -16,6 +17,8 @@ struct Frame {
   std::int64_t device_time_ns = 0;  // camera clock (0 when the source has none)
   std::int64_t host_time_ns = 0;    // CLOCK_REALTIME when the frame was available
   std::string origin;               // file name, camera id, ...
+  // Simulated sources only: where the robot base really was (ground truth).
+  std::optional<Eigen::Isometry3d> T_world_base_truth;
 };
 
 class FrameSource {
@@ -28,15 +31,16 @@ class FrameSource {
 };
 
 // Reads image files in order (PNG, JPEG, PGM, TIFF; 8 or 16 bit; grey or colour, colour
-// is converted to grey).
+// is converted to grey); with `repeat`, starts again after the last one.
 class ImageFileSource final : public FrameSource {
  public:
-  explicit ImageFileSource(std::vector<std::string> paths);
+  explicit ImageFileSource(std::vector<std::string> paths, bool repeat = false);
   std::optional<Frame> Next() override;
   std::string Describe() const override;
 
  private:
   std::vector<std::string> paths_;
+  bool repeat_ = false;
   std::size_t next_ = 0;
 };
 

@@ -96,6 +96,11 @@ struct CalibrationResult {
 CalibrationResult Calibrate(const Board& board, const std::vector<View>& views, int width_px,
                             int height_px, const CalibrationOptions& options);
 
+// Writes the calibrated camera as ROS camera_info YAML, atomically, with the quality
+// (rms_reprojection_error_px, num_views, calibration_date, standard_deviations) added.
+void SaveCalibration(const CalibrationResult& result, const std::string& camera_name,
+                     const std::string& path);
+
 // The closed-form steps, exposed for tests.
 // Homography target plane -> image, normalised DLT then refined on the reprojection error.
 std::optional<Eigen::Matrix3d> EstimateViewHomography(const std::vector<Eigen::Vector3d>& object,

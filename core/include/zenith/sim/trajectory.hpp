@@ -4,6 +4,8 @@
 
 #include <vector>
 
+#include "zenith/map/landmark_map.hpp"
+
 namespace zenith::sim {
 
 struct TrajectoryPose {
@@ -32,5 +34,10 @@ struct LawnmowerOptions {
 };
 // Lanes along x, from (x0, y0) upwards in y, turning at the ends.
 std::vector<TrajectoryPose> LawnmowerTrajectory(const LawnmowerOptions& options);
+
+// A loop around, and a lawnmower over, the landmarks of a map (its bounding box, at
+// least 0.5 m a side). Throws InputError when the map has no landmarks.
+LoopOptions LoopOverMap(const LandmarkMap& map);
+LawnmowerOptions LawnmowerOverMap(const LandmarkMap& map);
 
 }  // namespace zenith::sim

@@ -209,4 +209,36 @@ class Reader {
   Entity condition_;
 };
 
+// A topic with its writer, and a topic with its reader: what components and tools use.
+template <typename T>
+class Publisher {
+ public:
+  Publisher(const Participant& participant, const std::string& topic_name, QosProfile profile)
+      : topic_(participant, topic_name), writer_(participant, topic_, profile) {}
+  void Write(const T& sample) { writer_.Write(sample); }
+  int Matched() const { return writer_.Matched(); }
+  const std::string& topic_name() const { return topic_.name(); }
+
+ private:
+  Topic<T> topic_;
+  Writer<T> writer_;
+};
+
+template <typename T>
+class Subscriber {
+ public:
+  Subscriber(const Participant& participant, const std::string& topic_name, QosProfile profile)
+      : topic_(participant, topic_name), reader_(participant, topic_, profile) {}
+  bool Wait(std::chrono::nanoseconds timeout) const { return reader_.Wait(timeout); }
+  template <typename F>
+  int TakeEach(F&& f, int max = 16) {
+    return reader_.TakeEach(std::forward<F>(f), max);
+  }
+  const std::string& topic_name() const { return topic_.name(); }
+
+ private:
+  Topic<T> topic_;
+  Reader<T> reader_;
+};
+
 }  // namespace zenith::dds

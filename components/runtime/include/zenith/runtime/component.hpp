@@ -18,6 +18,8 @@
 #include <variant>
 #include <vector>
 
+#include "zenith/runtime/context.hpp"
+
 namespace zenith::runtime {
 
 enum class State { kUnconfigured, kInactive, kActive, kFinalized };
@@ -82,6 +84,15 @@ class Component {
   State state() const { return state_; }
   Parameters& parameters() { return parameters_; }
   const Parameters& parameters() const { return parameters_; }
+  // The host's participant, namespace and channels; set by the container before
+  // configure (tests may bind their own).
+  void Bind(ComponentContext context) { context_ = std::move(context); }
+  const ComponentContext& context() const { return context_; }
+  // The bound participant; throws InputError naming the component when there is none.
+  dds::Participant& participant() const;
+  // A one-line account of what the component is doing (rates, counts, faults); the
+  // container publishes it with the component's state.
+  virtual std::string Status() const { return ""; }
 
   // Runs the transition's callback by the rules above. An invalid transition for the
   // current state is a failure with a message; a callback that throws is an error.
@@ -101,6 +112,7 @@ class Component {
   std::string name_;
   State state_ = State::kUnconfigured;
   Parameters parameters_;
+  ComponentContext context_;
 };
 
 // Components by registered type name ("zenith::LocalizerComponent"), as ROS 2's

@@ -1,0 +1,268 @@
+// CameraComponent: a frame source (simulated camera or image files) on a clock. Frames go
+// to the in-process channel (no copies) and, rate-limited, to the Image topic for other
+// processes; a simulated camera also publishes the true pose (ground truth).
+#include <glob.h>
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "zenith/camera/simulated_camera.hpp"
+#include "zenith/io/error.hpp"
+#include "zenith/messages/messages.hpp"
+#include "zenith/messages/topics.hpp"
+#include "zenith/runtime/component.hpp"
+#include "zenith/runtime/worker.hpp"
+
+namespace zenith::components {
+
+namespace {
+
+std::vector<std::string> Glob(const std::string& pattern) {
+  glob_t matches{};
+  std::vector<std::string> paths;
+  if (glob(pattern.c_str(), 0, nullptr, &matches) == 0) {
+    for (std::size_t i = 0; i < matches.gl_pathc; ++i) paths.emplace_back(matches.gl_pathv[i]);
+  }
+  globfree(&matches);
+  return paths;
+}
+
+}  // namespace
+
+class CameraComponent final : public runtime::Component {
+ public:
+  explicit CameraComponent(std::string name) : Component(std::move(name)) {
+    auto& p = parameters();
+    p.Declare({"source", std::string("sim"), "sim (simulated ceiling camera) or files"});
+    p.Declare({"frame_rate_hz", 30.0, "frames per second; 0 = as fast as the source gives them",
+               0.0, 1000.0});
+    p.Declare({"channel", std::string("frames"), "in-process channel the frames go to"});
+    p.Declare({"camera_frame", std::string("camera"), "frame_id of the images"});
+    p.Declare({"publish_images", false, "also publish frames on rt/<ns>/zenith/image"});
+    p.Declare({"image_rate_hz", 5.0, "at most this many images per second over DDS", 0.1, 1000.0});
+    // files
+    p.Declare({"files", std::string(""), "source files: a glob pattern of images"});
+    p.Declare({"repeat", false, "start again at the end (files, sim)"});
+    // sim
+    p.Declare({"map", std::string(""), "source sim: the landmark map of the simulated ceiling"});
+    p.Declare({"calibration", std::string(""),
+               "source sim: camera_info YAML (empty: 640x480, f = 400 px)"});
+    p.Declare({"robot", std::string(""), "source sim: robot file with the camera mount"});
+    p.Declare({"trajectory", std::string("loop"), "source sim: loop or lawnmower over the map"});
+    p.Declare({"laps", std::int64_t{1}, "source sim: laps of the loop", 1.0, 1000.0});
+    p.Declare({"speed_mps", 0.5, "source sim: robot speed", 0.01, 5.0});
+    p.Declare({"noise_dn", 2.0, "source sim: read noise (8-bit DN)", 0.0, 50.0});
+    p.Declare({"lamps", true, "source sim: fluorescent tubes between the landmarks"});
+    p.Declare({"seed", std::int64_t{1}, "source sim: random seed", 0.0, 1e12});
+  }
+
+  std::string Status() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::ostringstream s;
+    s << source_description_ << ": " << frames_ << " frames, " << images_sent_
+      << " images over DDS, " << read_errors_ << " unreadable";
+    if (ended_) s << ", source ended";
+    if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
+    return s.str();
+  }
+
+ protected:
+  bool ValidateParameters(std::string* why) const override {
+    const auto source = parameters().Get<std::string>("source");
+    if (source != "sim" && source != "files") {
+      *why = "parameter 'source': expected sim or files, got '" + source + "'";
+      return false;
+    }
+    if (source == "sim" && parameters().Get<std::string>("map").empty()) {
+      *why = "parameter 'map': source sim needs the landmark map of the simulated ceiling";
+      return false;
+    }
+    if (source == "files" && parameters().Get<std::string>("files").empty()) {
+      *why = "parameter 'files': source files needs a glob pattern";
+      return false;
+    }
+    const auto trajectory = parameters().Get<std::string>("trajectory");
+    if (trajectory != "loop" && trajectory != "lawnmower") {
+      *why = "parameter 'trajectory': expected loop or lawnmower, got '" + trajectory + "'";
+      return false;
+    }
+    return true;
+  }
+
+  runtime::Result OnConfigure(std::string* why) override {
+    const auto& p = parameters();
+    channel_ = context().channels->Get<camera::Frame>(p.Get<std::string>("channel"));
+    images_.emplace(participant(), dds::RosTopicName(context().ros_namespace, topics::kImage),
+                    dds::QosProfile::kImage);
+    truth_.emplace(participant(), dds::RosTopicName(context().ros_namespace, topics::kGroundTruth),
+                   dds::QosProfile::kState);
+    (void)why;
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnActivate(std::string* why) override {
+    const auto& p = parameters();
+    try {
+      source_ = MakeSource();
+    } catch (const InputError& e) {
+      *why = e.what();
+      return runtime::Result::kFailure;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      source_description_ = source_->Describe();
+      ended_ = false;
+    }
+    const double rate = p.Get<double>("frame_rate_hz");
+    const double image_rate = p.Get<double>("image_rate_hz");
+    const bool publish_images = p.Get<bool>("publish_images");
+    const std::string camera_frame = p.Get<std::string>("camera_frame");
+    worker_.Start([this, rate, image_rate, publish_images, camera_frame](const auto& stop) {
+      Run(stop, rate, image_rate, publish_images, camera_frame);
+    });
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnDeactivate(std::string*) override {
+    worker_.Stop();
+    source_.reset();
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnCleanup(std::string*) override {
+    images_.reset();
+    truth_.reset();
+    channel_.reset();
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnShutdown(std::string* why) override {
+    OnDeactivate(why);
+    return OnCleanup(why);
+  }
+
+ private:
+  std::unique_ptr<camera::FrameSource> MakeSource() const {
+    const auto& p = parameters();
+    if (p.Get<std::string>("source") == "files") {
+      const auto pattern = p.Get<std::string>("files");
+      auto paths = Glob(pattern);
+      if (paths.empty()) throw InputError("parameter 'files': no file matches '" + pattern + "'");
+      return std::make_unique<camera::ImageFileSource>(std::move(paths), p.Get<bool>("repeat"));
+    }
+    camera::SimulatedCameraOptions sim;
+    sim.scene.map = LoadLandmarkMap(p.Get<std::string>("map"));
+    const auto calibration = p.Get<std::string>("calibration");
+    sim.camera =
+        calibration.empty() ? MakeIdealCamera(640, 480, 400.0) : LoadCameraInfo(calibration);
+    const auto robot = p.Get<std::string>("robot");
+    if (!robot.empty()) sim.robot = LoadRobotConfig(robot);
+    if (p.Get<bool>("lamps")) AddLamps(&sim.scene);
+    const double rate = p.Get<double>("frame_rate_hz");
+    if (p.Get<std::string>("trajectory") == "loop") {
+      sim::LoopOptions loop = sim::LoopOverMap(sim.scene.map);
+      loop.speed_mps = p.Get<double>("speed_mps");
+      loop.frame_rate_hz = rate > 0 ? rate : 30.0;
+      loop.laps = static_cast<int>(p.Get<std::int64_t>("laps"));
+      sim.trajectory = sim::LoopTrajectory(loop);
+    } else {
+      sim::LawnmowerOptions mower = sim::LawnmowerOverMap(sim.scene.map);
+      mower.speed_mps = p.Get<double>("speed_mps");
+      mower.frame_rate_hz = rate > 0 ? rate : 30.0;
+      sim.trajectory = sim::LawnmowerTrajectory(mower);
+    }
+    sim.render.read_noise_dn = p.Get<double>("noise_dn");
+    sim.render.seed = static_cast<std::uint64_t>(p.Get<std::int64_t>("seed"));
+    sim.repeat = p.Get<bool>("repeat");
+    return std::make_unique<camera::SimulatedCamera>(std::move(sim));
+  }
+
+  // A tube half-way between neighbouring landmarks, off the line between them.
+  static void AddLamps(sim::Scene* scene) {
+    for (const auto& l : scene->map.landmarks) {
+      sim::CeilingLamp lamp;
+      lamp.center_world_m = {l.x_m + 0.5, l.y_m + 0.45, l.z_m + 0.01};
+      lamp.yaw_rad = 0.0;
+      lamp.length_m = 0.6;
+      scene->lamps.push_back(lamp);
+    }
+  }
+
+  void Run(const std::atomic<bool>& stop, double rate_hz, double image_rate_hz, bool publish_images,
+           const std::string& camera_frame) {
+    using Clock = std::chrono::steady_clock;
+    const auto period = rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(1.0 / rate_hz))
+                                    : Clock::duration::zero();
+    const auto image_period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(1.0 / image_rate_hz));
+    auto next_frame = Clock::now();
+    auto next_image = Clock::now();
+    while (!stop) {
+      if (period.count() > 0) {
+        std::this_thread::sleep_until(next_frame);
+        next_frame += period;
+        // Fell far behind (a slow source): do not try to catch up with a burst.
+        if (Clock::now() > next_frame + 2 * period) next_frame = Clock::now();
+      }
+      std::optional<camera::Frame> frame;
+      try {
+        frame = source_->Next();
+      } catch (const InputError& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++read_errors_;
+        continue;
+      }
+      if (!frame) {
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          ended_ = true;
+        }
+        while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        return;
+      }
+      auto shared = std::make_shared<const camera::Frame>(std::move(*frame));
+      channel_->Publish(shared);
+      if (shared->T_world_base_truth) PublishTruth(*shared);
+      if (publish_images && Clock::now() >= next_image) {
+        next_image = Clock::now() + image_period;
+        messages::ImageMessage image(shared->image, shared->sequence, shared->device_time_ns,
+                                     shared->host_time_ns, camera_frame);
+        images_->Write(image.get());
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++images_sent_;
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++frames_;
+    }
+  }
+
+  void PublishTruth(const camera::Frame& frame) {
+    localize::RobotPose truth;
+    truth.time_ns = frame.host_time_ns;
+    truth.T_world_base = *frame.T_world_base_truth;
+    const Eigen::Matrix3d R = truth.T_world_base.rotation();
+    truth.x_m = truth.T_world_base.translation().x();
+    truth.y_m = truth.T_world_base.translation().y();
+    truth.yaw_rad = std::atan2(R(1, 0), R(0, 0));
+    messages::PoseMessage message(truth, {}, 0);
+    truth_->Write(message.get());
+  }
+
+  std::shared_ptr<runtime::Channel<camera::Frame>> channel_;
+  std::optional<dds::Publisher<zenith_msgs_msg_dds__Image_>> images_;
+  std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> truth_;
+  std::unique_ptr<camera::FrameSource> source_;
+  runtime::Worker worker_;
+  mutable std::mutex mutex_;
+  std::string source_description_ = "no source";
+  std::uint64_t frames_ = 0, images_sent_ = 0, read_errors_ = 0;
+  bool ended_ = false;
+};
+
+}  // namespace zenith::components
+
+ZENITH_REGISTER_COMPONENT(zenith::components::CameraComponent, "zenith::CameraComponent")

@@ -1,0 +1,289 @@
+// LocalizerComponent: detection and localization on every frame. Publishes our Pose, the
+// ROS 2 PoseWithCovarianceStamped and tf (map -> base_link), and the frame's landmark
+// observations (the mapper's input). Takes a new LandmarkMap from DDS, or a new
+// calibration, between two frames: no frame is dropped for it.
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <sstream>
+
+#include "frame_input.hpp"
+#include "zenith/io/error.hpp"
+#include "zenith/messages/messages.hpp"
+#include "zenith/messages/topics.hpp"
+#include "zenith/runtime/component.hpp"
+#include "zenith/runtime/worker.hpp"
+
+namespace zenith::components {
+
+namespace {
+
+// Median and 99th percentile of the recent values.
+class LatencyWindow {
+ public:
+  void Add(double value) {
+    if (values_.size() < kSize) {
+      values_.push_back(value);
+    } else {
+      values_[next_] = value;
+    }
+    next_ = (next_ + 1) % kSize;
+  }
+  double Quantile(double q) const {
+    if (values_.empty()) return 0.0;
+    std::vector<double> sorted = values_;
+    const std::size_t k = std::min(sorted.size() - 1, static_cast<std::size_t>(q * sorted.size()));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(k), sorted.end());
+    return sorted[k];
+  }
+
+ private:
+  static constexpr std::size_t kSize = 1000;
+  std::vector<double> values_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace
+
+class LocalizerComponent final : public runtime::Component {
+ public:
+  explicit LocalizerComponent(std::string name) : Component(std::move(name)) {
+    auto& p = parameters();
+    p.Declare({"calibration", std::string(""), "camera_info YAML of the camera (required)"});
+    p.Declare({"map", std::string(""),
+               "landmark map file; empty: wait for the map on rt/zenith/landmark_map"});
+    p.Declare({"follow_map_topic", true, "switch to every new map published on the map topic"});
+    p.Declare(
+        {"robot", std::string(""), "robot file with the camera mount (empty: at base origin)"});
+    p.Declare({"frames", std::string("channel"),
+               "channel (in-process from a CameraComponent) or dds (rt/<ns>/zenith/image)"});
+    p.Declare({"channel", std::string("frames"), "in-process channel to read frames from"});
+    p.Declare({"map_frame", std::string("map"), "frame_id of poses"});
+    p.Declare({"base_frame", std::string("base_link"), "child_frame_id of poses and tf"});
+    p.Declare({"camera_frame", std::string("camera"), "frame_id of observations"});
+    p.Declare({"publish_ros", true, "also publish rt/<ns>/pose and rt/<ns>/tf (ROS 2 types)"});
+    p.Declare(
+        {"dot_sigma_px", 0.031, "dot centroid noise per axis, scales the covariance", 0.001, 10.0});
+  }
+
+  std::string Status() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::ostringstream s;
+    s.precision(3);
+    s << frames_ << " frames, " << poses_ << " poses, map version " << map_version_ << " ("
+      << map_landmarks_ << " landmarks), latency p50 " << latency_ms_.Quantile(0.5) << " ms p99 "
+      << latency_ms_.Quantile(0.99) << " ms, " << bad_samples_ << " bad samples";
+    if (!last_error_.empty()) s << ", last error: " << last_error_;
+    if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
+    return s.str();
+  }
+
+ protected:
+  bool ValidateParameters(std::string* why) const override {
+    if (parameters().Get<std::string>("calibration").empty()) {
+      *why = "parameter 'calibration': the camera's camera_info YAML is required";
+      return false;
+    }
+    const auto frames = parameters().Get<std::string>("frames");
+    if (frames != "channel" && frames != "dds") {
+      *why = "parameter 'frames': expected channel or dds, got '" + frames + "'";
+      return false;
+    }
+    return true;
+  }
+
+  runtime::Result OnConfigure(std::string*) override {
+    const auto& p = parameters();
+    const std::string& ns = context().ros_namespace;
+    auto& dp = participant();
+    poses_out_.emplace(dp, dds::RosTopicName(ns, topics::kPose), dds::QosProfile::kState);
+    ros_poses_out_.emplace(dp, dds::RosTopicName(ns, topics::kRosPose), dds::QosProfile::kState);
+    tf_out_.emplace(dp, dds::RosTopicName(ns, topics::kTf), dds::QosProfile::kState);
+    observations_out_.emplace(dp, dds::RosTopicName(ns, topics::kObservations),
+                              dds::QosProfile::kState);
+    maps_in_.emplace(dp, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
+    calibrations_in_.emplace(dp, dds::RosTopicName(ns, topics::kCalibrationResult),
+                             dds::QosProfile::kCommand);
+    frames_in_.emplace(*this, p.Get<std::string>("frames"), p.Get<std::string>("channel"), 2);
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnActivate(std::string* why) override {
+    const auto& p = parameters();
+    try {
+      camera_ = LoadCameraInfo(p.Get<std::string>("calibration"));
+      const auto robot = p.Get<std::string>("robot");
+      robot_ = robot.empty() ? RobotConfig{} : LoadRobotConfig(robot);
+      const auto map = p.Get<std::string>("map");
+      if (!map.empty()) UseMap(LoadLandmarkMap(map), 0);
+    } catch (const InputError& e) {
+      *why = e.what();
+      return runtime::Result::kFailure;
+    }
+    frames_.store(0);
+    worker_.Start([this](const auto& stop) { Run(stop); });
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnDeactivate(std::string*) override {
+    worker_.Stop();
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnCleanup(std::string*) override {
+    frames_in_.reset();
+    poses_out_.reset();
+    ros_poses_out_.reset();
+    tf_out_.reset();
+    observations_out_.reset();
+    maps_in_.reset();
+    calibrations_in_.reset();
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnShutdown(std::string* why) override {
+    OnDeactivate(why);
+    return OnCleanup(why);
+  }
+
+ private:
+  // Rebuilds the detector and localizer for a map and the current camera.
+  void UseMap(std::optional<LandmarkMap> map, std::uint32_t version) {
+    detect::Detector detector;
+    detector.SetCamera(camera_);
+    localize::LocalizerOptions options;
+    options.dot_sigma_px = parameters().Get<double>("dot_sigma_px");
+    std::unique_ptr<localize::Localizer> localizer;
+    if (map) localizer = std::make_unique<localize::Localizer>(*map, camera_, robot_, options);
+    detector.SetMap(map);
+    map_ = std::move(map);
+    detector_ = std::move(detector);
+    localizer_ = std::move(localizer);
+    std::lock_guard<std::mutex> lock(mutex_);
+    map_version_ = version;
+    map_landmarks_ = map_ ? static_cast<int>(map_->landmarks.size()) : 0;
+  }
+
+  void Fault(const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++bad_samples_;
+    last_error_ = what;
+  }
+
+  // Map and calibration updates: taken between frames.
+  void TakeUpdates() {
+    if (parameters().Get<bool>("follow_map_topic") || !map_) {
+      std::optional<std::pair<LandmarkMap, std::uint32_t>> newest;
+      maps_in_->TakeEach([&](const zenith_msgs_msg_dds__LandmarkMap_& m, const dds_sample_info_t&) {
+        try {
+          newest.emplace(messages::ParseMap(m), m.version);
+        } catch (const InputError& e) {
+          Fault(e.what());
+        }
+      });
+      if (newest) {
+        try {
+          UseMap(std::move(newest->first), newest->second);
+        } catch (const InputError& e) {
+          Fault(std::string("map rejected: ") + e.what());
+        }
+      }
+    }
+    std::optional<std::string> calibration_file;
+    calibrations_in_->TakeEach(
+        [&](const zenith_msgs_msg_dds__CalibrationResult_& r, const dds_sample_info_t&) {
+          if (r.ok && r.calibration_file && *r.calibration_file)
+            calibration_file = r.calibration_file;
+        });
+    if (calibration_file) {
+      try {
+        const CameraModel camera = LoadCameraInfo(*calibration_file);
+        if (camera.width_px != camera_.width_px || camera.height_px != camera_.height_px)
+          throw InputError(*calibration_file + ": calibration is for another image size");
+        camera_ = camera;
+        UseMap(map_, map_version_);
+      } catch (const InputError& e) {
+        Fault(std::string("calibration rejected: ") + e.what());
+      }
+    }
+  }
+
+  void Run(const std::atomic<bool>& stop) {
+    while (!stop) {
+      TakeUpdates();
+      const auto frame = frames_in_->Next(std::chrono::milliseconds(50),
+                                          [this](const std::string& e) { Fault(e); });
+      if (frame) Process(*frame);
+    }
+  }
+
+  void Process(const camera::Frame& frame) {
+    ++frames_;
+    detect::DetectionResult detections;
+    try {
+      detections = detector_.Detect(frame.image);
+    } catch (const InputError& e) {
+      Fault(std::string("frame ") + std::to_string(frame.sequence) + ": " + e.what());
+      return;
+    }
+    const auto& p = parameters();
+    const std::int64_t stamp = frame.host_time_ns;
+    std::vector<detect::Detection> seen = detections.landmarks;
+    seen.insert(seen.end(), detections.unknown.begin(), detections.unknown.end());
+    if (!seen.empty()) {
+      messages::ObservationsMessage observations(seen, stamp, frame.sequence,
+                                                 p.Get<std::string>("camera_frame"));
+      observations_out_->Write(observations.get());
+    }
+    if (!localizer_) return;
+    const auto pose = localizer_->Locate(detections.landmarks, stamp);
+    if (!pose) return;
+    const messages::PoseFrames frames{p.Get<std::string>("map_frame"),
+                                      p.Get<std::string>("base_frame")};
+    std::uint32_t version;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      version = map_version_;
+    }
+    messages::PoseMessage message(*pose, frames, version);
+    poses_out_->Write(message.get());
+    if (p.Get<bool>("publish_ros")) {
+      messages::RosPoseMessage ros(*pose, frames);
+      ros_poses_out_->Write(ros.get());
+      messages::TfMessage tf(*pose, frames);
+      tf_out_->Write(tf.get());
+    }
+    const double latency_ms = static_cast<double>(messages::NowNs() - frame.host_time_ns) * 1e-6;
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++poses_;
+    latency_ms_.Add(latency_ms);
+  }
+
+  // Set up in configure.
+  std::optional<FrameInput> frames_in_;
+  std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> poses_out_;
+  std::optional<dds::Publisher<geometry_msgs_msg_dds__PoseWithCovarianceStamped_>> ros_poses_out_;
+  std::optional<dds::Publisher<tf2_msgs_msg_dds__TFMessage_>> tf_out_;
+  std::optional<dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_>> observations_out_;
+  std::optional<dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_>> maps_in_;
+  std::optional<dds::Subscriber<zenith_msgs_msg_dds__CalibrationResult_>> calibrations_in_;
+  // Owned by the worker thread while active.
+  CameraModel camera_;
+  RobotConfig robot_;
+  std::optional<LandmarkMap> map_;
+  detect::Detector detector_;
+  std::unique_ptr<localize::Localizer> localizer_;
+  runtime::Worker worker_;
+  // Shared with Status().
+  mutable std::mutex mutex_;
+  std::atomic<std::uint64_t> frames_{0};
+  std::uint64_t poses_ = 0, bad_samples_ = 0;
+  std::uint32_t map_version_ = 0;
+  int map_landmarks_ = 0;
+  LatencyWindow latency_ms_;
+  std::string last_error_;
+};
+
+}  // namespace zenith::components
+
+ZENITH_REGISTER_COMPONENT(zenith::components::LocalizerComponent, "zenith::LocalizerComponent")

@@ -1,0 +1,220 @@
+// MapperComponent: serves the fleet's landmark map and, while active (mapping mode),
+// builds it from the observations the localizers publish.
+//
+// configure: loads the map file (if there is one) and publishes it on rt/zenith/landmark_map
+//            (reliable, transient-local: late joiners get it); a restart serves the same map.
+// activate:  mapping mode. Frames with landmarks are collected; every `rebuild_every` new
+//            frames the map is rebuilt (chaining + global optimisation, core/map), written
+//            atomically (the previous file kept as .bak) and published with a new version.
+// deactivate: a last rebuild if frames are pending, then serving only.
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+
+#include "zenith/io/error.hpp"
+#include "zenith/messages/messages.hpp"
+#include "zenith/messages/topics.hpp"
+#include "zenith/runtime/component.hpp"
+#include "zenith/runtime/worker.hpp"
+
+namespace zenith::components {
+
+class MapperComponent final : public runtime::Component {
+ public:
+  explicit MapperComponent(std::string name) : Component(std::move(name)) {
+    auto& p = parameters();
+    p.Declare(
+        {"map_file", std::string(""), "the map file: loaded at start, written on every rebuild"});
+    p.Declare({"calibration", std::string(""), "camera_info YAML of the robots' camera (mapping)"});
+    p.Declare({"robot", std::string(""), "robot file with the camera mount (mapping)"});
+    p.Declare({"namespaces", std::string(""),
+               "robots whose observations to map, space-separated (empty: this container's)"});
+    p.Declare({"reference_id", std::int64_t{0},
+               "landmark that fixes the world frame of a new map (0: the first seen)", 0.0,
+               4095.0});
+    p.Declare({"rebuild_every", std::int64_t{30}, "rebuild after this many new frames", 1.0, 1e6});
+    p.Declare(
+        {"max_frames", std::int64_t{3000}, "frames kept for mapping (oldest dropped)", 10.0, 1e6});
+    p.Declare({"optimize", true, "global optimisation after chaining"});
+  }
+
+  std::string Status() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::ostringstream s;
+    s << "map version " << version_ << ", " << landmarks_ << " landmarks, "
+      << (state() == runtime::State::kActive ? "mapping" : "serving") << ", " << frames_.size()
+      << " frames kept, " << rebuilds_ << " rebuilds, " << bad_samples_ << " bad samples";
+    if (!last_report_.empty()) s << ", last build: " << last_report_;
+    if (!last_error_.empty()) s << ", last error: " << last_error_;
+    return s.str();
+  }
+
+ protected:
+  bool ValidateParameters(std::string* why) const override {
+    if (parameters().Get<std::string>("map_file").empty()) {
+      *why = "parameter 'map_file': the mapper needs a file to keep the map in";
+      return false;
+    }
+    if (parameters().Get<std::string>("calibration").empty()) {
+      *why = "parameter 'calibration': mapping needs the camera's camera_info YAML";
+      return false;
+    }
+    return true;
+  }
+
+  runtime::Result OnConfigure(std::string* why) override {
+    const auto path = parameters().Get<std::string>("map_file");
+    if (path.empty()) {
+      *why = "parameter 'map_file': the mapper needs a file to keep the map in";
+      return runtime::Result::kFailure;
+    }
+    LandmarkMap map;
+    std::error_code error;
+    try {
+      if (std::filesystem::exists(path, error)) map = LoadLandmarkMap(path);
+    } catch (const InputError& e) {
+      *why = e.what();  // a corrupt map file is never overwritten
+      return runtime::Result::kFailure;
+    }
+    maps_out_.emplace(participant(), dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      version_ = 0;
+      frames_.clear();
+    }
+    initial_map_ = map;
+    Publish(map);
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnActivate(std::string* why) override {
+    const auto& p = parameters();
+    try {
+      camera_ = LoadCameraInfo(p.Get<std::string>("calibration"));
+      const auto robot = p.Get<std::string>("robot");
+      robot_ = robot.empty() ? RobotConfig{} : LoadRobotConfig(robot);
+    } catch (const InputError& e) {
+      *why = e.what();
+      return runtime::Result::kFailure;
+    }
+    std::istringstream names(p.Get<std::string>("namespaces"));
+    std::vector<std::string> robots;
+    for (std::string ns; names >> ns;) robots.push_back(ns);
+    if (robots.empty()) robots.push_back(context().ros_namespace);
+    observations_in_.clear();
+    for (const auto& ns : robots)
+      observations_in_.emplace_back(std::make_unique<ObservationSubscriber>(
+          participant(), dds::RosTopicName(ns, topics::kObservations), dds::QosProfile::kState));
+    worker_.Start([this](const auto& stop) { Run(stop); });
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnDeactivate(std::string*) override {
+    worker_.Stop();
+    if (pending_ > 0) Rebuild();
+    observations_in_.clear();
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnCleanup(std::string*) override {
+    maps_out_.reset();
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnShutdown(std::string* why) override {
+    if (state() == runtime::State::kActive) OnDeactivate(why);
+    return OnCleanup(why);
+  }
+
+ private:
+  using ObservationSubscriber = dds::Subscriber<zenith_msgs_msg_dds__LandmarkObservations_>;
+
+  void Publish(const LandmarkMap& map) {
+    std::uint32_t version;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      version = ++version_;
+      landmarks_ = static_cast<int>(map.landmarks.size());
+    }
+    if (map.landmarks.empty()) return;  // nothing to serve yet
+    messages::MapMessage message(map, version, messages::NowNs());
+    maps_out_->Write(message.get());
+  }
+
+  void Run(const std::atomic<bool>& stop) {
+    const auto rebuild_every = parameters().Get<std::int64_t>("rebuild_every");
+    const auto max_frames = static_cast<std::size_t>(parameters().Get<std::int64_t>("max_frames"));
+    while (!stop) {
+      for (auto& in : observations_in_) {
+        if (!in->Wait(std::chrono::milliseconds(observations_in_.size() > 1 ? 10 : 50))) continue;
+        in->TakeEach(
+            [&](const zenith_msgs_msg_dds__LandmarkObservations_& m, const dds_sample_info_t&) {
+              try {
+                map::FrameObservation frame = messages::ParseObservations(m);
+                if (frame.landmarks.empty()) return;
+                std::lock_guard<std::mutex> lock(mutex_);
+                frames_.push_back(std::move(frame));
+                if (frames_.size() > max_frames) frames_.erase(frames_.begin());
+                ++pending_;
+              } catch (const InputError& e) {
+                std::lock_guard<std::mutex> lock(mutex_);
+                ++bad_samples_;
+                last_error_ = e.what();
+              }
+            },
+            64);
+      }
+      if (pending_ >= rebuild_every) Rebuild();
+    }
+  }
+
+  void Rebuild() {
+    std::vector<map::FrameObservation> frames;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      frames = frames_;
+      pending_ = 0;
+    }
+    const auto& p = parameters();
+    map::MapBuildOptions options;
+    options.reference_id = static_cast<int>(p.Get<std::int64_t>("reference_id"));
+    options.optimize = p.Get<bool>("optimize");
+    std::map<std::string, LandmarkType> types = initial_map_.landmark_types;
+    try {
+      const map::MapBuildResult result =
+          map::BuildMap(frames, camera_, robot_, types, options,
+                        initial_map_.landmarks.empty() ? nullptr : &initial_map_);
+      LandmarkMap built = result.optimized;
+      built.frame_id = initial_map_.frame_id;
+      SaveLandmarkMapKeepingBackup(built, p.Get<std::string>("map_file"));
+      Publish(built);
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++rebuilds_;
+      last_report_ = result.summary.BriefReport();
+    } catch (const InputError& e) {
+      // Not enough yet (no frame with the reference, ...): try again with more frames.
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_error_ = e.what();
+    }
+  }
+
+  std::optional<dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_>> maps_out_;
+  std::vector<std::unique_ptr<ObservationSubscriber>> observations_in_;
+  LandmarkMap initial_map_;
+  CameraModel camera_;
+  RobotConfig robot_;
+  runtime::Worker worker_;
+  mutable std::mutex mutex_;
+  std::vector<map::FrameObservation> frames_;
+  std::atomic<std::int64_t> pending_{0};
+  std::uint32_t version_ = 0;
+  int landmarks_ = 0;
+  std::uint64_t rebuilds_ = 0, bad_samples_ = 0;
+  std::string last_report_, last_error_;
+};
+
+}  // namespace zenith::components
+
+ZENITH_REGISTER_COMPONENT(zenith::components::MapperComponent, "zenith::MapperComponent")

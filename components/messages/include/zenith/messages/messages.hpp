@@ -1,0 +1,161 @@
+// Between core's types and the DDS samples of idl/: the only place that knows both.
+//
+// Outgoing samples are classes that own the storage their C struct points into (strings,
+// sequences), so `get()` can be written as is; they are not copyable. Incoming samples
+// are parsed into core types and checked: a malformed sample (null strings, a wrong
+// length, non-finite numbers) is an InputError that says what is wrong, never a crash.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "zenith/dds/types.hpp"
+#include "zenith/detect/detector.hpp"
+#include "zenith/localize/localizer.hpp"
+#include "zenith/map/landmark_map.hpp"
+#include "zenith/map/map_builder.hpp"
+
+namespace zenith::messages {
+
+// Nanoseconds since the epoch <-> builtin_interfaces/Time.
+builtin_interfaces_msg_dds__Time_ ToStamp(std::int64_t time_ns);
+std::int64_t FromStamp(const builtin_interfaces_msg_dds__Time_& stamp);
+std::int64_t NowNs();  // CLOCK_REALTIME
+// A string field of a received sample; an empty string when the sender left it null.
+inline std::string Text(const char* s) { return s ? s : ""; }
+
+class NonCopyable {
+ public:
+  NonCopyable() = default;
+  NonCopyable(const NonCopyable&) = delete;
+  NonCopyable& operator=(const NonCopyable&) = delete;
+};
+
+// --- LandmarkMap ----------------------------------------------------------------------
+class MapMessage : NonCopyable {
+ public:
+  MapMessage(const LandmarkMap& map, std::uint32_t version, std::int64_t time_ns);
+  const zenith_msgs_msg_dds__LandmarkMap_& get() const { return msg_; }
+
+ private:
+  LandmarkMap map_;  // owns the strings
+  std::vector<std::string> type_names_;
+  std::vector<zenith_msgs_msg_dds__LandmarkType_> types_;
+  std::vector<zenith_msgs_msg_dds__Landmark_> landmarks_;
+  zenith_msgs_msg_dds__LandmarkMap_ msg_{};
+};
+// Throws InputError when the sample is not a valid map.
+LandmarkMap ParseMap(const zenith_msgs_msg_dds__LandmarkMap_& msg);
+
+// --- Pose -----------------------------------------------------------------------------
+struct PoseFrames {
+  std::string map_frame = "map";
+  std::string base_frame = "base_link";
+};
+
+class PoseMessage : NonCopyable {
+ public:
+  PoseMessage(const localize::RobotPose& pose, const PoseFrames& frames, std::uint32_t map_version);
+  const zenith_msgs_msg_dds__Pose_& get() const { return msg_; }
+
+ private:
+  PoseFrames frames_;
+  std::vector<std::uint16_t> used_, rejected_;
+  zenith_msgs_msg_dds__Pose_ msg_{};
+};
+
+// geometry_msgs/PoseWithCovarianceStamped: the full 3-D pose of the base, covariance over
+// (x, y, z, roll, pitch, yaw) with x, y, yaw from the estimate and z, roll, pitch marked
+// as not estimated (a large variance), as ROS 2 planar localizers do.
+class RosPoseMessage : NonCopyable {
+ public:
+  RosPoseMessage(const localize::RobotPose& pose, const PoseFrames& frames);
+  const geometry_msgs_msg_dds__PoseWithCovarianceStamped_& get() const { return msg_; }
+
+ private:
+  PoseFrames frames_;
+  geometry_msgs_msg_dds__PoseWithCovarianceStamped_ msg_{};
+};
+
+// tf2_msgs/TFMessage with one transform: map -> base_link.
+class TfMessage : NonCopyable {
+ public:
+  TfMessage(const localize::RobotPose& pose, const PoseFrames& frames);
+  const tf2_msgs_msg_dds__TFMessage_& get() const { return msg_; }
+
+ private:
+  PoseFrames frames_;
+  geometry_msgs_msg_dds__TransformStamped_ transform_{};
+  tf2_msgs_msg_dds__TFMessage_ msg_{};
+};
+
+// --- LandmarkObservations ---------------------------------------------------------------
+class ObservationsMessage : NonCopyable {
+ public:
+  ObservationsMessage(const std::vector<detect::Detection>& detections, std::int64_t time_ns,
+                      std::uint64_t frame_sequence, const std::string& camera_frame);
+  const zenith_msgs_msg_dds__LandmarkObservations_& get() const { return msg_; }
+
+ private:
+  std::vector<detect::Detection> detections_;  // owns the type strings
+  std::string camera_frame_;
+  std::vector<std::vector<zenith_msgs_msg_dds__DotObservation_>> dots_;
+  std::vector<zenith_msgs_msg_dds__LandmarkObservation_> landmarks_;
+  zenith_msgs_msg_dds__LandmarkObservations_ msg_{};
+};
+// Throws InputError on a malformed sample (cell out of range, non-finite pixel, ...).
+map::FrameObservation ParseObservations(const zenith_msgs_msg_dds__LandmarkObservations_& msg);
+
+// --- Image ----------------------------------------------------------------------------
+// Points at the image's pixels (no copy); the image must outlive the message.
+class ImageMessage : NonCopyable {
+ public:
+  ImageMessage(const cv::Mat& image, std::uint64_t sequence, std::int64_t device_time_ns,
+               std::int64_t time_ns, const std::string& camera_frame);
+  const zenith_msgs_msg_dds__Image_& get() const { return msg_; }
+
+ private:
+  cv::Mat image_;  // continuous
+  std::string camera_frame_;
+  zenith_msgs_msg_dds__Image_ msg_{};
+};
+// A copy of the pixels as CV_8UC1 or CV_16UC1; InputError when sizes and data disagree.
+cv::Mat ParseImage(const zenith_msgs_msg_dds__Image_& msg);
+
+// --- Calibration ------------------------------------------------------------------------
+struct CalibrationRequest {
+  std::uint64_t request_id = 0;
+  std::string command;  // start, capture, finish, cancel
+  std::string pattern;
+  int rows = 0, cols = 0;
+  double square_m = 0.0;
+  int views = 0;
+  bool fix_aspect = false, k3 = false;
+};
+// Copies the fields; says nothing about their validity (the calibration component does).
+CalibrationRequest ParseCalibrationRequest(const zenith_msgs_msg_dds__CalibrationRequest_& msg);
+
+struct CalibrationOutcome {
+  std::uint64_t request_id = 0;
+  bool ok = false;
+  std::string error;
+  int views_used = 0;
+  double rms_px = 0.0;
+  CameraModel camera;  // when ok
+  std::string calibration_file;
+};
+class CalibrationResultMessage : NonCopyable {
+ public:
+  explicit CalibrationResultMessage(const CalibrationOutcome& outcome);
+  const zenith_msgs_msg_dds__CalibrationResult_& get() const { return msg_; }
+
+ private:
+  CalibrationOutcome outcome_;
+  std::vector<double> d_;
+  std::string model_;
+  zenith_msgs_msg_dds__CalibrationResult_ msg_{};
+};
+
+}  // namespace zenith::messages

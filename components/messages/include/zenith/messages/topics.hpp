@@ -1,0 +1,20 @@
+// Topic names (relative; dds::RosTopicName adds rt/ and the robot's namespace) and who
+// publishes them. ARCHITECTURE.md, "DDS conventions".
+#pragma once
+
+namespace zenith::topics {
+
+// Per robot: rt/<namespace>/...
+inline constexpr const char* kPose = "zenith/pose";                  // Pose, LocalizerComponent
+inline constexpr const char* kRosPose = "pose";                      // PoseWithCovarianceStamped
+inline constexpr const char* kTf = "tf";                             // TFMessage map -> base_link
+inline constexpr const char* kObservations = "zenith/observations";  // LandmarkObservations
+inline constexpr const char* kImage = "zenith/image";                // Image, CameraComponent
+inline constexpr const char* kGroundTruth = "zenith/ground_truth";   // Pose, simulated cameras
+inline constexpr const char* kCalibrationRequest = "zenith/calibration_request";
+inline constexpr const char* kCalibrationResult = "zenith/calibration_result";
+// Fleet-wide (no namespace): rt/zenith/landmark_map, LandmarkMap, MapperComponent,
+// reliable + transient-local.
+inline constexpr const char* kMap = "zenith/landmark_map";
+
+}  // namespace zenith::topics

@@ -1,0 +1,98 @@
+// The component container (ROS 2's component_container, without ROS): reads a launch
+// file, loads the component libraries, creates the components by registered type name,
+// gives them one participant, namespace and set of in-process channels, brings them up,
+// serves lifecycle commands over DDS, and takes them down in reverse order.
+//
+// Launch file (YAML):
+//   container:
+//     name: demo                 # for messages
+//     domain_id: 0
+//     dds_config: $(dirname)/../cyclonedds-loopback.xml   # optional
+//     namespace: robot1          # the robot's: topics rt/robot1/...
+//     autostart: active          # active (default), inactive or unconfigured
+//   libraries: [zenith_components]   # names (lib<name>.so on the search path) or paths
+//   components:
+//     - type: zenith::CameraComponent
+//       name: camera
+//       autostart: inactive      # optional, overrides the container's
+//       parameters: {source: sim, frame_rate_hz: 30}
+// `$(dirname)` is the launch file's folder; `$(env NAME)` an environment variable (an
+// error when unset) and `$(env NAME fallback)` one with a fallback.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "zenith/runtime/component.hpp"
+#include "zenith/runtime/lifecycle_endpoint.hpp"
+
+namespace zenith::runtime {
+
+struct LaunchComponent {
+  std::string type;
+  std::string name;
+  std::string parameters_yaml;  // the component's `parameters` mapping as YAML text
+  std::string autostart;        // empty: the container's
+};
+
+struct LaunchFile {
+  std::string source;  // the file name, for messages
+  std::string name = "zenith_container";
+  int domain_id = 0;
+  std::string dds_config;  // a path, or empty for Cyclone's defaults / CYCLONEDDS_URI
+  std::string ros_namespace;
+  std::string autostart = "active";
+  std::vector<std::string> libraries;
+  std::vector<LaunchComponent> components;
+};
+
+// Throws InputError naming the file, line and key.
+LaunchFile ParseLaunchFile(const std::string& yaml_text, const std::string& source_name,
+                           const std::string& launch_dir);
+LaunchFile LoadLaunchFile(const std::string& path);
+
+// Loads a component library so that its components register themselves. `library` is a
+// path (it contains '/') or a name found as lib<name>.so in `search_dirs`. Throws
+// InputError with the loader's reason and the folders searched.
+void LoadComponentLibrary(const std::string& library, const std::vector<std::string>& search_dirs);
+
+class Container {
+ public:
+  // `library_dirs`: where library names are looked up.
+  Container(LaunchFile launch, std::vector<std::string> library_dirs);
+  ~Container();
+  Container(const Container&) = delete;
+  Container& operator=(const Container&) = delete;
+
+  // Loads the libraries, creates every component, loads its parameters, joins the DDS
+  // domain. Throws InputError (unknown type, bad parameter, ...), naming the component.
+  void Load();
+  // Brings every component to its autostart state, in launch order. Returns one message
+  // per transition that did not succeed; the other components still start.
+  std::vector<std::string> Start();
+  // Serves lifecycle commands and publishes each component's status every
+  // `status_period`, until `stop` is set.
+  void Spin(const std::atomic<bool>& stop,
+            std::chrono::milliseconds status_period = std::chrono::milliseconds(2000));
+  // Deactivates, cleans up and shuts down every component, last first. Idempotent.
+  void Stop();
+
+  const LaunchFile& launch() const { return launch_; }
+  std::vector<Component*> components() const;
+
+ private:
+  struct Hosted {
+    std::unique_ptr<Component> component;
+    std::unique_ptr<LifecycleEndpoint> endpoint;
+    std::string autostart;
+  };
+  LaunchFile launch_;
+  std::vector<std::string> library_dirs_;
+  ComponentContext context_;
+  std::vector<Hosted> hosted_;
+};
+
+}  // namespace zenith::runtime

@@ -1,0 +1,56 @@
+// A component's background thread: started on activate, stopped (and joined) on
+// deactivate. The body polls `stop` and returns when it is set; an exception escaping the
+// body ends the thread and is kept for the component to report, never taking the process
+// down.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace zenith::runtime {
+
+class Worker {
+ public:
+  using Body = std::function<void(const std::atomic<bool>& stop)>;
+  Worker() = default;
+  ~Worker() { Stop(); }
+  Worker(const Worker&) = delete;
+  Worker& operator=(const Worker&) = delete;
+
+  void Start(Body body) {
+    Stop();
+    stop_ = false;
+    running_ = true;
+    thread_ = std::thread([this, body = std::move(body)] {
+      try {
+        body(stop_);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        error_ = e.what();
+      }
+      running_ = false;
+    });
+  }
+  void Stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  bool running() const { return running_; }
+  // What ended the body with an exception; empty otherwise.
+  std::string error() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_;
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> running_{false};
+  mutable std::mutex mutex_;
+  std::string error_;
+  std::thread thread_;
+};
+
+}  // namespace zenith::runtime

@@ -1,0 +1,19 @@
+# The fleet's map server: serves the map file on rt/zenith/landmark_map (transient-local)
+# and, when activated (`zenith lifecycle mapper activate --namespace fleet`), builds the
+# map from the observations of the robots listed in `namespaces`.
+container:
+  name: map_server
+  domain_id: $(env ZENITH_DOMAIN_ID 0)
+  dds_config: $(dirname)/../cyclonedds-loopback.xml
+  namespace: fleet
+libraries: [zenith_components]
+components:
+  - type: zenith::MapperComponent
+    name: mapper
+    autostart: $(env ZENITH_MAPPER_AUTOSTART inactive)
+    parameters:
+      map_file: $(env ZENITH_MAP_FILE /var/lib/zenith/map.yaml)
+      calibration: $(dirname)/../calibration/sim_640x480.yaml
+      robot: $(dirname)/../robots/default.yaml
+      namespaces: $(env ZENITH_ROBOTS robot1)
+      reference_id: $(env ZENITH_REFERENCE_ID 0)

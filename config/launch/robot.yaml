@@ -1,0 +1,28 @@
+# One robot's process: camera and localizer share frames in-process; the map comes from
+# the map server (config/launch/map_server.yaml) over DDS. Images go out over DDS for the
+# calibration process (config/launch/calibration.yaml) and any viewer.
+#   ZENITH_ROBOT        the robot's namespace (default robot1)
+#   ZENITH_CAMERA_FILES a glob of images to replay instead of the simulated camera
+container:
+  name: robot
+  domain_id: $(env ZENITH_DOMAIN_ID 0)
+  dds_config: $(dirname)/../cyclonedds-loopback.xml
+  namespace: $(env ZENITH_ROBOT robot1)
+libraries: [zenith_components]
+components:
+  - type: zenith::CameraComponent
+    name: camera
+    parameters:
+      source: sim
+      map: $(dirname)/../maps/demo_warehouse.yaml
+      calibration: $(dirname)/../calibration/sim_640x480.yaml
+      robot: $(dirname)/../robots/default.yaml
+      frame_rate_hz: $(env ZENITH_FRAME_RATE_HZ 30)
+      repeat: true
+      publish_images: true
+      image_rate_hz: 5
+  - type: zenith::LocalizerComponent
+    name: localizer
+    parameters:
+      calibration: $(dirname)/../calibration/sim_640x480.yaml
+      robot: $(dirname)/../robots/default.yaml
