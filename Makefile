@@ -9,6 +9,7 @@ BUILD_DIR := build/$(PRESET)
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
+	tools/demo.sh $(BUILD_DIR)
 
 test: build
 	ctest --preset $(PRESET)

@@ -77,3 +77,11 @@ add_test(NAME ros2_message_layout
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_ros2_layout.py
     ${PROJECT_SOURCE_DIR}/idl ${CMAKE_CURRENT_SOURCE_DIR}/data/ros2_msgs)
 set_tests_properties(ros2_message_layout PROPERTIES LABELS unit TIMEOUT 60)
+
+# Components and container in separate processes on loopback, each test on its own DDS
+# domain (see integration/lib.sh).
+foreach(script container_test pipeline_test mapping_calibration_test)
+  add_test(NAME ${script} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/${script}.sh
+    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${script} PROPERTIES LABELS integration TIMEOUT 240)
+endforeach()

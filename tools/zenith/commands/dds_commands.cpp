@@ -178,13 +178,16 @@ bool SendTransition(dds::Publisher<zenith_msgs_msg_dds__LifecycleCommand_>& comm
   command.component = const_cast<char*>(component.c_str());
   command.transition = const_cast<char*>(transition.c_str());
   const auto end = Clock::now() + timeout;
-  // The container may not have matched us yet: send again until it answers.
-  auto next_send = Clock::now();
+  // Both directions matched before the command goes out (once: a transition must not be
+  // applied twice), or the answer could be lost.
+  while (commands.Matched() == 0 || states.Matched() == 0) {
+    if (Clock::now() > end)
+      throw InputError("component '" + component + "': no container serves " +
+                       commands.topic_name() + " (is it running on this domain and namespace?)");
+    states.Wait(std::chrono::milliseconds(50));
+  }
+  commands.Write(command);
   while (Clock::now() < end) {
-    if (Clock::now() >= next_send) {
-      if (commands.Matched() > 0) commands.Write(command);
-      next_send = Clock::now() + std::chrono::milliseconds(500);
-    }
     bool answered = false, ok = false;
     states.Wait(std::chrono::milliseconds(50));
     states.TakeEach([&](const zenith_msgs_msg_dds__ComponentState_& s, const dds_sample_info_t&) {

@@ -201,6 +201,14 @@ class Reader {
     return passed;
   }
 
+  // Number of matched writers.
+  int Matched() const {
+    dds_subscription_matched_status_t status{};
+    Check(dds_get_subscription_matched_status(reader_.get(), &status),
+          "subscription matched status");
+    return static_cast<int>(status.current_count);
+  }
+
   dds_entity_t get() const { return reader_.get(); }
 
  private:
@@ -230,6 +238,7 @@ class Subscriber {
   Subscriber(const Participant& participant, const std::string& topic_name, QosProfile profile)
       : topic_(participant, topic_name), reader_(participant, topic_, profile) {}
   bool Wait(std::chrono::nanoseconds timeout) const { return reader_.Wait(timeout); }
+  int Matched() const { return reader_.Matched(); }
   template <typename F>
   int TakeEach(F&& f, int max = 16) {
     return reader_.TakeEach(std::forward<F>(f), max);
