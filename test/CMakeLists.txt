@@ -85,3 +85,18 @@ foreach(script container_test pipeline_test mapping_calibration_test)
     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS integration TIMEOUT 240)
 endforeach()
+
+zenith_test(components_tests LABEL integration TIMEOUT 120
+  SOURCES integration/components_test.cpp
+  LIBS zenith::runtime zenith::messages zenith::camera)
+target_compile_definitions(components_tests PRIVATE
+  ZENITH_COMPONENTS_LIBRARY="$<TARGET_FILE:zenith_components>")
+add_dependencies(components_tests zenith_components)
+
+# DDS latency and image throughput between processes, next to ddsperf (`make bench`).
+add_executable(zenith_dds_bench bench/dds_bench.cpp)
+target_link_libraries(zenith_dds_bench PRIVATE zenith::messages)
+target_compile_definitions(zenith_dds_bench PRIVATE ZENITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+zenith_target_defaults(zenith_dds_bench)
+add_test(NAME dds_bench_smoke COMMAND zenith_dds_bench --seconds 1)
+set_tests_properties(dds_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)

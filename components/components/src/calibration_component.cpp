@@ -59,14 +59,19 @@ class CalibrationComponent final : public runtime::Component {
     return true;
   }
 
-  runtime::Result OnConfigure(std::string*) override {
+  runtime::Result OnConfigure(std::string* why) override {
     const std::string& ns = context().ros_namespace;
     requests_in_.emplace(participant(), dds::RosTopicName(ns, topics::kCalibrationRequest),
                          dds::QosProfile::kCommand);
     results_out_.emplace(participant(), dds::RosTopicName(ns, topics::kCalibrationResult),
                          dds::QosProfile::kCommand);
-    frames_in_.emplace(*this, parameters().Get<std::string>("frames"),
-                       parameters().Get<std::string>("channel"), 1);
+    try {
+      frames_in_.emplace(*this, parameters().Get<std::string>("frames"),
+                         parameters().Get<std::string>("channel"), 1);
+    } catch (const InputError& e) {
+      *why = e.what();
+      return runtime::Result::kFailure;
+    }
     return runtime::Result::kSuccess;
   }
 
@@ -198,6 +203,11 @@ class CalibrationComponent final : public runtime::Component {
     messages::CalibrationOutcome outcome;
     outcome.request_id = request_id;
     outcome.views_used = static_cast<int>(s.views.size());
+    if (s.views.size() < 3) {
+      outcome.error = "finish: " + std::to_string(s.views.size()) +
+                      " views collected, at least three are needed";
+      return Answer(outcome);
+    }
     try {
       const calib::CalibrationResult result =
           calib::Calibrate(s.board, s.views, s.width, s.height, s.options);

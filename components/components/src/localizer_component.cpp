@@ -92,7 +92,7 @@ class LocalizerComponent final : public runtime::Component {
     return true;
   }
 
-  runtime::Result OnConfigure(std::string*) override {
+  runtime::Result OnConfigure(std::string* why) override {
     const auto& p = parameters();
     const std::string& ns = context().ros_namespace;
     auto& dp = participant();
@@ -104,7 +104,12 @@ class LocalizerComponent final : public runtime::Component {
     maps_in_.emplace(dp, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
     calibrations_in_.emplace(dp, dds::RosTopicName(ns, topics::kCalibrationResult),
                              dds::QosProfile::kCommand);
-    frames_in_.emplace(*this, p.Get<std::string>("frames"), p.Get<std::string>("channel"), 2);
+    try {
+      frames_in_.emplace(*this, p.Get<std::string>("frames"), p.Get<std::string>("channel"), 2);
+    } catch (const InputError& e) {
+      *why = e.what();
+      return runtime::Result::kFailure;
+    }
     return runtime::Result::kSuccess;
   }
 

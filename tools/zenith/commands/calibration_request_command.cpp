@@ -48,7 +48,8 @@ int RunCalibrationRequest(const ParsedArgs& args) {
   request.fix_aspect = args.Has("fix-aspect");
   request.k3 = args.Has("k3");
 
-  const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
+  const auto deadline =
+      Clock::now() + std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
   // Both directions matched before the request goes out, or the answer could be lost.
   while (requests.Matched() == 0 || results.Matched() == 0) {
     if (Clock::now() > deadline)
@@ -62,13 +63,14 @@ int RunCalibrationRequest(const ParsedArgs& args) {
   bool ok = false;
   while (answers_wanted > 0 && Clock::now() < deadline) {
     results.Wait(std::chrono::milliseconds(100));
-    results.TakeEach([&](const zenith_msgs_msg_dds__CalibrationResult_& r, const dds_sample_info_t&) {
-      if (r.request_id != request.request_id) return;
-      std::cout << ToJson(r) << "\n" << std::flush;
-      ok = r.ok;
-      --answers_wanted;
-      if (!ok) answers_wanted = 0;
-    });
+    results.TakeEach(
+        [&](const zenith_msgs_msg_dds__CalibrationResult_& r, const dds_sample_info_t&) {
+          if (r.request_id != request.request_id) return;
+          std::cout << ToJson(r) << "\n" << std::flush;
+          ok = r.ok;
+          --answers_wanted;
+          if (!ok) answers_wanted = 0;
+        });
   }
   if (answers_wanted > 0) throw InputError("no calibration result within the timeout");
   return ok ? 0 : 1;
@@ -89,11 +91,8 @@ std::vector<CommandSpec> CalibrationRequestCommands() {
       {"wait-result", "", "start with --views: wait for the calibration itself"},
       {"timeout-s", "S", "give up after S seconds (default 60)"}};
   for (auto& o : DdsOptions()) options.push_back(o);
-  return {{"calibration",
-           "send a request to a running calibration component",
-           "start|capture|finish|cancel",
-           true,
-           options,
+  return {{"calibration", "send a request to a running calibration component",
+           "start|capture|finish|cancel", true, options,
            "Prints each CalibrationResult for the request as JSON; exits 1 when the component\n"
            "refuses the request (the result's error says why).",
            RunCalibrationRequest}};

@@ -1,0 +1,186 @@
+// The components in one process with real Cyclone participants, fed garbage on their
+// inputs: each sample is refused with a reason, counted, and the component keeps working.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "zenith/camera/simulated_camera.hpp"
+#include "zenith/messages/messages.hpp"
+#include "zenith/messages/topics.hpp"
+#include "zenith/runtime/container.hpp"
+
+namespace zenith {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+const std::string kConfig = "file://" ZENITH_SOURCE_DIR "/config/cyclonedds-loopback.xml";
+const std::string kCalibration = ZENITH_SOURCE_DIR "/config/calibration/sim_640x480.yaml";
+const std::string kMap = ZENITH_SOURCE_DIR "/config/maps/demo_warehouse.yaml";
+
+template <typename Predicate>
+bool WaitUntil(Predicate done, std::chrono::seconds timeout = std::chrono::seconds(10)) {
+  const auto end = Clock::now() + timeout;
+  while (!done()) {
+    if (Clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+class ComponentsUnderGarbage : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { runtime::LoadComponentLibrary(ZENITH_COMPONENTS_LIBRARY, {}); }
+  const dds_domainid_t domain_ = 30 + static_cast<dds_domainid_t>(::getpid() % 60);
+  const std::string ns_ = "garbage" + std::to_string(::getpid());
+  runtime::ComponentContext context_{std::make_shared<dds::Participant>(domain_, kConfig), ns_};
+  dds::Participant peer_{domain_, kConfig};
+
+  std::unique_ptr<runtime::Component> Make(const std::string& type, const std::string& params) {
+    auto c = runtime::Registry::Instance().Create(type, "under_test");
+    EXPECT_TRUE(c) << type;
+    c->parameters().LoadYaml(params, "test");
+    c->Bind(context_);
+    std::string why;
+    EXPECT_EQ(c->Apply(runtime::Transition::kConfigure, &why), runtime::Result::kSuccess) << why;
+    EXPECT_EQ(c->Apply(runtime::Transition::kActivate, &why), runtime::Result::kSuccess) << why;
+    return c;
+  }
+  // A frame of the simulated ceiling under landmark 38.
+  std::shared_ptr<const camera::Frame> Frame() {
+    camera::SimulatedCameraOptions o;
+    o.scene.map = LoadLandmarkMap(kMap);
+    o.camera = LoadCameraInfo(kCalibration);
+    o.trajectory = {{0.0, 1.6, 1.4, 0.2}};
+    camera::SimulatedCamera source(o);
+    return std::make_shared<const camera::Frame>(*source.Next());
+  }
+};
+
+TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
+  auto localizer =
+      Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
+  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
+                                                    dds::QosProfile::kState);
+  dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_> maps(peer_, dds::RosTopicName("", topics::kMap),
+                                                         dds::QosProfile::kMap);
+  ASSERT_TRUE(WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; }));
+  // Two landmarks with one ID and an unknown type.
+  LandmarkMap bad;
+  bad.landmarks = {MapLandmark{}, MapLandmark{}};
+  bad.landmarks[0].id = bad.landmarks[1].id = 2;
+  bad.landmarks[1].type = "no_such_type";
+  messages::MapMessage message(bad, 7, 0);
+  maps.Write(message.get());
+  ASSERT_TRUE(WaitUntil([&] {
+    return localizer->Status().find("1 bad samples") != std::string::npos;
+  })) << localizer->Status();
+  EXPECT_NE(localizer->Status().find("landmark map sample (version 7)"), std::string::npos)
+      << localizer->Status();
+
+  auto frames = context_.channels->Get<camera::Frame>("frames");
+  int received = 0;
+  ASSERT_TRUE(WaitUntil([&] {
+    frames->Publish(Frame());
+    poses.Wait(std::chrono::milliseconds(100));
+    poses.TakeEach([&](const zenith_msgs_msg_dds__Pose_& p, const dds_sample_info_t&) {
+      EXPECT_EQ(p.map_version, 0u);  // still the file's map
+      EXPECT_NEAR(p.x, 1.6, 0.01);
+      ++received;
+    });
+    return received > 0;
+  }));
+  EXPECT_EQ(localizer->state(), runtime::State::kActive);
+}
+
+TEST_F(ComponentsUnderGarbage, LocalizerRefusesMalformedImages) {
+  auto localizer = Make("zenith::LocalizerComponent",
+                        "{calibration: " + kCalibration + ", map: " + kMap + ", frames: dds}");
+  dds::Publisher<zenith_msgs_msg_dds__Image_> images(peer_, dds::RosTopicName(ns_, topics::kImage),
+                                                     dds::QosProfile::kImage);
+  ASSERT_TRUE(WaitUntil([&] { return images.Matched() > 0; }));
+  std::vector<std::uint8_t> pixels(100, 0);
+  zenith_msgs_msg_dds__Image_ image{};
+  image.header.frame_id = const_cast<char*>("camera");
+  image.width = 640, image.height = 480, image.bits_per_pixel = 8;  // but only 100 bytes
+  image.data._buffer = pixels.data();
+  image.data._length = image.data._maximum = 100;
+  ASSERT_TRUE(WaitUntil([&] {
+    images.Write(image);  // best effort: may need more than one
+    return localizer->Status().find("bad samples") != std::string::npos &&
+           localizer->Status().find(" 0 bad samples") == std::string::npos;
+  })) << localizer->Status();
+  EXPECT_NE(localizer->Status().find("100 bytes of data for 640x480x8 bit"), std::string::npos)
+      << localizer->Status();
+  EXPECT_EQ(localizer->state(), runtime::State::kActive);
+}
+
+TEST_F(ComponentsUnderGarbage, MapperRefusesMalformedObservations) {
+  const std::string map_file = ::testing::TempDir() + "/garbage_map_" + std::to_string(::getpid());
+  auto mapper = Make("zenith::MapperComponent",
+                     "{map_file: " + map_file + ", calibration: " + kCalibration + "}");
+  dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_> observations(
+      peer_, dds::RosTopicName(ns_, topics::kObservations), dds::QosProfile::kState);
+  ASSERT_TRUE(WaitUntil([&] { return observations.Matched() > 0; }));
+  detect::Detection d;
+  d.id = 2;
+  d.type = "default";
+  d.dots = {{99, {1.0, 2.0}}, {0, {NAN, 1.0}}, {3, {2.0, 2.0}}};
+  messages::ObservationsMessage message({d}, 0, 1, "camera");
+  observations.Write(message.get());
+  ASSERT_TRUE(WaitUntil([&] {
+    return mapper->Status().find("1 bad samples") != std::string::npos;
+  })) << mapper->Status();
+  EXPECT_NE(mapper->Status().find("cell 99 > 15"), std::string::npos) << mapper->Status();
+  EXPECT_EQ(mapper->state(), runtime::State::kActive);
+}
+
+TEST_F(ComponentsUnderGarbage, CalibrationAnswersGarbageRequestsWithReasons) {
+  auto calibration = Make("zenith::CalibrationComponent", "{output_file: /nonexistent/c.yaml}");
+  dds::Publisher<zenith_msgs_msg_dds__CalibrationRequest_> requests(
+      peer_, dds::RosTopicName(ns_, topics::kCalibrationRequest), dds::QosProfile::kCommand);
+  dds::Subscriber<zenith_msgs_msg_dds__CalibrationResult_> results(
+      peer_, dds::RosTopicName(ns_, topics::kCalibrationResult), dds::QosProfile::kCommand);
+  ASSERT_TRUE(WaitUntil([&] { return requests.Matched() > 0 && results.Matched() > 0; }));
+  const auto ask = [&](std::uint64_t id, const char* command, const char* pattern, int rows,
+                       double square_m, int views) {
+    zenith_msgs_msg_dds__CalibrationRequest_ r{};
+    r.header.frame_id = const_cast<char*>("");
+    r.request_id = id;
+    r.command = const_cast<char*>(command);
+    r.pattern = const_cast<char*>(pattern);
+    r.rows = static_cast<std::uint16_t>(rows);
+    r.cols = 9;
+    r.square_m = square_m;
+    r.views = static_cast<std::uint16_t>(views);
+    requests.Write(r);
+    std::string error = "(no answer)";
+    WaitUntil([&] {
+      results.Wait(std::chrono::milliseconds(50));
+      bool got = false;
+      results.TakeEach(
+          [&](const zenith_msgs_msg_dds__CalibrationResult_& m, const dds_sample_info_t&) {
+            if (m.request_id != id) return;
+            got = true;
+            error = m.ok ? "" : m.error;
+          });
+      return got;
+    });
+    return error;
+  };
+  EXPECT_NE(
+      ask(1, "\x01\xff garbage", "", 0, 0, 0).find("expected start, capture, finish or cancel"),
+      std::string::npos);
+  EXPECT_NE(ask(2, "start", "chessboard", 0, 0.025, 0).find("rows"), std::string::npos);
+  EXPECT_NE(ask(3, "start", "chessboard", 6, -1.0, 0).find("square"), std::string::npos);
+  EXPECT_NE(ask(4, "start", "chessboard", 6, 0.025, 2).find("views"), std::string::npos);
+  EXPECT_NE(ask(5, "capture", "", 0, 0, 0).find("no calibration session"), std::string::npos);
+  EXPECT_EQ(ask(6, "start", "chessboard", 6, 0.025, 0), "");
+  EXPECT_NE(ask(7, "start", "chessboard", 6, 0.025, 0).find("is running"), std::string::npos);
+  EXPECT_NE(ask(8, "finish", "", 0, 0, 0).find("three"), std::string::npos);
+  EXPECT_EQ(calibration->state(), runtime::State::kActive);
+}
+
+}  // namespace
+}  // namespace zenith
