@@ -100,3 +100,10 @@ target_compile_definitions(zenith_dds_bench PRIVATE ZENITH_SOURCE_DIR="${PROJECT
 zenith_target_defaults(zenith_dds_bench)
 add_test(NAME dds_bench_smoke COMMAND zenith_dds_bench --seconds 1)
 set_tests_properties(dds_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
+
+# Aravis: the GigE Vision fake camera on 127.0.0.1 (one at a time: it owns the GVCP port).
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
+zenith_test(aravis_tests LABEL integration TIMEOUT 120
+  SOURCES integration/aravis_test.cpp
+  LIBS zenith::camera PkgConfig::ARAVIS)
+set_tests_properties(${aravis_tests_TESTS} PROPERTIES RESOURCE_LOCK aravis_gvcp)

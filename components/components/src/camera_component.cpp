@@ -216,6 +216,7 @@ class CameraComponent final : public runtime::Component {
         ++read_errors_;
         continue;
       }
+      if (!frame && !source_->Ended()) continue;  // a live camera between frames
       if (!frame) {
         {
           std::lock_guard<std::mutex> lock(mutex_);

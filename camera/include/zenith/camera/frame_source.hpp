@@ -24,9 +24,12 @@ struct Frame {
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
-  // The next frame, or nullopt when the source has ended. Throws InputError on a frame
-  // that cannot be read (the source stays usable).
+  // The next frame, or nullopt when there is none: the source has ended (Ended()), or a
+  // live camera had no frame within its timeout (call again). Throws InputError on a
+  // frame that cannot be read (the source stays usable).
   virtual std::optional<Frame> Next() = 0;
+  // True once a finite source (files, a trajectory) has given its last frame.
+  virtual bool Ended() const = 0;
   virtual std::string Describe() const = 0;
 };
 
@@ -36,6 +39,7 @@ class ImageFileSource final : public FrameSource {
  public:
   explicit ImageFileSource(std::vector<std::string> paths, bool repeat = false);
   std::optional<Frame> Next() override;
+  bool Ended() const override { return !repeat_ && next_ >= paths_.size(); }
   std::string Describe() const override;
 
  private:

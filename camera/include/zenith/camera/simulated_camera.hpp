@@ -30,6 +30,9 @@ class SimulatedCamera final : public FrameSource {
   // Frames carry device_time_ns from the trajectory's clock (laps add up) and the true
   // T_world_base. nullopt at the end of the trajectory unless `repeat`.
   std::optional<Frame> Next() override;
+  bool Ended() const override {
+    return !options_.repeat && sequence_ >= options_.trajectory.size();
+  }
   std::string Describe() const override;
 
  private:
