@@ -24,6 +24,7 @@ build: setup
 bench: build
 	$(BUILD_DIR)/test/zenith_bench --benchmark_min_time=0.5
 	$(BUILD_DIR)/test/zenith_dds_bench --seconds 10
+	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
 
 format: build
 	cmake --build $(BUILD_DIR) --target format

@@ -107,3 +107,18 @@ zenith_test(aravis_tests LABEL integration TIMEOUT 120
   SOURCES integration/aravis_test.cpp
   LIBS zenith::camera PkgConfig::ARAVIS)
 set_tests_properties(${aravis_tests_TESTS} PROPERTIES RESOURCE_LOCK aravis_gvcp)
+
+add_executable(fake_ceiling_camera integration/fake_ceiling_camera.cpp)
+target_link_libraries(fake_ceiling_camera PRIVATE zenith::core PkgConfig::ARAVIS)
+zenith_target_defaults(fake_ceiling_camera)
+add_test(NAME aravis_pipeline_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/aravis_pipeline_test.sh
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(aravis_pipeline_test PROPERTIES LABELS integration TIMEOUT 240
+  RESOURCE_LOCK aravis_gvcp)
+
+# Sustained acquisition from the GigE fake camera next to arv-camera-test (`make bench`).
+add_executable(zenith_aravis_bench bench/aravis_bench.cpp)
+target_link_libraries(zenith_aravis_bench PRIVATE zenith::camera)
+zenith_target_defaults(zenith_aravis_bench)
+add_test(NAME aravis_bench_smoke COMMAND zenith_aravis_bench --seconds 2)
+set_tests_properties(aravis_bench_smoke PROPERTIES LABELS bench TIMEOUT 120 RESOURCE_LOCK aravis_gvcp)

@@ -454,6 +454,7 @@ std::optional<Frame> AravisSource::Next() {
         for (int y = 0; y < height; ++y)
           std::memcpy(f.image.ptr(y), data + y * stride, width * bytes_per_pixel);
         f.sequence = sequence_++;
+        f.device_frame_id = arv_buffer_get_frame_id(buffer);
         f.device_time_ns = static_cast<std::int64_t>(arv_buffer_get_timestamp(buffer));
         f.host_time_ns = static_cast<std::int64_t>(arv_buffer_get_system_timestamp(buffer));
         f.origin = device_->id;

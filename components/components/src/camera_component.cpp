@@ -9,7 +9,9 @@
 #include <sstream>
 #include <thread>
 
+#include "zenith/camera/aravis_source.hpp"
 #include "zenith/camera/simulated_camera.hpp"
+#include "zenith/io/files.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
@@ -36,7 +38,14 @@ class CameraComponent final : public runtime::Component {
  public:
   explicit CameraComponent(std::string name) : Component(std::move(name)) {
     auto& p = parameters();
-    p.Declare({"source", std::string("sim"), "sim (simulated ceiling camera) or files"});
+    p.Declare({"source", std::string("sim"),
+               "aravis (GigE Vision / USB3 Vision camera), sim (simulated ceiling camera) or files"});
+    // aravis
+    p.Declare({"camera", std::string(""),
+               "source aravis: Aravis id, serial number or IP address (empty: the first camera)"});
+    p.Declare({"camera_config", std::string(""),
+               "source aravis: YAML with the GenICam settings (pixel format, region, exposure, "
+               "gain, frame rate, trigger, strobe line, stream tuning)"});
     p.Declare({"frame_rate_hz", 30.0, "frames per second; 0 = as fast as the source gives them",
                0.0, 1000.0});
     p.Declare({"channel", std::string("frames"), "in-process channel the frames go to"});
@@ -65,6 +74,13 @@ class CameraComponent final : public runtime::Component {
     s << source_description_ << ": " << frames_ << " frames, " << images_sent_
       << " images over DDS, " << read_errors_ << " unreadable";
     if (ended_) s << ", source ended";
+    if (aravis_) {
+      const camera::StreamStatistics a = aravis_->Statistics();
+      s << ", stream: " << (a.connected ? "connected" : "disconnected") << ", completed "
+        << a.completed << ", failed " << a.failed << ", underruns " << a.underruns << ", resent "
+        << a.resent << ", missing packets " << a.missing << ", reconnects " << a.reconnects;
+      if (!a.last_error.empty()) s << ", last error: " << a.last_error;
+    }
     if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
     return s.str();
   }
@@ -72,8 +88,8 @@ class CameraComponent final : public runtime::Component {
  protected:
   bool ValidateParameters(std::string* why) const override {
     const auto source = parameters().Get<std::string>("source");
-    if (source != "sim" && source != "files") {
-      *why = "parameter 'source': expected sim or files, got '" + source + "'";
+    if (source != "sim" && source != "files" && source != "aravis") {
+      *why = "parameter 'source': expected aravis, sim or files, got '" + source + "'";
       return false;
     }
     if (source == "sim" && parameters().Get<std::string>("map").empty()) {
@@ -116,7 +132,8 @@ class CameraComponent final : public runtime::Component {
       source_description_ = source_->Describe();
       ended_ = false;
     }
-    const double rate = p.Get<double>("frame_rate_hz");
+    // A camera paces itself; replayed and simulated sources run on our clock.
+    const double rate = aravis_ ? 0.0 : p.Get<double>("frame_rate_hz");
     const double image_rate = p.Get<double>("image_rate_hz");
     const bool publish_images = p.Get<bool>("publish_images");
     const std::string camera_frame = p.Get<std::string>("camera_frame");
@@ -128,6 +145,8 @@ class CameraComponent final : public runtime::Component {
 
   runtime::Result OnDeactivate(std::string*) override {
     worker_.Stop();
+    std::lock_guard<std::mutex> lock(mutex_);
+    aravis_ = nullptr;
     source_.reset();
     return runtime::Result::kSuccess;
   }
@@ -145,8 +164,21 @@ class CameraComponent final : public runtime::Component {
   }
 
  private:
-  std::unique_ptr<camera::FrameSource> MakeSource() const {
+  std::unique_ptr<camera::FrameSource> MakeSource() {
     const auto& p = parameters();
+    if (p.Get<std::string>("source") == "aravis") {
+      const auto config = p.Get<std::string>("camera_config");
+      camera::AravisOptions options =
+          config.empty() ? camera::AravisOptions{} : camera::ParseAravisOptions(ReadFile(config), config);
+      if (!p.Get<std::string>("camera").empty()) options.camera = p.Get<std::string>("camera");
+      // The camera paces itself: frame_rate_hz sets its AcquisitionFrameRate.
+      if (p.Get<double>("frame_rate_hz") > 0 && !options.frame_rate_hz)
+        options.frame_rate_hz = p.Get<double>("frame_rate_hz");
+      auto source = std::make_unique<camera::AravisSource>(options);
+      aravis_ = source.get();
+      return source;
+    }
+    aravis_ = nullptr;
     if (p.Get<std::string>("source") == "files") {
       const auto pattern = p.Get<std::string>("files");
       auto paths = Glob(pattern);
@@ -257,6 +289,7 @@ class CameraComponent final : public runtime::Component {
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Image_>> images_;
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> truth_;
   std::unique_ptr<camera::FrameSource> source_;
+  camera::AravisSource* aravis_ = nullptr;  // source_, when it is a camera
   runtime::Worker worker_;
   mutable std::mutex mutex_;
   std::string source_description_ = "no source";

@@ -28,10 +28,15 @@ std::string Substitute(const std::string& text, const std::string& source,
       out += text[i++];
       continue;
     }
-    const std::size_t close = text.find(')', i);
-    if (close == std::string::npos)
+    // The matching ')': substitutions nest ($(env A $(dirname)/x)).
+    std::size_t close = i + 2;
+    for (int depth = 1; close < text.size(); ++close) {
+      if (text[close] == '(') ++depth;
+      if (text[close] == ')' && --depth == 0) break;
+    }
+    if (close >= text.size())
       throw InputError(source + ":" + std::to_string(line) + ": unterminated '$('");
-    std::istringstream words(text.substr(i + 2, close - i - 2));
+    std::istringstream words(Substitute(text.substr(i + 2, close - i - 2), source, launch_dir));
     std::string verb, name, fallback;
     words >> verb >> name;
     std::getline(words >> std::ws, fallback);
