@@ -1,10 +1,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# zenith_test(<name> LABEL <label> TIMEOUT <s> SOURCES ... [LIBS ...]): a GoogleTest
-# executable whose tests are registered with CTest one by one, labelled and timed out.
+# zenith_test(<name> LABEL <label> TIMEOUT <s> [RESOURCE_LOCK <r>] SOURCES ... [LIBS ...]):
+# a GoogleTest executable whose tests are registered with CTest one by one, labelled,
+# timed out, and serialised on a resource when given.
 function(zenith_test name)
-  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL;TIMEOUT;RESOURCE_LOCK" "SOURCES;LIBS" ${ARGN})
+  set(lock)
+  if(ARG_RESOURCE_LOCK)
+    set(lock RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gmock ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -12,7 +17,7 @@ function(zenith_test name)
   target_compile_definitions(${name} PRIVATE ZENITH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     ZENITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT} ${lock})
 endfunction()
 
 zenith_test(core_unit_tests LABEL unit TIMEOUT 120
@@ -103,10 +108,9 @@ set_tests_properties(dds_bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
 
 # Aravis: the GigE Vision fake camera on 127.0.0.1 (one at a time: it owns the GVCP port).
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
-zenith_test(aravis_tests LABEL integration TIMEOUT 120
+zenith_test(aravis_tests LABEL integration TIMEOUT 120 RESOURCE_LOCK aravis_gvcp
   SOURCES integration/aravis_test.cpp
   LIBS zenith::camera PkgConfig::ARAVIS)
-set_tests_properties(${aravis_tests_TESTS} PROPERTIES RESOURCE_LOCK aravis_gvcp)
 
 add_executable(fake_ceiling_camera integration/fake_ceiling_camera.cpp)
 target_link_libraries(fake_ceiling_camera PRIVATE zenith::core PkgConfig::ARAVIS)

@@ -29,7 +29,8 @@ void Fill(ArvBuffer* buffer, void* data, guint32, guint32, ArvPixelFormat format
   size_t size = 0;
   // The fill callback reaches the image through arv_buffer_get_image_data (its size is
   // not set yet): width x height x bytes per pixel.
-  auto* pixels = static_cast<std::uint8_t*>(const_cast<void*>(arv_buffer_get_image_data(buffer, &size)));
+  auto* pixels =
+      static_cast<std::uint8_t*>(const_cast<void*>(arv_buffer_get_image_data(buffer, &size)));
   const int w = arv_buffer_get_image_width(buffer), h = arv_buffer_get_image_height(buffer);
   const cv::Mat& src = ceiling->frames[ceiling->next++ % ceiling->frames.size()];
   if (!pixels || w != src.cols || h != src.rows) return;

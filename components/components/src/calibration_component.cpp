@@ -11,6 +11,7 @@
 // `min_interval_s`) and the session finishes by itself after that many views. A request
 // that cannot be carried out gets ok = false and the reason; the component carries on.
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <mutex>
 #include <opencv2/core.hpp>
@@ -249,7 +250,19 @@ class CalibrationComponent final : public runtime::Component {
       capture = t.capture_ids.front();
       t.capture_ids.pop_front();
     }
-    if (points) {
+    // A view like one already taken (the board did not move) adds nothing.
+    const auto is_new = [&](const std::vector<Eigen::Vector2d>& p) {
+      const double min_move_px = 0.02 * std::hypot(grey.cols, grey.rows);
+      for (const auto& view : t.views) {
+        double largest = 0;
+        for (std::size_t i = 0; i < p.size(); ++i)
+          largest = std::max(largest, (p[i] - view.image_px[i]).norm());
+        if (largest < min_move_px) return false;
+      }
+      return true;
+    };
+    const bool taken = points && is_new(*points);
+    if (taken) {
       t.width = grey.cols, t.height = grey.rows;
       t.views.push_back({"frame " + std::to_string(frame.sequence), *points});
       t.last_view = now;
@@ -265,9 +278,10 @@ class CalibrationComponent final : public runtime::Component {
     if (capture) {
       messages::CalibrationOutcome reply;
       reply.request_id = *capture;
-      reply.ok = points.has_value();
+      reply.ok = taken;
       reply.views_used = views;
       if (!points) reply.error = "capture: the whole pattern is not in the frame";
+      if (points && !taken) reply.error = "capture: the board has not moved since another view";
       Answer(reply);
     }
     if (done) Finish(finished, finished.request_id);

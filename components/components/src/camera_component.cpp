@@ -11,8 +11,8 @@
 
 #include "zenith/camera/aravis_source.hpp"
 #include "zenith/camera/simulated_camera.hpp"
-#include "zenith/io/files.hpp"
 #include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/component.hpp"
@@ -38,8 +38,9 @@ class CameraComponent final : public runtime::Component {
  public:
   explicit CameraComponent(std::string name) : Component(std::move(name)) {
     auto& p = parameters();
-    p.Declare({"source", std::string("sim"),
-               "aravis (GigE Vision / USB3 Vision camera), sim (simulated ceiling camera) or files"});
+    p.Declare(
+        {"source", std::string("sim"),
+         "aravis (GigE Vision / USB3 Vision camera), sim (simulated ceiling camera) or files"});
     // aravis
     p.Declare({"camera", std::string(""),
                "source aravis: Aravis id, serial number or IP address (empty: the first camera)"});
@@ -168,8 +169,9 @@ class CameraComponent final : public runtime::Component {
     const auto& p = parameters();
     if (p.Get<std::string>("source") == "aravis") {
       const auto config = p.Get<std::string>("camera_config");
-      camera::AravisOptions options =
-          config.empty() ? camera::AravisOptions{} : camera::ParseAravisOptions(ReadFile(config), config);
+      camera::AravisOptions options = config.empty()
+                                          ? camera::AravisOptions{}
+                                          : camera::ParseAravisOptions(ReadFile(config), config);
       if (!p.Get<std::string>("camera").empty()) options.camera = p.Get<std::string>("camera");
       // The camera paces itself: frame_rate_hz sets its AcquisitionFrameRate.
       if (p.Get<double>("frame_rate_hz") > 0 && !options.frame_rate_hz)

@@ -18,6 +18,7 @@ class Object {
   }
   Object& Num(const char* name, double v) { return Field(name, json::Number(v)); }
   Object& Int(const char* name, long long v) { return Field(name, std::to_string(v)); }
+  Object& UInt(const char* name, unsigned long long v) { return Field(name, std::to_string(v)); }
   Object& Bool(const char* name, bool v) { return Field(name, v ? "true" : "false"); }
   Object& Str(const char* name, const char* s) { return Field(name, json::Quote(s ? s : "")); }
   std::string Done() const { return text_ + "}"; }
@@ -150,7 +151,7 @@ std::string ToJson(const zenith_msgs_msg_dds__LandmarkObservations_& m) {
   });
   return Object()
       .Field("header", Header(m.header))
-      .Int("frame_sequence", static_cast<long long>(m.frame_sequence))
+      .UInt("frame_sequence", m.frame_sequence)
       .Field("landmarks", landmarks)
       .Done();
 }
@@ -158,7 +159,7 @@ std::string ToJson(const zenith_msgs_msg_dds__LandmarkObservations_& m) {
 std::string ToJson(const zenith_msgs_msg_dds__Image_& m) {
   return Object()
       .Field("header", Header(m.header))
-      .Int("sequence_number", static_cast<long long>(m.sequence_number))
+      .UInt("sequence_number", m.sequence_number)
       .Int("device_time_ns", m.device_time_ns)
       .Int("width", m.width)
       .Int("height", m.height)
@@ -170,7 +171,7 @@ std::string ToJson(const zenith_msgs_msg_dds__Image_& m) {
 std::string ToJson(const zenith_msgs_msg_dds__CalibrationRequest_& m) {
   return Object()
       .Field("header", Header(m.header))
-      .Int("request_id", static_cast<long long>(m.request_id))
+      .UInt("request_id", m.request_id)
       .Str("command", m.command)
       .Str("pattern", m.pattern)
       .Int("rows", m.rows)
@@ -185,7 +186,7 @@ std::string ToJson(const zenith_msgs_msg_dds__CalibrationRequest_& m) {
 std::string ToJson(const zenith_msgs_msg_dds__CalibrationResult_& m) {
   return Object()
       .Field("header", Header(m.header))
-      .Int("request_id", static_cast<long long>(m.request_id))
+      .UInt("request_id", m.request_id)
       .Bool("ok", m.ok)
       .Str("error", m.error)
       .Int("views_used", m.views_used)
@@ -202,7 +203,7 @@ std::string ToJson(const zenith_msgs_msg_dds__CalibrationResult_& m) {
 std::string ToJson(const zenith_msgs_msg_dds__LifecycleCommand_& m) {
   return Object()
       .Field("header", Header(m.header))
-      .Int("request_id", static_cast<long long>(m.request_id))
+      .UInt("request_id", m.request_id)
       .Str("component", m.component)
       .Str("transition", m.transition)
       .Done();
@@ -213,7 +214,7 @@ std::string ToJson(const zenith_msgs_msg_dds__ComponentState_& m) {
       .Field("header", Header(m.header))
       .Str("component", m.component)
       .Str("state", m.state)
-      .Int("request_id", static_cast<long long>(m.request_id))
+      .UInt("request_id", m.request_id)
       .Str("result", m.result)
       .Str("message", m.message)
       .Done();

@@ -12,12 +12,12 @@
 namespace zenith::camera {
 
 struct Frame {
-  cv::Mat image;                    // CV_8UC1 or CV_16UC1
-  std::uint64_t sequence = 0;       // counts from 0 per source
+  cv::Mat image;                      // CV_8UC1 or CV_16UC1
+  std::uint64_t sequence = 0;         // counts from 0 per source
   std::uint64_t device_frame_id = 0;  // the camera's frame counter (gaps: frames lost)
   std::int64_t device_time_ns = 0;    // camera clock (0 when the source has none)
-  std::int64_t host_time_ns = 0;    // CLOCK_REALTIME when the frame was available
-  std::string origin;               // file name, camera id, ...
+  std::int64_t host_time_ns = 0;      // CLOCK_REALTIME when the frame was available
+  std::string origin;                 // file name, camera id, ...
   // Simulated sources only: where the robot base really was (ground truth).
   std::optional<Eigen::Isometry3d> T_world_base_truth;
 };
