@@ -3,6 +3,7 @@
 #include "zenith/detect/blobs.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
@@ -83,52 +84,53 @@ inline int SkipDark(const std::uint16_t* row, int u, int end, int level) {
   return u;
 }
 
-// Per-column levels and backgrounds for the rows of one tile row, or constant ones.
+// The level and background of each tile of the current tile row, or constant ones (one
+// tile as wide as any image).
 class Levels {
  public:
-  Levels(const ThresholdResult& t, int cols) : t_(&t), level_(cols), background_(cols) {}
-  Levels(int level, float background, int cols)
-      : level_(cols, level), background_(cols, background) {}
-  // Prepares the levels of row v (they change once per tile row).
+  explicit Levels(const ThresholdResult& t) : t_(&t), tile_(t.tile_px) {}
+  Levels(int level, int background) : tile_(1 << 30), level_(level), background_(background) {}
   void Row(int v) {
-    if (!t_ || v / t_->tile_px == tile_row_) return;
-    tile_row_ = v / t_->tile_px;
-    const int tile = t_->tile_px, cols = static_cast<int>(level_.size());
-    for (int tx = 0; tx < t_->tiles_x; ++tx) {
-      const int i = tile_row_ * t_->tiles_x + tx;
-      const int end = std::min(cols, (tx + 1) * tile);
-      std::fill(level_.begin() + tx * tile, level_.begin() + end, t_->tile_level_dn[i]);
-      std::fill(background_.begin() + tx * tile, background_.begin() + end,
-                t_->tile_background_dn[i]);
-    }
+    if (!t_) return;
+    const int offset = (v / tile_) * t_->tiles_x;
+    levels_ = t_->tile_level_dn.data() + offset;
+    backgrounds_ = t_->tile_background_dn.data() + offset;
   }
-  int tile_px() const { return t_ ? t_->tile_px : 1 << 20; }
-  const int* level() const { return level_.data(); }
-  const float* background() const { return background_.data(); }
+  // Column u of the current row; the values change only at tile boundaries.
+  int Level(int u) const { return t_ ? levels_[u / tile_] : level_; }
+  // Backgrounds are medians of pixel values, so whole numbers.
+  int Background(int u) const {
+    return t_ ? static_cast<int>(backgrounds_[u / tile_]) : background_;
+  }
+  int TileEnd(int u) const { return t_ ? (u / tile_ + 1) * tile_ : 1 << 30; }
 
  private:
   const ThresholdResult* t_ = nullptr;
-  int tile_row_ = -1;
-  std::vector<int> level_;
-  std::vector<float> background_;
+  int tile_;
+  int level_ = 0, background_ = 0;
+  const int* levels_ = nullptr;
+  const float* backgrounds_ = nullptr;
 };
 
 // Appends the bright runs of row v within [u_begin, u_end). False when max_runs is hit.
-// Dark stretches are skipped tile by tile at the tile's level.
+// Dark stretches are skipped tile by tile at the tile's level; a run crossing tiles is
+// extended at each tile's level.
 template <typename T>
 bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& levels, int max_runs,
               std::vector<Run>& runs) {
   levels.Row(v);
   const T* row = image.ptr<T>(v);
-  const int* level = levels.level();
-  const int tile = levels.tile_px();
   int u = u_begin;
   while (u < u_end) {
-    const int tile_end = std::min(u_end, (u / tile + 1) * tile);
-    u = SkipDark(row, u, tile_end, level[u]);
+    const int tile_end = std::min(u_end, levels.TileEnd(u));
+    u = SkipDark(row, u, tile_end, levels.Level(u));
     if (u >= tile_end) continue;
     const int start = u;
-    while (u < u_end && row[u] >= level[u]) ++u;
+    for (;;) {
+      const int level = levels.Level(u), end = std::min(u_end, levels.TileEnd(u));
+      while (u < end && row[u] >= level) ++u;
+      if (u < end || u >= u_end) break;
+    }
     if (static_cast<int>(runs.size()) >= max_runs) return false;
     runs.push_back({v, start, u});
   }
@@ -182,7 +184,10 @@ std::vector<int> LabelRuns(const std::vector<Run>& runs, int* blob_count) {
 
 struct Moments {
   long long n = 0;
-  double w = 0, wu = 0, wv = 0, su = 0, sv = 0, suu = 0, svv = 0, suv = 0, max_dn = 0;
+  // Weights are whole numbers (pixel minus a whole background): exact integer sums.
+  long long w = 0, wu = 0, wv = 0;
+  int max_dn = 0;
+  double su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
   int u_min = 1 << 30, u_max = -1, v_min = 1 << 30, v_max = -1;
 };
 
@@ -199,15 +204,22 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     const T* row = image.ptr<T>(run.v);
     const double v = run.v;
     levels.Row(run.v);
-    const float* background = levels.background();
-    for (int u = run.u0; u < run.u1; ++u) {
-      const double value = row[u];
-      const double w = std::max(value - background[u], 1.0);
-      b.w += w;
-      b.wu += w * u;
-      b.wv += w * v;
-      b.max_dn = std::max(b.max_dn, value);
+    long long w_run = 0, wu_run = 0;
+    int max_run = b.max_dn;
+    for (int u = run.u0; u < run.u1;) {
+      const int background = levels.Background(u), end = std::min(run.u1, levels.TileEnd(u));
+      for (; u < end; ++u) {
+        const int value = row[u];
+        const int w = std::max(value - background, 1);
+        w_run += w;
+        wu_run += static_cast<long long>(w) * u;
+        max_run = std::max(max_run, value);
+      }
     }
+    b.w += w_run;
+    b.wu += wu_run;
+    b.wv += w_run * run.v;
+    b.max_dn = max_run;
     const long long len = run.u1 - run.u0;
     const double first = run.u0, last = run.u1 - 1;
     const double sum_u = (first + last) * len / 2.0;
@@ -230,8 +242,8 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     Blob& out = blobs[i];
     const double n = static_cast<double>(b.n);
     out.area_px = static_cast<int>(b.n);
-    out.weight = b.w;
-    out.centroid_px = {b.wu / b.w, b.wv / b.w};
+    out.weight = static_cast<double>(b.w);
+    out.centroid_px = {static_cast<double>(b.wu) / b.w, static_cast<double>(b.wv) / b.w};
     const double mu = b.su / n, mv = b.sv / n;
     // Continuous-pixel variance adds 1/12 per axis so a single pixel is a unit square.
     out.var_u = b.suu / n - mu * mu + 1.0 / 12.0;
@@ -251,7 +263,7 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
                    const BlobOptions& options) {
   BlobResult result;
   const double full_scale_dn = threshold.full_scale_dn;
-  Levels levels(threshold, image.cols);
+  Levels levels(threshold);
   std::vector<Run> runs;
   // Only active tiles hold pixels at or above the global level; inactive ones are skipped.
   std::vector<std::pair<int, int>> spans;  // column ranges of consecutive active tiles
@@ -285,30 +297,40 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
   const std::vector<int> label = LabelRuns(runs, &count);
   std::vector<std::vector<int>> runs_of_blob;
   std::vector<Blob> blobs = Measure<T>(image, runs, label, count, levels, &runs_of_blob);
+  std::vector<int> values;  // scratch: the pixels of one large blob
 
   for (int i = 0; i < count; ++i) {
     if (blobs[i].area_px < options.split_min_area_px) {
       result.blobs.push_back(blobs[i]);
       continue;
     }
-    // Median of the blob's own pixels, from a histogram over its runs.
-    std::vector<int> histogram(static_cast<std::size_t>(full_scale_dn) + 2, 0);
-    for (int r : runs_of_blob[i]) {
-      const T* row = image.ptr<T>(runs[r].v);
-      for (int u = runs[r].u0; u < runs[r].u1; ++u)
-        ++histogram[std::min<int>(row[u], static_cast<int>(full_scale_dn))];
-    }
-    long long cumulative = 0, half = (blobs[i].area_px + 1) / 2;
+    // Median of the blob's own pixels: from a histogram for 8-bit images, by selection
+    // for 16-bit ones (a 65536-bin histogram per blob would cost more than the pixels).
     int median = 0;
-    while (median < static_cast<int>(histogram.size()) - 1 &&
-           (cumulative += histogram[median]) < half)
-      ++median;
+    if constexpr (sizeof(T) == 1) {
+      std::array<int, 256> histogram{};
+      for (int r : runs_of_blob[i]) {
+        const T* row = image.ptr<T>(runs[r].v);
+        for (int u = runs[r].u0; u < runs[r].u1; ++u) ++histogram[row[u]];
+      }
+      const long long half = (blobs[i].area_px + 1) / 2;
+      long long cumulative = 0;
+      while (median < 255 && (cumulative += histogram[median]) < half) ++median;
+    } else {
+      values.clear();
+      for (int r : runs_of_blob[i]) {
+        const T* row = image.ptr<T>(runs[r].v);
+        values.insert(values.end(), row + runs[r].u0, row + runs[r].u1);
+      }
+      std::nth_element(values.begin(), values.begin() + (values.size() - 1) / 2, values.end());
+      median = values[(values.size() - 1) / 2];
+    }
     const int inner_level =
         static_cast<int>(std::ceil(median + options.split_contrast_fraction * full_scale_dn));
     result.blobs.push_back(blobs[i]);           // kept whole too; the size filter drops it
     if (inner_level > full_scale_dn) continue;  // saturated plateau (a lamp): nothing inside
     std::vector<Run> inner;
-    Levels inner_levels(inner_level, static_cast<float>(median), image.cols);
+    Levels inner_levels(inner_level, median);
     for (int r : runs_of_blob[i]) {
       ScanSpan<T>(image, runs[r].v, runs[r].u0, runs[r].u1, inner_levels, options.max_runs, inner);
     }

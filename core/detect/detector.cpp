@@ -5,6 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
+#include <optional>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "zenith/geometry/homography.hpp"
 #include "zenith/io/error.hpp"
@@ -66,33 +72,132 @@ struct Spot {
   double flux = 0.0;  // sum of (value - background) in the window, signed: unbiased in noise
 };
 
-// Background-subtracted centroid and flux in a disc window, re-centred each iteration
-// when `recentre`. The background is the median of a ring just outside the window,
-// which tolerates a neighbouring dot entering part of the ring. The centroid weighs
-// pixels by their positive excess only.
-template <typename T>
-Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int iterations,
-                 std::vector<int>& ring, bool recentre) {
-  Spot spot{c, 0.0};
-  for (int it = 0; it < iterations; ++it) {
-    const double outer = radius + 1.5;
-    const int u0 = std::max(0, static_cast<int>(std::floor(c.x() - outer)));
-    const int u1 = std::min(image.cols - 1, static_cast<int>(std::ceil(c.x() + outer)));
-    const int v0 = std::max(0, static_cast<int>(std::floor(c.y() - outer)));
-    const int v1 = std::min(image.rows - 1, static_cast<int>(std::ceil(c.y() + outer)));
-    const double r2_in = radius * radius, r2_out = outer * outer;
-    ring.clear();
-    for (int v = v0; v <= v1; ++v) {
-      const T* row = image.ptr<T>(v);
-      const double dv2 = (v - c.y()) * (v - c.y());
-      for (int u = u0; u <= u1; ++u) {
-        const double r2 = (u - c.x()) * (u - c.x()) + dv2;
-        if (r2 > r2_in && r2 <= r2_out) ring.push_back(row[u]);
-      }
+// 24 pixel offsets on two circles just outside a disc of the given radius.
+constexpr int kRingSamples = 24;
+std::vector<std::pair<int, int>> RingOffsets(double radius) {
+  // Directions every 15 degrees, computed once.
+  static const std::array<std::pair<double, double>, kRingSamples> kDirections = [] {
+    std::array<std::pair<double, double>, kRingSamples> d{};
+    for (int k = 0; k < kRingSamples; ++k)
+      d[k] = {std::cos(k * M_PI / 12), std::sin(k * M_PI / 12)};
+    return d;
+  }();
+  std::vector<std::pair<int, int>> offsets;
+  for (int k = 0; k < kRingSamples; ++k) {
+    const double r = radius + (k % 2 ? 1.5 : 0.75);
+    offsets.emplace_back(static_cast<int>(std::lround(r * kDirections[k].first)),
+                         static_cast<int>(std::lround(r * kDirections[k].second)));
+  }
+  return offsets;
+}
+
+// Pixel offsets of a disc of the given radius around an integer centre.
+std::vector<std::pair<int, int>> DiscOffsets(double radius) {
+  std::vector<std::pair<int, int>> offsets;
+  const int r = static_cast<int>(std::ceil(radius));
+  for (int dv = -r; dv <= r; ++dv) {
+    for (int du = -r; du <= r; ++du) {
+      if (du * du + dv * dv <= radius * radius) offsets.emplace_back(du, dv);
     }
-    if (ring.empty()) return spot;
-    std::nth_element(ring.begin(), ring.begin() + ring.size() / 2, ring.end());
-    const double background = ring[ring.size() / 2];
+  }
+  return offsets;
+}
+
+// A disc and the ring of background samples around it.
+struct Window {
+  double radius;
+  std::vector<std::pair<int, int>> disc, ring;
+  explicit Window(double r) : radius(r), disc(DiscOffsets(r)), ring(RingOffsets(r)) {}
+};
+
+// Windows by radius, built once per frame and radius.
+class Windows {
+ public:
+  const Window& Get(double radius) {
+    for (const auto& w : windows_)
+      if (w->radius == radius) return *w;
+    windows_.push_back(std::make_unique<Window>(radius));
+    return *windows_.back();
+  }
+
+ private:
+  std::vector<std::unique_ptr<Window>> windows_;
+};
+
+// The median of at most kRingSamples values: the one with n / 2 smaller (ties broken by
+// position). Branch-free counting beats std::nth_element threefold at this size.
+int SmallMedian(const std::array<int, kRingSamples>& a, int n) {
+  const int k = n / 2;
+#if defined(__SSE2__)
+  // Eight comparisons a step on 16-bit lanes (values shifted into the signed range);
+  // padding lanes hold the largest value and sit after every real one, so they are
+  // never counted below a real value. A true comparison is -1 in its lane: the lanes'
+  // sum is minus the count.
+  static_assert(kRingSamples == 24, "three vectors of eight");
+  alignas(16) std::int16_t values[kRingSamples];
+  for (int j = 0; j < kRingSamples; ++j)
+    values[j] = static_cast<std::int16_t>(j < n ? a[j] - 32768 : 32767);
+  const __m128i* v = reinterpret_cast<const __m128i*>(values);
+  const __m128i v0 = _mm_load_si128(v), v1 = _mm_load_si128(v + 1), v2 = _mm_load_si128(v + 2);
+  const __m128i i0 = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i i1 = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+  const __m128i i2 = _mm_setr_epi16(16, 17, 18, 19, 20, 21, 22, 23);
+  for (int i = 0; i < n; ++i) {
+    const __m128i x = _mm_set1_epi16(values[i]), at = _mm_set1_epi16(static_cast<short>(i));
+    const auto below_x = [&](__m128i vq, __m128i iq) {
+      return _mm_or_si128(_mm_cmplt_epi16(vq, x),
+                          _mm_and_si128(_mm_cmpeq_epi16(vq, x), _mm_cmplt_epi16(iq, at)));
+    };
+    __m128i sum = _mm_add_epi16(_mm_add_epi16(below_x(v0, i0), below_x(v1, i1)), below_x(v2, i2));
+    sum = _mm_add_epi16(sum, _mm_srli_si128(sum, 8));
+    sum = _mm_add_epi16(sum, _mm_srli_si128(sum, 4));
+    sum = _mm_add_epi16(sum, _mm_srli_si128(sum, 2));
+    if (-static_cast<std::int16_t>(_mm_cvtsi128_si32(sum)) == k) return a[i];
+  }
+  return a[0];
+#else
+  for (int i = 0; i < n; ++i) {
+    int below = 0;
+    for (int j = 0; j < n; ++j) below += (a[j] < a[i]) | ((a[j] == a[i]) & (j < i));
+    if (below == k) return a[i];
+  }
+  return a[0];
+#endif
+}
+
+// Median of the window's ring around the pixel (u0, v0); nullopt when all of it is
+// outside the image.
+template <typename T>
+std::optional<double> RingBackground(const cv::Mat& image, int u0, int v0, const Window& window) {
+  std::array<int, kRingSamples> ring{};
+  int n = 0;
+  for (const auto& [du, dv] : window.ring) {
+    const int u = u0 + du, v = v0 + dv;
+    if (u >= 0 && v >= 0 && u < image.cols && v < image.rows) ring[n++] = image.ptr<T>(v)[u];
+  }
+  if (n == 0) return std::nullopt;
+  return SmallMedian(ring, n);
+}
+
+// Background-subtracted centroid and flux in a disc window, re-centred each iteration
+// when `recentre`. The background is the median of 24 samples on a ring just outside the
+// window, which tolerates a neighbouring dot entering part of the ring. The centroid
+// weighs pixels by their positive excess only.
+template <typename T>
+Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, int iterations,
+                 bool recentre) {
+  Spot spot{c, 0.0};
+  const double radius = window.radius;
+  for (int it = 0; it < iterations; ++it) {
+    const auto background_or = RingBackground<T>(image, static_cast<int>(std::lround(c.x())),
+                                                 static_cast<int>(std::lround(c.y())), window);
+    if (!background_or) return spot;
+    const double background = *background_or;
+    const int u0 = std::max(0, static_cast<int>(std::floor(c.x() - radius)));
+    const int u1 = std::min(image.cols - 1, static_cast<int>(std::ceil(c.x() + radius)));
+    const int v0 = std::max(0, static_cast<int>(std::floor(c.y() - radius)));
+    const int v1 = std::min(image.rows - 1, static_cast<int>(std::ceil(c.y() + radius)));
+    const double r2_in = radius * radius;
     double w = 0, wu = 0, wv = 0, signed_flux = 0;
     for (int v = v0; v <= v1; ++v) {
       const T* row = image.ptr<T>(v);
@@ -119,70 +224,41 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, double radius, int ite
   return spot;
 }
 
-// `ring` is scratch space, reused between calls.
-Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, double radius, int iterations,
-             std::vector<int>& ring, bool recentre) {
+Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window, int iterations,
+             bool recentre) {
   return image.depth() == CV_8U
-             ? MeasureSpot<std::uint8_t>(image, c, radius, iterations, ring, recentre)
-             : MeasureSpot<std::uint16_t>(image, c, radius, iterations, ring, recentre);
+             ? MeasureSpot<std::uint8_t>(image, c, window, iterations, recentre)
+             : MeasureSpot<std::uint16_t>(image, c, window, iterations, recentre);
 }
 
-// Pixel offsets of a disc of the given radius around an integer centre.
-std::vector<std::pair<int, int>> DiscOffsets(double radius) {
-  std::vector<std::pair<int, int>> offsets;
-  const int r = static_cast<int>(std::ceil(radius));
-  for (int dv = -r; dv <= r; ++dv) {
-    for (int du = -r; du <= r; ++du) {
-      if (du * du + dv * dv <= radius * radius) offsets.emplace_back(du, dv);
-    }
-  }
-  return offsets;
-}
-
-// 24 pixel offsets on two circles just outside a disc of the given radius.
-constexpr int kRingSamples = 24;
-std::vector<std::pair<int, int>> RingOffsets(double radius) {
-  std::vector<std::pair<int, int>> offsets;
-  for (int k = 0; k < kRingSamples; ++k) {
-    const double angle = k * M_PI / 12, r = radius + (k % 2 ? 1.5 : 0.75);
-    offsets.emplace_back(static_cast<int>(std::lround(r * std::cos(angle))),
-                         static_cast<int>(std::lround(r * std::sin(angle))));
-  }
-  return offsets;
-}
-
-struct Window {
-  std::vector<std::pair<int, int>> disc, ring;
-  explicit Window(double radius) : disc(DiscOffsets(radius)), ring(RingOffsets(radius)) {}
+struct DiscMeasure {
+  double flux = 0.0;        // sum of (value - background) over the disc
+  double background = 0.0;  // the ring's median
 };
 
-// Sum of (value - local background) over a disc at the pixel nearest to `c`; the
-// background is the median of 24 pixels on a ring just outside it, which tolerates a
-// neighbouring dot covering part of the ring. Pixels outside the image are skipped.
+// Sum of (value - background) over a disc at the pixel nearest to `c`; the background is
+// the ring's median unless given. Pixels outside the image are skipped.
 template <typename T>
-double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
+DiscMeasure DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window,
+                     std::optional<double> background) {
   const int u0 = static_cast<int>(std::lround(c.x())), v0 = static_cast<int>(std::lround(c.y()));
-  std::array<int, kRingSamples> ring{};
-  int n = 0;
-  for (const auto& [du, dv] : window.ring) {
-    const int u = u0 + du, v = v0 + dv;
-    if (u >= 0 && v >= 0 && u < image.cols && v < image.rows) ring[n++] = image.ptr<T>(v)[u];
-  }
-  if (n == 0) return 0.0;
-  std::nth_element(ring.begin(), ring.begin() + n / 2, ring.begin() + n);
-  const double background = ring[n / 2];
+  if (!background) background = RingBackground<T>(image, u0, v0, window);
+  if (!background) return {};
   double sum = 0.0;
+  int count = 0;
   for (const auto& [du, dv] : window.disc) {
     const int u = u0 + du, v = v0 + dv;
     if (u < 0 || v < 0 || u >= image.cols || v >= image.rows) continue;
-    sum += image.ptr<T>(v)[u] - background;
+    sum += image.ptr<T>(v)[u];
+    ++count;
   }
-  return sum;
+  return {sum - count * *background, *background};
 }
 
-double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
-  return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, c, window)
-                                : DiscFlux<std::uint16_t>(image, c, window);
+DiscMeasure DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window,
+                     std::optional<double> background = std::nullopt) {
+  return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, c, window, background)
+                                : DiscFlux<std::uint16_t>(image, c, window, background);
 }
 
 }  // namespace
@@ -237,7 +313,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     bool known = false;
   };
   std::vector<Accepted> accepted;
-  std::vector<int> ring;  // scratch for the spot measurements
+  Windows windows;  // disc and ring offsets by radius, built once per frame
   for (const auto& group : groups) {
     for (const ReferenceTriple& triple : FindReferenceTriples(points, group, options_.reference)) {
       Accepted a;
@@ -247,14 +323,15 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         continue;
       }
       // Every cell from the image: flux at the predicted centre against the references'.
-      const Window window(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
+      const Window& window =
+          windows.Get(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
       std::array<double, 16> cell_flux{};
       for (int k = 0; k < kCellCount; ++k) {
         const Cell c = CellOfBit(k);
         a.cell_px[k] = a.fit.dot_of_cell[k] >= 0
                            ? raw[a.fit.dot_of_cell[k]]
                            : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
-        cell_flux[k] = DiscFlux(image, a.cell_px[k], window);
+        cell_flux[k] = DiscFlux(image, a.cell_px[k], window).flux;
       }
       double ref[3] = {cell_flux[0], cell_flux[3], cell_flux[15]};
       std::sort(ref, ref + 3);
@@ -270,12 +347,12 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         }
       }
       // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
-      const Window between_window(std::max(1.0, 0.3 * a.fit.pitch_px));
+      const Window& between_window = windows.Get(std::max(1.0, 0.3 * a.fit.pitch_px));
       for (int y = 0; y < 3 && !problem; ++y) {
         for (int x = 0; x < 3 && !problem; ++x) {
           const Eigen::Vector2d p =
               to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
-          if (DiscFlux(image, p, between_window) > options_.cells.between_fraction * ref[1]) {
+          if (DiscFlux(image, p, between_window).flux > options_.cells.between_fraction * ref[1]) {
             problem = "light between the cells";
           }
         }
@@ -360,7 +437,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                 ? radius_cap
                 : std::max(1.5, std::min(radius_cap,
                                          0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
-        c = Measure(image, c, radius, options_.centroid.iterations, ring, true).center_px;
+        c = Measure(image, c, windows.Get(radius), options_.centroid.iterations, true).center_px;
       }
       d.dots.push_back({k, c});
       const Cell cell = CellOfBit(k);

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <vector>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__SSE2__) || defined(__x86_64__)
+#include <immintrin.h>
 #endif
 
 namespace zenith::detect {
@@ -34,57 +34,111 @@ bool ThresholdOptions::IsValid(std::string* why) const {
 
 namespace {
 
-// Maximum of every tile in one pass over the image: for each 16-byte column chunk of a
-// tile row, the element-wise maximum over the tile's rows, then one horizontal maximum.
+// Maximum of every tile in one pass over the image, row by row (sequential reads): the
+// element-wise maximum of each 16-pixel column chunk over the tile's rows, then one
+// horizontal maximum per chunk. A tile is a whole number of chunks (tile_px % 16 == 0).
 template <typename T>
-void TileMaxima(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
-                std::vector<int>& tile_max) {
+void TileMaximaScalar(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
+                      std::vector<int>& tile_max) {
   tile_max.assign(static_cast<std::size_t>(tiles_x) * tiles_y, 0);
-  constexpr int kLanes = 16 / sizeof(T);
-  const int chunks = image.cols / kLanes;  // whole SIMD chunks per row
+  for (int v = 0; v < image.rows; ++v) {
+    const T* row = image.ptr<T>(v);
+    int* row_max = tile_max.data() + (v / tile) * tiles_x;
+    for (int u = 0; u < image.cols; ++u) {
+      int& slot = row_max[u / tile];
+      slot = std::max<int>(slot, row[u]);
+    }
+  }
+}
+
+#if defined(__SSE2__) || defined(__x86_64__)
+// acc[i] = max(acc[i], row[i]) for the first `n` pixels (n a multiple of the step).
+void RowMaxSse2(const std::uint8_t* row, std::uint8_t* acc, int n) {
+  for (int i = 0; i < n; i += 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i));
+    __m128i* slot = reinterpret_cast<__m128i*>(acc + i);
+    _mm_storeu_si128(slot, _mm_max_epu8(_mm_loadu_si128(slot), x));
+  }
+}
+__attribute__((target("avx2"))) void RowMaxAvx2(const std::uint8_t* row, std::uint8_t* acc, int n) {
+  for (int i = 0; i < n; i += 32) {
+    const __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + i));
+    __m256i* slot = reinterpret_cast<__m256i*>(acc + i);
+    _mm256_storeu_si256(slot, _mm256_max_epu8(_mm256_loadu_si256(slot), x));
+  }
+}
+
+// 16-bit: SSE2 has no unsigned 16-bit maximum; max(a, b) = (a -sat b) + b.
+void RowMax16Sse2(const std::uint16_t* row, std::uint16_t* acc, int n) {
+  for (int i = 0; i < n; i += 8) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i));
+    __m128i* slot = reinterpret_cast<__m128i*>(acc + i);
+    const __m128i m = _mm_loadu_si128(slot);
+    _mm_storeu_si128(slot, _mm_add_epi16(_mm_subs_epu16(x, m), m));
+  }
+}
+
+// The maxima of each column over a tile's rows, a SIMD step at a time (8-bit: 32 pixels
+// with AVX2 when the machine has it, the build targets any x86-64; else 16), then the
+// maximum of each tile's columns.
+template <typename T>
+void TileMaximaSimd(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
+                    std::vector<int>& tile_max) {
+  void (*row_max_of)(const T*, T*, int);
+  int step;
+  if constexpr (sizeof(T) == 1) {
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    row_max_of = avx2 ? &RowMaxAvx2 : &RowMaxSse2;
+    step = avx2 ? 32 : 16;
+  } else {
+    row_max_of = &RowMax16Sse2;
+    step = 8;
+  }
+  tile_max.assign(static_cast<std::size_t>(tiles_x) * tiles_y, 0);
+  const int whole = image.cols / step * step;  // columns the SIMD steps cover
+  std::vector<T> acc(static_cast<std::size_t>(whole) + 32);
   for (int ty = 0; ty < tiles_y; ++ty) {
     const int v0 = ty * tile, v_end = std::min(image.rows, (ty + 1) * tile);
+    std::fill(acc.begin(), acc.end(), 0);
+    for (int v = v0; v < v_end; ++v) row_max_of(image.ptr<T>(v), acc.data(), whole);
     int* row_max = tile_max.data() + ty * tiles_x;
-    int c = 0;
-#if defined(__SSE2__)
-    alignas(16) T lanes[kLanes];
-    for (; c < chunks; ++c) {
-      __m128i m = _mm_setzero_si128();
-      for (int v = v0; v < v_end; ++v) {
-        const __m128i x =
-            _mm_loadu_si128(reinterpret_cast<const __m128i*>(image.ptr<T>(v) + c * kLanes));
-        if constexpr (sizeof(T) == 1) {
-          m = _mm_max_epu8(m, x);
-        } else {  // SSE2 has no max_epu16: max(a, b) = (a -sat b) + b
-          m = _mm_add_epi16(_mm_subs_epu16(x, m), m);
-        }
+    if constexpr (sizeof(T) == 1) {
+      // One horizontal maximum per 16 columns (a tile is a whole number of them).
+      for (int u = 0; u < whole; u += 16) {
+        __m128i m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc.data() + u));
+        m = _mm_max_epu8(m, _mm_srli_si128(m, 8));
+        m = _mm_max_epu8(m, _mm_srli_si128(m, 4));
+        m = _mm_max_epu8(m, _mm_srli_si128(m, 2));
+        m = _mm_max_epu8(m, _mm_srli_si128(m, 1));
+        int& slot = row_max[u / tile];
+        slot = std::max(slot, _mm_cvtsi128_si32(m) & 0xFF);
       }
-      // Horizontal maximum: fold the halves together until one lane holds it.
-      for (int shift = 8; shift >= static_cast<int>(sizeof(T)); shift /= 2) {
-        const __m128i folded = shift == 8   ? _mm_srli_si128(m, 8)
-                               : shift == 4 ? _mm_srli_si128(m, 4)
-                               : shift == 2 ? _mm_srli_si128(m, 2)
-                                            : _mm_srli_si128(m, 1);
-        if constexpr (sizeof(T) == 1) {
-          m = _mm_max_epu8(m, folded);
-        } else {
-          m = _mm_add_epi16(_mm_subs_epu16(folded, m), m);
-        }
+    } else {
+      for (int tx = 0; tx * tile < whole; ++tx) {
+        const T* begin = acc.data() + tx * tile;
+        const T* end = begin + std::min(tile, whole - tx * tile);
+        row_max[tx] = std::max<int>(row_max[tx], *std::max_element(begin, end));
       }
-      _mm_store_si128(reinterpret_cast<__m128i*>(lanes), m);
-      const int best = lanes[0];
-      int& slot = row_max[c * kLanes / tile];
-      slot = std::max(slot, best);
     }
-#endif
-    for (int v = v0; v < v_end; ++v) {
+    for (int v = v0; v < v_end; ++v) {  // columns past the last whole step
       const T* row = image.ptr<T>(v);
-      for (int u = c * kLanes; u < image.cols; ++u) {
+      for (int u = whole; u < image.cols; ++u) {
         int& slot = row_max[u / tile];
         slot = std::max<int>(slot, row[u]);
       }
     }
   }
+}
+#endif
+
+template <typename T>
+void TileMaxima(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
+                std::vector<int>& tile_max) {
+#if defined(__SSE2__) || defined(__x86_64__)
+  TileMaximaSimd<T>(image, tile, tiles_x, tiles_y, tile_max);
+#else
+  TileMaximaScalar<T>(image, tile, tiles_x, tiles_y, tile_max);
+#endif
 }
 
 template <typename T>
@@ -122,18 +176,28 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
 
   // Global statistics from a sparse subsample.
   const int shift = is16 ? 4 : 0;
-  std::vector<int> histogram(is16 ? 4096 : 256, 0);
+  const int bins = is16 ? 4096 : 256;
+  // Four interleaved histograms: a background repeats the same bin, and one histogram
+  // would wait on its own last increment.
+  std::vector<int> partial(4 * bins, 0);
   long long total = 0;
   int max_sample = 0;
-  const int s = 2 * options.sample_stride;
+  // About 2000 samples whatever the resolution: plenty for a median and its spread.
+  const int s =
+      std::max(2 * options.sample_stride,
+               static_cast<int>(std::sqrt(image.rows * static_cast<double>(image.cols) / 2048)));
   for (int v = s / 2; v < image.rows; v += s) {
     const T* row = image.ptr<T>(v);
-    for (int u = s / 2; u < image.cols; u += s) {
-      ++histogram[row[u] >> shift];
+    int k = 0;
+    for (int u = s / 2; u < image.cols; u += s, k = (k + 1) & 3) {
+      ++partial[k * bins + (row[u] >> shift)];
       max_sample = std::max<int>(max_sample, row[u]);
       ++total;
     }
   }
+  std::vector<int> histogram(bins, 0);
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < bins; ++i) histogram[i] += partial[k * bins + i];
   if (total == 0 && !image.empty()) {
     ++histogram[image.ptr<T>(0)[0] >> shift];
     total = 1;

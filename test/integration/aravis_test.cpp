@@ -233,8 +233,20 @@ pid_t StartFakeCameraProcess() {
   return pid;
 }
 
+// Kills the process when the test ends, however it ends.
+struct KillOnExit {
+  pid_t& pid;
+  ~KillOnExit() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
 TEST_F(AravisGv, ResumesWithinThreeSecondsWhenTheCameraComesBack) {
   pid_t camera = StartFakeCameraProcess();
+  const KillOnExit guard{camera};
   AravisOptions o = LoopbackOptions();
   o.camera = "ZEN02";
   o.frame_timeout_s = 0.5;
@@ -255,6 +267,7 @@ TEST_F(AravisGv, ResumesWithinThreeSecondsWhenTheCameraComesBack) {
 
   kill(camera, SIGKILL);
   waitpid(camera, nullptr, 0);
+  camera = 0;
   // Lost: Next() comes back empty (never blocks for long, never throws).
   end = Clock::now() + std::chrono::seconds(5);
   while (source->Statistics().connected && Clock::now() < end) EXPECT_FALSE(source->Next());
@@ -267,8 +280,6 @@ TEST_F(AravisGv, ResumesWithinThreeSecondsWhenTheCameraComesBack) {
   end = restarted + std::chrono::seconds(10);
   while (!frame && Clock::now() < end) frame = source->Next();
   const double resumed_s = std::chrono::duration<double>(Clock::now() - restarted).count();
-  kill(camera, SIGKILL);
-  waitpid(camera, nullptr, 0);
   ASSERT_TRUE(frame);
   std::cout << "acquisition resumed " << resumed_s << " s after the camera restarted\n";
   EXPECT_LT(resumed_s, 3.0);
