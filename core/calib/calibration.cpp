@@ -184,6 +184,51 @@ std::optional<Eigen::Matrix3d> IntrinsicsFromHomographies(
   return A;
 }
 
+std::optional<Eigen::Matrix3d> FocalLengthsFromHomographies(
+    const std::vector<Eigen::Matrix3d>& homographies, int width_px, int height_px,
+    bool equal_focal) {
+  const int n = static_cast<int>(homographies.size());
+  if (n < 1) return std::nullopt;
+  const double cx = 0.5 * (width_px - 1), cy = 0.5 * (height_px - 1);
+  // With the principal point moved to the origin and no skew, B = diag(1/fx^2, 1/fy^2, 1)
+  // up to scale; each view gives h1' B h2 = 0 and h1' B h1 = h2' B h2, linear in
+  // (1/fx^2, 1/fy^2) once B33 = 1. Pixels are scaled to about unit size first.
+  const double scale = std::max(1.0, 0.5 * (width_px + height_px));
+  Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
+  T(0, 0) = T(1, 1) = 1.0 / scale;
+  T(0, 2) = -cx / scale;
+  T(1, 2) = -cy / scale;
+  Eigen::MatrixXd M(2 * n, equal_focal ? 1 : 2);
+  Eigen::VectorXd rhs(2 * n);
+  for (int k = 0; k < n; ++k) {
+    Eigen::Matrix3d H = T * homographies[k];
+    H /= H.col(0).norm() + H.col(1).norm();
+    const Eigen::Vector3d h1 = H.col(0), h2 = H.col(1);
+    const double a12 = h1.x() * h2.x(), b12 = h1.y() * h2.y(), c12 = h1.z() * h2.z();
+    const double a = h1.x() * h1.x() - h2.x() * h2.x(), b = h1.y() * h1.y() - h2.y() * h2.y(),
+                 c = h1.z() * h1.z() - h2.z() * h2.z();
+    if (equal_focal) {
+      M(2 * k, 0) = a12 + b12;
+      M(2 * k + 1, 0) = a + b;
+    } else {
+      M.row(2 * k) << a12, b12;
+      M.row(2 * k + 1) << a, b;
+    }
+    rhs(2 * k) = -c12;
+    rhs(2 * k + 1) = -c;
+  }
+  const Eigen::VectorXd x = M.colPivHouseholderQr().solve(rhs);
+  const double B11 = x(0), B22 = equal_focal ? x(0) : x(1);
+  if (!(B11 > 0) || !(B22 > 0)) return std::nullopt;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+  A(0, 0) = scale / std::sqrt(B11);
+  A(1, 1) = scale / std::sqrt(B22);
+  A(0, 2) = cx;
+  A(1, 2) = cy;
+  if (!A.allFinite()) return std::nullopt;
+  return A;
+}
+
 Eigen::Isometry3d PoseFromHomography(const Eigen::Matrix3d& A, const Eigen::Matrix3d& H) {
   const Eigen::Matrix3d M = A.inverse() * H;
   double lambda = 1.0 / M.col(0).norm();
@@ -346,7 +391,11 @@ CalibrationResult Calibrate(const Board& board, const std::vector<View>& all_vie
     throw InputError("calibration needs at least 3 usable views of the board, got " +
                      std::to_string(views.size()));
   }
-  const auto A = IntrinsicsFromHomographies(homographies, !options.estimate_skew);
+  auto A = IntrinsicsFromHomographies(homographies, !options.estimate_skew);
+  // Views that leave the principal point poorly determined: start from the image centre
+  // and let the refinement move it.
+  if (!A || (*A)(0, 0) <= 0 || (*A)(1, 1) <= 0)
+    A = FocalLengthsFromHomographies(homographies, width_px, height_px, options.fix_aspect_ratio);
   if (!A || (*A)(0, 0) <= 0 || (*A)(1, 1) <= 0) {
     throw InputError(
         "calibration: the views are degenerate (tilt the board in different directions, "

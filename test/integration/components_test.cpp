@@ -94,6 +94,57 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
   EXPECT_EQ(localizer->state(), runtime::State::kActive);
 }
 
+TEST_F(ComponentsUnderGarbage, LocalizerSwitchesToANewMapBetweenFrames) {
+  auto localizer =
+      Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
+  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
+                                                    dds::QosProfile::kState);
+  dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_> maps(peer_, dds::RosTopicName("", topics::kMap),
+                                                         dds::QosProfile::kMap);
+  ASSERT_TRUE(WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; }));
+  // Version 9: the whole map 0.25 m further along x, so the robot is too.
+  LandmarkMap moved = LoadLandmarkMap(kMap);
+  for (auto& l : moved.landmarks) l.x_m += 0.25;
+  messages::MapMessage message(moved, 9, 0);
+  maps.Write(message.get());
+  auto frames = context_.channels->Get<camera::Frame>("frames");
+  const auto frame = Frame();
+  bool switched = false;
+  ASSERT_TRUE(WaitUntil([&] {
+    frames->Publish(frame);
+    poses.Wait(std::chrono::milliseconds(100));
+    poses.TakeEach([&](const zenith_msgs_msg_dds__Pose_& p, const dds_sample_info_t&) {
+      if (p.map_version == 9) {
+        EXPECT_NEAR(p.x, 1.6 + 0.25, 0.01);
+        switched = true;
+      } else {
+        EXPECT_NEAR(p.x, 1.6, 0.01);  // the old map, until the switch
+      }
+    });
+    return switched;
+  })) << localizer->Status();
+  EXPECT_NE(localizer->Status().find("map version 9 (12 landmarks)"), std::string::npos)
+      << localizer->Status();
+}
+
+TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
+  auto localizer =
+      Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
+  dds::Publisher<zenith_msgs_msg_dds__CalibrationResult_> results(
+      peer_, dds::RosTopicName(ns_, topics::kCalibrationResult), dds::QosProfile::kCommand);
+  ASSERT_TRUE(WaitUntil([&] { return results.Matched() > 0; }));
+  messages::CalibrationOutcome outcome;
+  outcome.ok = true;
+  outcome.camera = MakeIdealCamera(512, 512, 380.0);
+  outcome.calibration_file = ZENITH_SOURCE_DIR "/test/data/calibration/fake_gv_512.yaml";
+  messages::CalibrationResultMessage message(outcome);
+  results.Write(message.get());
+  ASSERT_TRUE(WaitUntil([&] {
+    return localizer->Status().find("calibration is for another image size") != std::string::npos;
+  })) << localizer->Status();
+  EXPECT_EQ(localizer->state(), runtime::State::kActive);
+}
+
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesMalformedImages) {
   auto localizer = Make("zenith::LocalizerComponent",
                         "{calibration: " + kCalibration + ", map: " + kMap + ", frames: dds}");

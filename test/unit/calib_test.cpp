@@ -138,22 +138,70 @@ TEST(Calibration, BadInputIsAClearError) {
   EXPECT_THROW(Calibrate(bad, views, 640, 480, {}), InputError);
 }
 
-// OpenCV's sample chessboards (Debian opencv-doc), which nobody here made: our corners,
-// then our calibration and cv::calibrateCamera on the same corners with the same model
-// (fixed aspect ratio, k3), as OpenCV's own stored result for these images was made.
-TEST(Calibration, OpenCvSampleChessboardsAgreeWithCalibrateCamera) {
+// The views of OpenCV's sample chessboards left01..left14 (there is no left10).
+std::vector<View> OpenCvSampleViews(const Board& board) {
   const std::string folder = "/usr/share/doc/opencv-doc/examples/data/";
-  const Board board{Pattern::kChessboard, 6, 9, 1.0};
   std::vector<View> views;
   for (int i = 1; i <= 14; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "left%02d.jpg", i);
     const std::string path = folder + name;
-    if (!std::filesystem::exists(path)) continue;  // the set has no left10.jpg
+    if (!std::filesystem::exists(path)) continue;
     const cv::Mat grey = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    ASSERT_FALSE(grey.empty()) << path;
+    if (grey.empty()) continue;
     if (auto corners = DetectPattern(grey, board)) views.push_back({name, *corners});
   }
+  return views;
+}
+
+// cv::calibrateCamera on the same corners, fixed aspect ratio (k3 estimated).
+double OpenCvRms(const Board& board, const std::vector<View>& views, cv::Mat* K) {
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image;
+  for (const auto& v : views) {
+    object.emplace_back();
+    for (const auto& X : board.ObjectPoints()) object.back().emplace_back(X.x(), X.y(), 0.f);
+    image.emplace_back();
+    for (const auto& p : v.image_px)
+      image.back().emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  }
+  *K = cv::Mat::eye(3, 3, CV_64F);
+  cv::Mat D;
+  std::vector<cv::Mat> rvecs, tvecs;
+  return cv::calibrateCamera(object, image, cv::Size(640, 480), *K, D, rvecs, tvecs,
+                             cv::CALIB_FIX_ASPECT_RATIO);
+}
+
+// Every 12 of the 13 views: some of these subsets leave the principal point poorly
+// determined for the closed form (dropping left02, left05 or left11 once made it refuse
+// them as degenerate); the refinement from the image centre must still reach OpenCV's
+// optimum.
+TEST(Calibration, EveryTwelveOfOpenCvsThirteenViewsAgreeWithCalibrateCamera) {
+  const Board board{Pattern::kChessboard, 6, 9, 1.0};
+  const std::vector<View> all = OpenCvSampleViews(board);
+  ASSERT_GE(all.size(), 10u) << "OpenCV samples missing: install opencv-doc";
+  CalibrationOptions options;
+  options.fix_aspect_ratio = true;
+  options.estimate_k3 = true;
+  options.compute_covariance = false;
+  for (std::size_t skip = 0; skip < all.size(); ++skip) {
+    std::vector<View> views = all;
+    views.erase(views.begin() + static_cast<long>(skip));
+    cv::Mat K;
+    const double cv_rms = OpenCvRms(board, views, &K);
+    const CalibrationResult ours = Calibrate(board, views, 640, 480, options);
+    EXPECT_LE(ours.summary.rms_px, cv_rms + 0.002) << "without " << all[skip].name;
+    EXPECT_NEAR(ours.camera.fx_px, K.at<double>(0, 0), 0.005 * K.at<double>(0, 0))
+        << "without " << all[skip].name;
+  }
+}
+
+// OpenCV's sample chessboards (Debian opencv-doc), which nobody here made: our corners,
+// then our calibration and cv::calibrateCamera on the same corners with the same model
+// (fixed aspect ratio, k3), as OpenCV's own stored result for these images was made.
+TEST(Calibration, OpenCvSampleChessboardsAgreeWithCalibrateCamera) {
+  const Board board{Pattern::kChessboard, 6, 9, 1.0};
+  const std::vector<View> views = OpenCvSampleViews(board);
   ASSERT_GE(views.size(), 10u) << "OpenCV samples missing: install opencv-doc";
 
   CalibrationOptions options;
@@ -164,20 +212,9 @@ TEST(Calibration, OpenCvSampleChessboardsAgreeWithCalibrateCamera) {
   const double our_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-  std::vector<std::vector<cv::Point3f>> object;
-  std::vector<std::vector<cv::Point2f>> image;
-  for (const auto& v : views) {
-    object.emplace_back();
-    for (const auto& X : board.ObjectPoints()) object.back().emplace_back(X.x(), X.y(), 0.f);
-    image.emplace_back();
-    for (const auto& p : v.image_px)
-      image.back().emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
-  }
-  cv::Mat K = cv::Mat::eye(3, 3, CV_64F), D;
-  std::vector<cv::Mat> rvecs, tvecs;
+  cv::Mat K;
   const auto cv_start = std::chrono::steady_clock::now();
-  const double cv_rms = cv::calibrateCamera(object, image, cv::Size(640, 480), K, D, rvecs, tvecs,
-                                            cv::CALIB_FIX_ASPECT_RATIO);
+  const double cv_rms = OpenCvRms(board, views, &K);
   const double cv_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - cv_start).count();
 

@@ -33,6 +33,9 @@ class FrameInput {
     }
   }
 
+  // Frames that arrived faster than they were taken and were dropped (oldest first).
+  std::uint64_t dropped() const { return channel_ ? channel_->dropped() : 0; }
+
   // The next frame, or null when none arrives within `timeout`. A malformed Image sample
   // is passed to `on_error` and skipped.
   std::shared_ptr<const camera::Frame> Next(

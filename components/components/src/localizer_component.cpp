@@ -72,7 +72,8 @@ class LocalizerComponent final : public runtime::Component {
     s.precision(3);
     s << frames_ << " frames, " << poses_ << " poses, map version " << map_version_ << " ("
       << map_landmarks_ << " landmarks), latency p50 " << latency_ms_.Quantile(0.5) << " ms p99 "
-      << latency_ms_.Quantile(0.99) << " ms, " << bad_samples_ << " bad samples";
+      << latency_ms_.Quantile(0.99) << " ms, " << frames_in_dropped_ << " frames dropped (busy), "
+      << bad_samples_ << " bad samples";
     if (!last_error_.empty()) s << ", last error: " << last_error_;
     if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
     return s.str();
@@ -218,6 +219,10 @@ class LocalizerComponent final : public runtime::Component {
       TakeUpdates();
       const auto frame = frames_in_->Next(std::chrono::milliseconds(50),
                                           [this](const std::string& e) { Fault(e); });
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        frames_in_dropped_ = frames_in_->dropped();
+      }
       if (frame) Process(*frame);
     }
   }
@@ -282,7 +287,7 @@ class LocalizerComponent final : public runtime::Component {
   // Shared with Status().
   mutable std::mutex mutex_;
   std::atomic<std::uint64_t> frames_{0};
-  std::uint64_t poses_ = 0, bad_samples_ = 0;
+  std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0;
   std::uint32_t map_version_ = 0;
   int map_landmarks_ = 0;
   LatencyWindow latency_ms_;

@@ -108,6 +108,13 @@ std::optional<Eigen::Matrix3d> EstimateViewHomography(const std::vector<Eigen::V
 // Intrinsic matrix A from three or more homographies (eqs. 14-19); nullopt if degenerate.
 std::optional<Eigen::Matrix3d> IntrinsicsFromHomographies(
     const std::vector<Eigen::Matrix3d>& homographies, bool zero_skew);
+// The fallback when the views do not fix the principal point well (too few or too
+// similar tilts, noise): principal point at the image centre, no skew, only the focal
+// lengths from the same constraints (fx = fy when `equal_focal`). nullopt when even
+// those are not determined.
+std::optional<Eigen::Matrix3d> FocalLengthsFromHomographies(
+    const std::vector<Eigen::Matrix3d>& homographies, int width_px, int height_px,
+    bool equal_focal);
 // T_camera_board from A and H (eq. 19), rotation projected onto SO(3).
 Eigen::Isometry3d PoseFromHomography(const Eigen::Matrix3d& A, const Eigen::Matrix3d& H);
 
