@@ -3,7 +3,7 @@
 container:
   name: calibration
   domain_id: $(env ZENITH_DOMAIN_ID 0)
-  dds_config: $(dirname)/../cyclonedds-loopback.xml
+  dds_config: $(env ZENITH_DDS_CONFIG $(dirname)/../cyclonedds-loopback.xml)  # "" for Cyclone defaults
   namespace: $(env ZENITH_ROBOT robot1)
 libraries: [zenith_components]
 components:

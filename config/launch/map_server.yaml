@@ -4,7 +4,7 @@
 container:
   name: map_server
   domain_id: $(env ZENITH_DOMAIN_ID 0)
-  dds_config: $(dirname)/../cyclonedds-loopback.xml
+  dds_config: $(env ZENITH_DDS_CONFIG $(dirname)/../cyclonedds-loopback.xml)  # "" for Cyclone defaults
   namespace: fleet
 libraries: [zenith_components]
 components:

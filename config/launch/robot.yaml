@@ -6,7 +6,7 @@
 container:
   name: robot
   domain_id: $(env ZENITH_DOMAIN_ID 0)
-  dds_config: $(dirname)/../cyclonedds-loopback.xml
+  dds_config: $(env ZENITH_DDS_CONFIG $(dirname)/../cyclonedds-loopback.xml)  # "" for Cyclone defaults
   namespace: $(env ZENITH_ROBOT robot1)
 libraries: [zenith_components]
 components:

@@ -64,7 +64,7 @@ std::string Where(const std::string& source, const YAML::Node& node) {
 std::string ScalarOr(const YAML::Node& map, const char* key, const std::string& fallback,
                      const std::string& source) {
   const YAML::Node node = map[key];
-  if (!node) return fallback;
+  if (!node || node.IsNull()) return fallback;
   if (!node.IsScalar()) throw InputError(Where(source, node) + "'" + key + "' must be a value");
   return node.Scalar();
 }
