@@ -231,19 +231,13 @@ Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, const Window& windo
              : MeasureSpot<std::uint16_t>(image, c, window, iterations, recentre);
 }
 
-struct DiscMeasure {
-  double flux = 0.0;        // sum of (value - background) over the disc
-  double background = 0.0;  // the ring's median
-};
-
 // Sum of (value - background) over a disc at the pixel nearest to `c`; the background is
-// the ring's median unless given. Pixels outside the image are skipped.
+// the median of the window's ring. Pixels outside the image are skipped.
 template <typename T>
-DiscMeasure DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window,
-                     std::optional<double> background) {
+double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
   const int u0 = static_cast<int>(std::lround(c.x())), v0 = static_cast<int>(std::lround(c.y()));
-  if (!background) background = RingBackground<T>(image, u0, v0, window);
-  if (!background) return {};
+  const auto background = RingBackground<T>(image, u0, v0, window);
+  if (!background) return 0.0;
   double sum = 0.0;
   int count = 0;
   for (const auto& [du, dv] : window.disc) {
@@ -252,13 +246,12 @@ DiscMeasure DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Windo
     sum += image.ptr<T>(v)[u];
     ++count;
   }
-  return {sum - count * *background, *background};
+  return sum - count * *background;
 }
 
-DiscMeasure DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window,
-                     std::optional<double> background = std::nullopt) {
-  return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, c, window, background)
-                                : DiscFlux<std::uint16_t>(image, c, window, background);
+double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
+  return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, c, window)
+                                : DiscFlux<std::uint16_t>(image, c, window);
 }
 
 }  // namespace
@@ -331,7 +324,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         a.cell_px[k] = a.fit.dot_of_cell[k] >= 0
                            ? raw[a.fit.dot_of_cell[k]]
                            : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
-        cell_flux[k] = DiscFlux(image, a.cell_px[k], window).flux;
+        cell_flux[k] = DiscFlux(image, a.cell_px[k], window);
       }
       double ref[3] = {cell_flux[0], cell_flux[3], cell_flux[15]};
       std::sort(ref, ref + 3);
@@ -352,7 +345,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         for (int x = 0; x < 3 && !problem; ++x) {
           const Eigen::Vector2d p =
               to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
-          if (DiscFlux(image, p, between_window).flux > options_.cells.between_fraction * ref[1]) {
+          if (DiscFlux(image, p, between_window) > options_.cells.between_fraction * ref[1]) {
             problem = "light between the cells";
           }
         }
