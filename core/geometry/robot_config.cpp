@@ -42,4 +42,8 @@ Eigen::Isometry3d MakeBasePose(double x_m, double y_m, double yaw_rad, double ro
   return MakeTransform(x_m, y_m, 0.0, roll_rad, pitch_rad, yaw_rad);
 }
 
+RobotConfig LoadRobotConfigOrDefault(const std::string& path) {
+  return path.empty() ? RobotConfig{} : LoadRobotConfig(path);
+}
+
 }  // namespace zenith

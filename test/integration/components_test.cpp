@@ -29,6 +29,15 @@ bool WaitUntil(Predicate done, std::chrono::seconds timeout = std::chrono::secon
   return true;
 }
 
+// The other side of a localizer: its poses and the fleet's map topic.
+struct MapAndPoses {
+  MapAndPoses(const dds::Participant& p, const std::string& ns)
+      : poses(p, dds::RosTopicName(ns, topics::kPose), dds::QosProfile::kState),
+        maps(p, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap) {}
+  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses;
+  dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_> maps;
+};
+
 class ComponentsUnderGarbage : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { runtime::LoadComponentLibrary(ZENITH_COMPONENTS_LIBRARY, {}); }
@@ -61,10 +70,9 @@ class ComponentsUnderGarbage : public ::testing::Test {
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
   auto localizer =
       Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
-  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
-                                                    dds::QosProfile::kState);
-  dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_> maps(peer_, dds::RosTopicName("", topics::kMap),
-                                                         dds::QosProfile::kMap);
+  MapAndPoses peer(peer_, ns_);
+  auto& poses = peer.poses;
+  auto& maps = peer.maps;
   ASSERT_TRUE(WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; }));
   // Two landmarks with one ID and an unknown type.
   LandmarkMap bad;
@@ -97,10 +105,9 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
 TEST_F(ComponentsUnderGarbage, LocalizerSwitchesToANewMapBetweenFrames) {
   auto localizer =
       Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
-  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
-                                                    dds::QosProfile::kState);
-  dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_> maps(peer_, dds::RosTopicName("", topics::kMap),
-                                                         dds::QosProfile::kMap);
+  MapAndPoses peer(peer_, ns_);
+  auto& poses = peer.poses;
+  auto& maps = peer.maps;
   ASSERT_TRUE(WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; }));
   // Version 9: the whole map 0.25 m further along x, so the robot is too.
   LandmarkMap moved = LoadLandmarkMap(kMap);

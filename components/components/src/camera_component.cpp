@@ -192,8 +192,7 @@ class CameraComponent final : public runtime::Component {
     const auto calibration = p.Get<std::string>("calibration");
     sim.camera =
         calibration.empty() ? MakeIdealCamera(640, 480, 400.0) : LoadCameraInfo(calibration);
-    const auto robot = p.Get<std::string>("robot");
-    if (!robot.empty()) sim.robot = LoadRobotConfig(robot);
+    sim.robot = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
     if (p.Get<bool>("lamps")) AddLamps(&sim.scene);
     const double rate = p.Get<double>("frame_rate_hz");
     if (p.Get<std::string>("trajectory") == "loop") {

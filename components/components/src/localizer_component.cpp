@@ -118,8 +118,7 @@ class LocalizerComponent final : public runtime::Component {
     const auto& p = parameters();
     try {
       camera_ = LoadCameraInfo(p.Get<std::string>("calibration"));
-      const auto robot = p.Get<std::string>("robot");
-      robot_ = robot.empty() ? RobotConfig{} : LoadRobotConfig(robot);
+      robot_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
       const auto map = p.Get<std::string>("map");
       if (!map.empty()) UseMap(LoadLandmarkMap(map), 0);
     } catch (const InputError& e) {

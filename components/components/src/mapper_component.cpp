@@ -93,8 +93,7 @@ class MapperComponent final : public runtime::Component {
     const auto& p = parameters();
     try {
       camera_ = LoadCameraInfo(p.Get<std::string>("calibration"));
-      const auto robot = p.Get<std::string>("robot");
-      robot_ = robot.empty() ? RobotConfig{} : LoadRobotConfig(robot);
+      robot_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
     } catch (const InputError& e) {
       *why = e.what();
       return runtime::Result::kFailure;

@@ -18,7 +18,7 @@ int RunLocalize(const ParsedArgs& args) {
   const LandmarkMap map = LoadLandmarkMap(args.Get("map"));
   const CameraModel camera = LoadCameraInfo(args.Get("calib"));
   const detect::Detector detector = MakeDetector(args, map, camera);
-  const RobotConfig robot = args.Has("robot") ? LoadRobotConfig(args.Get("robot")) : RobotConfig{};
+  const RobotConfig robot = LoadRobotConfigOrDefault(args.GetOr("robot", ""));
   const localize::Localizer localizer(map, camera, robot);
   int failures = 0;
   for (const auto& path : args.positionals()) {

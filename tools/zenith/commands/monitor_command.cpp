@@ -194,12 +194,11 @@ int RunMonitor(const ParsedArgs& args) {
 
   Track track;
   std::map<std::int64_t, PlanarPose> truth_by_stamp, pose_by_stamp;  // awaiting their partner
-  const auto match = [&](std::int64_t stamp, const PlanarPose& truth, const PlanarPose& pose) {
+  const auto match = [&](const PlanarPose& truth, const PlanarPose& pose) {
     track.truth.push_back(truth);
     track.estimate.push_back(pose);
     track.error_m.push_back(std::hypot(pose.x - truth.x, pose.y - truth.y));
     track.error_yaw_rad.push_back(std::abs(WrapAngle(pose.yaw - truth.yaw)));
-    (void)stamp;
   };
   const auto start = Clock::now();
   auto last_pose = start;
@@ -228,7 +227,7 @@ int RunMonitor(const ParsedArgs& args) {
           const std::int64_t stamp = messages::FromStamp(m.header.stamp);
           const auto it = pose_by_stamp.find(stamp);
           if (it != pose_by_stamp.end()) {
-            match(stamp, FromMessage(m), it->second);
+            match(FromMessage(m), it->second);
             pose_by_stamp.erase(it);
           } else {
             truth_by_stamp[stamp] = FromMessage(m);
@@ -246,7 +245,7 @@ int RunMonitor(const ParsedArgs& args) {
           latest = FromMessage(m);
           const auto it = truth_by_stamp.find(stamp);
           if (it != truth_by_stamp.end()) {
-            match(stamp, it->second, latest);
+            match(it->second, latest);
             truth_by_stamp.erase(it);
           } else {
             pose_by_stamp[stamp] = latest;

@@ -34,7 +34,7 @@ int RunSimulate(const ParsedArgs& args) {
   scene.map = LoadLandmarkMap(args.Get("map"));
   const CameraModel camera =
       args.Has("calib") ? LoadCameraInfo(args.Get("calib")) : MakeIdealCamera(640, 480, 400.0);
-  const RobotConfig robot = args.Has("robot") ? LoadRobotConfig(args.Get("robot")) : RobotConfig{};
+  const RobotConfig robot = LoadRobotConfigOrDefault(args.GetOr("robot", ""));
   const auto tilt = ParseList("--tilt-deg", args.GetOr("tilt-deg", "0,0"), 2);
   sim::RenderOptions options;
   options.read_noise_dn = args.GetDouble("noise-dn", options.read_noise_dn);

@@ -14,6 +14,9 @@ struct RobotConfig {
 };
 
 RobotConfig LoadRobotConfig(const std::string& path);
+// The robot file at `path`, or, for an empty path, the camera at the base origin (the
+// default of components' `robot` parameters).
+RobotConfig LoadRobotConfigOrDefault(const std::string& path);
 RobotConfig ParseRobotConfig(const std::string& yaml_text, const std::string& source_name);
 std::string SerializeRobotConfig(const RobotConfig& robot);
 
