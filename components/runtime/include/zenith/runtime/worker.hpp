@@ -23,7 +23,6 @@ class Worker {
   void Start(Body body) {
     Stop();
     stop_ = false;
-    running_ = true;
     thread_ = std::thread([this, body = std::move(body)] {
       try {
         body(stop_);
@@ -31,14 +30,12 @@ class Worker {
         std::lock_guard<std::mutex> lock(mutex_);
         error_ = e.what();
       }
-      running_ = false;
     });
   }
   void Stop() {
     stop_ = true;
     if (thread_.joinable()) thread_.join();
   }
-  bool running() const { return running_; }
   // What ended the body with an exception; empty otherwise.
   std::string error() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -47,7 +44,6 @@ class Worker {
 
  private:
   std::atomic<bool> stop_{false};
-  std::atomic<bool> running_{false};
   mutable std::mutex mutex_;
   std::string error_;
   std::thread thread_;
