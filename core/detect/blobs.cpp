@@ -84,6 +84,37 @@ inline int SkipDark(const std::uint16_t* row, int u, int end, int level) {
   return u;
 }
 
+// First column >= u whose value is below level, or `end`: the end of a bright run.
+// Lamps and sunlight make long runs; SIMD steps over them 16 (8) pixels at a time.
+inline int SkipBright(const std::uint8_t* row, int u, int end, int level) {
+#if defined(__SSE2__)
+  const __m128i lv = _mm_set1_epi8(static_cast<char>(level));
+  const __m128i zero = _mm_setzero_si128();
+  for (; u + 16 <= end; u += 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+    // level -sat x is 0 exactly where x >= level.
+    const int bright = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(lv, x), zero));
+    if (bright != 0xFFFF) return u + __builtin_ctz(~bright);
+  }
+#endif
+  while (u < end && row[u] >= level) ++u;
+  return u;
+}
+
+inline int SkipBright(const std::uint16_t* row, int u, int end, int level) {
+#if defined(__SSE2__)
+  const __m128i lv = _mm_set1_epi16(static_cast<short>(level));
+  const __m128i zero = _mm_setzero_si128();
+  for (; u + 8 <= end; u += 8) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+    const int bright = _mm_movemask_epi8(_mm_cmpeq_epi16(_mm_subs_epu16(lv, x), zero));
+    if (bright != 0xFFFF) return u + __builtin_ctz(~bright) / 2;
+  }
+#endif
+  while (u < end && row[u] >= level) ++u;
+  return u;
+}
+
 // The level and background of each tile of the current tile row, or constant ones (one
 // tile as wide as any image).
 class Levels {
@@ -128,7 +159,7 @@ bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& level
     const int start = u;
     for (;;) {
       const int level = levels.Level(u), end = std::min(u_end, levels.TileEnd(u));
-      while (u < end && row[u] >= level) ++u;
+      u = SkipBright(row, u, end, level);
       if (u < end || u >= u_end) break;
     }
     if (static_cast<int>(runs.size()) >= max_runs) return false;
@@ -191,6 +222,45 @@ struct Moments {
   int u_min = 1 << 30, u_max = -1, v_min = 1 << 30, v_max = -1;
 };
 
+// Sums of w = max(value - background, 1) and w * u, and the maximum, over whole steps of
+// 16 pixels from u while they end at or before `end`; returns the first column not done.
+// Lamps and sunlight make long runs; dots' runs are shorter than a step.
+inline int RunSums16(const std::uint8_t* row, int u, int end, int background, long long& w_sum,
+                     long long& wu_sum, int& max_dn) {
+#if defined(__SSE2__)
+  if (u + 16 > end) return u;
+  const __m128i bg = _mm_set1_epi8(static_cast<char>(background)), one = _mm_set1_epi8(1);
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i index_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+  __m128i maximum = zero, w_acc = zero, wi_acc = zero;  // 64-bit sums; 32-bit sums
+  long long wu_base = 0;
+  for (; u + 16 <= end; u += 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+    maximum = _mm_max_epu8(maximum, x);
+    const __m128i w = _mm_max_epu8(_mm_subs_epu8(x, bg), one);
+    const __m128i w_sad = _mm_sad_epu8(w, zero);  // two 64-bit partial sums
+    w_acc = _mm_add_epi64(w_acc, w_sad);
+    // sum of w * (u + i) = u * sum(w) + sum(w * i), i in 0..15
+    const long long w_step = _mm_cvtsi128_si32(w_sad) + _mm_cvtsi128_si32(_mm_srli_si128(w_sad, 8));
+    wu_base += w_step * u;
+    const __m128i wi = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(w, zero), index_lo),
+                                     _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), index_hi));
+    wi_acc = _mm_add_epi32(wi_acc, wi);  // at most 255 * 120 per step: no overflow
+  }
+  alignas(16) std::int64_t w64[2];
+  alignas(16) std::int32_t wi32[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(w64), w_acc);
+  _mm_store_si128(reinterpret_cast<__m128i*>(wi32), wi_acc);
+  w_sum += w64[0] + w64[1];
+  wu_sum += wu_base + static_cast<long long>(wi32[0]) + wi32[1] + wi32[2] + wi32[3];
+  alignas(16) std::uint8_t m[16];
+  _mm_store_si128(reinterpret_cast<__m128i*>(m), maximum);
+  for (std::uint8_t value : m) max_dn = std::max<int>(max_dn, value);
+#endif
+  return u;
+}
+
 template <typename T>
 std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
                           const std::vector<int>& label, int blob_count, Levels& levels,
@@ -208,6 +278,7 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     int max_run = b.max_dn;
     for (int u = run.u0; u < run.u1;) {
       const int background = levels.Background(u), end = std::min(run.u1, levels.TileEnd(u));
+      if constexpr (sizeof(T) == 1) u = RunSums16(row, u, end, background, w_run, wu_run, max_run);
       for (; u < end; ++u) {
         const int value = row[u];
         const int w = std::max(value - background, 1);
@@ -308,14 +379,26 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
     // for 16-bit ones (a 65536-bin histogram per blob would cost more than the pixels).
     int median = 0;
     if constexpr (sizeof(T) == 1) {
-      std::array<int, 256> histogram{};
+      // Four interleaved histograms: a saturated lamp repeats one bin, and a single
+      // histogram would wait on its own last increment at every pixel.
+      std::array<int, 4 * 256> partial{};
       for (int r : runs_of_blob[i]) {
         const T* row = image.ptr<T>(runs[r].v);
-        for (int u = runs[r].u0; u < runs[r].u1; ++u) ++histogram[row[u]];
+        int u = runs[r].u0;
+        for (; u + 4 <= runs[r].u1; u += 4) {
+          ++partial[row[u]];
+          ++partial[256 + row[u + 1]];
+          ++partial[512 + row[u + 2]];
+          ++partial[768 + row[u + 3]];
+        }
+        for (; u < runs[r].u1; ++u) ++partial[row[u]];
       }
       const long long half = (blobs[i].area_px + 1) / 2;
       long long cumulative = 0;
-      while (median < 255 && (cumulative += histogram[median]) < half) ++median;
+      const auto count = [&](int value) {
+        return partial[value] + partial[256 + value] + partial[512 + value] + partial[768 + value];
+      };
+      while (median < 255 && (cumulative += count(median)) < half) ++median;
     } else {
       values.clear();
       for (int r : runs_of_blob[i]) {

@@ -72,56 +72,43 @@ struct Spot {
   double flux = 0.0;  // sum of (value - background) in the window, signed: unbiased in noise
 };
 
-// 24 pixel offsets on two circles just outside a disc of the given radius.
+// Nearest integer, halves away from zero (std::lround without the library call).
+inline int RoundToInt(double x) {
+  return x >= 0.0 ? static_cast<int>(x + 0.5) : -static_cast<int>(0.5 - x);
+}
+
+// A disc of the given radius and 24 background samples on two circles just outside it.
+// Built on the stack where it is needed: no allocation.
 constexpr int kRingSamples = 24;
-std::vector<std::pair<int, int>> RingOffsets(double radius) {
-  // Directions every 15 degrees, computed once.
-  static const std::array<std::pair<double, double>, kRingSamples> kDirections = [] {
-    std::array<std::pair<double, double>, kRingSamples> d{};
-    for (int k = 0; k < kRingSamples; ++k)
-      d[k] = {std::cos(k * M_PI / 12), std::sin(k * M_PI / 12)};
-    return d;
-  }();
-  std::vector<std::pair<int, int>> offsets;
-  for (int k = 0; k < kRingSamples; ++k) {
-    const double r = radius + (k % 2 ? 1.5 : 0.75);
-    offsets.emplace_back(static_cast<int>(std::lround(r * kDirections[k].first)),
-                         static_cast<int>(std::lround(r * kDirections[k].second)));
-  }
-  return offsets;
-}
-
-// Pixel offsets of a disc of the given radius around an integer centre.
-std::vector<std::pair<int, int>> DiscOffsets(double radius) {
-  std::vector<std::pair<int, int>> offsets;
-  const int r = static_cast<int>(std::ceil(radius));
-  for (int dv = -r; dv <= r; ++dv) {
-    for (int du = -r; du <= r; ++du) {
-      if (du * du + dv * dv <= radius * radius) offsets.emplace_back(du, dv);
-    }
-  }
-  return offsets;
-}
-
-// A disc and the ring of background samples around it.
 struct Window {
   double radius;
-  std::vector<std::pair<int, int>> disc, ring;
-  explicit Window(double r) : radius(r), disc(DiscOffsets(r)), ring(RingOffsets(r)) {}
-};
+  std::array<std::pair<int, int>, kRingSamples> ring;
+  int reach = 0;  // the largest |offset| of the ring, for the in-image test
 
-// Windows by radius, built once per frame and radius.
-class Windows {
- public:
-  const Window& Get(double radius) {
-    for (const auto& w : windows_)
-      if (w->radius == radius) return *w;
-    windows_.push_back(std::make_unique<Window>(radius));
-    return *windows_.back();
+  explicit Window(double r) : radius(r) {
+    // Directions every 15 degrees, computed once.
+    static const std::array<std::pair<double, double>, kRingSamples> kDirections = [] {
+      std::array<std::pair<double, double>, kRingSamples> d{};
+      for (int k = 0; k < kRingSamples; ++k)
+        d[k] = {std::cos(k * M_PI / 12), std::sin(k * M_PI / 12)};
+      return d;
+    }();
+    for (int k = 0; k < kRingSamples; ++k) {
+      const double rk = r + (k % 2 ? 1.5 : 0.75);
+      ring[k] = {RoundToInt(rk * kDirections[k].first), RoundToInt(rk * kDirections[k].second)};
+      reach = std::max({reach, std::abs(ring[k].first), std::abs(ring[k].second)});
+    }
   }
-
- private:
-  std::vector<std::unique_ptr<Window>> windows_;
+  // The largest |du| with du^2 + dv^2 <= radius^2 (integer offsets from the centre).
+  int HalfWidth(int dv) const {
+    const double rest = radius * radius - static_cast<double>(dv) * dv;
+    int w = static_cast<int>(std::sqrt(std::max(0.0, rest)));
+    while (static_cast<double>(w + 1) * (w + 1) + static_cast<double>(dv) * dv <= radius * radius)
+      ++w;
+    while (w > 0 && static_cast<double>(w) * w + static_cast<double>(dv) * dv > radius * radius)
+      --w;
+    return w;
+  }
 };
 
 // The median of at most kRingSamples values: the one with n / 2 smaller (ties broken by
@@ -168,12 +155,19 @@ int SmallMedian(const std::array<int, kRingSamples>& a, int n) {
 // Median of the window's ring around the pixel (u0, v0); nullopt when all of it is
 // outside the image.
 template <typename T>
-std::optional<double> RingBackground(const cv::Mat& image, int u0, int v0, const Window& window) {
+std::optional<int> RingBackground(const cv::Mat& image, int u0, int v0, const Window& window) {
   std::array<int, kRingSamples> ring{};
   int n = 0;
-  for (const auto& [du, dv] : window.ring) {
-    const int u = u0 + du, v = v0 + dv;
-    if (u >= 0 && v >= 0 && u < image.cols && v < image.rows) ring[n++] = image.ptr<T>(v)[u];
+  if (u0 >= window.reach && v0 >= window.reach && u0 + window.reach < image.cols &&
+      v0 + window.reach < image.rows) {
+    const T* centre = image.ptr<T>(v0) + u0;
+    const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(image.step1());
+    for (const auto& [du, dv] : window.ring) ring[n++] = centre[dv * step + du];
+  } else {
+    for (const auto& [du, dv] : window.ring) {
+      const int u = u0 + du, v = v0 + dv;
+      if (u >= 0 && v >= 0 && u < image.cols && v < image.rows) ring[n++] = image.ptr<T>(v)[u];
+    }
   }
   if (n == 0) return std::nullopt;
   return SmallMedian(ring, n);
@@ -182,38 +176,41 @@ std::optional<double> RingBackground(const cv::Mat& image, int u0, int v0, const
 // Background-subtracted centroid and flux in a disc window, re-centred each iteration
 // when `recentre`. The background is the median of 24 samples on a ring just outside the
 // window, which tolerates a neighbouring dot entering part of the ring. The centroid
-// weighs pixels by their positive excess only.
+// weighs pixels by their positive excess only. Pixel values and the median are whole
+// numbers, so the sums are exact integers.
 template <typename T>
 Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, int iterations,
                  bool recentre) {
   Spot spot{c, 0.0};
-  const double radius = window.radius;
+  const double radius = window.radius, r2 = radius * radius;
   for (int it = 0; it < iterations; ++it) {
-    const auto background_or = RingBackground<T>(image, static_cast<int>(std::lround(c.x())),
-                                                 static_cast<int>(std::lround(c.y())), window);
+    const auto background_or =
+        RingBackground<T>(image, RoundToInt(c.x()), RoundToInt(c.y()), window);
     if (!background_or) return spot;
-    const double background = *background_or;
-    const int u0 = std::max(0, static_cast<int>(std::floor(c.x() - radius)));
-    const int u1 = std::min(image.cols - 1, static_cast<int>(std::ceil(c.x() + radius)));
-    const int v0 = std::max(0, static_cast<int>(std::floor(c.y() - radius)));
-    const int v1 = std::min(image.rows - 1, static_cast<int>(std::ceil(c.y() + radius)));
-    const double r2_in = radius * radius;
-    double w = 0, wu = 0, wv = 0, signed_flux = 0;
+    const int background = *background_or;
+    const int v0 = std::max(0, static_cast<int>(std::ceil(c.y() - radius)));
+    const int v1 = std::min(image.rows - 1, static_cast<int>(std::floor(c.y() + radius)));
+    long long w = 0, wu = 0, wv = 0, signed_flux = 0;
     for (int v = v0; v <= v1; ++v) {
+      const double dv = v - c.y(), half = std::sqrt(std::max(0.0, r2 - dv * dv));
+      const int u0 = std::max(0, static_cast<int>(std::ceil(c.x() - half)));
+      const int u1 = std::min(image.cols - 1, static_cast<int>(std::floor(c.x() + half)));
       const T* row = image.ptr<T>(v);
-      const double dv2 = (v - c.y()) * (v - c.y());
+      long long w_row = 0, wu_row = 0;
       for (int u = u0; u <= u1; ++u) {
-        if ((u - c.x()) * (u - c.x()) + dv2 > r2_in) continue;
-        signed_flux += row[u] - background;
-        const double weight = std::max(0.0, row[u] - background);
-        w += weight;
-        wu += weight * u;
-        wv += weight * v;
+        const int excess = row[u] - background;
+        signed_flux += excess;
+        const int weight = std::max(0, excess);
+        w_row += weight;
+        wu_row += static_cast<long long>(weight) * u;
       }
+      w += w_row;
+      wu += wu_row;
+      wv += w_row * v;
     }
-    spot.flux = signed_flux;
-    if (w <= 0.0 || !recentre) return spot;
-    const Eigen::Vector2d next(wu / w, wv / w);
+    spot.flux = static_cast<double>(signed_flux);
+    if (w <= 0 || !recentre) return spot;
+    const Eigen::Vector2d next(static_cast<double>(wu) / w, static_cast<double>(wv) / w);
     const bool converged = (next - c).squaredNorm() < 1e-6;
     // A window that wanders more than its radius has lost its dot.
     if ((next - spot.center_px).norm() > radius) return spot;
@@ -235,18 +232,24 @@ Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, const Window& windo
 // the median of the window's ring. Pixels outside the image are skipped.
 template <typename T>
 double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
-  const int u0 = static_cast<int>(std::lround(c.x())), v0 = static_cast<int>(std::lround(c.y()));
+  const int u0 = RoundToInt(c.x()), v0 = RoundToInt(c.y());
   const auto background = RingBackground<T>(image, u0, v0, window);
   if (!background) return 0.0;
-  double sum = 0.0;
+  const int r = static_cast<int>(std::floor(window.radius));
+  long long sum = 0;
   int count = 0;
-  for (const auto& [du, dv] : window.disc) {
-    const int u = u0 + du, v = v0 + dv;
-    if (u < 0 || v < 0 || u >= image.cols || v >= image.rows) continue;
-    sum += image.ptr<T>(v)[u];
-    ++count;
+  for (int dv = -r; dv <= r; ++dv) {
+    const int v = v0 + dv;
+    if (v < 0 || v >= image.rows) continue;
+    const int half = window.HalfWidth(dv);
+    const int u_begin = std::max(0, u0 - half), u_end = std::min(image.cols - 1, u0 + half);
+    const T* row = image.ptr<T>(v);
+    int row_sum = 0;
+    for (int u = u_begin; u <= u_end; ++u) row_sum += row[u];
+    sum += row_sum;
+    count += std::max(0, u_end - u_begin + 1);
   }
-  return sum - count * *background;
+  return static_cast<double>(sum) - static_cast<double>(count) * *background;
 }
 
 double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
@@ -306,7 +309,6 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     bool known = false;
   };
   std::vector<Accepted> accepted;
-  Windows windows;  // disc and ring offsets by radius, built once per frame
   for (const auto& group : groups) {
     for (const ReferenceTriple& triple : FindReferenceTriples(points, group, options_.reference)) {
       Accepted a;
@@ -316,20 +318,22 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         continue;
       }
       // Every cell from the image: flux at the predicted centre against the references'.
-      const Window& window =
-          windows.Get(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
+      const Window window(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
       std::array<double, 16> cell_flux{};
-      for (int k = 0; k < kCellCount; ++k) {
+      const auto measure_cell = [&](int k) {
         const Cell c = CellOfBit(k);
         a.cell_px[k] = a.fit.dot_of_cell[k] >= 0
                            ? raw[a.fit.dot_of_cell[k]]
                            : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
         cell_flux[k] = DiscFlux(image, a.cell_px[k], window);
-      }
+      };
+      // The references first; the other cells in bit order until the first problem.
+      for (int k : {0, 3, 15}) measure_cell(k);
       double ref[3] = {cell_flux[0], cell_flux[3], cell_flux[15]};
       std::sort(ref, ref + 3);
       const char* problem = ref[1] > 0.0 ? nullptr : "no reference flux";
       for (int k = 0; k < kCellCount && !problem; ++k) {
+        if (k != 0 && k != 3 && k != 15) measure_cell(k);
         const double relative = cell_flux[k] / ref[1];
         if (relative > options_.cells.max_fraction) {
           problem = "dots of unequal brightness";
@@ -340,7 +344,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         }
       }
       // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
-      const Window& between_window = windows.Get(std::max(1.0, 0.3 * a.fit.pitch_px));
+      const Window between_window(std::max(1.0, 0.3 * a.fit.pitch_px));
       for (int y = 0; y < 3 && !problem; ++y) {
         for (int x = 0; x < 3 && !problem; ++x) {
           const Eigen::Vector2d p =
@@ -430,7 +434,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                 ? radius_cap
                 : std::max(1.5, std::min(radius_cap,
                                          0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
-        c = Measure(image, c, windows.Get(radius), options_.centroid.iterations, true).center_px;
+        c = Measure(image, c, Window(radius), options_.centroid.iterations, true).center_px;
       }
       d.dots.push_back({k, c});
       const Cell cell = CellOfBit(k);

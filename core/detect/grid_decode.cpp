@@ -49,18 +49,18 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
   // `group` here holds only the blobs bright enough to be dots of this landmark.
   const Eigen::Matrix3d H_inv = H.inverse();
   fit.dot_of_cell.fill(-1);
-  std::array<double, 16> best{};
+  std::array<double, 16> best2{};  // squared distances
   for (int g : group) {
     const Eigen::Vector2d q = ApplyHomography(H_inv, points[g]);
     if (!q.allFinite()) return GridVerdict::kDegenerate;
     const double cx = std::round(q.x()), cy = std::round(q.y());
-    const double distance = std::hypot(q.x() - cx, q.y() - cy);
+    const double distance2 = (q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy);
     const bool in_grid = cx >= 0 && cx <= 3 && cy >= 0 && cy <= 3;
-    if (in_grid && distance <= o.cell_tolerance) {
+    if (in_grid && distance2 <= o.cell_tolerance * o.cell_tolerance) {
       const int k = BitIndex({static_cast<int>(cx), static_cast<int>(cy)});
       if (fit.dot_of_cell[k] >= 0) return GridVerdict::kCellConflict;
       fit.dot_of_cell[k] = g;
-      best[k] = distance;
+      best2[k] = distance2;
       continue;
     }
     const double m = o.off_grid_margin;
@@ -74,7 +74,7 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
   for (int k = 0; k < kCellCount; ++k) {
     if (fit.dot_of_cell[k] < 0) continue;
     fit.pattern |= static_cast<std::uint16_t>(1u << k);
-    sum_sq += best[k] * best[k];
+    sum_sq += best2[k];
     ++count;
   }
   fit.rms_cells = count ? std::sqrt(sum_sq / count) : 0.0;
