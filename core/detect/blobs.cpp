@@ -263,13 +263,10 @@ inline int RunSums16(const std::uint8_t* row, int u, int end, int background, lo
 
 template <typename T>
 std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
-                          const std::vector<int>& label, int blob_count, Levels& levels,
-                          std::vector<std::vector<int>>* runs_of_blob) {
+                          const std::vector<int>& label, int blob_count, Levels& levels) {
   std::vector<Moments> m(blob_count);
-  if (runs_of_blob) runs_of_blob->assign(blob_count, {});
   for (std::size_t r = 0; r < runs.size(); ++r) {
     Moments& b = m[label[r]];
-    if (runs_of_blob) (*runs_of_blob)[label[r]].push_back(static_cast<int>(r));
     const Run& run = runs[r];
     const T* row = image.ptr<T>(run.v);
     const double v = run.v;
@@ -336,6 +333,7 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
   const double full_scale_dn = threshold.full_scale_dn;
   Levels levels(threshold);
   std::vector<Run> runs;
+  runs.reserve(1024);
   // Only active tiles hold pixels at or above the global level; inactive ones are skipped.
   std::vector<std::pair<int, int>> spans;  // column ranges of consecutive active tiles
   const int tile = threshold.tile_px;
@@ -366,8 +364,16 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
   result.runs = static_cast<int>(runs.size());
   int count = 0;
   const std::vector<int> label = LabelRuns(runs, &count);
-  std::vector<std::vector<int>> runs_of_blob;
-  std::vector<Blob> blobs = Measure<T>(image, runs, label, count, levels, &runs_of_blob);
+  std::vector<Blob> blobs = Measure<T>(image, runs, label, count, levels);
+  // Each blob's runs, contiguous in `blob_runs` from first_run[label] (a counting sort).
+  std::vector<int> first_run(count + 1, 0), blob_runs(runs.size());
+  for (int l : label) ++first_run[l + 1];
+  for (int i = 0; i < count; ++i) first_run[i + 1] += first_run[i];
+  {
+    std::vector<int> next(first_run.begin(), first_run.end() - 1);
+    for (int r = 0; r < static_cast<int>(runs.size()); ++r) blob_runs[next[label[r]]++] = r;
+  }
+
   std::vector<int> values;  // scratch: the pixels of one large blob
 
   for (int i = 0; i < count; ++i) {
@@ -382,7 +388,8 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
       // Four interleaved histograms: a saturated lamp repeats one bin, and a single
       // histogram would wait on its own last increment at every pixel.
       std::array<int, 4 * 256> partial{};
-      for (int r : runs_of_blob[i]) {
+      for (int j = first_run[i]; j < first_run[i + 1]; ++j) {
+        const int r = blob_runs[j];
         const T* row = image.ptr<T>(runs[r].v);
         int u = runs[r].u0;
         for (; u + 4 <= runs[r].u1; u += 4) {
@@ -401,7 +408,8 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
       while (median < 255 && (cumulative += count(median)) < half) ++median;
     } else {
       values.clear();
-      for (int r : runs_of_blob[i]) {
+      for (int j = first_run[i]; j < first_run[i + 1]; ++j) {
+        const int r = blob_runs[j];
         const T* row = image.ptr<T>(runs[r].v);
         values.insert(values.end(), row + runs[r].u0, row + runs[r].u1);
       }
@@ -414,12 +422,13 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
     if (inner_level > full_scale_dn) continue;  // saturated plateau (a lamp): nothing inside
     std::vector<Run> inner;
     Levels inner_levels(inner_level, median);
-    for (int r : runs_of_blob[i]) {
+    for (int j = first_run[i]; j < first_run[i + 1]; ++j) {
+      const int r = blob_runs[j];
       ScanSpan<T>(image, runs[r].v, runs[r].u0, runs[r].u1, inner_levels, options.max_runs, inner);
     }
     int inner_count = 0;
     const std::vector<int> inner_label = LabelRuns(inner, &inner_count);
-    for (Blob& b : Measure<T>(image, inner, inner_label, inner_count, inner_levels, nullptr)) {
+    for (Blob& b : Measure<T>(image, inner, inner_label, inner_count, inner_levels)) {
       b.split = true;
       result.blobs.push_back(b);
     }

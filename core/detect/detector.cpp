@@ -11,6 +11,9 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "zenith/geometry/homography.hpp"
 #include "zenith/io/error.hpp"
@@ -76,37 +79,69 @@ struct Spot {
 inline int RoundToInt(double x) {
   return x >= 0.0 ? static_cast<int>(x + 0.5) : -static_cast<int>(0.5 - x);
 }
+// std::floor and std::ceil to int, inline (the build targets x86-64 without SSE4.1's
+// rounding instructions).
+inline int FloorToInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < i);
+}
+inline int CeilToInt(double x) {
+  const int i = static_cast<int>(x);
+  return i + (x > i);
+}
 
 // A disc of the given radius and 24 background samples on two circles just outside it.
 // Built on the stack where it is needed: no allocation.
 constexpr int kRingSamples = 24;
+// The 24 unit directions of the ring samples, every 15 degrees.
+const std::array<std::pair<double, double>, kRingSamples>& RingDirections() {
+  static const std::array<std::pair<double, double>, kRingSamples> directions = [] {
+    std::array<std::pair<double, double>, kRingSamples> d{};
+    for (int k = 0; k < kRingSamples; ++k)
+      d[k] = {std::cos(k * M_PI / 12), std::sin(k * M_PI / 12)};
+    return d;
+  }();
+  return directions;
+}
+
 struct Window {
   double radius;
   std::array<std::pair<int, int>, kRingSamples> ring;
   int reach = 0;  // the largest |offset| of the ring, for the in-image test
 
   explicit Window(double r) : radius(r) {
-    // Directions every 15 degrees, computed once.
-    static const std::array<std::pair<double, double>, kRingSamples> kDirections = [] {
-      std::array<std::pair<double, double>, kRingSamples> d{};
-      for (int k = 0; k < kRingSamples; ++k)
-        d[k] = {std::cos(k * M_PI / 12), std::sin(k * M_PI / 12)};
-      return d;
-    }();
+    const auto& directions = RingDirections();
     for (int k = 0; k < kRingSamples; ++k) {
       const double rk = r + (k % 2 ? 1.5 : 0.75);
-      ring[k] = {RoundToInt(rk * kDirections[k].first), RoundToInt(rk * kDirections[k].second)};
+      ring[k] = {RoundToInt(rk * directions[k].first), RoundToInt(rk * directions[k].second)};
       reach = std::max({reach, std::abs(ring[k].first), std::abs(ring[k].second)});
     }
   }
-  // The largest |du| with du^2 + dv^2 <= radius^2 (integer offsets from the centre).
+};
+
+// A window whose disc is summed over integer offsets from its centre pixel, row by row:
+// the rows' half-widths come from a table for the usual radii.
+class DiscWindow : public Window {
+ public:
+  explicit DiscWindow(double r) : Window(r) {
+    const int rows = std::min(kTableRows, FloorToInt(r) + 1);
+    for (int dv = 0; dv < rows; ++dv) half_width_[dv] = ComputeHalfWidth(dv);
+  }
+  // The largest |du| with du^2 + dv^2 <= radius^2, for |dv| <= radius.
   int HalfWidth(int dv) const {
-    const double rest = radius * radius - static_cast<double>(dv) * dv;
-    int w = static_cast<int>(std::sqrt(std::max(0.0, rest)));
-    while (static_cast<double>(w + 1) * (w + 1) + static_cast<double>(dv) * dv <= radius * radius)
-      ++w;
-    while (w > 0 && static_cast<double>(w) * w + static_cast<double>(dv) * dv > radius * radius)
-      --w;
+    dv = std::abs(dv);
+    return dv < kTableRows ? half_width_[dv] : ComputeHalfWidth(dv);
+  }
+
+ private:
+  static constexpr int kTableRows = 64;
+  std::array<int, kTableRows> half_width_{};
+
+  int ComputeHalfWidth(int dv) const {
+    const double r2 = radius * radius, dv2 = static_cast<double>(dv) * dv;
+    int w = static_cast<int>(std::sqrt(std::max(0.0, r2 - dv2)));
+    while (static_cast<double>(w + 1) * (w + 1) + dv2 <= r2) ++w;
+    while (w > 0 && static_cast<double>(w) * w + dv2 > r2) --w;
     return w;
   }
 };
@@ -152,6 +187,67 @@ int SmallMedian(const std::array<int, kRingSamples>& a, int n) {
 #endif
 }
 
+// The median of at most kRingSamples 8-bit values: the one with n / 2 smaller. Each value
+// gets a unique 16-bit key (value * 32 + position, ties broken by position), and all the
+// keys' ranks are counted at once, 24 comparisons of three vectors; the median is the key
+// of rank n / 2. Branch-free, about twice as fast as SmallMedian.
+#if defined(__x86_64__)
+// The same with AVX2: two vectors of sixteen keys (eight of them padding).
+__attribute__((target("avx2"))) int SmallMedian8Avx2(const std::array<int, kRingSamples>& a,
+                                                     int n) {
+  alignas(32) std::int16_t keys[32];
+  for (int j = 0; j < 32; ++j) keys[j] = static_cast<std::int16_t>(j < n ? (a[j] << 5) | j : 32767);
+  const __m256i k0 = _mm256_load_si256(reinterpret_cast<const __m256i*>(keys));
+  const __m256i k1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(keys) + 1);
+  __m256i r0 = _mm256_setzero_si256(), r1 = r0;  // minus the ranks
+  for (int i = 0; i < n; ++i) {
+    const __m256i x = _mm256_set1_epi16(keys[i]);
+    r0 = _mm256_add_epi16(r0, _mm256_cmpgt_epi16(k0, x));
+    r1 = _mm256_add_epi16(r1, _mm256_cmpgt_epi16(k1, x));
+  }
+  const __m256i target = _mm256_set1_epi16(static_cast<short>(-(n / 2)));
+  // Two mask bits per 16-bit lane.
+  const std::uint64_t found =
+      static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(r0, target))) |
+      (static_cast<std::uint64_t>(
+           static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(r1, target))))
+       << 32);
+  return found ? keys[__builtin_ctzll(found) / 2] >> 5 : a[0];
+}
+#endif
+
+int SmallMedian8(const std::array<int, kRingSamples>& a, int n) {
+#if defined(__x86_64__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return SmallMedian8Avx2(a, n);
+#endif
+#if defined(__SSE2__)
+  static_assert(kRingSamples == 24, "three vectors of eight");
+  alignas(16) std::int16_t keys[kRingSamples];
+  // Padding keys are above every real one, so they never count below one.
+  for (int j = 0; j < kRingSamples; ++j)
+    keys[j] = static_cast<std::int16_t>(j < n ? (a[j] << 5) | j : 32767);
+  const __m128i* kv = reinterpret_cast<const __m128i*>(keys);
+  const __m128i k0 = _mm_load_si128(kv), k1 = _mm_load_si128(kv + 1), k2 = _mm_load_si128(kv + 2);
+  __m128i r0 = _mm_setzero_si128(), r1 = r0, r2 = r0;  // minus the ranks
+  for (int i = 0; i < n; ++i) {
+    const __m128i x = _mm_set1_epi16(keys[i]);
+    r0 = _mm_add_epi16(r0, _mm_cmpgt_epi16(k0, x));
+    r1 = _mm_add_epi16(r1, _mm_cmpgt_epi16(k1, x));
+    r2 = _mm_add_epi16(r2, _mm_cmpgt_epi16(k2, x));
+  }
+  const __m128i target = _mm_set1_epi16(static_cast<short>(-(n / 2)));
+  const int m0 =
+      _mm_movemask_epi8(_mm_packs_epi16(_mm_cmpeq_epi16(r0, target), _mm_cmpeq_epi16(r1, target)));
+  const int m2 =
+      _mm_movemask_epi8(_mm_packs_epi16(_mm_cmpeq_epi16(r2, target), _mm_setzero_si128()));
+  const unsigned found = static_cast<unsigned>(m0) | (static_cast<unsigned>(m2) << 16);
+  return found ? keys[__builtin_ctz(found)] >> 5 : a[0];
+#else
+  return SmallMedian(a, n);
+#endif
+}
+
 // Median of the window's ring around the pixel (u0, v0); nullopt when all of it is
 // outside the image.
 template <typename T>
@@ -170,6 +266,7 @@ std::optional<int> RingBackground(const cv::Mat& image, int u0, int v0, const Wi
     }
   }
   if (n == 0) return std::nullopt;
+  if constexpr (sizeof(T) == 1) return SmallMedian8(ring, n);
   return SmallMedian(ring, n);
 }
 
@@ -183,18 +280,25 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
                  bool recentre) {
   Spot spot{c, 0.0};
   const double radius = window.radius, r2 = radius * radius;
+  // The ring follows the centre's nearest pixel; where that has not changed, neither
+  // has the background.
+  int ring_u = 0, ring_v = 0, background = 0;
   for (int it = 0; it < iterations; ++it) {
-    const auto background_or =
-        RingBackground<T>(image, RoundToInt(c.x()), RoundToInt(c.y()), window);
-    if (!background_or) return spot;
-    const int background = *background_or;
-    const int v0 = std::max(0, static_cast<int>(std::ceil(c.y() - radius)));
-    const int v1 = std::min(image.rows - 1, static_cast<int>(std::floor(c.y() + radius)));
+    const int u_near = RoundToInt(c.x()), v_near = RoundToInt(c.y());
+    if (it == 0 || u_near != ring_u || v_near != ring_v) {
+      const auto background_or = RingBackground<T>(image, u_near, v_near, window);
+      if (!background_or) return spot;
+      background = *background_or;
+      ring_u = u_near;
+      ring_v = v_near;
+    }
+    const int v0 = std::max(0, CeilToInt(c.y() - radius));
+    const int v1 = std::min(image.rows - 1, FloorToInt(c.y() + radius));
     long long w = 0, wu = 0, wv = 0, signed_flux = 0;
     for (int v = v0; v <= v1; ++v) {
       const double dv = v - c.y(), half = std::sqrt(std::max(0.0, r2 - dv * dv));
-      const int u0 = std::max(0, static_cast<int>(std::ceil(c.x() - half)));
-      const int u1 = std::min(image.cols - 1, static_cast<int>(std::floor(c.x() + half)));
+      const int u0 = std::max(0, CeilToInt(c.x() - half));
+      const int u1 = std::min(image.cols - 1, FloorToInt(c.x() + half));
       const T* row = image.ptr<T>(v);
       long long w_row = 0, wu_row = 0;
       for (int u = u0; u <= u1; ++u) {
@@ -231,11 +335,11 @@ Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, const Window& windo
 // Sum of (value - background) over a disc at the pixel nearest to `c`; the background is
 // the median of the window's ring. Pixels outside the image are skipped.
 template <typename T>
-double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
+double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const DiscWindow& window) {
   const int u0 = RoundToInt(c.x()), v0 = RoundToInt(c.y());
   const auto background = RingBackground<T>(image, u0, v0, window);
   if (!background) return 0.0;
-  const int r = static_cast<int>(std::floor(window.radius));
+  const int r = FloorToInt(window.radius);
   long long sum = 0;
   int count = 0;
   for (int dv = -r; dv <= r; ++dv) {
@@ -252,7 +356,7 @@ double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& wi
   return static_cast<double>(sum) - static_cast<double>(count) * *background;
 }
 
-double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window) {
+double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const DiscWindow& window) {
   return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, c, window)
                                 : DiscFlux<std::uint16_t>(image, c, window);
 }
@@ -318,7 +422,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         continue;
       }
       // Every cell from the image: flux at the predicted centre against the references'.
-      const Window window(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
+      const DiscWindow window(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
       std::array<double, 16> cell_flux{};
       const auto measure_cell = [&](int k) {
         const Cell c = CellOfBit(k);
@@ -341,17 +445,6 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
           a.pattern |= static_cast<std::uint16_t>(1u << k);
         } else if (relative > options_.cells.absent_fraction) {
           problem = "uncertain cell";
-        }
-      }
-      // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
-      const Window between_window(std::max(1.0, 0.3 * a.fit.pitch_px));
-      for (int y = 0; y < 3 && !problem; ++y) {
-        for (int x = 0; x < 3 && !problem; ++x) {
-          const Eigen::Vector2d p =
-              to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
-          if (DiscFlux(image, p, between_window) > options_.cells.between_fraction * ref[1]) {
-            problem = "light between the cells";
-          }
         }
       }
       if (!problem && (a.pattern & kReferenceMask) != kReferenceMask)
@@ -398,6 +491,21 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
           d.type = default_type_name_;
         }
         a.known = matches == 1;
+      }
+      // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
+      const DiscWindow between_window(std::max(1.0, 0.3 * a.fit.pitch_px));
+      for (int y = 0; y < 3 && !problem; ++y) {
+        for (int x = 0; x < 3 && !problem; ++x) {
+          const Eigen::Vector2d p =
+              to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
+          if (DiscFlux(image, p, between_window) > options_.cells.between_fraction * ref[1]) {
+            problem = "light between the cells";
+          }
+        }
+      }
+      if (problem) {
+        result.rejected.push_back({raw[triple.b], problem});
+        continue;
       }
       accepted.push_back(std::move(a));
     }

@@ -103,10 +103,13 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
   if (std::abs(H.determinant()) < 1e-9) return fit;
   // Affine guess from the references, then up to two least-squares affine refinements
   // through every dot found, each followed by a fresh assignment.
+  std::array<int, kCellCount> previous{};
   for (int round = 0; round < 3; ++round) {
     fit.verdict = Assign(points, group, H, o, fit);
     if (fit.verdict != GridVerdict::kOk) return fit;
-    if (round == 2) break;
+    // The same dots as the round before give the same refinement: done.
+    if (round == 2 || (round == 1 && fit.dot_of_cell == previous)) break;
+    previous = fit.dot_of_cell;
     // Affine is enough to assign dots to cells (tilt is small); the detector fits the
     // homography once for the landmark it accepts.
     std::array<Eigen::Vector2d, kCellCount> grid, image;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #if defined(__SSE2__) || defined(__x86_64__)
@@ -34,111 +35,128 @@ bool ThresholdOptions::IsValid(std::string* why) const {
 
 namespace {
 
-// Maximum of every tile in one pass over the image, row by row (sequential reads): the
-// element-wise maximum of each 16-pixel column chunk over the tile's rows, then one
-// horizontal maximum per chunk. A tile is a whole number of chunks (tile_px % 16 == 0).
+// Marks the tiles holding a pixel at or above `level`, in one pass over the image. The
+// pass goes a tile row at a time and, within it, a block of columns at a time: the
+// block's column maxima over the tile row's rows stay in registers, and one comparison
+// with the level at the end marks the block's tiles. A tile is a whole number of 16-pixel
+// steps (tile_px % 16 == 0), so a step never straddles two tiles.
 template <typename T>
-void TileMaximaScalar(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
-                      std::vector<int>& tile_max) {
-  tile_max.assign(static_cast<std::size_t>(tiles_x) * tiles_y, 0);
-  for (int v = 0; v < image.rows; ++v) {
-    const T* row = image.ptr<T>(v);
-    int* row_max = tile_max.data() + (v / tile) * tiles_x;
-    for (int u = 0; u < image.cols; ++u) {
-      int& slot = row_max[u / tile];
-      slot = std::max<int>(slot, row[u]);
+void MarkColumns(const T* row0, std::size_t step_bytes, int rows, int u_begin, int u_end, int level,
+                 int tile, std::uint8_t* active) {
+  for (int u = u_begin; u < u_end; ++u) {
+    for (int v = 0; v < rows && !active[u / tile]; ++v) {
+      const T* row =
+          reinterpret_cast<const T*>(reinterpret_cast<const std::uint8_t*>(row0) + v * step_bytes);
+      if (row[u] >= level) active[u / tile] = 1;
     }
   }
 }
 
 #if defined(__SSE2__) || defined(__x86_64__)
-// acc[i] = max(acc[i], row[i]) for the first `n` pixels (n a multiple of the step).
-void RowMaxSse2(const std::uint8_t* row, std::uint8_t* acc, int n) {
-  for (int i = 0; i < n; i += 16) {
-    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i));
-    __m128i* slot = reinterpret_cast<__m128i*>(acc + i);
-    _mm_storeu_si128(slot, _mm_max_epu8(_mm_loadu_si128(slot), x));
+// 8-bit, 64 columns a block in four SSE2 registers, from column u. Returns the first
+// column not done.
+int MarkTiles8Sse2(const std::uint8_t* row0, std::size_t step_bytes, int rows, int u, int cols,
+                   int level, int tile, std::uint8_t* active) {
+  const __m128i lv = _mm_set1_epi8(static_cast<char>(level)), zero = _mm_setzero_si128();
+  // One bit per 16 columns: set when some column of the step reaches the level.
+  const auto bright = [&](__m128i m) {
+    return _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(lv, m), zero)) != 0;
+  };
+  for (; u + 64 <= cols; u += 64) {
+    __m128i m0 = zero, m1 = zero, m2 = zero, m3 = zero;
+    const std::uint8_t* p = row0 + u;
+    for (int v = 0; v < rows; ++v, p += step_bytes) {
+      m0 = _mm_max_epu8(m0, _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+      m1 = _mm_max_epu8(m1, _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16)));
+      m2 = _mm_max_epu8(m2, _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32)));
+      m3 = _mm_max_epu8(m3, _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48)));
+    }
+    if (bright(m0)) active[u / tile] = 1;
+    if (bright(m1)) active[(u + 16) / tile] = 1;
+    if (bright(m2)) active[(u + 32) / tile] = 1;
+    if (bright(m3)) active[(u + 48) / tile] = 1;
   }
-}
-__attribute__((target("avx2"))) void RowMaxAvx2(const std::uint8_t* row, std::uint8_t* acc, int n) {
-  for (int i = 0; i < n; i += 32) {
-    const __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + i));
-    __m256i* slot = reinterpret_cast<__m256i*>(acc + i);
-    _mm256_storeu_si256(slot, _mm256_max_epu8(_mm256_loadu_si256(slot), x));
+  for (; u + 16 <= cols; u += 16) {
+    __m128i m = zero;
+    const std::uint8_t* p = row0 + u;
+    for (int v = 0; v < rows; ++v, p += step_bytes)
+      m = _mm_max_epu8(m, _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+    if (bright(m)) active[u / tile] = 1;
   }
+  return u;
 }
 
-// 16-bit: SSE2 has no unsigned 16-bit maximum; max(a, b) = (a -sat b) + b.
-void RowMax16Sse2(const std::uint16_t* row, std::uint16_t* acc, int n) {
-  for (int i = 0; i < n; i += 8) {
-    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i));
-    __m128i* slot = reinterpret_cast<__m128i*>(acc + i);
-    const __m128i m = _mm_loadu_si128(slot);
-    _mm_storeu_si128(slot, _mm_add_epi16(_mm_subs_epu16(x, m), m));
+// The same with AVX2, 128 columns a block, for machines that have it (the build targets
+// any x86-64).
+__attribute__((target("avx2"))) int MarkTiles8Avx2(const std::uint8_t* row0, std::size_t step_bytes,
+                                                   int rows, int cols, int level, int tile,
+                                                   std::uint8_t* active) {
+  const __m256i lv = _mm256_set1_epi8(static_cast<char>(level)), zero = _mm256_setzero_si256();
+  int u = 0;
+  for (; u + 128 <= cols; u += 128) {
+    __m256i m[4] = {zero, zero, zero, zero};
+    const std::uint8_t* p = row0 + u;
+    for (int v = 0; v < rows; ++v, p += step_bytes) {
+      for (int k = 0; k < 4; ++k)
+        m[k] = _mm256_max_epu8(m[k], _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p) + k));
+    }
+    // Bits 0-15 and 16-31 of each mask: the two 16-column steps of a register.
+    for (int k = 0; k < 4; ++k) {
+      const unsigned bits = static_cast<unsigned>(
+          _mm256_movemask_epi8(_mm256_cmpeq_epi8(_mm256_subs_epu8(lv, m[k]), zero)));
+      if (bits & 0xFFFFu) active[(u + 32 * k) / tile] = 1;
+      if (bits >> 16) active[(u + 32 * k + 16) / tile] = 1;
+    }
   }
+  return u;
 }
 
-// The maxima of each column over a tile's rows, a SIMD step at a time (8-bit: 32 pixels
-// with AVX2 when the machine has it, the build targets any x86-64; else 16), then the
-// maximum of each tile's columns.
+// 16-bit, 32 columns a block. SSE2 has no unsigned 16-bit maximum, but max(a, b) =
+// (a -sat b) + b.
+int MarkTiles16Sse2(const std::uint16_t* row0, std::size_t step_bytes, int rows, int cols,
+                    int level, int tile, std::uint8_t* active) {
+  const __m128i lv = _mm_set1_epi16(static_cast<short>(level)), zero = _mm_setzero_si128();
+  const auto max16 = [](__m128i a, __m128i b) { return _mm_add_epi16(_mm_subs_epu16(a, b), b); };
+  const auto bright = [&](__m128i m) {
+    return _mm_movemask_epi8(_mm_cmpeq_epi16(_mm_subs_epu16(lv, m), zero)) != 0;
+  };
+  int u = 0;
+  for (; u + 32 <= cols; u += 32) {
+    __m128i m0 = zero, m1 = zero, m2 = zero, m3 = zero;
+    const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(row0 + u);
+    for (int v = 0; v < rows; ++v, p += step_bytes) {
+      m0 = max16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)), m0);
+      m1 = max16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16)), m1);
+      m2 = max16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 32)), m2);
+      m3 = max16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48)), m3);
+    }
+    // Steps of 16 columns: registers 0-1 and 2-3.
+    if (bright(m0) || bright(m1)) active[u / tile] = 1;
+    if (bright(m2) || bright(m3)) active[(u + 16) / tile] = 1;
+  }
+  return u;
+}
+#endif
+
 template <typename T>
-void TileMaximaSimd(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
-                    std::vector<int>& tile_max) {
-  void (*row_max_of)(const T*, T*, int);
-  int step;
-  if constexpr (sizeof(T) == 1) {
-    static const bool avx2 = __builtin_cpu_supports("avx2");
-    row_max_of = avx2 ? &RowMaxAvx2 : &RowMaxSse2;
-    step = avx2 ? 32 : 16;
-  } else {
-    row_max_of = &RowMax16Sse2;
-    step = 8;
-  }
-  tile_max.assign(static_cast<std::size_t>(tiles_x) * tiles_y, 0);
-  const int whole = image.cols / step * step;  // columns the SIMD steps cover
-  std::vector<T> acc(static_cast<std::size_t>(whole) + 32);
-  for (int ty = 0; ty < tiles_y; ++ty) {
-    const int v0 = ty * tile, v_end = std::min(image.rows, (ty + 1) * tile);
-    std::fill(acc.begin(), acc.end(), 0);
-    for (int v = v0; v < v_end; ++v) row_max_of(image.ptr<T>(v), acc.data(), whole);
-    int* row_max = tile_max.data() + ty * tiles_x;
+void MarkActiveTiles(const cv::Mat& image, int level, int tile, int tiles_x,
+                     std::vector<std::uint8_t>& active) {
+  for (int v0 = 0; v0 < image.rows; v0 += tile) {
+    const int rows = std::min(tile, image.rows - v0);
+    const T* row0 = image.ptr<T>(v0);
+    std::uint8_t* tile_row = active.data() + (v0 / tile) * tiles_x;
+    int done = 0;
+#if defined(__SSE2__) || defined(__x86_64__)
     if constexpr (sizeof(T) == 1) {
-      // One horizontal maximum per 16 columns (a tile is a whole number of them).
-      for (int u = 0; u < whole; u += 16) {
-        __m128i m = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc.data() + u));
-        m = _mm_max_epu8(m, _mm_srli_si128(m, 8));
-        m = _mm_max_epu8(m, _mm_srli_si128(m, 4));
-        m = _mm_max_epu8(m, _mm_srli_si128(m, 2));
-        m = _mm_max_epu8(m, _mm_srli_si128(m, 1));
-        int& slot = row_max[u / tile];
-        slot = std::max(slot, _mm_cvtsi128_si32(m) & 0xFF);
-      }
+      static const bool avx2 = __builtin_cpu_supports("avx2");
+      if (avx2) done = MarkTiles8Avx2(row0, image.step, rows, image.cols, level, tile, tile_row);
+      done = MarkTiles8Sse2(row0, image.step, rows, done, image.cols, level, tile, tile_row);
     } else {
-      for (int tx = 0; tx * tile < whole; ++tx) {
-        const T* begin = acc.data() + tx * tile;
-        const T* end = begin + std::min(tile, whole - tx * tile);
-        row_max[tx] = std::max<int>(row_max[tx], *std::max_element(begin, end));
-      }
+      done = MarkTiles16Sse2(row0, image.step, rows, image.cols, level, tile, tile_row);
     }
-    for (int v = v0; v < v_end; ++v) {  // columns past the last whole step
-      const T* row = image.ptr<T>(v);
-      for (int u = whole; u < image.cols; ++u) {
-        int& slot = row_max[u / tile];
-        slot = std::max<int>(slot, row[u]);
-      }
-    }
+#endif
+    MarkColumns<T>(row0, image.step, rows, done, image.cols, level, tile, tile_row);
   }
-}
-#endif
-
-template <typename T>
-void TileMaxima(const cv::Mat& image, int tile, int tiles_x, int tiles_y,
-                std::vector<int>& tile_max) {
-#if defined(__SSE2__) || defined(__x86_64__)
-  TileMaximaSimd<T>(image, tile, tiles_x, tiles_y, tile_max);
-#else
-  TileMaximaScalar<T>(image, tile, tiles_x, tiles_y, tile_max);
-#endif
 }
 
 template <typename T>
@@ -150,18 +168,27 @@ double TileMedian(const cv::Mat& image, int tx, int ty, int tile, int stride) {
   const int step = std::max(stride, tile / 8);
   for (int v = ty * tile + step / 2; v < v_end && n < 64; v += step) {
     const T* row = image.ptr<T>(v);
-    for (int u = tx * tile + step / 2; u < u_end && n < 64; u += step) {
-      // Insertion into the sorted prefix.
-      int value = row[u], i = n++;
-      while (i > 0 && samples[i - 1] > value) {
-        samples[i] = samples[i - 1];
-        --i;
-      }
-      samples[i] = value;
-    }
+    for (int u = tx * tile + step / 2; u < u_end && n < 64; u += step) samples[n++] = row[u];
   }
   if (n == 0) return image.ptr<T>(ty * tile)[tx * tile];
+  std::nth_element(samples.begin(), samples.begin() + n / 2, samples.begin() + n);
   return samples[n / 2];
+}
+
+// Indices of the non-zero flags, eight flags a step over the (mostly zero) array.
+void NonZeroIndices(const std::vector<std::uint8_t>& flags, std::vector<int>& indices) {
+  indices.clear();
+  const int n = static_cast<int>(flags.size());
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, flags.data() + i, sizeof word);
+    if (word == 0) continue;
+    for (int k = 0; k < 8; ++k)
+      if (flags[i + k]) indices.push_back(i + k);
+  }
+  for (; i < n; ++i)
+    if (flags[i]) indices.push_back(i);
 }
 
 template <typename T>
@@ -230,46 +257,39 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
       std::clamp(fixed ? options.fixed_level_dn : std::ceil(result.background_dn + contrast), 1.0,
                  result.full_scale_dn);
 
-  std::vector<int> tile_max;
-  TileMaxima<T>(image, tile, result.tiles_x, result.tiles_y, tile_max);
   result.tile_active.assign(n, 0);
+  MarkActiveTiles<T>(image, static_cast<int>(result.level_dn), tile, result.tiles_x,
+                     result.tile_active);
   result.tile_level_dn.assign(n, static_cast<int>(result.level_dn));
   result.tile_background_dn.assign(n, static_cast<float>(result.background_dn));
+  if (fixed) return result;
+  std::vector<int> active;
+  NonZeroIndices(result.tile_active, active);
   // Medians of the active tiles; an inactive tile has no pixel at the global level, so
   // the global background stands in for it in its neighbours' windows.
-  std::vector<double> median(n, result.background_dn);
-  if (!fixed) {
-    for (int i = 0; i < n; ++i) {
-      if (tile_max[i] >= result.level_dn) {
-        median[i] = TileMedian<T>(image, i % result.tiles_x, i / result.tiles_x, tile,
-                                  options.sample_stride);
+  std::vector<float> median(n, static_cast<float>(result.background_dn));
+  for (int i : active)
+    median[i] = static_cast<float>(
+        TileMedian<T>(image, i % result.tiles_x, i / result.tiles_x, tile, options.sample_stride));
+  for (int i : active) {
+    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
+    std::array<float, 9> window{};
+    int count = 0;
+    for (int y = std::max(0, ty - 1); y <= std::min(result.tiles_y - 1, ty + 1); ++y) {
+      for (int x = std::max(0, tx - 1); x <= std::min(result.tiles_x - 1, tx + 1); ++x) {
+        // Insertion into the sorted prefix (at most nine values).
+        const float value = median[y * result.tiles_x + x];
+        int k = count++;
+        for (; k > 0 && window[k - 1] > value; --k) window[k] = window[k - 1];
+        window[k] = value;
       }
     }
-  }
-  const auto tile_median = [&](int tx, int ty) { return median[ty * result.tiles_x + tx]; };
-  for (int ty = 0; ty < result.tiles_y; ++ty) {
-    for (int tx = 0; tx < result.tiles_x; ++tx) {
-      const int i = ty * result.tiles_x + tx;
-      if (tile_max[i] < result.level_dn) continue;
-      result.tile_active[i] = 1;
-      if (fixed) continue;
-      std::array<double, 9> window{};
-      int count = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = tx + dx, y = ty + dy;
-          if (x >= 0 && y >= 0 && x < result.tiles_x && y < result.tiles_y)
-            window[count++] = tile_median(x, y);
-        }
-      }
-      std::nth_element(window.begin(), window.begin() + count / 2, window.begin() + count);
-      const double background = window[count / 2];
-      result.tile_background_dn[i] = static_cast<float>(background);
-      // Never below the global level; saturated pixels are always bright, so a lamp
-      // stays one blob across tiles.
-      result.tile_level_dn[i] = static_cast<int>(std::clamp(
-          std::max(result.level_dn, std::ceil(background + contrast)), 1.0, result.full_scale_dn));
-    }
+    const double background = window[count / 2];
+    result.tile_background_dn[i] = static_cast<float>(background);
+    // Never below the global level; saturated pixels are always bright, so a lamp
+    // stays one blob across tiles.
+    result.tile_level_dn[i] = static_cast<int>(std::clamp(
+        std::max(result.level_dn, std::ceil(background + contrast)), 1.0, result.full_scale_dn));
   }
   return result;
 }
