@@ -119,25 +119,35 @@ inline int SkipBright(const std::uint16_t* row, int u, int end, int level) {
 // tile as wide as any image).
 class Levels {
  public:
-  explicit Levels(const ThresholdResult& t) : t_(&t), tile_(t.tile_px) {}
+  explicit Levels(const ThresholdResult& t) : t_(&t), tile_(t.tile_px) {
+    if ((tile_ & (tile_ - 1)) == 0) shift_ = __builtin_ctz(static_cast<unsigned>(tile_));
+  }
   Levels(int level, int background) : tile_(1 << 30), level_(level), background_(background) {}
+  // Selects the tile row holding image row v.
   void Row(int v) {
-    if (!t_) return;
-    const int offset = (v / tile_) * t_->tiles_x;
+    if (!t_ || (v >= row_begin_ && v < row_begin_ + tile_)) return;
+    const int ty = TileOf(v);
+    row_begin_ = ty * tile_;
+    const int offset = ty * t_->tiles_x;
     levels_ = t_->tile_level_dn.data() + offset;
     backgrounds_ = t_->tile_background_dn.data() + offset;
   }
-  // Column u of the current row; the values change only at tile boundaries.
-  int Level(int u) const { return t_ ? levels_[u / tile_] : level_; }
-  // Backgrounds are medians of pixel values, so whole numbers.
-  int Background(int u) const {
-    return t_ ? static_cast<int>(backgrounds_[u / tile_]) : background_;
+  // The tile column of column u (a shift for the usual power-of-two tiles; no division in
+  // the per-pixel loops, which step from tile to tile).
+  int TileOf(int u) const {
+    if (!t_) return 0;
+    return shift_ >= 0 ? u >> shift_ : u / tile_;
   }
-  int TileEnd(int u) const { return t_ ? (u / tile_ + 1) * tile_ : 1 << 30; }
+  int TileBegin(int tx) const { return tx * tile_; }
+  int Level(int tx) const { return t_ ? levels_[tx] : level_; }
+  // Backgrounds are medians of pixel values, so whole numbers.
+  int Background(int tx) const { return t_ ? static_cast<int>(backgrounds_[tx]) : background_; }
 
  private:
   const ThresholdResult* t_ = nullptr;
   int tile_;
+  int shift_ = -1;
+  int row_begin_ = -(1 << 30);
   int level_ = 0, background_ = 0;
   const int* levels_ = nullptr;
   const float* backgrounds_ = nullptr;
@@ -151,16 +161,24 @@ bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& level
               std::vector<Run>& runs) {
   levels.Row(v);
   const T* row = image.ptr<T>(v);
+  int tx = levels.TileOf(u_begin);
+  int tile_end = std::min(u_end, levels.TileBegin(tx + 1));
+  const auto next_tile = [&] {
+    ++tx;
+    tile_end = std::min(u_end, levels.TileBegin(tx + 1));
+  };
   int u = u_begin;
   while (u < u_end) {
-    const int tile_end = std::min(u_end, levels.TileEnd(u));
-    u = SkipDark(row, u, tile_end, levels.Level(u));
-    if (u >= tile_end) continue;
+    u = SkipDark(row, u, tile_end, levels.Level(tx));
+    if (u >= tile_end) {
+      if (u < u_end) next_tile();
+      continue;
+    }
     const int start = u;
     for (;;) {
-      const int level = levels.Level(u), end = std::min(u_end, levels.TileEnd(u));
-      u = SkipBright(row, u, end, level);
-      if (u < end || u >= u_end) break;
+      u = SkipBright(row, u, tile_end, levels.Level(tx));
+      if (u < tile_end || u >= u_end) break;
+      next_tile();
     }
     if (static_cast<int>(runs.size()) >= max_runs) return false;
     runs.push_back({v, start, u});
@@ -218,7 +236,8 @@ struct Moments {
   // Weights are whole numbers (pixel minus a whole background): exact integer sums.
   long long w = 0, wu = 0, wv = 0;
   int max_dn = 0;
-  double su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
+  // Sums of coordinates and their products over the pixels: exact in 64 bits.
+  long long su = 0, sv = 0, suu = 0, svv = 0, suv = 0;
   int u_min = 1 << 30, u_max = -1, v_min = 1 << 30, v_max = -1;
 };
 
@@ -269,12 +288,13 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     Moments& b = m[label[r]];
     const Run& run = runs[r];
     const T* row = image.ptr<T>(run.v);
-    const double v = run.v;
     levels.Row(run.v);
     long long w_run = 0, wu_run = 0;
     int max_run = b.max_dn;
-    for (int u = run.u0; u < run.u1;) {
-      const int background = levels.Background(u), end = std::min(run.u1, levels.TileEnd(u));
+    int tx = levels.TileOf(run.u0);
+    for (int u = run.u0; u < run.u1; ++tx) {
+      const int background = levels.Background(tx),
+                end = std::min(run.u1, levels.TileBegin(tx + 1));
       if constexpr (sizeof(T) == 1) u = RunSums16(row, u, end, background, w_run, wu_run, max_run);
       for (; u < end; ++u) {
         const int value = row[u];
@@ -289,10 +309,11 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     b.wv += w_run * run.v;
     b.max_dn = max_run;
     const long long len = run.u1 - run.u0;
-    const double first = run.u0, last = run.u1 - 1;
-    const double sum_u = (first + last) * len / 2.0;
-    const double sum_uu =
-        (last * (last + 1) * (2 * last + 1) - (first - 1) * first * (2 * first - 1)) / 6.0;
+    const long long first = run.u0, last = run.u1 - 1, v = run.v;
+    const long long sum_u = (first + last) * len / 2;  // (first + last) * len is even
+    // sum of u^2 for u in [first, last]: S(last) - S(first - 1), S(x) = x(x+1)(2x+1)/6.
+    const long long sum_uu =
+        (last * (last + 1) * (2 * last + 1) - (first - 1) * first * (2 * first - 1)) / 6;
     b.n += len;
     b.su += sum_u;
     b.sv += v * len;
@@ -312,11 +333,11 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     out.area_px = static_cast<int>(b.n);
     out.weight = static_cast<double>(b.w);
     out.centroid_px = {static_cast<double>(b.wu) / b.w, static_cast<double>(b.wv) / b.w};
-    const double mu = b.su / n, mv = b.sv / n;
+    const double mu = static_cast<double>(b.su) / n, mv = static_cast<double>(b.sv) / n;
     // Continuous-pixel variance adds 1/12 per axis so a single pixel is a unit square.
-    out.var_u = b.suu / n - mu * mu + 1.0 / 12.0;
-    out.var_v = b.svv / n - mv * mv + 1.0 / 12.0;
-    out.cov_uv = b.suv / n - mu * mv;
+    out.var_u = static_cast<double>(b.suu) / n - mu * mu + 1.0 / 12.0;
+    out.var_v = static_cast<double>(b.svv) / n - mv * mv + 1.0 / 12.0;
+    out.cov_uv = static_cast<double>(b.suv) / n - mu * mv;
     out.u_min = b.u_min;
     out.u_max = b.u_max;
     out.v_min = b.v_min;
@@ -324,6 +345,38 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     out.max_dn = b.max_dn;
   }
   return blobs;
+}
+
+// The smallest whole value m with ceil(m + contrast) > full_scale.
+int FirstValueAboveFullScale(double contrast, double full_scale) {
+  int m = std::max(0, static_cast<int>(std::floor(full_scale - contrast)));
+  while (m > 0 && std::ceil(m - 1 + contrast) > full_scale) --m;
+  while (!(std::ceil(m + contrast) > full_scale)) ++m;
+  return m;
+}
+
+// How many of row[u0, u1) are below `limit`.
+inline long long CountBelow(const std::uint8_t* row, int u0, int u1, int limit) {
+  if (limit > 255) return u1 - u0;
+  long long count = 0;
+  int u = u0;
+#if defined(__SSE2__)
+  const __m128i lv = _mm_set1_epi8(static_cast<char>(limit)), zero = _mm_setzero_si128();
+  for (; u + 16 <= u1; u += 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+    // limit -sat x is non-zero exactly where x < limit.
+    const int at_or_above = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(lv, x), zero));
+    count += 16 - __builtin_popcount(static_cast<unsigned>(at_or_above));
+  }
+#endif
+  for (; u < u1; ++u) count += row[u] < limit;
+  return count;
+}
+
+inline long long CountBelow(const std::uint16_t* row, int u0, int u1, int limit) {
+  long long count = 0;
+  for (int u = u0; u < u1; ++u) count += row[u] < limit;
+  return count;
 }
 
 template <typename T>
@@ -381,6 +434,20 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
       result.blobs.push_back(blobs[i]);
       continue;
     }
+    // The inner level is the median of the blob's own pixels plus the contrast; a median
+    // of `plateau` or more puts it above full scale, and nothing inside can be split off.
+    // That is the case of a saturated lamp, and counting the pixels below `plateau`
+    // decides it without the median.
+    const double contrast = options.split_contrast_fraction * full_scale_dn;
+    const int plateau = FirstValueAboveFullScale(contrast, full_scale_dn);
+    const long long half = (blobs[i].area_px + 1) / 2;
+    long long below_plateau = 0;
+    for (int j = first_run[i]; j < first_run[i + 1] && below_plateau < half; ++j) {
+      const Run& run = runs[blob_runs[j]];
+      below_plateau += CountBelow(image.ptr<T>(run.v), run.u0, run.u1, plateau);
+    }
+    result.blobs.push_back(blobs[i]);  // kept whole too; the size filter drops it
+    if (below_plateau < half) continue;
     // Median of the blob's own pixels: from a histogram for 8-bit images, by selection
     // for 16-bit ones (a 65536-bin histogram per blob would cost more than the pixels).
     int median = 0;
@@ -400,7 +467,6 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
         }
         for (; u < runs[r].u1; ++u) ++partial[row[u]];
       }
-      const long long half = (blobs[i].area_px + 1) / 2;
       long long cumulative = 0;
       const auto count = [&](int value) {
         return partial[value] + partial[256 + value] + partial[512 + value] + partial[768 + value];
@@ -416,10 +482,8 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
       std::nth_element(values.begin(), values.begin() + (values.size() - 1) / 2, values.end());
       median = values[(values.size() - 1) / 2];
     }
-    const int inner_level =
-        static_cast<int>(std::ceil(median + options.split_contrast_fraction * full_scale_dn));
-    result.blobs.push_back(blobs[i]);           // kept whole too; the size filter drops it
-    if (inner_level > full_scale_dn) continue;  // saturated plateau (a lamp): nothing inside
+    const int inner_level = static_cast<int>(std::ceil(median + contrast));
+    if (inner_level > full_scale_dn) continue;  // a plateau: nothing inside
     std::vector<Run> inner;
     Levels inner_levels(inner_level, median);
     for (int j = first_run[i]; j < first_run[i + 1]; ++j) {
