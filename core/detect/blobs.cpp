@@ -14,6 +14,8 @@
 #include <arm_neon.h>
 #endif
 
+#include "lanes.hpp"
+
 namespace zenith::detect {
 
 double Blob::SpreadRatio() const { return (var_u + var_v) * 2.0 * M_PI / std::max(1, area_px); }
@@ -241,43 +243,43 @@ struct Moments {
   int u_min = 1 << 30, u_max = -1, v_min = 1 << 30, v_max = -1;
 };
 
-// Sums of w = max(value - background, 1) and w * u, and the maximum, over whole steps of
-// 16 pixels from u while they end at or before `end`; returns the first column not done.
-// Lamps and sunlight make long runs; dots' runs are shorter than a step.
-inline int RunSums16(const std::uint8_t* row, int u, int end, int background, long long& w_sum,
-                     long long& wu_sum, int& max_dn) {
+// Sums of w = max(value - background, 1) and w * u, and the maximum, over row[u, end),
+// sixteen pixels a step, the last step masked; reads stay within the row's `cols` pixels.
+// Returns the first column not done (`end`, unless the row's end is near).
+inline int RunSums8(const std::uint8_t* row, int u, int end, int cols, int background,
+                    long long& w_sum, long long& wu_sum, int& max_dn) {
 #if defined(__SSE2__)
-  if (u + 16 > end) return u;
+  if (u >= end || u + 16 > cols) return u;
   const __m128i bg = _mm_set1_epi8(static_cast<char>(background)), one = _mm_set1_epi8(1);
   const __m128i zero = _mm_setzero_si128();
   const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
   const __m128i index_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
   __m128i maximum = zero, w_acc = zero, wi_acc = zero;  // 64-bit sums; 32-bit sums
   long long wu_base = 0;
-  for (; u + 16 <= end; u += 16) {
-    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+  for (; u < end && u + 16 <= cols; u += 16) {
+    const __m128i keep = FirstLanes(std::min(16, end - u));
+    const __m128i x =
+        _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u)), keep);
     maximum = _mm_max_epu8(maximum, x);
-    const __m128i w = _mm_max_epu8(_mm_subs_epu8(x, bg), one);
+    const __m128i w = _mm_and_si128(_mm_max_epu8(_mm_subs_epu8(x, bg), one), keep);
     const __m128i w_sad = _mm_sad_epu8(w, zero);  // two 64-bit partial sums
     w_acc = _mm_add_epi64(w_acc, w_sad);
     // sum of w * (u + i) = u * sum(w) + sum(w * i), i in 0..15
-    const long long w_step = _mm_cvtsi128_si32(w_sad) + _mm_cvtsi128_si32(_mm_srli_si128(w_sad, 8));
-    wu_base += w_step * u;
+    wu_base += SumOfHalves(w_sad) * u;
     const __m128i wi = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(w, zero), index_lo),
                                      _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), index_hi));
     wi_acc = _mm_add_epi32(wi_acc, wi);  // at most 255 * 120 per step: no overflow
   }
-  alignas(16) std::int64_t w64[2];
   alignas(16) std::int32_t wi32[4];
-  _mm_store_si128(reinterpret_cast<__m128i*>(w64), w_acc);
   _mm_store_si128(reinterpret_cast<__m128i*>(wi32), wi_acc);
-  w_sum += w64[0] + w64[1];
+  w_sum += SumOfHalves(w_acc);
   wu_sum += wu_base + static_cast<long long>(wi32[0]) + wi32[1] + wi32[2] + wi32[3];
-  alignas(16) std::uint8_t m[16];
-  _mm_store_si128(reinterpret_cast<__m128i*>(m), maximum);
-  for (std::uint8_t value : m) max_dn = std::max<int>(max_dn, value);
-#endif
+  max_dn = std::max(max_dn, MaxByte(maximum));
+  return std::min(u, end);
+#else
+  (void)row, (void)end, (void)cols, (void)background, (void)w_sum, (void)wu_sum, (void)max_dn;
   return u;
+#endif
 }
 
 template <typename T>
@@ -295,7 +297,8 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     for (int u = run.u0; u < run.u1; ++tx) {
       const int background = levels.Background(tx),
                 end = std::min(run.u1, levels.TileBegin(tx + 1));
-      if constexpr (sizeof(T) == 1) u = RunSums16(row, u, end, background, w_run, wu_run, max_run);
+      if constexpr (sizeof(T) == 1)
+        u = RunSums8(row, u, end, image.cols, background, w_run, wu_run, max_run);
       for (; u < end; ++u) {
         const int value = row[u];
         const int w = std::max(value - background, 1);
@@ -362,11 +365,12 @@ inline long long CountBelow(const std::uint8_t* row, int u0, int u1, int limit) 
   int u = u0;
 #if defined(__SSE2__)
   const __m128i lv = _mm_set1_epi8(static_cast<char>(limit)), zero = _mm_setzero_si128();
+  const __m128i one = _mm_set1_epi8(1);
   for (; u + 16 <= u1; u += 16) {
     const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
-    // limit -sat x is non-zero exactly where x < limit.
-    const int at_or_above = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(lv, x), zero));
-    count += 16 - __builtin_popcount(static_cast<unsigned>(at_or_above));
+    // limit -sat x is non-zero exactly where x < limit; one per such lane, summed.
+    const __m128i below = _mm_min_epu8(_mm_subs_epu8(lv, x), one);
+    count += SumOfHalves(_mm_sad_epu8(below, zero));
   }
 #endif
   for (; u < u1; ++u) count += row[u] < limit;

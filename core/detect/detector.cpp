@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <memory>
 #include <optional>
 
 #if defined(__SSE2__)
@@ -17,6 +16,8 @@
 
 #include "zenith/geometry/homography.hpp"
 #include "zenith/io/error.hpp"
+
+#include "lanes.hpp"
 
 namespace zenith::detect {
 
@@ -332,6 +333,24 @@ Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, const Window& windo
              : MeasureSpot<std::uint16_t>(image, c, window, iterations, recentre);
 }
 
+// Adds row[u, end) to `sum` sixteen bytes a step, the last step masked; reads stay
+// within the row's `cols` bytes. Returns the first column not added.
+inline int SumBytes(const std::uint8_t* row, int u, int end, int cols, int& sum) {
+#if defined(__SSE2__)
+  const __m128i zero = _mm_setzero_si128();
+  __m128i total = zero;
+  for (; u < end && u + 16 <= cols; u += 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+    total = _mm_add_epi64(total, _mm_sad_epu8(_mm_and_si128(x, FirstLanes(end - u)), zero));
+  }
+  sum += static_cast<int>(SumOfHalves(total));
+  return std::min(u, end);
+#else
+  (void)row, (void)end, (void)cols, (void)sum;
+  return u;
+#endif
+}
+
 // Sum of (value - background) over a disc at the pixel nearest to `c`; the background is
 // the median of the window's ring. Pixels outside the image are skipped.
 template <typename T>
@@ -349,7 +368,9 @@ double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const DiscWindow
     const int u_begin = std::max(0, u0 - half), u_end = std::min(image.cols - 1, u0 + half);
     const T* row = image.ptr<T>(v);
     int row_sum = 0;
-    for (int u = u_begin; u <= u_end; ++u) row_sum += row[u];
+    int u = u_begin;
+    if constexpr (sizeof(T) == 1) u = SumBytes(row, u, u_end + 1, image.cols, row_sum);
+    for (; u <= u_end; ++u) row_sum += row[u];
     sum += row_sum;
     count += std::max(0, u_end - u_begin + 1);
   }
