@@ -302,7 +302,17 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
       const int u1 = std::min(image.cols - 1, FloorToInt(c.x() + half));
       const T* row = image.ptr<T>(v);
       long long w_row = 0, wu_row = 0;
-      for (int u = u0; u <= u1; ++u) {
+      int u = u0;
+#if defined(__SSE2__)
+      if constexpr (sizeof(T) == 1) {
+        ExcessSums sums;
+        u = AddExcess(row, u, u1 + 1, image.cols, background, sums);
+        signed_flux += sums.values - static_cast<long long>(u - u0) * background;
+        w_row = sums.w;
+        wu_row = sums.wu;
+      }
+#endif
+      for (; u <= u1; ++u) {
         const int excess = row[u] - background;
         signed_flux += excess;
         const int weight = std::max(0, excess);

@@ -43,16 +43,18 @@ const char* ToString(GridVerdict verdict) {
 
 namespace {
 
-// Assigns group points to cells through H (grid -> image). Returns the verdict.
+// Assigns group points to cells through the affine H (grid -> image). Returns the verdict.
 GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
                    const Eigen::Matrix3d& H, const GridOptions& o, GridFit& fit) {
   // `group` here holds only the blobs bright enough to be dots of this landmark.
-  const Eigen::Matrix3d H_inv = H.inverse();
+  // H is affine (last row 0, 0, 1), and so is its inverse: q = A^-1 (p - t).
+  const Eigen::Matrix2d A_inv = H.topLeftCorner<2, 2>().inverse();
+  if (!A_inv.allFinite()) return GridVerdict::kDegenerate;
+  const Eigen::Vector2d t = H.topRightCorner<2, 1>();
   fit.dot_of_cell.fill(-1);
   std::array<double, 16> best2{};  // squared distances
   for (int g : group) {
-    const Eigen::Vector2d q = ApplyHomography(H_inv, points[g]);
-    if (!q.allFinite()) return GridVerdict::kDegenerate;
+    const Eigen::Vector2d q = A_inv * (points[g] - t);
     const double cx = std::round(q.x()), cy = std::round(q.y());
     const double distance2 = (q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy);
     const bool in_grid = cx >= 0 && cx <= 3 && cy >= 0 && cy <= 3;

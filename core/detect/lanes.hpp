@@ -32,5 +32,33 @@ inline long long SumOfHalves(__m128i sums) {
   return halves[0] + halves[1];
 }
 
+// Sums over row[u, end) of the values, of w = max(value - background, 0) and of w * u,
+// sixteen pixels a step, the last step masked; reads stay within the row's `cols` pixels.
+struct ExcessSums {
+  long long values = 0, w = 0, wu = 0;
+};
+// Returns the first column not added (`end`, unless the row's end is near).
+inline int AddExcess(const std::uint8_t* row, int u, int end, int cols, int background,
+                     ExcessSums& sums) {
+  const __m128i bg = _mm_set1_epi8(static_cast<char>(background)), zero = _mm_setzero_si128();
+  const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m128i index_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+  for (; u < end && u + 16 <= cols; u += 16) {
+    // Masked lanes are 0, and so is their excess.
+    const __m128i x = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u)),
+                                    FirstLanes(end - u < 16 ? end - u : 16));
+    const __m128i w = _mm_subs_epu8(x, bg);
+    sums.values += SumOfHalves(_mm_sad_epu8(x, zero));
+    const long long w_step = SumOfHalves(_mm_sad_epu8(w, zero));
+    sums.w += w_step;
+    const __m128i wi = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(w, zero), index_lo),
+                                     _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), index_hi));
+    alignas(16) std::int32_t wi32[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(wi32), wi);
+    sums.wu += w_step * u + wi32[0] + wi32[1] + wi32[2] + wi32[3];
+  }
+  return u < end ? u : end;
+}
+
 }  // namespace zenith::detect
 #endif
