@@ -22,7 +22,8 @@ build: setup
 	cmake --build --preset $(PRESET)
 
 bench: build
-	$(BUILD_DIR)/test/zenith_bench --benchmark_min_time=0.5
+	$(BUILD_DIR)/test/zenith_bench --benchmark_min_time=0.2 --benchmark_repetitions=5 \
+	  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 	$(BUILD_DIR)/test/zenith_dds_bench --seconds 10
 	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
 

@@ -271,22 +271,135 @@ std::optional<int> RingBackground(const cv::Mat& image, int u0, int v0, const Wi
   return SmallMedian(ring, n);
 }
 
+// A selection network for the median of 24 values (the one with 12 smaller): Batcher's
+// odd-even merge sort on 32 wires, wires 24-31 held at the maximum (their comparators are
+// no-ops, or swaps that renaming removes), pruned to the comparators the median depends
+// on. Each comparator puts the smaller value in `low` and the larger in `high`.
+struct Comparator {
+  std::uint8_t low, high;
+};
+struct MedianNetwork {
+  std::vector<Comparator> comparators;
+  int median = 0;  // the register holding the median at the end
+};
+
+const MedianNetwork& MedianOf24Network() {
+  static const MedianNetwork network = [] {
+    constexpr int kWires = 32;
+    std::vector<std::pair<int, int>> batcher;
+    for (int p = 1; p < kWires; p <<= 1) {
+      for (int k = p; k >= 1; k >>= 1) {
+        for (int j = k % p; j + k < kWires; j += 2 * k) {
+          for (int i = 0; i < std::min(k, kWires - j - k); ++i) {
+            if ((i + j) / (2 * p) == (i + j + k) / (2 * p)) batcher.emplace_back(i + j, i + j + k);
+          }
+        }
+      }
+    }
+    std::array<int, kWires> reg{};  // the register each wire's value is in
+    std::array<bool, kWires> at_max{};
+    for (int w = 0; w < kWires; ++w) {
+      reg[w] = w;
+      at_max[w] = w >= kRingSamples;
+    }
+    std::vector<Comparator> forward;
+    for (const auto& [a, b] : batcher) {
+      if (at_max[b]) continue;  // min(x, max) = x stays at a, the max at b
+      if (at_max[a]) {          // the values trade places: rename
+        std::swap(reg[a], reg[b]);
+        std::swap(at_max[a], at_max[b]);
+        continue;
+      }
+      forward.push_back({static_cast<std::uint8_t>(reg[a]), static_cast<std::uint8_t>(reg[b])});
+    }
+    MedianNetwork result;
+    result.median = reg[kRingSamples / 2];
+    std::array<bool, kWires> needed{};
+    needed[result.median] = true;
+    for (auto it = forward.rbegin(); it != forward.rend(); ++it) {
+      if (!needed[it->low] && !needed[it->high]) continue;
+      needed[it->low] = needed[it->high] = true;
+      result.comparators.push_back(*it);
+    }
+    std::reverse(result.comparators.begin(), result.comparators.end());
+    return result;
+  }();
+  return network;
+}
+
+// Ring medians of `count` centres: background[i] for the ring of windows[i] around
+// (u[i], v[i]), nullopt when the ring is wholly outside the image. In 8-bit images the
+// rings inside the image go sixteen at a time through the median network, a byte lane
+// per ring; the others (and 16-bit images) through RingBackground.
+template <typename T>
+void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Window* const* windows,
+                     int count, std::optional<int>* background) {
+  int lane_of[16];
+  for (int first = 0; first < count; first += 16) {
+    const int end = std::min(count, first + 16);
+    int lanes = 0;
+    for (int i = first; i < end; ++i) {
+      const Window& w = *windows[i];
+      const bool inside = u[i] >= w.reach && v[i] >= w.reach && u[i] + w.reach < image.cols &&
+                          v[i] + w.reach < image.rows;
+      if (sizeof(T) == 1 && inside) {
+        lane_of[lanes++] = i;
+      } else {
+        background[i] = RingBackground<T>(image, u[i], v[i], w);
+      }
+    }
+#if defined(__SSE2__)
+    if constexpr (sizeof(T) == 1) {
+      if (lanes == 0) continue;
+      alignas(16) std::uint8_t samples[kRingSamples][16] = {};
+      const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(image.step);
+      for (int lane = 0; lane < lanes; ++lane) {
+        const int i = lane_of[lane];
+        const std::uint8_t* centre = image.ptr<std::uint8_t>(v[i]) + u[i];
+        for (int k = 0; k < kRingSamples; ++k) {
+          const auto& [du, dv] = windows[i]->ring[k];
+          samples[k][lane] = centre[dv * step + du];
+        }
+      }
+      __m128i r[kRingSamples];
+      for (int k = 0; k < kRingSamples; ++k)
+        r[k] = _mm_load_si128(reinterpret_cast<const __m128i*>(samples[k]));
+      const MedianNetwork& network = MedianOf24Network();
+      for (const Comparator& c : network.comparators) {
+        const __m128i low = _mm_min_epu8(r[c.low], r[c.high]);
+        r[c.high] = _mm_max_epu8(r[c.low], r[c.high]);
+        r[c.low] = low;
+      }
+      alignas(16) std::uint8_t medians[16];
+      _mm_store_si128(reinterpret_cast<__m128i*>(medians), r[network.median]);
+      for (int lane = 0; lane < lanes; ++lane) background[lane_of[lane]] = medians[lane];
+    }
+#else
+    for (int lane = 0; lane < lanes; ++lane)
+      background[lane_of[lane]] =
+          RingBackground<T>(image, u[lane_of[lane]], v[lane_of[lane]], *windows[lane_of[lane]]);
+#endif
+  }
+}
+
 // Background-subtracted centroid and flux in a disc window, re-centred each iteration
 // when `recentre`. The background is the median of 24 samples on a ring just outside the
 // window, which tolerates a neighbouring dot entering part of the ring. The centroid
 // weighs pixels by their positive excess only. Pixel values and the median are whole
 // numbers, so the sums are exact integers.
+// `start_background` is the ring median at the pixel nearest to `c` (RingBackgrounds).
 template <typename T>
 Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, int iterations,
-                 bool recentre) {
+                 bool recentre, std::optional<int> start_background) {
   Spot spot{c, 0.0};
   const double radius = window.radius, r2 = radius * radius;
   // The ring follows the centre's nearest pixel; where that has not changed, neither
   // has the background.
-  int ring_u = 0, ring_v = 0, background = 0;
+  if (!start_background) return spot;
+  int ring_u = RoundToInt(c.x()), ring_v = RoundToInt(c.y()), background = *start_background;
   for (int it = 0; it < iterations; ++it) {
     const int u_near = RoundToInt(c.x()), v_near = RoundToInt(c.y());
-    if (it == 0 || u_near != ring_u || v_near != ring_v) {
+    if (u_near != ring_u || v_near != ring_v) {
       const auto background_or = RingBackground<T>(image, u_near, v_near, window);
       if (!background_or) return spot;
       background = *background_or;
@@ -337,10 +450,19 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
 }
 
 Spot Measure(const cv::Mat& image, const Eigen::Vector2d& c, const Window& window, int iterations,
-             bool recentre) {
+             bool recentre, std::optional<int> start_background) {
   return image.depth() == CV_8U
-             ? MeasureSpot<std::uint8_t>(image, c, window, iterations, recentre)
-             : MeasureSpot<std::uint16_t>(image, c, window, iterations, recentre);
+             ? MeasureSpot<std::uint8_t>(image, c, window, iterations, recentre, start_background)
+             : MeasureSpot<std::uint16_t>(image, c, window, iterations, recentre, start_background);
+}
+
+void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Window* const* windows,
+                     int count, std::optional<int>* background) {
+  if (image.depth() == CV_8U) {
+    RingBackgrounds<std::uint8_t>(image, u, v, windows, count, background);
+  } else {
+    RingBackgrounds<std::uint16_t>(image, u, v, windows, count, background);
+  }
 }
 
 // Adds row[u, end) to `sum` sixteen bytes a step, the last step masked; reads stay
@@ -361,13 +483,10 @@ inline int SumBytes(const std::uint8_t* row, int u, int end, int cols, int& sum)
 #endif
 }
 
-// Sum of (value - background) over a disc at the pixel nearest to `c`; the background is
-// the median of the window's ring. Pixels outside the image are skipped.
+// Sum of (value - background) over the window's disc around the pixel (u0, v0); pixels
+// outside the image are skipped.
 template <typename T>
-double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const DiscWindow& window) {
-  const int u0 = RoundToInt(c.x()), v0 = RoundToInt(c.y());
-  const auto background = RingBackground<T>(image, u0, v0, window);
-  if (!background) return 0.0;
+double DiscFlux(const cv::Mat& image, int u0, int v0, const DiscWindow& window, int background) {
   const int r = FloorToInt(window.radius);
   long long sum = 0;
   int count = 0;
@@ -384,12 +503,35 @@ double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const DiscWindow
     sum += row_sum;
     count += std::max(0, u_end - u_begin + 1);
   }
-  return static_cast<double>(sum) - static_cast<double>(count) * *background;
+  return static_cast<double>(sum) - static_cast<double>(count) * background;
 }
 
-double DiscFlux(const cv::Mat& image, const Eigen::Vector2d& c, const DiscWindow& window) {
-  return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, c, window)
-                                : DiscFlux<std::uint16_t>(image, c, window);
+double DiscFlux(const cv::Mat& image, int u0, int v0, const DiscWindow& window, int background) {
+  return image.depth() == CV_8U ? DiscFlux<std::uint8_t>(image, u0, v0, window, background)
+                                : DiscFlux<std::uint16_t>(image, u0, v0, window, background);
+}
+
+// Background-subtracted fluxes of `count` discs at the pixels nearest to `centres`, all
+// with one window: flux[i] = 0 where the ring is wholly outside the image. Fluxes are
+// measured in order, up to and including the first for which `stop(i, flux)` is true;
+// returns how many were measured.
+template <typename Stop>
+int DiscFluxes(const cv::Mat& image, const Eigen::Vector2d* centres, int count,
+               const DiscWindow& window, double* flux, Stop stop) {
+  std::array<int, 16> u{}, v{};
+  std::array<const Window*, 16> windows{};
+  std::array<std::optional<int>, 16> background;
+  for (int i = 0; i < count; ++i) {
+    u[i] = RoundToInt(centres[i].x());
+    v[i] = RoundToInt(centres[i].y());
+    windows[i] = &window;
+  }
+  RingBackgrounds(image, u.data(), v.data(), windows.data(), count, background.data());
+  for (int i = 0; i < count; ++i) {
+    flux[i] = background[i] ? DiscFlux(image, u[i], v[i], window, *background[i]) : 0.0;
+    if (stop(i, flux[i])) return i + 1;
+  }
+  return count;
 }
 
 }  // namespace
@@ -455,12 +597,26 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       // Every cell from the image: flux at the predicted centre against the references'.
       const DiscWindow window(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
       std::array<double, 16> cell_flux{};
-      const auto measure_cell = [&](int k) {
+      std::array<int, 16> cell_u{}, cell_v{};  // the pixels nearest to the cell centres
+      for (int k = 0; k < kCellCount; ++k) {
         const Cell c = CellOfBit(k);
         a.cell_px[k] = a.fit.dot_of_cell[k] >= 0
                            ? raw[a.fit.dot_of_cell[k]]
                            : to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(c.x, c.y)));
-        cell_flux[k] = DiscFlux(image, a.cell_px[k], window);
+        cell_u[k] = RoundToInt(a.cell_px[k].x());
+        cell_v[k] = RoundToInt(a.cell_px[k].y());
+      }
+      std::array<std::optional<int>, 16> cell_background;
+      {
+        std::array<const Window*, 16> windows;
+        windows.fill(&window);
+        RingBackgrounds(image, cell_u.data(), cell_v.data(), windows.data(), kCellCount,
+                        cell_background.data());
+      }
+      const auto measure_cell = [&](int k) {
+        cell_flux[k] = cell_background[k]
+                           ? DiscFlux(image, cell_u[k], cell_v[k], window, *cell_background[k])
+                           : 0.0;
       };
       // The references first; the other cells in bit order until the first problem.
       for (int k : {0, 3, 15}) measure_cell(k);
@@ -525,15 +681,18 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       }
       // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
       const DiscWindow between_window(std::max(1.0, 0.3 * a.fit.pitch_px));
-      for (int y = 0; y < 3 && !problem; ++y) {
-        for (int x = 0; x < 3 && !problem; ++x) {
-          const Eigen::Vector2d p =
-              to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(x + 0.5, y + 0.5)));
-          if (DiscFlux(image, p, between_window) > options_.cells.between_fraction * ref[1]) {
-            problem = "light between the cells";
-          }
-        }
+      std::array<Eigen::Vector2d, 9> between;
+      for (int i = 0; i < 9; ++i) {
+        between[i] =
+            to_raw(ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(i % 3 + 0.5, i / 3 + 0.5)));
       }
+      std::array<double, 9> between_flux{};
+      const double between_limit = options_.cells.between_fraction * ref[1];
+      DiscFluxes(image, between.data(), 9, between_window, between_flux.data(),
+                 [&](int, double flux) {
+                   if (flux > between_limit) problem = "light between the cells";
+                   return problem != nullptr;
+                 });
       if (problem) {
         result.rejected.push_back({raw[triple.b], problem});
         continue;
@@ -563,17 +722,36 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     std::vector<Eigen::Vector2d> grid, fitted;
     const double radius_cap =
         std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
+    // The dots to re-measure, with their windows; their first backgrounds all at once.
+    std::array<int, 16> refined{}, start_u{}, start_v{};
+    std::array<std::optional<Window>, 16> refine_window;
+    std::array<const Window*, 16> refine_windows{};
+    int refine_count = 0;
     for (int k = 0; k < kCellCount; ++k) {
-      if (!(a.pattern & (1u << k))) continue;
       const int g = a.fit.dot_of_cell[k];
-      Eigen::Vector2d c = a.cell_px[k];
-      if (options_.centroid.refine || g < 0) {
-        const double radius =
-            g < 0
-                ? radius_cap
+      if (!(a.pattern & (1u << k)) || !(options_.centroid.refine || g < 0)) continue;
+      const double radius =
+          g < 0 ? radius_cap
                 : std::max(1.5, std::min(radius_cap,
                                          0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
-        c = Measure(image, c, Window(radius), options_.centroid.iterations, true).center_px;
+      const int i = refine_count++;
+      refined[i] = k;
+      refine_window[i].emplace(radius);
+      refine_windows[i] = &*refine_window[i];
+      start_u[i] = RoundToInt(a.cell_px[k].x());
+      start_v[i] = RoundToInt(a.cell_px[k].y());
+    }
+    std::array<std::optional<int>, 16> start_background;
+    RingBackgrounds(image, start_u.data(), start_v.data(), refine_windows.data(), refine_count,
+                    start_background.data());
+    for (int k = 0, i = 0; k < kCellCount; ++k) {
+      if (!(a.pattern & (1u << k))) continue;
+      Eigen::Vector2d c = a.cell_px[k];
+      if (i < refine_count && refined[i] == k) {
+        c = Measure(image, c, *refine_windows[i], options_.centroid.iterations, true,
+                    start_background[i])
+                .center_px;
+        ++i;
       }
       d.dots.push_back({k, c});
       const Cell cell = CellOfBit(k);
