@@ -10,9 +10,6 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-#if defined(__x86_64__)
-#include <immintrin.h>
-#endif
 
 #include "zenith/geometry/homography.hpp"
 #include "zenith/io/error.hpp"
@@ -188,67 +185,6 @@ int SmallMedian(const std::array<int, kRingSamples>& a, int n) {
 #endif
 }
 
-// The median of at most kRingSamples 8-bit values: the one with n / 2 smaller. Each value
-// gets a unique 16-bit key (value * 32 + position, ties broken by position), and all the
-// keys' ranks are counted at once, 24 comparisons of three vectors; the median is the key
-// of rank n / 2. Branch-free, about twice as fast as SmallMedian.
-#if defined(__x86_64__)
-// The same with AVX2: two vectors of sixteen keys (eight of them padding).
-__attribute__((target("avx2"))) int SmallMedian8Avx2(const std::array<int, kRingSamples>& a,
-                                                     int n) {
-  alignas(32) std::int16_t keys[32];
-  for (int j = 0; j < 32; ++j) keys[j] = static_cast<std::int16_t>(j < n ? (a[j] << 5) | j : 32767);
-  const __m256i k0 = _mm256_load_si256(reinterpret_cast<const __m256i*>(keys));
-  const __m256i k1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(keys) + 1);
-  __m256i r0 = _mm256_setzero_si256(), r1 = r0;  // minus the ranks
-  for (int i = 0; i < n; ++i) {
-    const __m256i x = _mm256_set1_epi16(keys[i]);
-    r0 = _mm256_add_epi16(r0, _mm256_cmpgt_epi16(k0, x));
-    r1 = _mm256_add_epi16(r1, _mm256_cmpgt_epi16(k1, x));
-  }
-  const __m256i target = _mm256_set1_epi16(static_cast<short>(-(n / 2)));
-  // Two mask bits per 16-bit lane.
-  const std::uint64_t found =
-      static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(r0, target))) |
-      (static_cast<std::uint64_t>(
-           static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(r1, target))))
-       << 32);
-  return found ? keys[__builtin_ctzll(found) / 2] >> 5 : a[0];
-}
-#endif
-
-int SmallMedian8(const std::array<int, kRingSamples>& a, int n) {
-#if defined(__x86_64__)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return SmallMedian8Avx2(a, n);
-#endif
-#if defined(__SSE2__)
-  static_assert(kRingSamples == 24, "three vectors of eight");
-  alignas(16) std::int16_t keys[kRingSamples];
-  // Padding keys are above every real one, so they never count below one.
-  for (int j = 0; j < kRingSamples; ++j)
-    keys[j] = static_cast<std::int16_t>(j < n ? (a[j] << 5) | j : 32767);
-  const __m128i* kv = reinterpret_cast<const __m128i*>(keys);
-  const __m128i k0 = _mm_load_si128(kv), k1 = _mm_load_si128(kv + 1), k2 = _mm_load_si128(kv + 2);
-  __m128i r0 = _mm_setzero_si128(), r1 = r0, r2 = r0;  // minus the ranks
-  for (int i = 0; i < n; ++i) {
-    const __m128i x = _mm_set1_epi16(keys[i]);
-    r0 = _mm_add_epi16(r0, _mm_cmpgt_epi16(k0, x));
-    r1 = _mm_add_epi16(r1, _mm_cmpgt_epi16(k1, x));
-    r2 = _mm_add_epi16(r2, _mm_cmpgt_epi16(k2, x));
-  }
-  const __m128i target = _mm_set1_epi16(static_cast<short>(-(n / 2)));
-  const int m0 =
-      _mm_movemask_epi8(_mm_packs_epi16(_mm_cmpeq_epi16(r0, target), _mm_cmpeq_epi16(r1, target)));
-  const int m2 =
-      _mm_movemask_epi8(_mm_packs_epi16(_mm_cmpeq_epi16(r2, target), _mm_setzero_si128()));
-  const unsigned found = static_cast<unsigned>(m0) | (static_cast<unsigned>(m2) << 16);
-  return found ? keys[__builtin_ctz(found)] >> 5 : a[0];
-#else
-  return SmallMedian(a, n);
-#endif
-}
-
 // Median of the window's ring around the pixel (u0, v0); nullopt when all of it is
 // outside the image.
 template <typename T>
@@ -267,7 +203,6 @@ std::optional<int> RingBackground(const cv::Mat& image, int u0, int v0, const Wi
     }
   }
   if (n == 0) return std::nullopt;
-  if constexpr (sizeof(T) == 1) return SmallMedian8(ring, n);
   return SmallMedian(ring, n);
 }
 
