@@ -270,10 +270,8 @@ inline int RunSums8(const std::uint8_t* row, int u, int end, int cols, int backg
                                      _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), index_hi));
     wi_acc = _mm_add_epi32(wi_acc, wi);  // at most 255 * 120 per step: no overflow
   }
-  alignas(16) std::int32_t wi32[4];
-  _mm_store_si128(reinterpret_cast<__m128i*>(wi32), wi_acc);
   w_sum += SumOfHalves(w_acc);
-  wu_sum += wu_base + static_cast<long long>(wi32[0]) + wi32[1] + wi32[2] + wi32[3];
+  wu_sum += wu_base + SumOfQuarters(wi_acc);
   max_dn = std::max(max_dn, MaxByte(maximum));
   return std::min(u, end);
 #else

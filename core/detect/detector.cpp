@@ -73,10 +73,9 @@ struct Spot {
   double flux = 0.0;  // sum of (value - background) in the window, signed: unbiased in noise
 };
 
-// Nearest integer, halves away from zero (std::lround without the library call).
-inline int RoundToInt(double x) {
-  return x >= 0.0 ? static_cast<int>(x + 0.5) : -static_cast<int>(0.5 - x);
-}
+// Nearest integer, halves away from zero (std::lround without the library call, and
+// without a branch: signs of ring offsets alternate).
+inline int RoundToInt(double x) { return static_cast<int>(x + std::copysign(0.5, x)); }
 // std::floor and std::ceil to int, inline (the build targets x86-64 without SSE4.1's
 // rounding instructions).
 inline int FloorToInt(double x) {
@@ -655,6 +654,9 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     d.pitch_px = a.fit.pitch_px;
     d.rms_cells = a.fit.rms_cells;
     std::vector<Eigen::Vector2d> grid, fitted;
+    grid.reserve(kCellCount);
+    fitted.reserve(kCellCount);
+    d.dots.reserve(kCellCount);
     const double radius_cap =
         std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
     // The dots to re-measure, with their windows; their first backgrounds all at once.

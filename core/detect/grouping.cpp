@@ -49,12 +49,21 @@ std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& poi
       }
     }
   }
-  std::vector<std::vector<int>> by_root(n);
-  for (int i = 0; i < n; ++i) by_root[find(i)].push_back(i);
+  // Points by root, then index (a group's points stay in index order); groups in the
+  // order of their smallest point.
+  std::vector<int> root(n);
+  for (int i = 0; i < n; ++i) root[i] = find(i);
+  std::vector<int> by_root(n);
+  std::iota(by_root.begin(), by_root.end(), 0);
+  std::stable_sort(by_root.begin(), by_root.end(), [&](int a, int b) { return root[a] < root[b]; });
   std::vector<std::vector<int>> groups;
-  for (auto& g : by_root) {
-    const int size = static_cast<int>(g.size());
-    if (size >= o.min_group_size && size <= o.max_group_size) groups.push_back(std::move(g));
+  for (int begin = 0; begin < n;) {
+    int end = begin;
+    while (end < n && root[by_root[end]] == root[by_root[begin]]) ++end;
+    const int size = end - begin;
+    if (size >= o.min_group_size && size <= o.max_group_size)
+      groups.emplace_back(by_root.begin() + begin, by_root.begin() + end);
+    begin = end;
   }
   return groups;
 }

@@ -25,11 +25,17 @@ inline int MaxByte(__m128i m) {
   return _mm_cvtsi128_si32(m) & 0xFF;
 }
 
-// The sum of the two 64-bit lanes, as _mm_sad_epu8 leaves its sums.
+// The sum of the two 64-bit lanes, as _mm_sad_epu8 leaves its sums (in registers: a
+// store and narrower loads would wait on store forwarding).
 inline long long SumOfHalves(__m128i sums) {
-  alignas(16) std::int64_t halves[2];
-  _mm_store_si128(reinterpret_cast<__m128i*>(halves), sums);
-  return halves[0] + halves[1];
+  return _mm_cvtsi128_si64(_mm_add_epi64(sums, _mm_unpackhi_epi64(sums, sums)));
+}
+
+// The sum of the four 32-bit lanes.
+inline int SumOfQuarters(__m128i sums) {
+  sums = _mm_add_epi32(sums, _mm_shuffle_epi32(sums, _MM_SHUFFLE(1, 0, 3, 2)));
+  sums = _mm_add_epi32(sums, _mm_shuffle_epi32(sums, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtsi128_si32(sums);
 }
 
 // Sums over row[u, end) of the values, of w = max(value - background, 0) and of w * u,
@@ -53,9 +59,7 @@ inline int AddExcess(const std::uint8_t* row, int u, int end, int cols, int back
     sums.w += w_step;
     const __m128i wi = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(w, zero), index_lo),
                                      _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), index_hi));
-    alignas(16) std::int32_t wi32[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(wi32), wi);
-    sums.wu += w_step * u + wi32[0] + wi32[1] + wi32[2] + wi32[3];
+    sums.wu += w_step * u + SumOfQuarters(wi);
   }
   return u < end ? u : end;
 }

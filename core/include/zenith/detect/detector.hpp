@@ -92,7 +92,7 @@ struct DetectionResult {
   std::vector<Detection> unknown;    // decoded, but not in the map
   struct Rejection {
     Eigen::Vector2d center_px;
-    std::string reason;
+    const char* reason;  // static text
   };
   std::vector<Rejection> rejected;  // reference triples that did not make a landmark
   ThresholdResult threshold;
