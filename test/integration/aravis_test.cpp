@@ -268,9 +268,12 @@ TEST_F(AravisGv, ResumesWithinThreeSecondsWhenTheCameraComesBack) {
   kill(camera, SIGKILL);
   waitpid(camera, nullptr, 0);
   camera = 0;
-  // Lost: Next() comes back empty (never blocks for long, never throws).
+  // Lost: Next() never blocks for long and never throws. Frames completed before the
+  // kill may still come out of the pool, at most one per buffer; then nothing.
   end = Clock::now() + std::chrono::seconds(5);
-  while (source->Statistics().connected && Clock::now() < end) EXPECT_FALSE(source->Next());
+  int after_kill = 0;
+  while (source->Statistics().connected && Clock::now() < end) after_kill += source->Next() ? 1 : 0;
+  EXPECT_LE(after_kill, o.buffers);
   EXPECT_FALSE(source->Statistics().connected);
   for (int i = 0; i < 5; ++i) source->Next();  // a few failed attempts, backing off
 
