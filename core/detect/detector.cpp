@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -141,6 +142,23 @@ class DiscWindow : public Window {
     while (w > 0 && static_cast<double>(w) * w + dv2 > r2) --w;
     return w;
   }
+};
+
+// Windows by radius for one landmark's dots, in place (no allocation): the radii follow
+// the dots' areas, whole numbers and alike within a landmark, so most repeat. Holds as
+// many windows as a landmark has cells.
+class WindowCache {
+ public:
+  const Window& Get(double radius) {
+    for (int i = 0; i < size_; ++i)
+      if (windows_[i]->radius == radius) return *windows_[i];
+    if (size_ == kCellCount) throw std::logic_error("WindowCache: more radii than cells");
+    return windows_[size_++].emplace(radius);
+  }
+
+ private:
+  std::array<std::optional<Window>, kCellCount> windows_;
+  int size_ = 0;
 };
 
 // The median of at most kRingSamples values: the one with n / 2 smaller (ties broken by
@@ -343,23 +361,21 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
     const int v0 = std::max(0, CeilToInt(c.y() - radius));
     const int v1 = std::min(image.rows - 1, FloorToInt(c.y() + radius));
     long long w = 0, wu = 0, wv = 0, signed_flux = 0;
+#if defined(__SSE2__)
+    std::optional<ExcessSums> sums;
+    if constexpr (sizeof(T) == 1) sums.emplace(background, std::max(0, CeilToInt(c.x() - radius)));
+#endif
     for (int v = v0; v <= v1; ++v) {
       const double dv = v - c.y(), half = std::sqrt(std::max(0.0, r2 - dv * dv));
       const int u0 = std::max(0, CeilToInt(c.x() - half));
       const int u1 = std::min(image.cols - 1, FloorToInt(c.x() + half));
       const T* row = image.ptr<T>(v);
-      long long w_row = 0, wu_row = 0;
       int u = u0;
 #if defined(__SSE2__)
-      if constexpr (sizeof(T) == 1) {
-        ExcessSums sums;
-        u = AddExcess(row, u, u1 + 1, image.cols, background, sums);
-        signed_flux += sums.values - static_cast<long long>(u - u0) * background;
-        w_row = sums.w;
-        wu_row = sums.wu;
-      }
+      if constexpr (sizeof(T) == 1) u = sums->AddRow(row, u, u1 + 1, image.cols, v);
 #endif
-      for (; u <= u1; ++u) {
+      long long w_row = 0, wu_row = 0;
+      for (; u <= u1; ++u) {  // the pixels SIMD did not take
         const int excess = row[u] - background;
         signed_flux += excess;
         const int weight = std::max(0, excess);
@@ -370,6 +386,14 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
       wu += wu_row;
       wv += w_row * v;
     }
+#if defined(__SSE2__)
+    if (sums) {
+      signed_flux += sums->values() - sums->count() * background;
+      w += sums->w();
+      wu += sums->wu();
+      wv += sums->wv();
+    }
+#endif
     spot.flux = static_cast<double>(signed_flux);
     if (w <= 0 || !recentre) return spot;
     const Eigen::Vector2d next(static_cast<double>(wu) / w, static_cast<double>(wv) / w);
@@ -661,8 +685,8 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
     // The dots to re-measure, with their windows; their first backgrounds all at once.
     std::array<int, 16> refined{}, start_u{}, start_v{};
-    std::array<std::optional<Window>, 16> refine_window;
     std::array<const Window*, 16> refine_windows{};
+    WindowCache refine_cache;
     int refine_count = 0;
     for (int k = 0; k < kCellCount; ++k) {
       const int g = a.fit.dot_of_cell[k];
@@ -673,8 +697,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                                          0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
       const int i = refine_count++;
       refined[i] = k;
-      refine_window[i].emplace(radius);
-      refine_windows[i] = &*refine_window[i];
+      refine_windows[i] = &refine_cache.Get(radius);
       start_u[i] = RoundToInt(a.cell_px[k].x());
       start_v[i] = RoundToInt(a.cell_px[k].y());
     }

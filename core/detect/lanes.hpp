@@ -38,31 +38,55 @@ inline int SumOfQuarters(__m128i sums) {
   return _mm_cvtsi128_si32(sums);
 }
 
-// Sums over row[u, end) of the values, of w = max(value - background, 0) and of w * u,
-// sixteen pixels a step, the last step masked; reads stay within the row's `cols` pixels.
-struct ExcessSums {
-  long long values = 0, w = 0, wu = 0;
-};
-// Returns the first column not added (`end`, unless the row's end is near).
-inline int AddExcess(const std::uint8_t* row, int u, int end, int cols, int background,
-                     ExcessSums& sums) {
-  const __m128i bg = _mm_set1_epi8(static_cast<char>(background)), zero = _mm_setzero_si128();
-  const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m128i index_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
-  for (; u < end && u + 16 <= cols; u += 16) {
-    // Masked lanes are 0, and so is their excess.
-    const __m128i x = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u)),
-                                    FirstLanes(end - u < 16 ? end - u : 16));
-    const __m128i w = _mm_subs_epu8(x, bg);
-    sums.values += SumOfHalves(_mm_sad_epu8(x, zero));
-    const long long w_step = SumOfHalves(_mm_sad_epu8(w, zero));
-    sums.w += w_step;
-    const __m128i wi = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(w, zero), index_lo),
-                                     _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), index_hi));
-    sums.wu += w_step * u + SumOfQuarters(wi);
+// Sums over the rows of a window of the values, of w = max(value - background, 0), of
+// w * u and of w * v, sixteen pixels a step, the last step of a row masked. The sums stay
+// in registers until read; u is counted from `base` (the window's first column) so that
+// 16-bit lanes hold it.
+class ExcessSums {
+ public:
+  ExcessSums(int background, int base)
+      : background_(_mm_set1_epi8(static_cast<char>(background))), base_(base) {}
+
+  // Adds row[u, end) of image row v; reads stay within the row's `cols` pixels. Returns
+  // the first column not added (`end`, unless the row's end is near).
+  int AddRow(const std::uint8_t* row, int u, int end, int cols, int v) {
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i lanes_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m128i lanes_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+    const __m128i row_v = _mm_set1_epi32(v);
+    __m128i wi = zero;  // 32-bit sums of w * (u - base) for this row
+    for (; u < end && u + 16 <= cols; u += 16) {
+      // Masked lanes are 0, and so is their excess.
+      const __m128i x = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u)),
+                                      FirstLanes(end - u < 16 ? end - u : 16));
+      const __m128i w = _mm_subs_epu8(x, background_);
+      const __m128i w_sums = _mm_sad_epu8(w, zero);  // in the low 16 bits of each half
+      values_ = _mm_add_epi64(values_, _mm_sad_epu8(x, zero));
+      w_ = _mm_add_epi64(w_, w_sums);
+      wv_ = _mm_add_epi64(wv_, _mm_mul_epu32(w_sums, row_v));
+      const __m128i offset = _mm_set1_epi16(static_cast<short>(u - base_));
+      wi = _mm_add_epi32(
+          wi, _mm_add_epi32(
+                  _mm_madd_epi16(_mm_unpacklo_epi8(w, zero), _mm_add_epi16(offset, lanes_lo)),
+                  _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), _mm_add_epi16(offset, lanes_hi))));
+      count_ += end - u < 16 ? end - u : 16;
+    }
+    wi_ += SumOfQuarters(wi);
+    return u < end ? u : end;
   }
-  return u < end ? u : end;
-}
+
+  long long values() const { return SumOfHalves(values_); }
+  long long count() const { return count_; }
+  long long w() const { return SumOfHalves(w_); }
+  long long wu() const { return wi_ + static_cast<long long>(base_) * w(); }
+  long long wv() const { return SumOfHalves(wv_); }
+
+ private:
+  __m128i background_;
+  int base_;
+  __m128i values_ = _mm_setzero_si128(), w_ = _mm_setzero_si128(), wv_ = _mm_setzero_si128();
+  long long wi_ = 0, count_ = 0;
+};
 
 }  // namespace zenith::detect
 #endif
