@@ -3,15 +3,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "zenith/camera/frame_source.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
+#include "zenith/landmark/codec.hpp"
 #include "zenith/landmark/generator.hpp"
 #include "zenith/sim/renderer.hpp"
 
@@ -59,6 +62,65 @@ TEST(DetectInput, SixteenBitImagesDecodeLikeEightBit) {
     EXPECT_EQ(r.landmarks[0].id, 530);
     EXPECT_LT((r.landmarks[0].center_px - frame.landmarks[0].center_px).norm(), 0.1);
   }
+}
+
+// The 8-bit image and the same image times 257 in 16 bits must give the same detections:
+// the 8-bit stages run SIMD steps (masked row ends, byte-lane ring medians, register
+// sums), the 16-bit ones plain loops over the same arithmetic. Every level, median and
+// weight scales by 257 exactly, so the results agree to rounding.
+TEST(DetectInput, EightBitSimdPathsAgreeWithSixteenBitLoops) {
+  int compared = 0;
+  for (auto [width, height] : {std::pair{640, 480}, std::pair{1280, 1024}}) {
+    for (int seed = 1; seed <= 6; ++seed) {
+      std::mt19937_64 rng(seed);
+      std::uniform_real_distribution<double> unit(-1.0, 1.0);
+      sim::Scene scene;
+      const auto ids = SelectIds(12, 2, 2);
+      for (int i = 0; i < 12; ++i) {
+        MapLandmark l;
+        l.id = ids[i];
+        l.x_m = (i % 4 - 1.5) * 0.6 + 0.1 * unit(rng);
+        l.y_m = (i / 4 - 1.0) * 0.6 + 0.1 * unit(rng);
+        l.z_m = 2.5 + 0.3 * unit(rng);
+        l.yaw_rad = 3.0 * unit(rng);
+        scene.map.landmarks.push_back(l);
+      }
+      for (int i = 0; i < 3; ++i) {
+        sim::CeilingLamp lamp;
+        lamp.shape = i % 2 ? sim::CeilingLamp::Shape::kDownlight : sim::CeilingLamp::Shape::kTube;
+        lamp.center_world_m = {unit(rng), unit(rng), 2.6};
+        scene.lamps.push_back(lamp);
+      }
+      sim::RenderOptions options;
+      options.specks = 20;
+      options.sun_patches = 1;
+      options.seed = static_cast<std::uint64_t>(seed);
+      // The camera off centre, so that landmarks sit on every border.
+      const auto frame = sim::Render(scene, MakeIdealCamera(width, height, width * 0.625),
+                                     MakeBasePose(0.3 * unit(rng), 0.3 * unit(rng), 0.0), options);
+      cv::Mat wide;
+      frame.image.convertTo(wide, CV_16U, 257.0);
+      const detect::Detector detector;
+      const auto narrow_result = detector.Detect(frame.image);
+      const auto wide_result = detector.Detect(wide);
+      EXPECT_EQ(narrow_result.blob_count, wide_result.blob_count) << seed;
+      EXPECT_EQ(narrow_result.dot_count, wide_result.dot_count) << seed;
+      EXPECT_EQ(narrow_result.rejected.size(), wide_result.rejected.size()) << seed;
+      ASSERT_EQ(narrow_result.landmarks.size(), wide_result.landmarks.size()) << seed;
+      for (std::size_t i = 0; i < narrow_result.landmarks.size(); ++i) {
+        const auto& a = narrow_result.landmarks[i];
+        const auto& b = wide_result.landmarks[i];
+        EXPECT_EQ(a.id, b.id);
+        EXPECT_LT((a.center_px - b.center_px).norm(), 1e-6);
+        ASSERT_EQ(a.dots.size(), b.dots.size());
+        for (std::size_t k = 0; k < a.dots.size(); ++k)
+          EXPECT_LT((a.dots[k].center_px - b.dots[k].center_px).norm(), 1e-6);
+        ++compared;
+      }
+    }
+  }
+  std::printf("%d landmarks compared\n", compared);
+  EXPECT_GE(compared, 60);
 }
 
 TEST(DetectInput, WithAMapUnknownIdsAreNeverLandmarks) {
