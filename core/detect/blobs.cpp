@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <numeric>
 
 #if defined(__SSE2__)
@@ -48,72 +49,57 @@ struct Run {
   int v, u0, u1;  // row, first column, one past the last column
 };
 
-// First column >= u whose value is >= level, or `end`. Skips 16 (8-bit) or 8 (16-bit)
-// dark pixels per step where SIMD is available.
-inline int SkipDark(const std::uint8_t* row, int u, int end, int level) {
+// The first column in [u, end) whose value is bright (>= level) when `want_bright`, dark
+// (< level) otherwise; `end` when there is none. SIMD takes 16 (8-bit) or 8 (16-bit)
+// pixels a step, reading ahead up to the row's `cols` pixels, past `end` (runs and dark
+// stretches end anywhere inside a tile, and tiles are 16 pixels).
+inline int FindEdge(const std::uint8_t* row, int u, int end, int cols, int level,
+                    bool want_bright) {
 #if defined(__SSE2__)
-  const __m128i below = _mm_set1_epi8(static_cast<char>(level - 1));
-  const __m128i zero = _mm_setzero_si128();
-  for (; u + 16 <= end; u += 16) {
+  const __m128i lv = _mm_set1_epi8(static_cast<char>(level)), zero = _mm_setzero_si128();
+  for (; u < end && u + 16 <= cols; u += 16) {
     const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
-    if (_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(x, below), zero)) != 0xFFFF) break;
+    // level -sat x is 0 exactly where x >= level.
+    const unsigned bright =
+        static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(lv, x), zero)));
+    const int n = std::min(16, end - u);
+    const unsigned hits = (want_bright ? bright : ~bright) & ((1u << n) - 1);
+    if (hits) return u + __builtin_ctz(hits);
   }
+  u = std::min(u, end);
 #elif defined(__ARM_NEON) && defined(__aarch64__)
   const uint8x16_t lv = vdupq_n_u8(static_cast<std::uint8_t>(level));
   for (; u + 16 <= end; u += 16) {
-    if (vmaxvq_u8(vcgeq_u8(vld1q_u8(row + u), lv)) != 0) break;
+    const uint8x16_t bright = vcgeq_u8(vld1q_u8(row + u), lv);
+    if (want_bright ? vmaxvq_u8(bright) != 0 : vminvq_u8(bright) == 0) break;
   }
 #endif
-  while (u < end && row[u] < level) ++u;
+  while (u < end && (row[u] >= level) != want_bright) ++u;
   return u;
 }
 
-inline int SkipDark(const std::uint16_t* row, int u, int end, int level) {
+inline int FindEdge(const std::uint16_t* row, int u, int end, int cols, int level,
+                    bool want_bright) {
 #if defined(__SSE2__)
-  const __m128i below = _mm_set1_epi16(static_cast<short>(level - 1));
-  const __m128i zero = _mm_setzero_si128();
-  for (; u + 8 <= end; u += 8) {
+  const __m128i lv = _mm_set1_epi16(static_cast<short>(level)), zero = _mm_setzero_si128();
+  for (; u < end && u + 8 <= cols; u += 8) {
     const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
-    if (_mm_movemask_epi8(_mm_cmpeq_epi16(_mm_subs_epu16(x, below), zero)) != 0xFFFF) break;
+    // Two mask bits per 16-bit lane.
+    const unsigned bright =
+        static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi16(_mm_subs_epu16(lv, x), zero)));
+    const int n = std::min(8, end - u);
+    const unsigned hits = (want_bright ? bright : ~bright) & ((1u << (2 * n)) - 1);
+    if (hits) return u + __builtin_ctz(hits) / 2;
   }
+  u = std::min(u, end);
 #elif defined(__ARM_NEON) && defined(__aarch64__)
   const uint16x8_t lv = vdupq_n_u16(static_cast<std::uint16_t>(level));
   for (; u + 8 <= end; u += 8) {
-    if (vmaxvq_u16(vcgeq_u16(vld1q_u16(row + u), lv)) != 0) break;
+    const uint16x8_t bright = vcgeq_u16(vld1q_u16(row + u), lv);
+    if (want_bright ? vmaxvq_u16(bright) != 0 : vminvq_u16(bright) == 0) break;
   }
 #endif
-  while (u < end && row[u] < level) ++u;
-  return u;
-}
-
-// First column >= u whose value is below level, or `end`: the end of a bright run.
-// Lamps and sunlight make long runs; SIMD steps over them 16 (8) pixels at a time.
-inline int SkipBright(const std::uint8_t* row, int u, int end, int level) {
-#if defined(__SSE2__)
-  const __m128i lv = _mm_set1_epi8(static_cast<char>(level));
-  const __m128i zero = _mm_setzero_si128();
-  for (; u + 16 <= end; u += 16) {
-    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
-    // level -sat x is 0 exactly where x >= level.
-    const int bright = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(lv, x), zero));
-    if (bright != 0xFFFF) return u + __builtin_ctz(~bright);
-  }
-#endif
-  while (u < end && row[u] >= level) ++u;
-  return u;
-}
-
-inline int SkipBright(const std::uint16_t* row, int u, int end, int level) {
-#if defined(__SSE2__)
-  const __m128i lv = _mm_set1_epi16(static_cast<short>(level));
-  const __m128i zero = _mm_setzero_si128();
-  for (; u + 8 <= end; u += 8) {
-    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
-    const int bright = _mm_movemask_epi8(_mm_cmpeq_epi16(_mm_subs_epu16(lv, x), zero));
-    if (bright != 0xFFFF) return u + __builtin_ctz(~bright) / 2;
-  }
-#endif
-  while (u < end && row[u] >= level) ++u;
+  while (u < end && (row[u] >= level) != want_bright) ++u;
   return u;
 }
 
@@ -171,14 +157,14 @@ bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& level
   };
   int u = u_begin;
   while (u < u_end) {
-    u = SkipDark(row, u, tile_end, levels.Level(tx));
+    u = FindEdge(row, u, tile_end, image.cols, levels.Level(tx), true);
     if (u >= tile_end) {
       if (u < u_end) next_tile();
       continue;
     }
     const int start = u;
     for (;;) {
-      u = SkipBright(row, u, tile_end, levels.Level(tx));
+      u = FindEdge(row, u, tile_end, image.cols, levels.Level(tx), false);
       if (u < tile_end || u >= u_end) break;
       next_tile();
     }
@@ -396,6 +382,12 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
     spans.clear();
     const std::uint8_t* active = threshold.tile_active.data() + ty * threshold.tiles_x;
     for (int tx = 0; tx < threshold.tiles_x;) {
+      std::uint64_t eight = 0;  // the next eight flags, mostly all zero
+      if (tx + 8 <= threshold.tiles_x) std::memcpy(&eight, active + tx, sizeof eight);
+      if (tx + 8 <= threshold.tiles_x && eight == 0) {
+        tx += 8;
+        continue;
+      }
       if (!active[tx]) {
         ++tx;
         continue;
