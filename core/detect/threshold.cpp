@@ -1,5 +1,5 @@
-// Stage 1: global level from a sparse histogram, SIMD tile maxima, local levels for the
-// active tiles.
+// Stage 1: global level from a sparse histogram, active tiles marked in one SIMD pass, local
+// levels for the active tiles.
 #include "zenith/detect/threshold.hpp"
 
 #include <algorithm>

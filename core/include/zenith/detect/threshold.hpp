@@ -1,12 +1,12 @@
 // Detection stage 1: the brightness level that separates dots from the background.
 //
 // A global level comes from the median and noise of a sparse subsample. One SIMD pass
-// finds each 16 x 16 tile's maximum; only tiles with a pixel at or above the global level
-// are "active", and only they are searched further. An active tile's background is the
+// marks the 16 x 16 tiles with a pixel at or above the global level "active", and only
+// they are searched further. An active tile's background is the
 // median of the 3 x 3 tile medians around it (robust to a dot or lamp covering a few
 // tiles, unbiased on the slope of a sunlight patch), and its level that background plus
 // the contrast, never below the global level. Lamps and sunlight thus raise the level
-// where they are, and nowhere else, and dark tiles cost one pass of SIMD maxima.
+// where they are, and nowhere else, and dark tiles cost one SIMD pass.
 #pragma once
 
 #include <cstdint>
