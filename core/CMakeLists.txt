@@ -18,6 +18,9 @@ zenith_library(core SOURCES
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Nothing here reads errno after a math function, so sqrt and the like may compile to
+# their instructions: no library fallback, no branch, loops free to vectorise.
+target_compile_options(zenith_core PRIVATE -fno-math-errno)
 target_link_libraries(zenith_core
   # Ceres is public: zenith/calib/reprojection_residual.hpp is a Ceres cost functor.
   PUBLIC Eigen3::Eigen opencv_core Ceres::ceres
