@@ -10,6 +10,7 @@
 #include <chrono>
 #include <thread>
 
+#include "fake_camera_fill.hpp"
 #include "zenith/camera/aravis_source.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
@@ -67,21 +68,7 @@ class FakeGvCamera {
  private:
   static void Fill(ArvBuffer* buffer, void* self, guint32, guint32, ArvPixelFormat format) {
     auto* me = static_cast<FakeGvCamera*>(self);
-    size_t size = 0;
-    // In the fill callback the image is reached through arv_buffer_get_image_data, whose
-    // size is not filled in yet (0, as arv_buffer_get_data's): the buffer holds the
-    // camera's payload, width x height x bytes per pixel.
-    auto* data =
-        static_cast<std::uint8_t*>(const_cast<void*>(arv_buffer_get_image_data(buffer, &size)));
-    const int w = arv_buffer_get_image_width(buffer), h = arv_buffer_get_image_height(buffer);
-    const cv::Mat& src = TheRenders().images[me->next_++ % kRenders];
-    if (!data || w != src.cols || h != src.rows) return;
-    if (format == ARV_PIXEL_FORMAT_MONO_16) {
-      cv::Mat dst(h, w, CV_16UC1, data);
-      src.convertTo(dst, CV_16UC1, 256.0);
-    } else {
-      std::memcpy(data, src.data, std::size_t(w) * h);
-    }
+    test::FillFakeCameraBuffer(buffer, format, TheRenders().images[me->next_++ % kRenders]);
   }
   ArvGvFakeCamera* fake_;
   std::atomic<int> next_{0};

@@ -34,6 +34,10 @@ struct MapAndPoses {
   MapAndPoses(const dds::Participant& p, const std::string& ns)
       : poses(p, dds::RosTopicName(ns, topics::kPose), dds::QosProfile::kState),
         maps(p, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap) {}
+  // True once the localizer under test is matched in both directions.
+  bool Matched() {
+    return WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; });
+  }
   dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses;
   dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_> maps;
 };
@@ -56,6 +60,11 @@ class ComponentsUnderGarbage : public ::testing::Test {
     EXPECT_EQ(c->Apply(runtime::Transition::kActivate, &why), runtime::Result::kSuccess) << why;
     return c;
   }
+  // A localizer on the camera's channel, with the demo map from its file.
+  std::unique_ptr<runtime::Component> MakeLocalizer(const std::string& extra = "") {
+    return Make("zenith::LocalizerComponent",
+                "{calibration: " + kCalibration + ", map: " + kMap + extra + "}");
+  }
   // A frame of the simulated ceiling under landmark 38.
   std::shared_ptr<const camera::Frame> Frame() {
     camera::SimulatedCameraOptions o;
@@ -68,12 +77,11 @@ class ComponentsUnderGarbage : public ::testing::Test {
 };
 
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
-  auto localizer =
-      Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
+  auto localizer = MakeLocalizer();
   MapAndPoses peer(peer_, ns_);
   auto& poses = peer.poses;
   auto& maps = peer.maps;
-  ASSERT_TRUE(WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; }));
+  ASSERT_TRUE(peer.Matched());
   // Two landmarks with one ID and an unknown type.
   LandmarkMap bad;
   bad.landmarks = {MapLandmark{}, MapLandmark{}};
@@ -103,12 +111,11 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
 }
 
 TEST_F(ComponentsUnderGarbage, LocalizerSwitchesToANewMapBetweenFrames) {
-  auto localizer =
-      Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
+  auto localizer = MakeLocalizer();
   MapAndPoses peer(peer_, ns_);
   auto& poses = peer.poses;
   auto& maps = peer.maps;
-  ASSERT_TRUE(WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; }));
+  ASSERT_TRUE(peer.Matched());
   // Version 9: the whole map 0.25 m further along x, so the robot is too.
   LandmarkMap moved = LoadLandmarkMap(kMap);
   for (auto& l : moved.landmarks) l.x_m += 0.25;
@@ -135,8 +142,7 @@ TEST_F(ComponentsUnderGarbage, LocalizerSwitchesToANewMapBetweenFrames) {
 }
 
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
-  auto localizer =
-      Make("zenith::LocalizerComponent", "{calibration: " + kCalibration + ", map: " + kMap + "}");
+  auto localizer = MakeLocalizer();
   dds::Publisher<zenith_msgs_msg_dds__CalibrationResult_> results(
       peer_, dds::RosTopicName(ns_, topics::kCalibrationResult), dds::QosProfile::kCommand);
   ASSERT_TRUE(WaitUntil([&] { return results.Matched() > 0; }));
@@ -153,8 +159,7 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
 }
 
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesMalformedImages) {
-  auto localizer = Make("zenith::LocalizerComponent",
-                        "{calibration: " + kCalibration + ", map: " + kMap + ", frames: dds}");
+  auto localizer = MakeLocalizer(", frames: dds");
   dds::Publisher<zenith_msgs_msg_dds__Image_> images(peer_, dds::RosTopicName(ns_, topics::kImage),
                                                      dds::QosProfile::kImage);
   ASSERT_TRUE(WaitUntil([&] { return images.Matched() > 0; }));

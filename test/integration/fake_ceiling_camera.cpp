@@ -7,10 +7,10 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
+#include "fake_camera_fill.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/sim/renderer.hpp"
 
@@ -26,20 +26,8 @@ struct Ceiling {
 
 void Fill(ArvBuffer* buffer, void* data, guint32, guint32, ArvPixelFormat format) {
   auto* ceiling = static_cast<Ceiling*>(data);
-  size_t size = 0;
-  // The fill callback reaches the image through arv_buffer_get_image_data (its size is
-  // not set yet): width x height x bytes per pixel.
-  auto* pixels =
-      static_cast<std::uint8_t*>(const_cast<void*>(arv_buffer_get_image_data(buffer, &size)));
-  const int w = arv_buffer_get_image_width(buffer), h = arv_buffer_get_image_height(buffer);
-  const cv::Mat& src = ceiling->frames[ceiling->next++ % ceiling->frames.size()];
-  if (!pixels || w != src.cols || h != src.rows) return;
-  if (format == ARV_PIXEL_FORMAT_MONO_16) {
-    cv::Mat dst(h, w, CV_16UC1, pixels);
-    src.convertTo(dst, CV_16UC1, 256.0);
-  } else {
-    std::memcpy(pixels, src.data, std::size_t(w) * h);
-  }
+  zenith::test::FillFakeCameraBuffer(buffer, format,
+                                     ceiling->frames[ceiling->next++ % ceiling->frames.size()]);
 }
 
 volatile std::sig_atomic_t g_stop = 0;

@@ -154,6 +154,15 @@ std::vector<View> OpenCvSampleViews(const Board& board) {
   return views;
 }
 
+// Our calibration with the model OpenCV's sample result was made with: fixed aspect
+// ratio, k3.
+CalibrationOptions OpenCvSampleModel() {
+  CalibrationOptions options;
+  options.fix_aspect_ratio = true;
+  options.estimate_k3 = true;
+  return options;
+}
+
 // cv::calibrateCamera on the same corners, fixed aspect ratio (k3 estimated).
 double OpenCvRms(const Board& board, const std::vector<View>& views, cv::Mat* K) {
   std::vector<std::vector<cv::Point3f>> object;
@@ -180,9 +189,7 @@ TEST(Calibration, EveryTwelveOfOpenCvsThirteenViewsAgreeWithCalibrateCamera) {
   const Board board{Pattern::kChessboard, 6, 9, 1.0};
   const std::vector<View> all = OpenCvSampleViews(board);
   ASSERT_GE(all.size(), 10u) << "OpenCV samples missing: install opencv-doc";
-  CalibrationOptions options;
-  options.fix_aspect_ratio = true;
-  options.estimate_k3 = true;
+  CalibrationOptions options = OpenCvSampleModel();
   options.compute_covariance = false;
   for (std::size_t skip = 0; skip < all.size(); ++skip) {
     std::vector<View> views = all;
@@ -204,9 +211,7 @@ TEST(Calibration, OpenCvSampleChessboardsAgreeWithCalibrateCamera) {
   const std::vector<View> views = OpenCvSampleViews(board);
   ASSERT_GE(views.size(), 10u) << "OpenCV samples missing: install opencv-doc";
 
-  CalibrationOptions options;
-  options.fix_aspect_ratio = true;
-  options.estimate_k3 = true;
+  const CalibrationOptions options = OpenCvSampleModel();
   const auto start = std::chrono::steady_clock::now();
   const CalibrationResult ours = Calibrate(board, views, 640, 480, options);
   const double our_s =
