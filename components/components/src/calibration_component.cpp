@@ -301,10 +301,12 @@ class CalibrationComponent final : public runtime::Component {
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__CalibrationRequest_>> requests_in_;
   std::optional<dds::Publisher<zenith_msgs_msg_dds__CalibrationResult_>> results_out_;
   std::optional<FrameInput> frames_in_;
-  runtime::Worker worker_;
   mutable std::mutex mutex_;
   std::optional<Session> session_;
   std::uint64_t results_ = 0, rejected_ = 0;
+  // Last, so that it is destroyed first: a component destroyed while active joins its
+  // thread before the members the thread uses go.
+  runtime::Worker worker_;
 };
 
 }  // namespace zenith::components

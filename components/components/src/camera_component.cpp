@@ -291,11 +291,13 @@ class CameraComponent final : public runtime::Component {
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> truth_;
   std::unique_ptr<camera::FrameSource> source_;
   camera::AravisSource* aravis_ = nullptr;  // source_, when it is a camera
-  runtime::Worker worker_;
   mutable std::mutex mutex_;
   std::string source_description_ = "no source";
   std::uint64_t frames_ = 0, images_sent_ = 0, read_errors_ = 0;
   bool ended_ = false;
+  // Last, so that it is destroyed first: a component destroyed while active joins its
+  // thread before the members the thread uses go.
+  runtime::Worker worker_;
 };
 
 }  // namespace zenith::components

@@ -282,7 +282,6 @@ class LocalizerComponent final : public runtime::Component {
   std::optional<LandmarkMap> map_;
   detect::Detector detector_;
   std::unique_ptr<localize::Localizer> localizer_;
-  runtime::Worker worker_;
   // Shared with Status().
   mutable std::mutex mutex_;
   std::atomic<std::uint64_t> frames_{0};
@@ -291,6 +290,9 @@ class LocalizerComponent final : public runtime::Component {
   int map_landmarks_ = 0;
   LatencyWindow latency_ms_;
   std::string last_error_;
+  // Last, so that it is destroyed first: a component destroyed while active joins its
+  // thread before the members the thread uses go.
+  runtime::Worker worker_;
 };
 
 }  // namespace zenith::components

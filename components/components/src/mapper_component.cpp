@@ -204,7 +204,6 @@ class MapperComponent final : public runtime::Component {
   LandmarkMap initial_map_;
   CameraModel camera_;
   RobotConfig robot_;
-  runtime::Worker worker_;
   mutable std::mutex mutex_;
   std::vector<map::FrameObservation> frames_;
   std::atomic<std::int64_t> pending_{0};
@@ -212,6 +211,9 @@ class MapperComponent final : public runtime::Component {
   int landmarks_ = 0;
   std::uint64_t rebuilds_ = 0, bad_samples_ = 0;
   std::string last_report_, last_error_;
+  // Last, so that it is destroyed first: a component destroyed while active joins its
+  // thread before the members the thread uses go.
+  runtime::Worker worker_;
 };
 
 }  // namespace zenith::components

@@ -1,7 +1,7 @@
 // A component's background thread: started on activate, stopped (and joined) on
 // deactivate. The body polls `stop` and returns when it is set; an exception escaping the
 // body ends the thread and is kept for the component to report, never taking the process
-// down.
+// down. Declare it after everything the body uses: its destructor joins the thread.
 #pragma once
 
 #include <atomic>
