@@ -107,10 +107,12 @@ inline int FindEdge(const std::uint16_t* row, int u, int end, int cols, int leve
 // tile as wide as any image).
 class Levels {
  public:
-  explicit Levels(const ThresholdResult& t) : t_(&t), tile_(t.tile_px) {
+  explicit Levels(const ThresholdResult& t)
+      : t_(&t), tile_(t.tile_px), floor_(static_cast<int>(t.level_dn)) {
     if ((tile_ & (tile_ - 1)) == 0) shift_ = __builtin_ctz(static_cast<unsigned>(tile_));
   }
-  Levels(int level, int background) : tile_(1 << 30), level_(level), background_(background) {}
+  Levels(int level, int background)
+      : tile_(1 << 30), floor_(level), level_(level), background_(background) {}
   // Selects the tile row holding image row v.
   void Row(int v) {
     if (!t_ || (v >= row_begin_ && v < row_begin_ + tile_)) return;
@@ -128,12 +130,15 @@ class Levels {
   }
   int TileBegin(int tx) const { return tx * tile_; }
   int Level(int tx) const { return t_ ? levels_[tx] : level_; }
+  // No tile's level is below it: a pixel under it is dark anywhere.
+  int Floor() const { return floor_; }
   // Backgrounds are medians of pixel values, so whole numbers.
   int Background(int tx) const { return t_ ? static_cast<int>(backgrounds_[tx]) : background_; }
 
  private:
   const ThresholdResult* t_ = nullptr;
   int tile_;
+  int floor_;
   int shift_ = -1;
   int row_begin_ = -(1 << 30);
   int level_ = 0, background_ = 0;
@@ -142,31 +147,30 @@ class Levels {
 };
 
 // Appends the bright runs of row v within [u_begin, u_end). False when max_runs is hit.
-// Dark stretches are skipped tile by tile at the tile's level; a run crossing tiles is
-// extended at each tile's level.
+// Dark stretches are skipped at the floor level across tiles, and a pixel found there is
+// judged at its tile's level; a run crossing tiles is extended at each tile's level.
 template <typename T>
 bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& levels, int max_runs,
               std::vector<Run>& runs) {
   levels.Row(v);
   const T* row = image.ptr<T>(v);
-  int tx = levels.TileOf(u_begin);
-  int tile_end = std::min(u_end, levels.TileBegin(tx + 1));
-  const auto next_tile = [&] {
-    ++tx;
-    tile_end = std::min(u_end, levels.TileBegin(tx + 1));
-  };
+  const int floor = levels.Floor();
   int u = u_begin;
   while (u < u_end) {
-    u = FindEdge(row, u, tile_end, image.cols, levels.Level(tx), true);
-    if (u >= tile_end) {
-      if (u < u_end) next_tile();
-      continue;
+    u = FindEdge(row, u, u_end, image.cols, floor, true);
+    if (u >= u_end) break;
+    int tx = levels.TileOf(u);
+    int tile_end = std::min(u_end, levels.TileBegin(tx + 1));
+    if (row[u] < levels.Level(tx)) {
+      u = FindEdge(row, u + 1, tile_end, image.cols, levels.Level(tx), true);
+      if (u >= tile_end) continue;
     }
     const int start = u;
     for (;;) {
       u = FindEdge(row, u, tile_end, image.cols, levels.Level(tx), false);
       if (u < tile_end || u >= u_end) break;
-      next_tile();
+      ++tx;
+      tile_end = std::min(u_end, levels.TileBegin(tx + 1));
     }
     if (static_cast<int>(runs.size()) >= max_runs) return false;
     runs.push_back({v, start, u});

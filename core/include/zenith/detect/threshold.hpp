@@ -39,7 +39,8 @@ struct ThresholdOptions {
 };
 
 struct ThresholdResult {
-  double level_dn = 0.0;       // the global level (the fixed level in kFixed)
+  // The global level (the fixed level in kFixed); no tile's level is below it.
+  double level_dn = 0.0;
   double background_dn = 0.0;  // median of the global subsample
   double noise_dn = 0.0;       // robust standard deviation of the background
   double full_scale_dn = 255.0;
