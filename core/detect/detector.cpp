@@ -17,6 +17,7 @@
 #include "zenith/io/error.hpp"
 
 #include "lanes.hpp"
+#include "median_network.hpp"
 
 namespace zenith::detect {
 
@@ -224,82 +225,6 @@ std::optional<int> RingBackground(const cv::Mat& image, int u0, int v0, const Wi
   return SmallMedian(ring, n);
 }
 
-// A selection network for the median of 24 values (the one with 12 smaller): Batcher's
-// odd-even merge sort on 32 wires, wires 24-31 held at the maximum (their comparators are
-// no-ops, or swaps that renaming removes), pruned to the comparators the median depends
-// on. Each comparator puts the smaller value in `low` and the larger in `high`. Built at
-// compile time, so that the network unrolls into register operations.
-struct Comparator {
-  int low = 0, high = 0;
-};
-struct MedianNetwork {
-  static constexpr int kWires = 32;
-  static constexpr int kMaxComparators = 191;  // Batcher's sort of 32 wires
-  std::array<Comparator, kMaxComparators> comparators{};
-  int size = 0;
-  int median = 0;  // the register holding the median at the end
-};
-
-constexpr MedianNetwork MakeMedianOf24Network() {
-  constexpr int kWires = MedianNetwork::kWires;
-  std::array<Comparator, MedianNetwork::kMaxComparators> forward{};
-  int forward_size = 0;
-  std::array<int, kWires> reg{};  // the register each wire's value is in
-  std::array<bool, kWires> at_max{};
-  for (int w = 0; w < kWires; ++w) {
-    reg[w] = w;
-    at_max[w] = w >= kRingSamples;
-  }
-  for (int p = 1; p < kWires; p <<= 1) {
-    for (int k = p; k >= 1; k >>= 1) {
-      for (int j = k % p; j + k < kWires; j += 2 * k) {
-        for (int i = 0; i < k && i < kWires - j - k; ++i) {
-          const int a = i + j, b = i + j + k;
-          if ((a / (2 * p)) != (b / (2 * p)) || at_max[b]) continue;  // min(x, max) = x
-          if (at_max[a]) {  // the values trade places: rename
-            const int r = reg[a];
-            reg[a] = reg[b];
-            reg[b] = r;
-            at_max[a] = false;
-            at_max[b] = true;
-            continue;
-          }
-          forward[forward_size++] = {reg[a], reg[b]};
-        }
-      }
-    }
-  }
-  MedianNetwork network;
-  network.median = reg[kRingSamples / 2];
-  std::array<bool, kWires> needed{};
-  needed[network.median] = true;
-  std::array<Comparator, MedianNetwork::kMaxComparators> kept{};
-  int kept_size = 0;
-  for (int i = forward_size - 1; i >= 0; --i) {
-    const Comparator c = forward[i];
-    if (!needed[c.low] && !needed[c.high]) continue;
-    needed[c.low] = needed[c.high] = true;
-    kept[kept_size++] = c;
-  }
-  for (int i = 0; i < kept_size; ++i) network.comparators[i] = kept[kept_size - 1 - i];
-  network.size = kept_size;
-  return network;
-}
-
-constexpr MedianNetwork kMedianOf24 = MakeMedianOf24Network();
-
-#if defined(__SSE2__)
-template <std::size_t... I>
-void ApplyMedianNetwork(__m128i* r, std::index_sequence<I...>) {
-  const auto compare = [r](int low, int high) {
-    const __m128i smaller = _mm_min_epu8(r[low], r[high]);
-    r[high] = _mm_max_epu8(r[low], r[high]);
-    r[low] = smaller;
-  };
-  (compare(kMedianOf24.comparators[I].low, kMedianOf24.comparators[I].high), ...);
-}
-#endif
-
 // Ring medians of `count` centres: background[i] for the ring of windows[i] around
 // (u[i], v[i]), nullopt when the ring is wholly outside the image. In 8-bit images the
 // rings inside the image go sixteen at a time through the median network, a byte lane
@@ -337,9 +262,13 @@ void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Win
       __m128i r[kRingSamples];
       for (int k = 0; k < kRingSamples; ++k)
         r[k] = _mm_load_si128(reinterpret_cast<const __m128i*>(samples[k]));
-      ApplyMedianNetwork(r, std::make_index_sequence<kMedianOf24.size>());
+      ApplyMedianNetwork<kRingSamples>([&r](int low, int high) {
+        const __m128i smaller = _mm_min_epu8(r[low], r[high]);
+        r[high] = _mm_max_epu8(r[low], r[high]);
+        r[low] = smaller;
+      });
       alignas(16) std::uint8_t medians[16];
-      _mm_store_si128(reinterpret_cast<__m128i*>(medians), r[kMedianOf24.median]);
+      _mm_store_si128(reinterpret_cast<__m128i*>(medians), r[kMedianNetwork<kRingSamples>.median]);
       for (int lane = 0; lane < lanes; ++lane) background[lane_of[lane]] = medians[lane];
     }
 #else

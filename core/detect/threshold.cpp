@@ -6,11 +6,14 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #if defined(__SSE2__) || defined(__x86_64__)
 #include <immintrin.h>
 #endif
+
+#include "median_network.hpp"
 
 namespace zenith::detect {
 
@@ -175,6 +178,74 @@ double TileMedian(const cv::Mat& image, int tx, int ty, int tile, int stride) {
   return samples[n / 2];
 }
 
+#if defined(__SSE2__)
+// TileMedian of up to 16 whole 16 x 16 tiles of an 8-bit image with 4-pixel sample steps
+// (the defaults): each tile's 16 samples (rows and columns 2, 6, 10, 14) are gathered
+// into a register, the registers transposed so that each tile has a byte lane, and the
+// lanes go through the median-of-16 network together.
+void WholeTileMedians8(const cv::Mat& image, const int* tiles, int count, int tiles_x,
+                       float* median) {
+  constexpr int kTile = 16;
+  __m128i x[16];
+  const __m128i low_byte = _mm_set1_epi32(0xFF);
+  for (int lane = 0; lane < 16; ++lane) {
+    if (lane >= count) {
+      x[lane] = _mm_setzero_si128();
+      continue;
+    }
+    const int tx = tiles[lane] % tiles_x, ty = tiles[lane] / tiles_x;
+    __m128i rows[4];  // bytes 2, 6, 10 and 14 of the rows, in 32-bit lanes
+    for (int j = 0; j < 4; ++j) {
+      const std::uint8_t* row = image.ptr<std::uint8_t>(ty * kTile + 2 + 4 * j) + tx * kTile;
+      rows[j] = _mm_and_si128(
+          _mm_srli_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row)), 16), low_byte);
+    }
+    x[lane] =
+        _mm_packus_epi16(_mm_packs_epi32(rows[0], rows[1]), _mm_packs_epi32(rows[2], rows[3]));
+  }
+  // Four rounds of interleaving registers i and i + 8 transpose 16 x 16 bytes.
+  for (int round = 0; round < 4; ++round) {
+    __m128i y[16];
+    for (int i = 0; i < 8; ++i) {
+      y[2 * i] = _mm_unpacklo_epi8(x[i], x[i + 8]);
+      y[2 * i + 1] = _mm_unpackhi_epi8(x[i], x[i + 8]);
+    }
+    for (int i = 0; i < 16; ++i) x[i] = y[i];
+  }
+  ApplyMedianNetwork<16>([&x](int low, int high) {
+    const __m128i smaller = _mm_min_epu8(x[low], x[high]);
+    x[high] = _mm_max_epu8(x[low], x[high]);
+    x[low] = smaller;
+  });
+  alignas(16) std::uint8_t medians[16];
+  _mm_store_si128(reinterpret_cast<__m128i*>(medians), x[kMedianNetwork<16>.median]);
+  for (int lane = 0; lane < count; ++lane) median[tiles[lane]] = medians[lane];
+}
+#endif
+
+// The median of a tile's 3 x 3 neighbourhood of medians (fewer at the image's edge: the
+// one with count / 2 smaller), through the median-of-9 network; missing neighbours are
+// padded below and above so that the network's median is that one.
+float NeighbourhoodMedian(const std::vector<float>& median, int tx, int ty, int tiles_x,
+                          int tiles_y) {
+  std::array<float, 9> w;
+  int count = 0;
+  for (int y = std::max(0, ty - 1); y <= std::min(tiles_y - 1, ty + 1); ++y) {
+    for (int x = std::max(0, tx - 1); x <= std::min(tiles_x - 1, tx + 1); ++x)
+      w[count++] = median[y * tiles_x + x];
+  }
+  const int below = 4 - count / 2;
+  for (int i = count; i < 9; ++i)
+    w[i] = i - count < below ? -std::numeric_limits<float>::infinity()
+                             : std::numeric_limits<float>::infinity();
+  ApplyMedianNetwork<9>([&w](int low, int high) {
+    const float smaller = std::min(w[low], w[high]);
+    w[high] = std::max(w[low], w[high]);
+    w[low] = smaller;
+  });
+  return w[kMedianNetwork<9>.median];
+}
+
 // Indices of the non-zero flags, eight flags a step over the (mostly zero) array.
 void NonZeroIndices(const std::vector<std::uint8_t>& flags, std::vector<int>& indices) {
   indices.clear();
@@ -268,23 +339,36 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   // Medians of the active tiles; an inactive tile has no pixel at the global level, so
   // the global background stands in for it in its neighbours' windows.
   std::vector<float> median(n, static_cast<float>(result.background_dn));
-  for (int i : active)
-    median[i] = static_cast<float>(
-        TileMedian<T>(image, i % result.tiles_x, i / result.tiles_x, tile, options.sample_stride));
+  // Whole tiles at the default size and steps sixteen at a time, the others one by one.
+#if defined(__SSE2__)
+  const bool batched = !is16 && tile == 16 && std::max(options.sample_stride, tile / 8) == 4;
+#else
+  const bool batched = false;
+#endif
+  const int whole_x = image.cols / tile, whole_y = image.rows / tile;
+  std::array<int, 16> batch;
+  int batch_size = 0;
   for (int i : active) {
     const int tx = i % result.tiles_x, ty = i / result.tiles_x;
-    std::array<float, 9> window{};
-    int count = 0;
-    for (int y = std::max(0, ty - 1); y <= std::min(result.tiles_y - 1, ty + 1); ++y) {
-      for (int x = std::max(0, tx - 1); x <= std::min(result.tiles_x - 1, tx + 1); ++x) {
-        // Insertion into the sorted prefix (at most nine values).
-        const float value = median[y * result.tiles_x + x];
-        int k = count++;
-        for (; k > 0 && window[k - 1] > value; --k) window[k] = window[k - 1];
-        window[k] = value;
-      }
+    if (!batched || tx >= whole_x || ty >= whole_y) {
+      median[i] = static_cast<float>(TileMedian<T>(image, tx, ty, tile, options.sample_stride));
+      continue;
     }
-    const double background = window[count / 2];
+    batch[batch_size++] = i;
+#if defined(__SSE2__)
+    if (batch_size == 16) {
+      WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
+      batch_size = 0;
+    }
+#endif
+  }
+#if defined(__SSE2__)
+  if (batch_size > 0)
+    WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
+#endif
+  for (int i : active) {
+    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
+    const double background = NeighbourhoodMedian(median, tx, ty, result.tiles_x, result.tiles_y);
     result.tile_background_dn[i] = static_cast<float>(background);
     // Never below the global level; saturated pixels are always bright, so a lamp
     // stays one blob across tiles.

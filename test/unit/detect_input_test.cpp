@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +20,9 @@
 #include "zenith/landmark/codec.hpp"
 #include "zenith/landmark/generator.hpp"
 #include "zenith/sim/renderer.hpp"
+
+// White-box: the selection networks are private to the detector.
+#include "../../core/detect/median_network.hpp"
 
 namespace zenith {
 namespace {
@@ -61,6 +67,109 @@ TEST(DetectInput, SixteenBitImagesDecodeLikeEightBit) {
     ASSERT_EQ(r.landmarks.size(), 1u) << depth;
     EXPECT_EQ(r.landmarks[0].id, 530);
     EXPECT_LT((r.landmarks[0].center_px - frame.landmarks[0].center_px).norm(), 0.1);
+  }
+}
+
+// The 0-1 principle: a comparator network selects the median of every input exactly
+// when it does so for every input of zeros and ones. All 2^n of them are run, 64 at a
+// time, one per bit (min is AND, max is OR).
+template <int Inputs>
+void ExpectMedianOfEveryZeroOneInput() {
+  constexpr auto& network = detect::kMedianNetwork<Inputs>;
+  const std::uint64_t blocks = (std::uint64_t{1} << Inputs) / 64;
+  std::uint64_t wrong = 0;
+  for (std::uint64_t block = 0; block < blocks; ++block) {
+    // Input i of bit j in this block is bit i of block * 64 + j.
+    std::array<std::uint64_t, Inputs> wire{};
+    for (int i = 0; i < Inputs; ++i) {
+      if (i < 6) {
+        for (int j = 0; j < 64; ++j) wire[i] |= std::uint64_t{(j >> i) & 1} << j;
+      } else {
+        wire[i] = (block >> (i - 6)) & 1 ? ~std::uint64_t{0} : 0;
+      }
+    }
+    for (int c = 0; c < network.size; ++c) {
+      const auto [low, high] = network.comparators[c];
+      const std::uint64_t smaller = wire[low] & wire[high];
+      wire[high] |= wire[low];
+      wire[low] = smaller;
+    }
+    // The median (Inputs / 2 values below it) is 1 when at most Inputs / 2 are 0.
+    std::uint64_t expected = 0;
+    for (int j = 0; j < 64; ++j) {
+      const int ones = __builtin_popcountll(block * 64 + j);
+      if (Inputs - ones <= Inputs / 2) expected |= std::uint64_t{1} << j;
+    }
+    wrong += __builtin_popcountll(wire[network.median] ^ expected);
+  }
+  EXPECT_EQ(wrong, 0u) << Inputs << " inputs";
+}
+
+TEST(DetectInput, MedianNetworksSelectTheMedianOfEveryZeroOneInput) {
+  ExpectMedianOfEveryZeroOneInput<9>();   // 3 x 3 tile neighbourhoods
+  ExpectMedianOfEveryZeroOneInput<16>();  // tile samples
+  ExpectMedianOfEveryZeroOneInput<24>();  // ring samples
+  EXPECT_EQ(detect::kMedianNetwork<24>.size, 108);
+}
+
+// Tile backgrounds against a plain computation of their definition: the median of each
+// active tile's samples, then the median of its 3 x 3 neighbourhood of medians, inactive
+// tiles standing in with the global background. The sizes leave partial tiles at the
+// right and bottom edges; the clutter makes many tiles active.
+TEST(DetectInput, TileBackgroundsAreMediansOfTheirNeighbourhoods) {
+  for (auto [width, height] : {std::pair{640, 480}, std::pair{650, 490}}) {
+    for (int stride : {4, 3}) {
+      sim::Scene scene;
+      for (int i = 0; i < 4; ++i) {
+        sim::CeilingLamp lamp;
+        lamp.shape = i % 2 ? sim::CeilingLamp::Shape::kDownlight : sim::CeilingLamp::Shape::kTube;
+        lamp.center_world_m = {(i - 1.5) * 0.5, 0.3 * (i - 2), 2.6};
+        scene.lamps.push_back(lamp);
+      }
+      sim::RenderOptions options;
+      options.specks = 200;
+      options.sun_patches = 2;
+      options.read_noise_dn = 6.0;
+      const auto frame = sim::Render(scene, MakeIdealCamera(width, height, 400.0),
+                                     MakeBasePose(0.0, 0.0, 0.0), options);
+      detect::ThresholdOptions threshold_options;
+      threshold_options.sample_stride = stride;
+      const auto t = detect::ComputeThreshold(frame.image, threshold_options);
+      const int tile = t.tile_px;
+      std::vector<float> median(t.tile_active.size(), static_cast<float>(t.background_dn));
+      int active = 0;
+      for (int ty = 0; ty < t.tiles_y; ++ty) {
+        for (int tx = 0; tx < t.tiles_x; ++tx) {
+          if (!t.tile_active[ty * t.tiles_x + tx]) continue;
+          ++active;
+          const int step = std::max(stride, tile / 8);
+          std::vector<int> samples;
+          for (int v = ty * tile + step / 2; v < std::min(height, (ty + 1) * tile); v += step) {
+            for (int u = tx * tile + step / 2; u < std::min(width, (tx + 1) * tile); u += step)
+              samples.push_back(frame.image.at<std::uint8_t>(v, u));
+          }
+          if (samples.empty())
+            samples.push_back(frame.image.at<std::uint8_t>(ty * tile, tx * tile));
+          std::sort(samples.begin(), samples.end());
+          median[ty * t.tiles_x + tx] = static_cast<float>(samples[samples.size() / 2]);
+        }
+      }
+      EXPECT_GT(active, 100) << width;
+      int wrong = 0;
+      for (int ty = 0; ty < t.tiles_y; ++ty) {
+        for (int tx = 0; tx < t.tiles_x; ++tx) {
+          if (!t.tile_active[ty * t.tiles_x + tx]) continue;
+          std::vector<float> window;
+          for (int y = std::max(0, ty - 1); y <= std::min(t.tiles_y - 1, ty + 1); ++y) {
+            for (int x = std::max(0, tx - 1); x <= std::min(t.tiles_x - 1, tx + 1); ++x)
+              window.push_back(median[y * t.tiles_x + x]);
+          }
+          std::sort(window.begin(), window.end());
+          wrong += t.tile_background_dn[ty * t.tiles_x + tx] != window[window.size() / 2];
+        }
+      }
+      EXPECT_EQ(wrong, 0) << width << "x" << height << " stride " << stride;
+    }
   }
 }
 
