@@ -83,7 +83,7 @@ void ExpectMedianOfEveryZeroOneInput() {
     std::array<std::uint64_t, Inputs> wire{};
     for (int i = 0; i < Inputs; ++i) {
       if (i < 6) {
-        for (int j = 0; j < 64; ++j) wire[i] |= std::uint64_t{(j >> i) & 1} << j;
+        for (int j = 0; j < 64; ++j) wire[i] |= static_cast<std::uint64_t>((j >> i) & 1) << j;
       } else {
         wire[i] = (block >> (i - 6)) & 1 ? ~std::uint64_t{0} : 0;
       }
