@@ -251,13 +251,18 @@ void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Win
       if (lanes == 0) continue;
       alignas(16) std::uint8_t samples[kRingSamples][16] = {};
       const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(image.step);
+      // The ring's offsets in the image, once per window (a batch mostly shares one).
+      std::array<std::ptrdiff_t, kRingSamples> offsets{};
+      const Window* offsets_of = nullptr;
       for (int lane = 0; lane < lanes; ++lane) {
         const int i = lane_of[lane];
-        const std::uint8_t* centre = image.ptr<std::uint8_t>(v[i]) + u[i];
-        for (int k = 0; k < kRingSamples; ++k) {
-          const auto& [du, dv] = windows[i]->ring[k];
-          samples[k][lane] = centre[dv * step + du];
+        if (windows[i] != offsets_of) {
+          offsets_of = windows[i];
+          for (int k = 0; k < kRingSamples; ++k)
+            offsets[k] = offsets_of->ring[k].second * step + offsets_of->ring[k].first;
         }
+        const std::uint8_t* centre = image.ptr<std::uint8_t>(v[i]) + u[i];
+        for (int k = 0; k < kRingSamples; ++k) samples[k][lane] = centre[offsets[k]];
       }
       __m128i r[kRingSamples];
       for (int k = 0; k < kRingSamples; ++k)

@@ -54,7 +54,7 @@ class ExcessSums {
     const __m128i lanes_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
     const __m128i lanes_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
     const __m128i row_v = _mm_set1_epi32(v);
-    __m128i wi = zero;  // 32-bit sums of w * (u - base) for this row
+    __m128i wi = zero;  // 32-bit sums of w * (u - base) for this row, at most 2^31
     for (; u < end && u + 16 <= cols; u += 16) {
       // Masked lanes are 0, and so is their excess.
       const __m128i x = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u)),
@@ -71,21 +71,26 @@ class ExcessSums {
                   _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), _mm_add_epi16(offset, lanes_hi))));
       count_ += end - u < 16 ? end - u : 16;
     }
-    wi_ += SumOfQuarters(wi);
+    // Widened to 64 bits in the lanes (the products are not negative); summed at the end.
+    wi_lo_ = _mm_add_epi64(wi_lo_, _mm_unpacklo_epi32(wi, zero));
+    wi_hi_ = _mm_add_epi64(wi_hi_, _mm_unpackhi_epi32(wi, zero));
     return u < end ? u : end;
   }
 
   long long values() const { return SumOfHalves(values_); }
   long long count() const { return count_; }
   long long w() const { return SumOfHalves(w_); }
-  long long wu() const { return wi_ + static_cast<long long>(base_) * w(); }
+  long long wu() const {
+    return SumOfHalves(_mm_add_epi64(wi_lo_, wi_hi_)) + static_cast<long long>(base_) * w();
+  }
   long long wv() const { return SumOfHalves(wv_); }
 
  private:
   __m128i background_;
   int base_;
   __m128i values_ = _mm_setzero_si128(), w_ = _mm_setzero_si128(), wv_ = _mm_setzero_si128();
-  long long wi_ = 0, count_ = 0;
+  __m128i wi_lo_ = _mm_setzero_si128(), wi_hi_ = _mm_setzero_si128();
+  long long count_ = 0;
 };
 
 }  // namespace zenith::detect

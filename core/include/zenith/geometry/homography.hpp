@@ -29,8 +29,11 @@ std::optional<Eigen::Matrix3d> FitProjectiveOrAffine(const std::vector<Eigen::Ve
                                                      const std::vector<Eigen::Vector2d>& dst);
 
 inline Eigen::Vector2d ApplyHomography(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
-  const Eigen::Vector3d q = H * p.homogeneous();
-  return q.hnormalized();
+  // Written out: Eigen's homogeneous product is an out-of-line call in every user.
+  const double x = H(0, 0) * p.x() + H(0, 1) * p.y() + H(0, 2);
+  const double y = H(1, 0) * p.x() + H(1, 1) * p.y() + H(1, 2);
+  const double w = H(2, 0) * p.x() + H(2, 1) * p.y() + H(2, 2);
+  return {x / w, y / w};
 }
 
 }  // namespace zenith
