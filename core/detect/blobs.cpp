@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <numeric>
 
 #if defined(__SSE2__)
@@ -233,39 +234,35 @@ struct Moments {
   int u_min = 1 << 30, u_max = -1, v_min = 1 << 30, v_max = -1;
 };
 
-// Sums of w = max(value - background, 1) and w * u, and the maximum, over row[u, end),
-// sixteen pixels a step, the last step masked; reads stay within the row's `cols` pixels.
-// Returns the first column not done (`end`, unless the row's end is near).
-inline int RunSums8(const std::uint8_t* row, int u, int end, int cols, int background,
-                    long long& w_sum, long long& wu_sum, int& max_dn) {
+// Sums of the values and of value * u over row[u, end), and their maximum, sixteen pixels
+// a step, the last step masked; reads stay within the row's `cols` pixels. Returns the
+// first column not done (`end`, unless the row's end is near).
+inline int ValueSums8(const std::uint8_t* row, int u, int end, int cols, long long& sum,
+                      long long& sum_u, int& max_dn) {
 #if defined(__SSE2__)
   if (u >= end || u + 16 > cols) return u;
-  const __m128i bg = _mm_set1_epi8(static_cast<char>(background)), one = _mm_set1_epi8(1);
   const __m128i zero = _mm_setzero_si128();
   const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
   const __m128i index_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
-  __m128i maximum = zero, w_acc = zero, wi_acc = zero;  // 64-bit sums; 32-bit sums
-  long long wu_base = 0;
+  // 64-bit sums of the values and of value * (step's first column); 32-bit sums of
+  // value * (lane index), at most 2 * 255 * 15 a step.
+  __m128i maximum = zero, values = zero, values_u = zero, values_i = zero;
   for (; u < end && u + 16 <= cols; u += 16) {
-    const __m128i keep = FirstLanes(std::min(16, end - u));
-    const __m128i x =
-        _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u)), keep);
+    const __m128i x = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u)),
+                                    FirstLanes(std::min(16, end - u)));
     maximum = _mm_max_epu8(maximum, x);
-    const __m128i w = _mm_and_si128(_mm_max_epu8(_mm_subs_epu8(x, bg), one), keep);
-    const __m128i w_sad = _mm_sad_epu8(w, zero);  // two 64-bit partial sums
-    w_acc = _mm_add_epi64(w_acc, w_sad);
-    // sum of w * (u + i) = u * sum(w) + sum(w * i), i in 0..15
-    wu_base += SumOfHalves(w_sad) * u;
-    const __m128i wi = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(w, zero), index_lo),
-                                     _mm_madd_epi16(_mm_unpackhi_epi8(w, zero), index_hi));
-    wi_acc = _mm_add_epi32(wi_acc, wi);  // at most 255 * 120 per step: no overflow
+    const __m128i sad = _mm_sad_epu8(x, zero);  // two sums, in the low 16 bits of each half
+    values = _mm_add_epi64(values, sad);
+    values_u = _mm_add_epi64(values_u, _mm_mul_epu32(sad, _mm_set1_epi32(u)));
+    values_i = _mm_add_epi32(values_i, _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(x, zero), index_lo),
+                                                     _mm_madd_epi16(_mm_unpackhi_epi8(x, zero), index_hi)));
   }
-  w_sum += SumOfHalves(w_acc);
-  wu_sum += wu_base + SumOfQuarters(wi_acc);
+  sum += SumOfHalves(values);
+  sum_u += SumOfHalves(values_u) + SumOfQuarters(values_i);
   max_dn = std::max(max_dn, MaxByte(maximum));
   return std::min(u, end);
 #else
-  (void)row, (void)end, (void)cols, (void)background, (void)w_sum, (void)wu_sum, (void)max_dn;
+  (void)row, (void)end, (void)cols, (void)sum, (void)sum_u, (void)max_dn;
   return u;
 #endif
 }
@@ -279,20 +276,52 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     const Run& run = runs[r];
     const T* row = image.ptr<T>(run.v);
     levels.Row(run.v);
+    // Each pixel weighs value - background, at least 1. Where a tile's level is above its
+    // background (the usual case), so are the run's pixels in it, and their weights are
+    // value - background. Where the level is full scale, so are the pixels (inside a large
+    // saturated lamp), and they weigh 1: value - (full scale - 1). With one of the two in
+    // every tile the run crosses, the weights' sums are the run's value sums less its
+    // per-tile (effective) background sums; otherwise each pixel is weighed on its own.
+    constexpr int kFullScale = std::numeric_limits<T>::max();
+    long long background_sum = 0, background_u_sum = 0;
+    bool above_background = true;
+    for (int u = run.u0, tx = levels.TileOf(run.u0); u < run.u1; ++tx) {
+      int background = levels.Background(tx);
+      const int end = std::min(run.u1, levels.TileBegin(tx + 1));
+      if (levels.Level(tx) >= kFullScale) {
+        background = kFullScale - 1;
+      } else {
+        above_background = above_background && levels.Level(tx) > background;
+      }
+      const long long len = end - u;
+      background_sum += background * len;
+      background_u_sum += background * ((u + end - 1) * len / 2);  // an even product
+      u = end;
+    }
     long long w_run = 0, wu_run = 0;
     int max_run = b.max_dn;
-    int tx = levels.TileOf(run.u0);
-    for (int u = run.u0; u < run.u1; ++tx) {
-      const int background = levels.Background(tx),
-                end = std::min(run.u1, levels.TileBegin(tx + 1));
-      if constexpr (sizeof(T) == 1)
-        u = RunSums8(row, u, end, image.cols, background, w_run, wu_run, max_run);
-      for (; u < end; ++u) {
-        const int value = row[u];
-        const int w = std::max(value - background, 1);
-        w_run += w;
-        wu_run += static_cast<long long>(w) * u;
-        max_run = std::max(max_run, value);
+    if (above_background) {
+      long long sum = 0, sum_u = 0;
+      int u = run.u0;
+      if constexpr (sizeof(T) == 1) u = ValueSums8(row, u, run.u1, image.cols, sum, sum_u, max_run);
+      for (; u < run.u1; ++u) {
+        sum += row[u];
+        sum_u += static_cast<long long>(row[u]) * u;
+        max_run = std::max<int>(max_run, row[u]);
+      }
+      w_run = sum - background_sum;
+      wu_run = sum_u - background_u_sum;
+    } else {
+      for (int u = run.u0, tx = levels.TileOf(run.u0); u < run.u1; ++tx) {
+        const int background = levels.Background(tx),
+                  end = std::min(run.u1, levels.TileBegin(tx + 1));
+        for (; u < end; ++u) {
+          const int value = row[u];
+          const int w = std::max(value - background, 1);
+          w_run += w;
+          wu_run += static_cast<long long>(w) * u;
+          max_run = std::max(max_run, value);
+        }
       }
     }
     b.w += w_run;

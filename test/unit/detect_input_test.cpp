@@ -13,7 +13,9 @@
 #include <random>
 
 #include "zenith/camera/frame_source.hpp"
+#include "zenith/detect/blobs.hpp"
 #include "zenith/detect/detector.hpp"
+#include "zenith/detect/threshold.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
@@ -169,6 +171,74 @@ TEST(DetectInput, TileBackgroundsAreMediansOfTheirNeighbourhoods) {
         }
       }
       EXPECT_EQ(wrong, 0) << width << "x" << height << " stride " << stride;
+    }
+  }
+}
+
+// Blob statistics against their definition, pixel by pixel: a pixel is bright at its
+// tile's level, blobs are 8-connected, and a pixel weighs max(value - tile background, 1).
+// Automatic levels with saturated lamps (tiles whose level is full scale), and a fixed
+// level below the background (weights clamped at 1), in 8 and 16 bits.
+TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
+  sim::Scene scene;
+  for (int i = 0; i < 3; ++i) {
+    sim::CeilingLamp lamp;
+    lamp.shape = i % 2 ? sim::CeilingLamp::Shape::kDownlight : sim::CeilingLamp::Shape::kTube;
+    lamp.center_world_m = {(i - 1) * 0.6, 0.2 * i, 2.6};
+    scene.lamps.push_back(lamp);
+  }
+  sim::RenderOptions render;
+  render.specks = 30;
+  const auto frame = sim::Render(scene, MakeIdealCamera(640, 480, 400.0),
+                                 MakeBasePose(0.0, 0.0, 0.0), render);
+  cv::Mat wide;
+  frame.image.convertTo(wide, CV_16U, 257.0);
+  for (const cv::Mat& image : {frame.image, wide}) {
+    for (bool fixed : {false, true}) {
+      detect::ThresholdOptions options;
+      if (fixed) {
+        options.mode = detect::ThresholdOptions::Mode::kFixed;
+        options.fixed_level_dn = (image.depth() == CV_8U ? 1 : 257) * 9.0;  // background 10
+      }
+      const auto t = detect::ComputeThreshold(image, options);
+      const auto blobs = detect::ExtractBlobs(image, t, detect::BlobOptions{});
+      ASSERT_FALSE(blobs.overflow);
+      cv::Mat value, bright(image.size(), CV_8U), labels;
+      image.convertTo(value, CV_32S);
+      for (int v = 0; v < image.rows; ++v)
+        for (int u = 0; u < image.cols; ++u)
+          bright.at<std::uint8_t>(v, u) = value.at<int>(v, u) >= t.TileLevel(u, v);
+      const int count = cv::connectedComponents(bright, labels, 8, CV_32S);
+      std::vector<long long> area(count, 0), w(count, 0), wu(count, 0), wv(count, 0);
+      for (int v = 0; v < image.rows; ++v) {
+        for (int u = 0; u < image.cols; ++u) {
+          const int l = labels.at<int>(v, u);
+          if (l == 0) continue;
+          const long long weight = std::max<long long>(
+              value.at<int>(v, u) - static_cast<long long>(t.TileBackground(u, v)), 1);
+          ++area[l];
+          w[l] += weight;
+          wu[l] += weight * u;
+          wv[l] += weight * v;
+        }
+      }
+      int whole = 0, matched = 0;
+      for (const auto& b : blobs.blobs) {
+        if (b.split) continue;
+        ++whole;
+        for (int l = 1; l < count; ++l) {
+          if (area[l] != b.area_px || static_cast<double>(w[l]) != b.weight) continue;
+          const Eigen::Vector2d c(static_cast<double>(wu[l]) / w[l],
+                                  static_cast<double>(wv[l]) / w[l]);
+          if ((c - b.centroid_px).norm() < 1e-9) {
+            ++matched;
+            break;
+          }
+        }
+      }
+      EXPECT_EQ(whole, count - 1) << image.depth() << " fixed " << fixed;
+      EXPECT_EQ(matched, whole) << image.depth() << " fixed " << fixed;
+      EXPECT_GT(whole, fixed ? 0 : 20);
     }
   }
 }
