@@ -491,6 +491,9 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     GridFit fit;
     std::uint16_t pattern = 0;
     std::array<Eigen::Vector2d, 16> cell_px;  // captured pixels: dot or predicted centre
+    // The cells' ring medians at the pixels nearest to cell_px, with rings of cell_radius.
+    std::array<std::optional<int>, 16> cell_background;
+    double cell_radius = 0.0;
     bool known = false;
   };
   std::vector<Accepted> accepted;
@@ -514,7 +517,8 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         cell_u[k] = RoundToInt(a.cell_px[k].x());
         cell_v[k] = RoundToInt(a.cell_px[k].y());
       }
-      std::array<std::optional<int>, 16> cell_background;
+      auto& cell_background = a.cell_background;
+      a.cell_radius = window.radius;
       {
         std::array<const Window*, 16> windows;
         windows.fill(&window);
@@ -633,11 +637,14 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     d.dots.reserve(kCellCount);
     const double radius_cap =
         std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
-    // The dots to re-measure, with their windows; their first backgrounds all at once.
-    std::array<int, 16> refined{}, start_u{}, start_v{};
-    std::array<const Window*, 16> refine_windows{};
+    // The dots to re-measure, with their windows. Their first backgrounds are the cells'
+    // where the rings are alike (the same radius about the same pixel), the others' all
+    // at once.
+    std::array<int, 16> refined{}, start_u{}, start_v{}, ring_of{};
+    std::array<const Window*, 16> refine_windows{}, ring_windows{};
+    std::array<std::optional<int>, 16> start_background;
     WindowCache refine_cache;
-    int refine_count = 0;
+    int refine_count = 0, ring_count = 0;
     for (int k = 0; k < kCellCount; ++k) {
       const int g = a.fit.dot_of_cell[k];
       if (!(a.pattern & (1u << k)) || !(options_.centroid.refine || g < 0)) continue;
@@ -648,12 +655,20 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       const int i = refine_count++;
       refined[i] = k;
       refine_windows[i] = &refine_cache.Get(radius);
-      start_u[i] = RoundToInt(a.cell_px[k].x());
-      start_v[i] = RoundToInt(a.cell_px[k].y());
+      if (radius == a.cell_radius) {
+        start_background[i] = a.cell_background[k];
+        continue;
+      }
+      const int j = ring_count++;
+      ring_of[j] = i;
+      ring_windows[j] = refine_windows[i];
+      start_u[j] = RoundToInt(a.cell_px[k].x());
+      start_v[j] = RoundToInt(a.cell_px[k].y());
     }
-    std::array<std::optional<int>, 16> start_background;
-    RingBackgrounds(image, start_u.data(), start_v.data(), refine_windows.data(), refine_count,
-                    start_background.data());
+    std::array<std::optional<int>, 16> ring_background;
+    RingBackgrounds(image, start_u.data(), start_v.data(), ring_windows.data(), ring_count,
+                    ring_background.data());
+    for (int j = 0; j < ring_count; ++j) start_background[ring_of[j]] = ring_background[j];
     for (int k = 0, i = 0; k < kCellCount; ++k) {
       if (!(a.pattern & (1u << k))) continue;
       Eigen::Vector2d c = a.cell_px[k];
