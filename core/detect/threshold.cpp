@@ -284,11 +284,24 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   const int s =
       std::max(2 * options.sample_stride,
                static_cast<int>(std::sqrt(image.rows * static_cast<double>(image.cols) / 2048)));
+  int* const p0 = partial.data();
+  int* const p1 = p0 + bins;
+  int* const p2 = p1 + bins;
+  int* const p3 = p2 + bins;
   for (int v = s / 2; v < image.rows; v += s) {
     const T* row = image.ptr<T>(v);
-    int k = 0;
-    for (int u = s / 2; u < image.cols; u += s, k = (k + 1) & 3) {
-      ++partial[k * bins + (row[u] >> shift)];
+    int u = s / 2;
+    for (; u + 3 * s < image.cols; u += 4 * s) {
+      const int a = row[u], b = row[u + s], c = row[u + 2 * s], d = row[u + 3 * s];
+      ++p0[a >> shift];
+      ++p1[b >> shift];
+      ++p2[c >> shift];
+      ++p3[d >> shift];
+      max_sample = std::max(max_sample, std::max(std::max(a, b), std::max(c, d)));
+      total += 4;
+    }
+    for (; u < image.cols; u += s) {
+      ++p0[row[u] >> shift];
       max_sample = std::max<int>(max_sample, row[u]);
       ++total;
     }
