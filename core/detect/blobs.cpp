@@ -254,8 +254,9 @@ inline int ValueSums8(const std::uint8_t* row, int u, int end, int cols, long lo
     const __m128i sad = _mm_sad_epu8(x, zero);  // two sums, in the low 16 bits of each half
     values = _mm_add_epi64(values, sad);
     values_u = _mm_add_epi64(values_u, _mm_mul_epu32(sad, _mm_set1_epi32(u)));
-    values_i = _mm_add_epi32(values_i, _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(x, zero), index_lo),
-                                                     _mm_madd_epi16(_mm_unpackhi_epi8(x, zero), index_hi)));
+    values_i = _mm_add_epi32(values_i,
+                             _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(x, zero), index_lo),
+                                           _mm_madd_epi16(_mm_unpackhi_epi8(x, zero), index_hi)));
   }
   sum += SumOfHalves(values);
   sum_u += SumOfHalves(values_u) + SumOfQuarters(values_i);

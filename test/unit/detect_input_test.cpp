@@ -189,8 +189,8 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
   }
   sim::RenderOptions render;
   render.specks = 30;
-  const auto frame = sim::Render(scene, MakeIdealCamera(640, 480, 400.0),
-                                 MakeBasePose(0.0, 0.0, 0.0), render);
+  const auto frame =
+      sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(0.0, 0.0, 0.0), render);
   cv::Mat wide;
   frame.image.convertTo(wide, CV_16U, 257.0);
   for (const cv::Mat& image : {frame.image, wide}) {
