@@ -267,11 +267,7 @@ void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Win
       __m128i r[kRingSamples];
       for (int k = 0; k < kRingSamples; ++k)
         r[k] = _mm_load_si128(reinterpret_cast<const __m128i*>(samples[k]));
-      ApplyMedianNetwork<kRingSamples>([&r](int low, int high) {
-        const __m128i smaller = _mm_min_epu8(r[low], r[high]);
-        r[high] = _mm_max_epu8(r[low], r[high]);
-        r[low] = smaller;
-      });
+      ApplyMedianNetworkToBytes<kRingSamples>(r);
       alignas(16) std::uint8_t medians[16];
       _mm_store_si128(reinterpret_cast<__m128i*>(medians), r[kMedianNetwork<kRingSamples>.median]);
       for (int lane = 0; lane < lanes; ++lane) background[lane_of[lane]] = medians[lane];

@@ -13,6 +13,10 @@
 #include <cstddef>
 #include <utility>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace zenith::detect {
 
 struct Comparator {
@@ -103,5 +107,18 @@ inline void ApplyMedianNetwork(Compare compare) {
   median_network_detail::Apply<Inputs>(compare,
                                        std::make_index_sequence<kMedianNetwork<Inputs>.size>());
 }
+
+#if defined(__SSE2__)
+// The network on unsigned byte lanes: r[i] holds input i of sixteen medians, a lane each;
+// afterwards r[kMedianNetwork<Inputs>.median] holds the sixteen medians.
+template <int Inputs>
+inline void ApplyMedianNetworkToBytes(__m128i* r) {
+  ApplyMedianNetwork<Inputs>([r](int low, int high) {
+    const __m128i smaller = _mm_min_epu8(r[low], r[high]);
+    r[high] = _mm_max_epu8(r[low], r[high]);
+    r[low] = smaller;
+  });
+}
+#endif
 
 }  // namespace zenith::detect

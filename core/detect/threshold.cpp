@@ -212,11 +212,7 @@ void WholeTileMedians8(const cv::Mat& image, const int* tiles, int count, int ti
     }
     for (int i = 0; i < 16; ++i) x[i] = y[i];
   }
-  ApplyMedianNetwork<16>([&x](int low, int high) {
-    const __m128i smaller = _mm_min_epu8(x[low], x[high]);
-    x[high] = _mm_max_epu8(x[low], x[high]);
-    x[low] = smaller;
-  });
+  ApplyMedianNetworkToBytes<16>(x);
   alignas(16) std::uint8_t medians[16];
   _mm_store_si128(reinterpret_cast<__m128i*>(medians), x[kMedianNetwork<16>.median]);
   for (int lane = 0; lane < count; ++lane) median[tiles[lane]] = medians[lane];
