@@ -31,6 +31,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/map_test.cpp
     unit/map_file_crash_test.cpp
     unit/detect_input_test.cpp
+    unit/homography_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
 # Install into a temporary prefix, then build a consumer that find_package(zenith).

@@ -1,6 +1,7 @@
 #include "zenith/geometry/homography.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace zenith {
@@ -30,27 +31,55 @@ std::optional<Eigen::Matrix3d> FitHomography(const std::vector<Eigen::Vector2d>&
   const Eigen::Matrix3d Ts = NormalisingTransform(src), Td = NormalisingTransform(dst);
   // In normalised coordinates both centroids are at the origin, and a homography between
   // real views never sends the source centroid to infinity: h33 is far from 0 and may be
-  // fixed to 1. The other eight follow from the 8x8 normal equations of the 2n DLT rows
-  // (inhomogeneous DLT), a tenth of the cost of the 9x9 eigenproblem.
-  Eigen::Matrix<double, 8, 8> AtA = Eigen::Matrix<double, 8, 8>::Zero();
-  Eigen::Matrix<double, 8, 1> Atb = Eigen::Matrix<double, 8, 1>::Zero();
+  // fixed to 1. The other eight follow from the normal equations of the 2n DLT rows
+  // (inhomogeneous DLT), with p = (x, y, 1) a normalised source point and (u, v) its
+  // normalised image:
+  //   (p, 0, -u (x, y)) h = u  and  (0, p, -v (x, y)) h = v.
+  // Their 8x8 matrix has the blocks [M 0 -U; 0 M -V; -U' -V' Q], with M = sum p p',
+  // U = sum u p (x, y), V = sum v p (x, y) and Q = sum (u^2 + v^2) (x, y)' (x, y): the two
+  // affine rows eliminate through the one 3x3 M, leaving a 2x2 system for (h7, h8).
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero(), U = Eigen::Matrix3d::Zero(),
+                  V = Eigen::Matrix3d::Zero();  // U, V: only their first two columns
+  Eigen::Matrix2d Q = Eigen::Matrix2d::Zero();
+  Eigen::Vector3d b_u = Eigen::Vector3d::Zero(), b_v = Eigen::Vector3d::Zero();
+  Eigen::Vector2d b_q = Eigen::Vector2d::Zero();
   const double s = Ts(0, 0), t = Td(0, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const double x = s * src[i].x() + Ts(0, 2), y = s * src[i].y() + Ts(1, 2);
     const double u = t * dst[i].x() + Td(0, 2), v = t * dst[i].y() + Td(1, 2);
-    Eigen::Matrix<double, 8, 1> r1, r2;
-    r1 << x, y, 1, 0, 0, 0, -u * x, -u * y;
-    r2 << 0, 0, 0, x, y, 1, -v * x, -v * y;
-    AtA.noalias() += r1 * r1.transpose() + r2 * r2.transpose();
-    Atb += u * r1 + v * r2;
+    const Eigen::Vector3d p(x, y, 1.0);
+    const Eigen::Matrix3d pp = p * p.transpose();
+    M += pp;
+    U.leftCols<2>() += u * pp.leftCols<2>();
+    V.leftCols<2>() += v * pp.leftCols<2>();
+    const double q = u * u + v * v;
+    Q += q * pp.topLeftCorner<2, 2>();
+    b_u += u * p;
+    b_v += v * p;
+    b_q -= q * p.head<2>();
   }
-  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(AtA);
-  const auto& D = ldlt.vectorD();
-  // A (near-)zero pivot: the points do not determine a homography.
-  if (ldlt.info() != Eigen::Success || !(D.minCoeff() > 1e-12 * D.maxCoeff())) return std::nullopt;
-  const Eigen::Matrix<double, 8, 1> h = ldlt.solve(Atb);
+  // A (near-)zero pivot of M or of the Schur complement: the points do not determine a
+  // homography.
+  const Eigen::LLT<Eigen::Matrix3d> llt(M);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix<double, 3, 2> Mi_U = llt.solve(U.leftCols<2>());
+  const Eigen::Matrix<double, 3, 2> Mi_V = llt.solve(V.leftCols<2>());
+  const Eigen::Vector3d Mi_bu = llt.solve(b_u), Mi_bv = llt.solve(b_v);
+  const Eigen::Matrix2d S =
+      Q - U.leftCols<2>().transpose() * Mi_U - V.leftCols<2>().transpose() * Mi_V;
+  const Eigen::Vector2d r =
+      b_q + U.leftCols<2>().transpose() * Mi_bu + V.leftCols<2>().transpose() * Mi_bv;
+  const Eigen::Matrix3d L = llt.matrixL();
+  const double pivots[5] = {L(0, 0) * L(0, 0), L(1, 1) * L(1, 1), L(2, 2) * L(2, 2), S(0, 0),
+                            S(1, 1) - S(0, 1) * S(0, 1) / S(0, 0)};
+  const double largest = *std::max_element(pivots, pivots + 5);
+  for (double pivot : pivots) {
+    if (!(pivot > 1e-12 * largest)) return std::nullopt;
+  }
+  const Eigen::Vector2d h78 = S.ldlt().solve(r);
+  const Eigen::Vector3d h123 = Mi_bu + Mi_U * h78, h456 = Mi_bv + Mi_V * h78;
   Eigen::Matrix3d Hn;
-  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), 1.0;
+  Hn << h123.transpose(), h456.transpose(), h78.x(), h78.y(), 1.0;
   Eigen::Matrix3d H = Td.inverse() * Hn * Ts;
   if (std::abs(H(2, 2)) < 1e-15) return std::nullopt;
   H /= H(2, 2);
