@@ -120,22 +120,47 @@ struct Window {
 };
 
 // A window whose disc is summed over integer offsets from its centre pixel, row by row:
-// the rows' half-widths come from a table for the usual radii.
+// the rows' half-widths come from a table for the usual radii. A disc less than 16 pixels
+// across also has, for each row, the mask of its pixels in the 16 bytes from its left
+// edge, and its pixel count.
 class DiscWindow : public Window {
  public:
   explicit DiscWindow(double r) : Window(r) {
     const int rows = std::min(kTableRows, FloorToInt(r) + 1);
     for (int dv = 0; dv < rows; ++dv) half_width_[dv] = ComputeHalfWidth(dv);
+#if defined(__SSE2__)
+    const int reach = FloorToInt(r);
+    if (reach < kMaskedReach) {
+      for (int dv = 0; dv <= reach; ++dv) {
+        const int half = half_width_[dv];
+        // Lanes reach - half .. reach + half.
+        row_mask_[dv] = _mm_andnot_si128(FirstLanes(reach - half), FirstLanes(reach + half + 1));
+        pixel_count_ += (dv ? 2 : 1) * (2 * half + 1);
+      }
+    }
+#endif
   }
   // The largest |du| with du^2 + dv^2 <= radius^2, for |dv| <= radius.
   int HalfWidth(int dv) const {
     dv = std::abs(dv);
     return dv < kTableRows ? half_width_[dv] : ComputeHalfWidth(dv);
   }
+#if defined(__SSE2__)
+  // Discs reaching fewer than this many pixels from their centre are masked.
+  static constexpr int kMaskedReach = 8;
+  bool Masked() const { return pixel_count_ > 0; }
+  // Row dv's pixels in the 16 bytes from column -reach, for |dv| <= reach (Masked()).
+  __m128i RowMask(int dv) const { return row_mask_[std::abs(dv)]; }
+  int PixelCount() const { return pixel_count_; }
+#endif
 
  private:
   static constexpr int kTableRows = 64;
   std::array<int, kTableRows> half_width_{};
+#if defined(__SSE2__)
+  __m128i row_mask_[kMaskedReach] = {};
+  int pixel_count_ = 0;
+#endif
 
   int ComputeHalfWidth(int dv) const {
     const double r2 = radius * radius, dv2 = static_cast<double>(dv) * dv;
@@ -392,6 +417,23 @@ inline int SumBytes(const std::uint8_t* row, int u, int end, int cols, int& sum)
 template <typename T>
 double DiscFlux(const cv::Mat& image, int u0, int v0, const DiscWindow& window, int background) {
   const int r = FloorToInt(window.radius);
+#if defined(__SSE2__)
+  // A masked disc wholly inside the image, with 16 readable bytes from its left edge: one
+  // masked load a row.
+  if (sizeof(T) == 1 && window.Masked() && u0 >= r && v0 >= r && v0 + r < image.rows &&
+      u0 - r + 16 <= image.cols) {
+    const std::ptrdiff_t step = static_cast<std::ptrdiff_t>(image.step);
+    const std::uint8_t* left = image.ptr<std::uint8_t>(v0 - r) + (u0 - r);
+    const __m128i zero = _mm_setzero_si128();
+    __m128i total = zero;
+    for (int dv = -r; dv <= r; ++dv, left += step) {
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(left));
+      total = _mm_add_epi64(total, _mm_sad_epu8(_mm_and_si128(x, window.RowMask(dv)), zero));
+    }
+    return static_cast<double>(SumOfHalves(total)) -
+           static_cast<double>(window.PixelCount()) * background;
+  }
+#endif
   long long sum = 0;
   int count = 0;
   for (int dv = -r; dv <= r; ++dv) {

@@ -43,10 +43,15 @@ const char* ToString(GridVerdict verdict) {
 
 namespace {
 
-// Assigns group points to cells through the affine H (grid -> image). Returns the verdict.
-GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& group,
-                   const Eigen::Matrix3d& H, const GridOptions& o, GridFit& fit) {
-  // `group` here holds only the blobs bright enough to be dots of this landmark.
+// The nearest whole number to q in [-0.5, 3.5), which holds the grid's cells (halves
+// round up, as std::round does for them there); -1 outside.
+inline int NearestCell(double q) { return q >= -0.5 && q < 3.5 ? static_cast<int>(q + 0.5) : -1; }
+
+// Assigns the group's points bright enough to be dots of this landmark (flux at least
+// min_flux) to cells through the affine H (grid -> image). Returns the verdict.
+GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
+                   const std::vector<int>& group, double min_flux, const Eigen::Matrix3d& H,
+                   const GridOptions& o, GridFit& fit) {
   // H is affine (last row 0, 0, 1), and so is its inverse: q = A^-1 (p - t).
   const Eigen::Matrix2d A_inv = H.topLeftCorner<2, 2>().inverse();
   if (!A_inv.allFinite()) return GridVerdict::kDegenerate;
@@ -54,12 +59,13 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
   fit.dot_of_cell.fill(-1);
   std::array<double, 16> best2{};  // squared distances
   for (int g : group) {
+    if (!(flux[g] >= min_flux)) continue;
     const Eigen::Vector2d q = A_inv * (points[g] - t);
-    const double cx = std::round(q.x()), cy = std::round(q.y());
+    const int cx = NearestCell(q.x()), cy = NearestCell(q.y());
     const double distance2 = (q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy);
-    const bool in_grid = cx >= 0 && cx <= 3 && cy >= 0 && cy <= 3;
+    const bool in_grid = cx >= 0 && cy >= 0;
     if (in_grid && distance2 <= o.cell_tolerance * o.cell_tolerance) {
-      const int k = BitIndex({static_cast<int>(cx), static_cast<int>(cy)});
+      const int k = BitIndex({cx, cy});
       if (fit.dot_of_cell[k] >= 0) return GridVerdict::kCellConflict;
       fit.dot_of_cell[k] = g;
       best2[k] = distance2;
@@ -86,17 +92,14 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
 }  // namespace
 
 GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
-                const std::vector<int>& all_in_group, const ReferenceTriple& triple,
-                const GridOptions& o, const InsideImageFn& inside_image) {
+                const std::vector<int>& group, const ReferenceTriple& triple, const GridOptions& o,
+                const InsideImageFn& inside_image) {
   GridFit fit;
 
-  double reference_flux[3] = {flux[triple.a], flux[triple.b], flux[triple.c]};
-  std::sort(reference_flux, reference_flux + 3);
-  thread_local std::vector<int> group;  // the group's blobs bright enough to be dots here
-  group.clear();
-  for (int g : all_in_group) {
-    if (flux[g] >= o.min_relative_flux * reference_flux[1]) group.push_back(g);
-  }
+  // The group's blobs at least min_flux bright are dots of this landmark.
+  const double fa = flux[triple.a], fb = flux[triple.b], fc = flux[triple.c];
+  const double median_reference_flux = std::max(std::min(fa, fb), std::min(std::max(fa, fb), fc));
+  const double min_flux = o.min_relative_flux * median_reference_flux;
   const Eigen::Vector2d A = points[triple.a], B = points[triple.b], C = points[triple.c];
   const Eigen::Vector2d ex = (B - A) / 3.0, ey = (C - B) / 3.0;
   fit.pitch_px = 0.5 * (ex.norm() + ey.norm());
@@ -107,7 +110,7 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
   // through every dot found, each followed by a fresh assignment.
   std::array<int, kCellCount> previous{};
   for (int round = 0; round < 3; ++round) {
-    fit.verdict = Assign(points, group, H, o, fit);
+    fit.verdict = Assign(points, flux, group, min_flux, H, o, fit);
     if (fit.verdict != GridVerdict::kOk) return fit;
     // The same dots as the round before give the same refinement: done.
     if (round == 2 || (round == 1 && fit.dot_of_cell == previous)) break;
