@@ -334,12 +334,29 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
     long long w = 0, wu = 0, wv = 0, signed_flux = 0;
 #if defined(__SSE2__)
     std::optional<ExcessSums> sums;
-    if constexpr (sizeof(T) == 1) sums.emplace(background, std::max(0, CeilToInt(c.x() - radius)));
+    const int u_first = std::max(0, CeilToInt(c.x() - radius));
+    if constexpr (sizeof(T) == 1) sums.emplace(background, u_first);
+    // A window less than 16 pixels across with the 16 bytes from its left edge in the
+    // image: one masked load a row.
+    const bool one_load_a_row =
+        sizeof(T) == 1 && u_first + 16 <= image.cols && FloorToInt(c.x() + radius) < u_first + 16;
+#else
+    constexpr bool one_load_a_row = false;
 #endif
-    for (int v = v0; v <= v1; ++v) {
+    // Row v's pixels of the disc, [u0, u1].
+    const auto row_span = [&](int v) {
       const double dv = v - c.y(), half = std::sqrt(std::max(0.0, r2 - dv * dv));
-      const int u0 = std::max(0, CeilToInt(c.x() - half));
-      const int u1 = std::min(image.cols - 1, FloorToInt(c.x() + half));
+      return std::pair(std::max(0, CeilToInt(c.x() - half)),
+                       std::min(image.cols - 1, FloorToInt(c.x() + half)));
+    };
+    for (int v = v0; v <= v1 && one_load_a_row; ++v) {
+#if defined(__SSE2__)
+      const auto [u0, u1] = row_span(v);
+      sums->AddSpan(image.ptr<std::uint8_t>(v), u0, u1 + 1, v);
+#endif
+    }
+    for (int v = v0; v <= v1 && !one_load_a_row; ++v) {
+      const auto [u0, u1] = row_span(v);
       const T* row = image.ptr<T>(v);
       int u = u0;
 #if defined(__SSE2__)

@@ -77,11 +77,36 @@ class ExcessSums {
     return u < end ? u : end;
   }
 
+  // Adds row[u, end) of image row v with one load of the 16 bytes from `base`, for
+  // base <= u and end <= base + 16, all 16 readable. Its w * (u - base) sums stay in 32-bit
+  // lanes across rows (at most 2 * 255 * 15 a row each).
+  void AddSpan(const std::uint8_t* row, int u, int end, int v) {
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i x =
+        _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + base_)),
+                      _mm_andnot_si128(FirstLanes(u - base_), FirstLanes(end - base_)));
+    const __m128i w = _mm_subs_epu8(x, background_);
+    const __m128i w_sums = _mm_sad_epu8(w, zero);
+    values_ = _mm_add_epi64(values_, _mm_sad_epu8(x, zero));
+    w_ = _mm_add_epi64(w_, w_sums);
+    wv_ = _mm_add_epi64(wv_, _mm_mul_epu32(w_sums, _mm_set1_epi32(v)));
+    span_wi_ = _mm_add_epi32(
+        span_wi_, _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi8(w, zero),
+                                               _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7)),
+                                _mm_madd_epi16(_mm_unpackhi_epi8(w, zero),
+                                               _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15))));
+    count_ += end > u ? end - u : 0;
+  }
+
   long long values() const { return SumOfHalves(values_); }
   long long count() const { return count_; }
   long long w() const { return SumOfHalves(w_); }
   long long wu() const {
-    return SumOfHalves(_mm_add_epi64(wi_lo_, wi_hi_)) + static_cast<long long>(base_) * w();
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i wi = _mm_add_epi64(
+        _mm_add_epi64(wi_lo_, wi_hi_),
+        _mm_add_epi64(_mm_unpacklo_epi32(span_wi_, zero), _mm_unpackhi_epi32(span_wi_, zero)));
+    return SumOfHalves(wi) + static_cast<long long>(base_) * w();
   }
   long long wv() const { return SumOfHalves(wv_); }
 
@@ -90,6 +115,7 @@ class ExcessSums {
   int base_;
   __m128i values_ = _mm_setzero_si128(), w_ = _mm_setzero_si128(), wv_ = _mm_setzero_si128();
   __m128i wi_lo_ = _mm_setzero_si128(), wi_hi_ = _mm_setzero_si128();
+  __m128i span_wi_ = _mm_setzero_si128();
   long long count_ = 0;
 };
 
