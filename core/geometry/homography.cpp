@@ -115,28 +115,30 @@ std::optional<Eigen::Matrix3d> FitAffine(const std::vector<Eigen::Vector2d>& src
 std::optional<Eigen::Matrix3d> FitAffine(const Eigen::Vector2d* src, const Eigen::Vector2d* dst,
                                          std::size_t n) {
   if (n < 3) return std::nullopt;
-  // Normal equations around the source centroid (well conditioned for small sets).
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0; i < n; ++i) mean += src[i];
-  mean /= static_cast<double>(n);
-  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-  Eigen::Matrix<double, 3, 2> AtB = Eigen::Matrix<double, 3, 2>::Zero();
+  // Around the centroids the normal equations decouple: the translation takes the
+  // centroid to the centroid, and the linear part A solves A C = D with the 2x2 scatter
+  // C = sum s s' of the centred sources s and D = sum d s' of the centred images d.
+  Eigen::Vector2d src_mean = Eigen::Vector2d::Zero(), dst_mean = Eigen::Vector2d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d a((src[i] - mean).x(), (src[i] - mean).y(), 1.0);
-    AtA += a * a.transpose();
-    AtB += a * dst[i].transpose();
+    src_mean += src[i];
+    dst_mean += dst[i];
   }
-  const Eigen::LDLT<Eigen::Matrix3d> ldlt(AtA);
-  if (ldlt.info() != Eigen::Success ||
-      !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) {
-    return std::nullopt;  // collinear sources
+  src_mean /= static_cast<double>(n);
+  dst_mean /= static_cast<double>(n);
+  Eigen::Matrix2d C = Eigen::Matrix2d::Zero(), D = Eigen::Matrix2d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d s = src[i] - src_mean;
+    C += s * s.transpose();
+    D += (dst[i] - dst_mean) * s.transpose();
   }
-  const Eigen::Matrix<double, 3, 2> X = ldlt.solve(AtB);
-  Eigen::Matrix3d centred = Eigen::Matrix3d::Identity();
-  centred.topRows<2>() = X.transpose();
-  Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
-  shift.topRightCorner<2, 1>() = -mean;
-  return Eigen::Matrix3d(centred * shift);
+  // Collinear sources: a (near-)zero pivot of C against the larger of its diagonal.
+  const double larger = std::max(C(0, 0), C(1, 1)), determinant = C.determinant();
+  if (!(larger > 0.0) || !(determinant > 1e-12 * larger * larger)) return std::nullopt;
+  const Eigen::Matrix2d A = D * C.inverse();
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H.topLeftCorner<2, 2>() = A;
+  H.topRightCorner<2, 1>() = dst_mean - A * src_mean;
+  return H;
 }
 
 std::optional<Eigen::Matrix3d> FitProjectiveOrAffine(const std::vector<Eigen::Vector2d>& src,

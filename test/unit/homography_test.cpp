@@ -1,6 +1,6 @@
-// Plane-to-plane fits: exact recovery, the least-squares solution of the DLT normal
-// equations under noise (checked against a plain 8x8 solve written here), and
-// degenerate point sets.
+// Plane-to-plane fits: exact recovery, the least-squares solutions under noise (checked
+// against plain solves written here: the DLT's 8x8 normal equations, the affine map's
+// QR), and degenerate point sets.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -114,6 +114,45 @@ TEST(FitHomography, DegeneratePointsGiveNoHomography) {
     EXPECT_LT((ApplyHomography(*H, line_and_one[i]) - shifted[i]).norm(), 1e-9);
   const std::vector<Eigen::Vector2d> mismatched = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
   EXPECT_FALSE(FitHomography(mismatched, three));
+}
+
+TEST(FitAffine, NoisyPointsGiveTheLeastSquaresAffineMap) {
+  std::mt19937 rng(13);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix3d truth = RandomHomography(rng);
+    truth.row(2) << 0, 0, 1;
+    std::vector<Eigen::Vector2d> src, dst;
+    for (int i = 0; i < 3 + trial % 14; ++i) {
+      src.emplace_back(4 * unit(rng), 4 * unit(rng));
+      dst.push_back(ApplyHomography(truth, src.back()) + Eigen::Vector2d(noise(rng), noise(rng)));
+    }
+    // Least squares over the rows (x, y, 1), one column of unknowns per image axis.
+    Eigen::MatrixXd A(src.size(), 3), B(src.size(), 2);
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      A.row(i) << src[i].x(), src[i].y(), 1.0;
+      B.row(i) = dst[i].transpose();
+    }
+    const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(B);
+    const auto H = FitAffine(src, dst);
+    ASSERT_TRUE(H) << "trial " << trial;
+    EXPECT_LT((H->topRows<2>() - X.transpose()).norm() / X.norm(), 1e-9) << "trial " << trial;
+    EXPECT_EQ(H->row(2), Eigen::RowVector3d(0, 0, 1));
+  }
+}
+
+TEST(FitAffine, CollinearOrTooFewPointsGiveNoMap) {
+  const std::vector<Eigen::Vector2d> two = {{0, 0}, {1, 0}};
+  EXPECT_FALSE(FitAffine(two, two));
+  const std::vector<Eigen::Vector2d> collinear = {{0, 0}, {1, 1}, {2, 2}, {5, 5}};
+  EXPECT_FALSE(FitAffine(collinear, collinear));
+  const std::vector<Eigen::Vector2d> coincident(4, Eigen::Vector2d(1, 2));
+  EXPECT_FALSE(FitAffine(coincident, coincident));
+  const std::vector<Eigen::Vector2d> three = {{0, 0}, {1, 0}, {0, 1}};
+  EXPECT_FALSE(FitAffine(three, two));
+  ASSERT_TRUE(FitAffine(three, three));
+  EXPECT_LT((*FitAffine(three, three) - Eigen::Matrix3d::Identity()).norm(), 1e-12);
 }
 
 }  // namespace
