@@ -304,7 +304,13 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     if (above_background) {
       long long sum = 0, sum_u = 0;
       int u = run.u0;
-      if constexpr (sizeof(T) == 1) u = ValueSums8(row, u, run.u1, image.cols, sum, sum_u, max_run);
+      // Runs of a few pixels (a small dot's rows) cost less without the SIMD set-up and
+      // reductions.
+      constexpr int kShortRun = 8;
+      if constexpr (sizeof(T) == 1) {
+        if (run.u1 - run.u0 > kShortRun)
+          u = ValueSums8(row, u, run.u1, image.cols, sum, sum_u, max_run);
+      }
       for (; u < run.u1; ++u) {
         sum += row[u];
         sum_u += static_cast<long long>(row[u]) * u;
