@@ -93,10 +93,10 @@ inline int CeilToInt(double x) {
 // A disc of the given radius and 24 background samples on two circles just outside it.
 // Built on the stack where it is needed: no allocation.
 constexpr int kRingSamples = 24;
-// The 24 unit directions of the ring samples, every 15 degrees.
-const std::array<std::pair<double, double>, kRingSamples>& RingDirections() {
-  static const std::array<std::pair<double, double>, kRingSamples> directions = [] {
-    std::array<std::pair<double, double>, kRingSamples> d{};
+// The 24 unit directions (cos, sin) of the ring samples, every 15 degrees.
+const std::array<std::array<double, 2>, kRingSamples>& RingDirections() {
+  alignas(16) static const std::array<std::array<double, 2>, kRingSamples> directions = [] {
+    std::array<std::array<double, 2>, kRingSamples> d{};
     for (int k = 0; k < kRingSamples; ++k)
       d[k] = {std::cos(k * M_PI / 12), std::sin(k * M_PI / 12)};
     return d;
@@ -105,17 +105,37 @@ const std::array<std::pair<double, double>, kRingSamples>& RingDirections() {
 }
 
 struct Window {
+  struct Offset {
+    int du, dv;
+  };
   double radius;
-  std::array<std::pair<int, int>, kRingSamples> ring;
-  int reach = 0;  // the largest |offset| of the ring, for the in-image test
+  std::array<Offset, kRingSamples> ring;  // filled by the constructor
+  int reach = 0;                          // the largest |offset| of the ring, for the in-image test
 
   explicit Window(double r) : radius(r) {
     const auto& directions = RingDirections();
+#if defined(__SSE2__)
+    const __m128d sign = _mm_set1_pd(-0.0), half = _mm_set1_pd(0.5);
+    __m128d farthest = _mm_setzero_pd();  // of |offset| before truncation, which keeps order
+#endif
     for (int k = 0; k < kRingSamples; ++k) {
       const double rk = r + (k % 2 ? 1.5 : 0.75);
-      ring[k] = {RoundToInt(rk * directions[k].first), RoundToInt(rk * directions[k].second)};
-      reach = std::max({reach, std::abs(ring[k].first), std::abs(ring[k].second)});
+#if defined(__SSE2__)
+      // Both coordinates at once, rounded as RoundToInt: truncation after adding 0.5
+      // with the value's sign.
+      const __m128d p = _mm_mul_pd(_mm_set1_pd(rk), _mm_load_pd(directions[k].data()));
+      const __m128d rounded = _mm_add_pd(p, _mm_or_pd(_mm_and_pd(p, sign), half));
+      farthest = _mm_max_pd(farthest, _mm_andnot_pd(sign, rounded));
+      const __m128i du_dv = _mm_cvttpd_epi32(rounded);
+      ring[k] = {_mm_cvtsi128_si32(du_dv), _mm_cvtsi128_si32(_mm_srli_si128(du_dv, 4))};
+#else
+      ring[k] = {RoundToInt(rk * directions[k][0]), RoundToInt(rk * directions[k][1])};
+      reach = std::max({reach, std::abs(ring[k].du), std::abs(ring[k].dv)});
+#endif
     }
+#if defined(__SSE2__)
+    reach = _mm_cvttsd_si32(_mm_max_sd(farthest, _mm_unpackhi_pd(farthest, farthest)));
+#endif
   }
 };
 
@@ -156,9 +176,9 @@ class DiscWindow : public Window {
 
  private:
   static constexpr int kTableRows = 64;
-  std::array<int, kTableRows> half_width_{};
+  std::array<int, kTableRows> half_width_;  // rows 0 .. radius, set by the constructor
 #if defined(__SSE2__)
-  __m128i row_mask_[kMaskedReach] = {};
+  __m128i row_mask_[kMaskedReach];  // rows 0 .. reach when Masked(), set by the constructor
   int pixel_count_ = 0;
 #endif
 
@@ -284,7 +304,7 @@ void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Win
         if (windows[i] != offsets_of) {
           offsets_of = windows[i];
           for (int k = 0; k < kRingSamples; ++k)
-            offsets[k] = offsets_of->ring[k].second * step + offsets_of->ring[k].first;
+            offsets[k] = offsets_of->ring[k].dv * step + offsets_of->ring[k].du;
         }
         const std::uint8_t* centre = image.ptr<std::uint8_t>(v[i]) + u[i];
         for (int k = 0; k < kRingSamples; ++k) samples[k][lane] = centre[offsets[k]];
