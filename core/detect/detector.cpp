@@ -695,6 +695,10 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       if (g >= 0) ++claims[g];
     }
   }
+  result.landmarks.reserve(accepted.size());
+  std::vector<Eigen::Vector2d> grid, fitted;  // one landmark's dots, for its homography
+  grid.reserve(kCellCount);
+  fitted.reserve(kCellCount);
   for (auto& a : accepted) {
     bool shared = false;
     for (int g : a.fit.dot_of_cell) shared = shared || (g >= 0 && claims[g] > 1);
@@ -706,9 +710,8 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     Detection& d = a.detection;
     d.pitch_px = a.fit.pitch_px;
     d.rms_cells = a.fit.rms_cells;
-    std::vector<Eigen::Vector2d> grid, fitted;
-    grid.reserve(kCellCount);
-    fitted.reserve(kCellCount);
+    grid.clear();
+    fitted.clear();
     d.dots.reserve(kCellCount);
     const double radius_cap =
         std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);

@@ -50,20 +50,21 @@ std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& poi
     }
   }
   // Points by root, then index (a group's points stay in index order); groups in the
-  // order of their smallest point.
-  std::vector<int> root(n);
-  for (int i = 0; i < n; ++i) root[i] = find(i);
+  // order of their smallest point, which is their root (links point to the smaller
+  // root). A counting sort: roots are point indices.
+  std::vector<int> root(n), first(n + 1, 0);
+  for (int i = 0; i < n; ++i) ++first[(root[i] = find(i)) + 1];
+  for (int i = 0; i < n; ++i) first[i + 1] += first[i];
   std::vector<int> by_root(n);
-  std::iota(by_root.begin(), by_root.end(), 0);
-  std::stable_sort(by_root.begin(), by_root.end(), [&](int a, int b) { return root[a] < root[b]; });
+  {
+    std::vector<int> next(first.begin(), first.end() - 1);
+    for (int i = 0; i < n; ++i) by_root[next[root[i]]++] = i;
+  }
   std::vector<std::vector<int>> groups;
-  for (int begin = 0; begin < n;) {
-    int end = begin;
-    while (end < n && root[by_root[end]] == root[by_root[begin]]) ++end;
-    const int size = end - begin;
+  for (int r = 0; r < n; ++r) {
+    const int size = first[r + 1] - first[r];
     if (size >= o.min_group_size && size <= o.max_group_size)
-      groups.emplace_back(by_root.begin() + begin, by_root.begin() + end);
-    begin = end;
+      groups.emplace_back(by_root.begin() + first[r], by_root.begin() + first[r + 1]);
   }
   return groups;
 }

@@ -28,6 +28,7 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
     double distance;
   };
   std::vector<Neighbour> neighbours;
+  neighbours.reserve(group.size());
   for (int b : group) {
     neighbours.clear();
     for (int other : group) {
