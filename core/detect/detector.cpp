@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <stdexcept>
 #include <utility>
@@ -299,15 +300,39 @@ void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Win
       // The ring's offsets in the image, once per window (a batch mostly shares one).
       std::array<std::ptrdiff_t, kRingSamples> offsets{};
       const Window* offsets_of = nullptr;
-      for (int lane = 0; lane < lanes; ++lane) {
-        const int i = lane_of[lane];
-        if (windows[i] != offsets_of) {
-          offsets_of = windows[i];
-          for (int k = 0; k < kRingSamples; ++k)
-            offsets[k] = offsets_of->ring[k].dv * step + offsets_of->ring[k].du;
+      const auto centre = [&](int lane) {
+        return image.ptr<std::uint8_t>(v[lane_of[lane]]) + u[lane_of[lane]];
+      };
+      bool one_window = true;
+      for (int lane = 1; lane < lanes; ++lane)
+        one_window = one_window && windows[lane_of[lane]] == windows[lane_of[0]];
+      if (one_window) {
+        // Four lanes a 32-bit store (lanes past the last repeat it; their medians are
+        // not read).
+        for (int k = 0; k < kRingSamples; ++k)
+          offsets[k] = windows[lane_of[0]]->ring[k].dv * step + windows[lane_of[0]]->ring[k].du;
+        for (int lane = 0; lane < lanes; lane += 4) {
+          const std::uint8_t* c0 = centre(lane);
+          const std::uint8_t* c1 = lane + 1 < lanes ? centre(lane + 1) : c0;
+          const std::uint8_t* c2 = lane + 2 < lanes ? centre(lane + 2) : c0;
+          const std::uint8_t* c3 = lane + 3 < lanes ? centre(lane + 3) : c0;
+          for (int k = 0; k < kRingSamples; ++k) {
+            const std::ptrdiff_t o = offsets[k];
+            const std::uint32_t word =
+                c0[o] | c1[o] << 8 | c2[o] << 16 | static_cast<std::uint32_t>(c3[o]) << 24;
+            std::memcpy(&samples[k][lane], &word, sizeof word);
+          }
         }
-        const std::uint8_t* centre = image.ptr<std::uint8_t>(v[i]) + u[i];
-        for (int k = 0; k < kRingSamples; ++k) samples[k][lane] = centre[offsets[k]];
+      } else {
+        for (int lane = 0; lane < lanes; ++lane) {
+          const int i = lane_of[lane];
+          if (windows[i] != offsets_of) {
+            offsets_of = windows[i];
+            for (int k = 0; k < kRingSamples; ++k)
+              offsets[k] = offsets_of->ring[k].dv * step + offsets_of->ring[k].du;
+          }
+          for (int k = 0; k < kRingSamples; ++k) samples[k][lane] = centre(lane)[offsets[k]];
+        }
       }
       __m128i r[kRingSamples];
       for (int k = 0; k < kRingSamples; ++k)
