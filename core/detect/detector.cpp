@@ -577,10 +577,14 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     if (!camera_) return p;
     return camera_->NormalizedToPixel(camera_->Distort(camera_->PixelToNormalized(p)));
   };
-  const auto inside = [&](const Eigen::Vector2d& p, double margin) {
-    const Eigen::Vector2d q = to_raw(p);
-    return q.x() >= margin && q.y() >= margin && q.x() <= image.cols - 1 - margin &&
-           q.y() <= image.rows - 1 - margin;
+  const auto inside = [&](const Eigen::Vector2d* p, int count, double margin) {
+    bool all = true;
+    for (int i = 0; i < count; ++i) {
+      const Eigen::Vector2d q = to_raw(p[i]);
+      all = all && q.x() >= margin && q.y() >= margin && q.x() <= image.cols - 1 - margin &&
+            q.y() <= image.rows - 1 - margin;
+    }
+    return all;
   };
 
   const auto groups = GroupBlobs(points, diameters, options_.grouping);

@@ -133,13 +133,14 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
     fit.verdict = GridVerdict::kBadPattern;
     return fit;
   }
+  std::array<Eigen::Vector2d, kCellCount> cell_centres;
   for (int k = 0; k < kCellCount; ++k) {
     const Cell c = CellOfBit(k);
-    if (!inside_image(ApplyHomography(H, Eigen::Vector2d(c.x, c.y)),
-                      o.border_margin * fit.pitch_px)) {
-      fit.verdict = GridVerdict::kOutsideImage;
-      return fit;
-    }
+    cell_centres[k] = ApplyHomography(H, Eigen::Vector2d(c.x, c.y));
+  }
+  if (!inside_image(cell_centres.data(), kCellCount, o.border_margin * fit.pitch_px)) {
+    fit.verdict = GridVerdict::kOutsideImage;
+    return fit;
   }
   fit.verdict = GridVerdict::kOk;
   return fit;

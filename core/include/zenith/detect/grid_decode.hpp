@@ -49,8 +49,10 @@ struct GridFit {
   double rms_cells = 0.0;  // RMS distance of the dots from their cell centres, pitches
 };
 
-// Tells whether a point of the fitting geometry lies at least margin_px inside the image.
-using InsideImageFn = std::function<bool(const Eigen::Vector2d& point, double margin_px)>;
+// Tells whether all `count` points of the fitting geometry lie at least margin_px inside
+// the image (one call for a grid's 16 cell centres).
+using InsideImageFn =
+    std::function<bool(const Eigen::Vector2d* points, int count, double margin_px)>;
 
 // points: blob centroids in the geometry used for fitting (ideal pixels when a camera
 // model is known, raw pixels otherwise); flux: their summed brightness above background.
