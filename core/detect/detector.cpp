@@ -602,7 +602,8 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   };
   std::vector<Accepted> accepted;
   for (const auto& group : groups) {
-    for (const ReferenceTriple& triple : FindReferenceTriples(points, group, options_.reference)) {
+    for (const ReferenceTriple& triple :
+         FindReferenceTriples(points, diameters, group, options_.reference)) {
       Accepted a;
       a.fit = FitGrid(points, flux, group, triple, options_.grid, inside);
       if (a.fit.verdict != GridVerdict::kOk) {

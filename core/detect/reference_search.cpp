@@ -16,10 +16,12 @@ bool ReferenceSearchOptions::IsValid(std::string* why) const {
   if (!(max_cos_angle > 0.0 && max_cos_angle < 1.0)) return fail("max_cos_angle must be in (0, 1)");
   if (!(min_leg_px > 0.0) || !(max_leg_px >= min_leg_px))
     return fail("need 0 < min_leg_px <= max_leg_px");
+  if (!(max_dot_pitch_ratio > 0.0)) return fail("max_dot_pitch_ratio must be > 0");
   return true;
 }
 
 std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vector2d>& points,
+                                                  const std::vector<double>& diameters_px,
                                                   const std::vector<int>& group,
                                                   const ReferenceSearchOptions& o) {
   std::vector<ReferenceTriple> triples;
@@ -53,6 +55,10 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
         const Eigen::Vector2d e2 = points[neighbours[j].index] - points[b];
         const double cos_angle = e1.dot(e2) / (d1 * d2);
         if (std::abs(cos_angle) > o.max_cos_angle) continue;
+        const double da = diameters_px[neighbours[i].index], db = diameters_px[b],
+                     dc = diameters_px[neighbours[j].index];
+        const double median_diameter = std::max(std::min(da, db), std::min(std::max(da, db), dc));
+        if (median_diameter > o.max_dot_pitch_ratio * mean / 3.0) continue;
         // +X = A->B and +Y = B->C turn clockwise on screen (positive cross product with v
         // down): B - A = -e_A and C - B = e_C, so cross(-e_A, e_C) > 0.
         const double cross = e1.x() * e2.y() - e1.y() * e2.x();

@@ -15,6 +15,7 @@
 #include "zenith/camera/frame_source.hpp"
 #include "zenith/detect/blobs.hpp"
 #include "zenith/detect/detector.hpp"
+#include "zenith/detect/reference_search.hpp"
 #include "zenith/detect/threshold.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/io/error.hpp"
@@ -300,6 +301,38 @@ TEST(DetectInput, EightBitSimdPathsAgreeWithSixteenBitLoops) {
   }
   std::printf("%d landmarks compared\n", compared);
   EXPECT_GE(compared, 60);
+}
+
+// A landmark's dots form small right triangles of their own (here (2,0), (3,0), (3,1)
+// and (3,1), (3,0), (2,0) mirrored): a triple implying a pitch narrower than its dots is
+// dropped, the references' triple kept.
+TEST(DetectInput, TriplesImplyingAPitchNarrowerThanTheirDotsAreDropped) {
+  const double pitch = 10.0;
+  std::vector<Eigen::Vector2d> points;
+  for (const auto& [x, y] : {std::pair{0, 0}, {3, 0}, {3, 3}, {2, 0}, {3, 1}})
+    points.emplace_back(100 + pitch * x, 50 + pitch * y);
+  const std::vector<int> group = {0, 1, 2, 3, 4};
+  const auto legs = [&](double dot_diameter_px, double max_ratio) {
+    detect::ReferenceSearchOptions options;
+    options.max_dot_pitch_ratio = max_ratio;
+    const std::vector<double> diameters(points.size(), dot_diameter_px);
+    std::vector<double> found;
+    for (const auto& t : detect::FindReferenceTriples(points, diameters, group, options))
+      found.push_back(t.leg_px);
+    return found;
+  };
+  // Dots 0.45 pitches wide: the 1-pitch triangle implies a third of the pitch.
+  const auto kept = legs(0.45 * pitch, 1.0);
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_NEAR(kept[0], 3 * pitch, 1e-9);
+  // Without the test, or with dots too small to tell, the small triangle is a candidate.
+  EXPECT_EQ(legs(0.45 * pitch, 1e9).size(), 2u);
+  EXPECT_EQ(legs(0.2 * pitch, 1.0).size(), 2u);
+  detect::ReferenceSearchOptions bad;
+  bad.max_dot_pitch_ratio = 0.0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("max_dot_pitch_ratio"), std::string::npos);
 }
 
 TEST(DetectInput, WithAMapUnknownIdsAreNeverLandmarks) {
