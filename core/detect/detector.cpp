@@ -192,20 +192,20 @@ class DiscWindow : public Window {
   }
 };
 
-// Windows by radius for one landmark's dots, in place (no allocation): the radii follow
-// the dots' areas, whole numbers and alike within a landmark, so most repeat. Holds as
-// many windows as a landmark has cells.
+// A landmark's refinement windows, built when first asked for, in place (no allocation):
+// one radius for its dots, and the cap for cells lit without a blob.
 class WindowCache {
  public:
   const Window& Get(double radius) {
     for (int i = 0; i < size_; ++i)
       if (windows_[i]->radius == radius) return *windows_[i];
-    if (size_ == kCellCount) throw std::logic_error("WindowCache: more radii than cells");
+    if (size_ == kCapacity) throw std::logic_error("WindowCache: more than two radii");
     return windows_[size_++].emplace(radius);
   }
 
  private:
-  std::array<std::optional<Window>, kCellCount> windows_;
+  static constexpr int kCapacity = 2;
+  std::array<std::optional<Window>, kCapacity> windows_;
   int size_ = 0;
 };
 
@@ -745,6 +745,19 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     d.dots.reserve(kCellCount);
     const double radius_cap =
         std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
+    // The dots are alike (one size printed or fitted), and so are their windows: from the
+    // median blob diameter, robust to a blob grown by a speck or shrunk by noise. Cells
+    // lit without a blob take the cap.
+    std::array<double, kCellCount> dot_diameters{};
+    int blob_dots = 0;
+    for (int g : a.fit.dot_of_cell) {
+      if (g >= 0) dot_diameters[blob_dots++] = diameters[g];
+    }
+    std::nth_element(dot_diameters.begin(), dot_diameters.begin() + blob_dots / 2,
+                     dot_diameters.begin() + blob_dots);
+    const double dot_radius =
+        blob_dots ? std::max(1.5, std::min(radius_cap, 0.5 * dot_diameters[blob_dots / 2] + 1.5))
+                  : radius_cap;
     // The dots to re-measure, with their windows. Their first backgrounds are the cells'
     // where the rings are alike (the same radius about the same pixel), the others' all
     // at once.
@@ -756,10 +769,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     for (int k = 0; k < kCellCount; ++k) {
       const int g = a.fit.dot_of_cell[k];
       if (!(a.pattern & (1u << k)) || !(options_.centroid.refine || g < 0)) continue;
-      const double radius =
-          g < 0 ? radius_cap
-                : std::max(1.5, std::min(radius_cap,
-                                         0.5 * blobs.blobs[kept[g]].EquivalentDiameterPx() + 1.5));
+      const double radius = g < 0 ? radius_cap : dot_radius;
       const int i = refine_count++;
       refined[i] = k;
       refine_windows[i] = &refine_cache.Get(radius);
