@@ -381,10 +381,10 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
     std::optional<ExcessSums> sums;
     const int u_first = std::max(0, CeilToInt(c.x() - radius));
     if constexpr (sizeof(T) == 1) sums.emplace(background, u_first);
-    // A window less than 16 pixels across with the 16 bytes from its left edge in the
-    // image: one masked load a row.
-    const bool one_load_a_row =
-        sizeof(T) == 1 && u_first + 16 <= image.cols && FloorToInt(c.x() + radius) < u_first + 16;
+    // A window of at most 16 rows, less than 16 pixels across, with the 16 bytes from its
+    // left edge in the image: one masked load a row.
+    const bool one_load_a_row = sizeof(T) == 1 && v1 - v0 < 16 && u_first + 16 <= image.cols &&
+                                FloorToInt(c.x() + radius) < u_first + 16;
 #else
     constexpr bool one_load_a_row = false;
 #endif
@@ -394,12 +394,24 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
       return std::pair(std::max(0, CeilToInt(c.x() - half)),
                        std::min(image.cols - 1, FloorToInt(c.x() + half)));
     };
-    for (int v = v0; v <= v1 && one_load_a_row; ++v) {
 #if defined(__SSE2__)
-      const auto [u0, u1] = row_span(v);
-      sums->AddSpan(image.ptr<std::uint8_t>(v), u0, u1 + 1, v);
-#endif
+    if (one_load_a_row) {
+      // The rows' half-widths two at a time, then one masked load a row.
+      alignas(16) double half[16];
+      const __m128d cy = _mm_set1_pd(c.y()), r2s = _mm_set1_pd(r2);
+      for (int j = 0; v0 + j <= v1; j += 2) {
+        const __m128d dv = _mm_sub_pd(_mm_set_pd(v0 + j + 1, v0 + j), cy);
+        _mm_store_pd(half + j, _mm_sqrt_pd(_mm_max_pd(_mm_setzero_pd(),
+                                                      _mm_sub_pd(r2s, _mm_mul_pd(dv, dv)))));
+      }
+      const std::uint8_t* row = image.ptr<std::uint8_t>(v0);
+      for (int v = v0; v <= v1; ++v, row += image.step) {
+        const double h = half[v - v0];
+        sums->AddSpan(row, std::max(0, CeilToInt(c.x() - h)),
+                      std::min(image.cols - 1, FloorToInt(c.x() + h)) + 1, v);
+      }
     }
+#endif
     for (int v = v0; v <= v1 && !one_load_a_row; ++v) {
       const auto [u0, u1] = row_span(v);
       const T* row = image.ptr<T>(v);

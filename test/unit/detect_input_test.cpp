@@ -391,6 +391,38 @@ TEST(DetectInput, LandmarkHalfOutsideTheImageIsRejected) {
   EXPECT_TRUE(detect::Detector().Detect(frame.image).landmarks.empty());
 }
 
+// Large landmarks close to the left edge: their dots' centroid windows (9-10 px) are cut
+// by the edge, and must still be measured in bounds and, where the dots are whole, on
+// target.
+TEST(DetectInput, LargeLandmarksAtTheImageEdgeAreMeasuredInBounds) {
+  for (const double height_m : {0.9, 0.5}) {  // pitches of 22 and 40 px
+    sim::Scene scene;
+    MapLandmark l;
+    l.id = 530;
+    l.z_m = height_m;
+    scene.map.landmarks.push_back(l);
+    // The first column of dots 3 px from the left edge (the centre 1.5 pitches further).
+    const double pitch_px = 400.0 * 0.05 / l.z_m, first_column_px = 3.0;
+    const double x = -(319.5 - first_column_px - 1.5 * pitch_px) / 400.0 * l.z_m;
+    const auto frame =
+        sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(-x, 0.0, 0.0), {});
+    ASSERT_EQ(frame.landmarks.size(), 1u);
+    detect::DetectorOptions options;
+    options.grid.border_margin = 0.05;  // cell centres 2 px inside suffice here
+    const auto result = detect::Detector(options).Detect(frame.image);
+    ASSERT_EQ(result.landmarks.size(), 1u) << "pitch " << pitch_px;
+    EXPECT_EQ(result.landmarks[0].id, 530);
+    for (const auto& dot : result.landmarks[0].dots) {
+      for (const auto& truth : frame.landmarks[0].dots) {
+        // Dots of 0.4 pitches: whole where their centre is a radius and more inside.
+        if (truth.cell == dot.cell && truth.center_px.x() > 0.25 * pitch_px) {
+          EXPECT_LT((dot.center_px - truth.center_px).norm(), 0.2) << "pitch " << pitch_px;
+        }
+      }
+    }
+  }
+}
+
 TEST(DetectInput, CorruptAndMissingFilesAreClearErrors) {
   const std::string path = (std::filesystem::temp_directory_path() /
                             ("zenith_corrupt_" + std::to_string(::getpid()) + ".png"))
