@@ -38,8 +38,8 @@ std::optional<Eigen::Matrix3d> FitHomography(const std::vector<Eigen::Vector2d>&
   // Their 8x8 matrix has the blocks [M 0 -U; 0 M -V; -U' -V' Q], with M = sum p p',
   // U = sum u p (x, y), V = sum v p (x, y) and Q = sum (u^2 + v^2) (x, y)' (x, y): the two
   // affine rows eliminate through the one 3x3 M, leaving a 2x2 system for (h7, h8).
-  Eigen::Matrix3d M = Eigen::Matrix3d::Zero(), U = Eigen::Matrix3d::Zero(),
-                  V = Eigen::Matrix3d::Zero();  // U, V: only their first two columns
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 2> U = Eigen::Matrix<double, 3, 2>::Zero(), V = U;
   Eigen::Matrix2d Q = Eigen::Matrix2d::Zero();
   Eigen::Vector3d b_u = Eigen::Vector3d::Zero(), b_v = Eigen::Vector3d::Zero();
   Eigen::Vector2d b_q = Eigen::Vector2d::Zero();
@@ -50,37 +50,37 @@ std::optional<Eigen::Matrix3d> FitHomography(const std::vector<Eigen::Vector2d>&
     const Eigen::Vector3d p(x, y, 1.0);
     const Eigen::Matrix3d pp = p * p.transpose();
     M += pp;
-    U.leftCols<2>() += u * pp.leftCols<2>();
-    V.leftCols<2>() += v * pp.leftCols<2>();
+    U += u * pp.leftCols<2>();
+    V += v * pp.leftCols<2>();
     const double q = u * u + v * v;
     Q += q * pp.topLeftCorner<2, 2>();
     b_u += u * p;
     b_v += v * p;
     b_q -= q * p.head<2>();
   }
-  // A (near-)zero pivot of M or of the Schur complement: the points do not determine a
-  // homography.
-  const Eigen::LLT<Eigen::Matrix3d> llt(M);
-  if (llt.info() != Eigen::Success) return std::nullopt;
-  const Eigen::Matrix<double, 3, 2> Mi_U = llt.solve(U.leftCols<2>());
-  const Eigen::Matrix<double, 3, 2> Mi_V = llt.solve(V.leftCols<2>());
-  const Eigen::Vector3d Mi_bu = llt.solve(b_u), Mi_bv = llt.solve(b_v);
-  const Eigen::Matrix2d S =
-      Q - U.leftCols<2>().transpose() * Mi_U - V.leftCols<2>().transpose() * Mi_V;
-  const Eigen::Vector2d r =
-      b_q + U.leftCols<2>().transpose() * Mi_bu + V.leftCols<2>().transpose() * Mi_bv;
-  const Eigen::Matrix3d L = llt.matrixL();
-  const double pivots[5] = {L(0, 0) * L(0, 0), L(1, 1) * L(1, 1), L(2, 2) * L(2, 2), S(0, 0),
-                            S(1, 1) - S(0, 1) * S(0, 1) / S(0, 0)};
+  // A (near-)zero Cholesky pivot of M or of the Schur complement S: the points do not
+  // determine a homography. Both are small and, in normalised coordinates, well
+  // conditioned: their inverses are written out (cofactors).
+  const double m1 = M(0, 0), m2 = M(1, 1) - M(0, 1) * M(0, 1) / m1,
+               m3 = M.determinant() / (m1 * m2);
+  const Eigen::Matrix3d M_inv = M.inverse();
+  const Eigen::Matrix<double, 3, 2> Mi_U = M_inv * U, Mi_V = M_inv * V;
+  const Eigen::Vector3d Mi_bu = M_inv * b_u, Mi_bv = M_inv * b_v;
+  const Eigen::Matrix2d S = Q - U.transpose() * Mi_U - V.transpose() * Mi_V;
+  const Eigen::Vector2d r = b_q + U.transpose() * Mi_bu + V.transpose() * Mi_bv;
+  const double pivots[5] = {m1, m2, m3, S(0, 0), S(1, 1) - S(0, 1) * S(0, 1) / S(0, 0)};
   const double largest = *std::max_element(pivots, pivots + 5);
   for (double pivot : pivots) {
     if (!(pivot > 1e-12 * largest)) return std::nullopt;
   }
-  const Eigen::Vector2d h78 = S.ldlt().solve(r);
+  const Eigen::Vector2d h78 = S.inverse() * r;
   const Eigen::Vector3d h123 = Mi_bu + Mi_U * h78, h456 = Mi_bv + Mi_V * h78;
   Eigen::Matrix3d Hn;
   Hn << h123.transpose(), h456.transpose(), h78.x(), h78.y(), 1.0;
-  Eigen::Matrix3d H = Td.inverse() * Hn * Ts;
+  // Td is a scaling by t and a shift: its inverse undoes them.
+  Eigen::Matrix3d Td_inv;
+  Td_inv << 1 / t, 0, -Td(0, 2) / t, 0, 1 / t, -Td(1, 2) / t, 0, 0, 1;
+  Eigen::Matrix3d H = Td_inv * Hn * Ts;
   if (std::abs(H(2, 2)) < 1e-15) return std::nullopt;
   H /= H(2, 2);
   if (!H.allFinite()) return std::nullopt;
@@ -91,16 +91,28 @@ bool DeterminesHomography(const std::vector<Eigen::Vector2d>& points) {
   const std::size_t n = points.size();
   if (n < 4) return false;
   const double scale = (points[0] - points[1]).norm() + 1e-12;
+  // How many points lie on the line through points i and j (none if they coincide).
+  const auto on_line = [&](std::size_t i, std::size_t j) -> std::size_t {
+    const Eigen::Vector2d d = points[j] - points[i];
+    const double length = d.norm();
+    if (length < 1e-9 * scale) return 0;
+    std::size_t count = 0;
+    for (const auto& p : points) {
+      const Eigen::Vector2d e = p - points[i];
+      count += std::abs(d.x() * e.y() - d.y() * e.x()) <= 1e-6 * length * scale;
+    }
+    return count;
+  };
+  // A line through all but one point holds two of the first three: three lines to try,
+  // unless two of those coincide (then every pair, as the definition reads).
+  const double first_gap = std::min({(points[1] - points[0]).norm(), (points[2] - points[0]).norm(),
+                                     (points[2] - points[1]).norm()});
+  if (first_gap >= 1e-9 * scale) {
+    return on_line(0, 1) + 1 < n && on_line(0, 2) + 1 < n && on_line(1, 2) + 1 < n;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
-      const Eigen::Vector2d d = points[j] - points[i];
-      if (d.norm() < 1e-9 * scale) continue;
-      std::size_t on_line = 0;
-      for (std::size_t k = 0; k < n; ++k) {
-        const Eigen::Vector2d e = points[k] - points[i];
-        if (std::abs(d.x() * e.y() - d.y() * e.x()) <= 1e-6 * d.norm() * scale) ++on_line;
-      }
-      if (on_line + 1 >= n) return false;
+      if (on_line(i, j) + 1 >= n) return false;
     }
   }
   return true;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -114,6 +115,44 @@ TEST(FitHomography, DegeneratePointsGiveNoHomography) {
     EXPECT_LT((ApplyHomography(*H, line_and_one[i]) - shifted[i]).norm(), 1e-9);
   const std::vector<Eigen::Vector2d> mismatched = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
   EXPECT_FALSE(FitHomography(mismatched, three));
+}
+
+// The definition, pair by pair: no line through all but one of the points.
+bool NoLineThroughAllButOne(const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 4) return false;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (std::size_t j = i + 1; j < points.size(); ++j) {
+      const Eigen::Vector2d d = points[j] - points[i];
+      if (d.norm() == 0) continue;
+      std::size_t on_line = 0;
+      for (const auto& p : points) {
+        const Eigen::Vector2d e = p - points[i];
+        on_line += d.x() * e.y() - d.y() * e.x() == 0;
+      }
+      if (on_line + 1 >= points.size()) return false;
+    }
+  }
+  return true;
+}
+
+// Every subset of a landmark's cells that a detection can hold, in random orders, with
+// repeated points now and then: as the definition.
+TEST(DeterminesHomography, AgreesWithTheDefinitionOnGridSubsets) {
+  std::mt19937 rng(17);
+  int determined = 0, not_determined = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    std::vector<Eigen::Vector2d> points;
+    for (int k = 0; k < 16; ++k) {
+      if (rng() % 3 == 0) points.emplace_back(k % 4, k / 4);
+    }
+    if (trial % 7 == 0 && !points.empty()) points.push_back(points[rng() % points.size()]);
+    std::shuffle(points.begin(), points.end(), rng);
+    const bool expected = NoLineThroughAllButOne(points);
+    EXPECT_EQ(DeterminesHomography(points), expected) << "trial " << trial;
+    (expected ? determined : not_determined) += 1;
+  }
+  EXPECT_GT(determined, 500);
+  EXPECT_GT(not_determined, 500);
 }
 
 TEST(FitAffine, NoisyPointsGiveTheLeastSquaresAffineMap) {
