@@ -345,9 +345,10 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   if (fixed) return result;
   std::vector<int> active;
   NonZeroIndices(result.tile_active, active);
-  // Medians of the active tiles; an inactive tile has no pixel at the global level, so
-  // the global background stands in for it in its neighbours' windows.
-  std::vector<float> median(n, static_cast<float>(result.background_dn));
+  // Medians of the active tiles, in tile_background_dn until their neighbourhoods' medians
+  // replace them; an inactive tile has no pixel at the global level, so the global
+  // background stands in for it in its neighbours' windows.
+  std::vector<float>& median = result.tile_background_dn;
   // Whole tiles at the default size and steps sixteen at a time, the others one by one.
 #if defined(__SSE2__)
   const bool batched = !is16 && tile == 16 && std::max(options.sample_stride, tile / 8) == 4;
@@ -375,10 +376,16 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   if (batch_size > 0)
     WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
 #endif
-  for (int i : active) {
-    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
-    const double background = NeighbourhoodMedian(median, tx, ty, result.tiles_x, result.tiles_y);
-    result.tile_background_dn[i] = static_cast<float>(background);
+  std::vector<float> neighbourhood(active.size());
+  for (std::size_t j = 0; j < active.size(); ++j) {
+    const int i = active[j];
+    neighbourhood[j] = NeighbourhoodMedian(median, i % result.tiles_x, i / result.tiles_x,
+                                           result.tiles_x, result.tiles_y);
+  }
+  for (std::size_t j = 0; j < active.size(); ++j) {
+    const int i = active[j];
+    const double background = neighbourhood[j];
+    result.tile_background_dn[i] = neighbourhood[j];
     // Never below the global level; saturated pixels are always bright, so a lamp
     // stays one blob across tiles.
     result.tile_level_dn[i] = static_cast<int>(std::clamp(
