@@ -388,9 +388,8 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
 #else
     constexpr bool one_load_a_row = false;
 #endif
-    // Row v's pixels of the disc, [u0, u1].
-    const auto row_span = [&](int v) {
-      const double dv = v - c.y(), half = std::sqrt(std::max(0.0, r2 - dv * dv));
+    // The pixels [u0, u1] of a row whose chord of the disc is 2 half wide.
+    const auto row_span = [&](double half) {
       return std::pair(std::max(0, CeilToInt(c.x() - half)),
                        std::min(image.cols - 1, FloorToInt(c.x() + half)));
     };
@@ -406,14 +405,14 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
       }
       const std::uint8_t* row = image.ptr<std::uint8_t>(v0);
       for (int v = v0; v <= v1; ++v, row += image.step) {
-        const double h = half[v - v0];
-        sums->AddSpan(row, std::max(0, CeilToInt(c.x() - h)),
-                      std::min(image.cols - 1, FloorToInt(c.x() + h)) + 1, v);
+        const auto [u0, u1] = row_span(half[v - v0]);
+        sums->AddSpan(row, u0, u1 + 1, v);
       }
     }
 #endif
     for (int v = v0; v <= v1 && !one_load_a_row; ++v) {
-      const auto [u0, u1] = row_span(v);
+      const double dv = v - c.y();
+      const auto [u0, u1] = row_span(std::sqrt(std::max(0.0, r2 - dv * dv)));
       const T* row = image.ptr<T>(v);
       int u = u0;
 #if defined(__SSE2__)
