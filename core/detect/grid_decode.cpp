@@ -43,8 +43,9 @@ const char* ToString(GridVerdict verdict) {
 
 namespace {
 
-// The nearest whole number to q in [-0.5, 3.5), which holds the grid's cells (halves
-// round up, as std::round does for them there); -1 outside.
+// The nearest whole number to q in [-0.5, 3.5), which holds the grid's cells, halves
+// rounded up; -1 outside. (std::round differs at -0.5 only, half a pitch from cell 0:
+// beyond the cell tolerance either way.)
 inline int NearestCell(double q) { return q >= -0.5 && q < 3.5 ? static_cast<int>(q + 0.5) : -1; }
 
 // Assigns the group's points bright enough to be dots of this landmark (flux at least
