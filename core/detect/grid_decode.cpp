@@ -7,6 +7,8 @@
 #include "zenith/geometry/homography.hpp"
 #include "zenith/landmark/codec.hpp"
 
+#include "median_network.hpp"
+
 namespace zenith::detect {
 
 bool GridOptions::IsValid(std::string* why) const {
@@ -98,8 +100,8 @@ GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<do
   GridFit fit;
 
   // The group's blobs at least min_flux bright are dots of this landmark.
-  const double fa = flux[triple.a], fb = flux[triple.b], fc = flux[triple.c];
-  const double median_reference_flux = std::max(std::min(fa, fb), std::min(std::max(fa, fb), fc));
+  const double median_reference_flux =
+      MedianOfThree(flux[triple.a], flux[triple.b], flux[triple.c]);
   const double min_flux = o.min_relative_flux * median_reference_flux;
   const Eigen::Vector2d A = points[triple.a], B = points[triple.b], C = points[triple.c];
   const Eigen::Vector2d ex = (B - A) / 3.0, ey = (C - B) / 3.0;

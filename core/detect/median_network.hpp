@@ -9,6 +9,7 @@
 // network unrolls into register operations: byte lanes take sixteen medians at a time.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <utility>
@@ -18,6 +19,11 @@
 #endif
 
 namespace zenith::detect {
+
+// The median of three, with no branch and no sort.
+inline double MedianOfThree(double a, double b, double c) {
+  return std::max(std::min(a, b), std::min(std::max(a, b), c));
+}
 
 struct Comparator {
   int low = 0, high = 0;

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "median_network.hpp"
+
 namespace zenith::detect {
 
 bool ReferenceSearchOptions::IsValid(std::string* why) const {
@@ -55,9 +57,8 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
         const Eigen::Vector2d e2 = points[neighbours[j].index] - points[b];
         const double cos_angle = e1.dot(e2) / (d1 * d2);
         if (std::abs(cos_angle) > o.max_cos_angle) continue;
-        const double da = diameters_px[neighbours[i].index], db = diameters_px[b],
-                     dc = diameters_px[neighbours[j].index];
-        const double median_diameter = std::max(std::min(da, db), std::min(std::max(da, db), dc));
+        const double median_diameter = MedianOfThree(
+            diameters_px[neighbours[i].index], diameters_px[b], diameters_px[neighbours[j].index]);
         if (median_diameter > o.max_dot_pitch_ratio * mean / 3.0) continue;
         // +X = A->B and +Y = B->C turn clockwise on screen (positive cross product with v
         // down): B - A = -e_A and C - B = e_C, so cross(-e_A, e_C) > 0.
