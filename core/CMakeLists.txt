@@ -11,6 +11,7 @@ zenith_library(core SOURCES
   map/landmark_map.cpp
   sim/scene.cpp
   sim/renderer.cpp
+  sim/scenario.cpp
   sim/trajectory.cpp
   calib/calibration.cpp
   localize/localizer.cpp
@@ -36,4 +37,5 @@ target_sources(zenith_core PRIVATE
   detect/reference_search.cpp
   detect/grid_decode.cpp
   detect/detector.cpp
+  detect/debug_overlay.cpp
 )

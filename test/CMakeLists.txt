@@ -34,6 +34,11 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/homography_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
+# Whole frames of every named simulator scenario: recall per scenario (detection issue).
+zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300
+  SOURCES unit/detect_scenario_test.cpp
+  LIBS zenith::core)
+
 # Install into a temporary prefix, then build a consumer that find_package(zenith).
 add_test(NAME install_and_find_package
   COMMAND ${CMAKE_COMMAND}

@@ -41,6 +41,8 @@ bool BlobOptions::IsValid(std::string* why) const {
     return fail("split_contrast_fraction must be in (0, 1)");
   }
   if (max_runs < 1) return fail("max_runs must be >= 1");
+  if (!(reseparate_min_elongation >= 1.0)) return fail("reseparate_min_elongation must be >= 1");
+  if (reseparate_min_area_px < 1) return fail("reseparate_min_area_px must be >= 1");
   return true;
 }
 
@@ -463,8 +465,39 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
 
   std::vector<int> values;  // scratch: the pixels of one large blob
 
+  // Runs of blob i thresholded again at `level` inside themselves: the blobs found.
+  const auto rethreshold = [&](int i, int level, int background) {
+    std::vector<Run> inner;
+    Levels inner_levels(level, background);
+    for (int j = first_run[i]; j < first_run[i + 1]; ++j) {
+      const int r = blob_runs[j];
+      ScanSpan<T>(image, runs[r].v, runs[r].u0, runs[r].u1, inner_levels, options.max_runs, inner);
+    }
+    int inner_count = 0;
+    const std::vector<int> inner_label = LabelRuns(inner, &inner_count);
+    std::vector<Blob> found = Measure<T>(image, inner, inner_label, inner_count, inner_levels);
+    for (Blob& b : found) b.split = true;
+    return found;
+  };
+
   for (int i = 0; i < count; ++i) {
     if (blobs[i].area_px < options.split_min_area_px) {
+      if (blobs[i].area_px >= options.reseparate_min_area_px &&
+          blobs[i].Elongation() > options.reseparate_min_elongation) {
+        // Halfway from the level at the blob's centre to its maximum.
+        const int u = std::clamp(static_cast<int>(blobs[i].centroid_px.x()), 0, image.cols - 1),
+                  v = std::clamp(static_cast<int>(blobs[i].centroid_px.y()), 0, image.rows - 1);
+        const int level = threshold.TileLevel(u, v);
+        const int inner_level = static_cast<int>(std::ceil(0.5 * (level + blobs[i].max_dn)));
+        if (inner_level > level) {
+          std::vector<Blob> parts =
+              rethreshold(i, inner_level, static_cast<int>(threshold.TileBackground(u, v)));
+          if (parts.size() >= 2) {
+            result.blobs.insert(result.blobs.end(), parts.begin(), parts.end());
+            continue;
+          }
+        }
+      }
       result.blobs.push_back(blobs[i]);
       continue;
     }
@@ -518,18 +551,7 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
     }
     const int inner_level = static_cast<int>(std::ceil(median + contrast));
     if (inner_level > full_scale_dn) continue;  // a plateau: nothing inside
-    std::vector<Run> inner;
-    Levels inner_levels(inner_level, median);
-    for (int j = first_run[i]; j < first_run[i + 1]; ++j) {
-      const int r = blob_runs[j];
-      ScanSpan<T>(image, runs[r].v, runs[r].u0, runs[r].u1, inner_levels, options.max_runs, inner);
-    }
-    int inner_count = 0;
-    const std::vector<int> inner_label = LabelRuns(inner, &inner_count);
-    for (Blob& b : Measure<T>(image, inner, inner_label, inner_count, inner_levels)) {
-      b.split = true;
-      result.blobs.push_back(b);
-    }
+    for (const Blob& b : rethreshold(i, inner_level, median)) result.blobs.push_back(b);
   }
   return result;
 }

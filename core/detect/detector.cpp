@@ -583,6 +583,9 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     diameters[i] = b.EquivalentDiameterPx();
     flux[i] = b.weight;
   }
+  result.dot_candidates.reserve(kept.size());
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    result.dot_candidates.push_back({raw[i], diameters[i]});
   // Ideal (fitting) geometry back to captured pixels.
   const auto to_raw = [this](const Eigen::Vector2d& p) -> Eigen::Vector2d {
     if (!camera_) return p;
@@ -609,7 +612,16 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     // The cells' ring medians at the pixels nearest to cell_px, with rings of cell_radius.
     std::array<std::optional<int>, 16> cell_background;
     double cell_radius = 0.0;
+    double window_pitch_px = 0.0;  // the shorter of the two axes' pitches, captured pixels
+    double reference_area = 0.0;   // of the parallelogram on the reference legs, fitting px^2
     bool known = false;
+  };
+  // The captured image's pitch along the grid's shorter axis at its centre.
+  const auto ShorterAxisPitch = [&](const Eigen::Matrix3d& H) {
+    const Eigen::Vector2d centre = to_raw(ApplyHomography(H, {1.5, 1.5}));
+    const double x = (to_raw(ApplyHomography(H, {2.0, 1.5})) - centre).norm();
+    const double y = (to_raw(ApplyHomography(H, {1.5, 2.0})) - centre).norm();
+    return 2.0 * std::min(x, y);
   };
   std::vector<Accepted> accepted;
   for (const auto& group : groups) {
@@ -621,8 +633,23 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         result.rejected.push_back({raw[triple.b], ToString(a.fit.verdict)});
         continue;
       }
+      // Windows are sized by the landmark's shorter axis in the captured image: a lens
+      // (or a view without its calibration) compresses one axis more than the other.
+      a.window_pitch_px = ShorterAxisPitch(a.fit.H_image_grid);
+      {
+        const Eigen::Vector2d ab = points[triple.b] - points[triple.a],
+                              bc = points[triple.c] - points[triple.b];
+        a.reference_area = std::abs(ab.x() * bc.y() - ab.y() * bc.x());
+      }
       // Every cell from the image: flux at the predicted centre against the references'.
-      const DiscWindow window(std::max(1.5, options_.cells.window_pitch_fraction * a.fit.pitch_px));
+      // The window holds a dot with its blur (the references' blobs, 1.5 px more in
+      // radius) and no more: where dots are far smaller than the pitch (LEDs), a
+      // pitch-sized window would add the noise and the background error of many pixels.
+      const double reference_diameter =
+          MedianOfThree(diameters[triple.a], diameters[triple.b], diameters[triple.c]);
+      const DiscWindow window(
+          std::clamp(0.5 * reference_diameter + 1.5, 1.5,
+                     std::max(1.5, options_.cells.window_pitch_fraction * a.window_pitch_px)));
       std::array<double, 16> cell_flux{};
       std::array<int, 16> cell_u{}, cell_v{};  // the pixels nearest to the cell centres
       for (int k = 0; k < kCellCount; ++k) {
@@ -665,6 +692,11 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       if (!problem && (a.pattern & kReferenceMask) != kReferenceMask)
         problem = "reference dot too faint";
       if (!problem && (a.pattern & kOrientationMask)) problem = "orientation cell lit";
+      // The threshold must have seen a data dot too, as grouping assumes (three
+      // references and one data dot): three blobs fit any affine grid exactly, and cells
+      // lit by flux alone at such a grid are too weak a proof of a landmark.
+      if (!problem && (a.fit.pattern & ~kReferenceMask) == 0)
+        problem = "no data dot seen as a blob";
       if (problem) {
         result.rejected.push_back({raw[triple.b], problem});
         continue;
@@ -708,7 +740,8 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
         a.known = matches == 1;
       }
       // Between the cells a landmark is dark; light there is a lamp or a patch of sun.
-      const DiscWindow between_window(std::max(1.0, 0.3 * a.fit.pitch_px));
+      const DiscWindow between_window(
+          std::max(1.0, std::min(window.radius, 0.3 * a.window_pitch_px)));
       std::array<Eigen::Vector2d, 9> between;
       for (int i = 0; i < 9; ++i) {
         between[i] =
@@ -729,21 +762,42 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     }
   }
 
-  // A dot claimed by two decoded candidates makes both ambiguous.
-  std::vector<int> claims(points.size(), 0);
-  for (const auto& a : accepted) {
-    for (int g : a.fit.dot_of_cell) {
-      if (g >= 0) ++claims[g];
+  // Candidates that claim a common dot compete. A landmark's references span its whole
+  // grid, 3 x 3 pitches: the largest area any right triangle of its own dots has. A
+  // triangle of the same dots that also passed (legs of 3 and 2 pitches, seen through
+  // a compressing lens) spans less and gives way; where neither spans clearly more
+  // (kClearlyLarger), both are ambiguous.
+  constexpr double kClearlyLarger = 1.2;
+  std::vector<int> claimant(points.size(), -1);  // the first candidate claiming each dot
+  std::vector<bool> beaten(accepted.size(), false), tied(accepted.size(), false);
+  for (std::size_t i = 0; i < accepted.size(); ++i) {
+    for (int g : accepted[i].fit.dot_of_cell) {
+      if (g < 0) continue;
+      if (claimant[g] < 0) {
+        claimant[g] = static_cast<int>(i);
+        continue;
+      }
+      const std::size_t j = static_cast<std::size_t>(claimant[g]);
+      if (j == i) continue;
+      const double area_i = accepted[i].reference_area, area_j = accepted[j].reference_area;
+      if (area_i > kClearlyLarger * area_j) {
+        beaten[j] = true;
+        claimant[g] = static_cast<int>(i);
+      } else if (area_j > kClearlyLarger * area_i) {
+        beaten[i] = true;
+      } else {
+        tied[i] = tied[j] = true;
+      }
     }
   }
   result.landmarks.reserve(accepted.size());
   std::vector<Eigen::Vector2d> grid, fitted;  // one landmark's dots, for its homography
   grid.reserve(kCellCount);
   fitted.reserve(kCellCount);
-  for (auto& a : accepted) {
-    bool shared = false;
-    for (int g : a.fit.dot_of_cell) shared = shared || (g >= 0 && claims[g] > 1);
-    if (shared) {
+  for (std::size_t i = 0; i < accepted.size(); ++i) {
+    Accepted& a = accepted[i];
+    if (beaten[i]) continue;  // a smaller triangle inside a landmark found
+    if (tied[i]) {
       result.rejected.push_back(
           {to_raw(ApplyHomography(a.fit.H_image_grid, {1.5, 1.5})), "ambiguous: shares dots"});
       continue;
@@ -755,7 +809,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     fitted.clear();
     d.dots.reserve(kCellCount);
     const double radius_cap =
-        std::max(1.5, options_.centroid.window_pitch_fraction * a.fit.pitch_px);
+        std::max(1.5, options_.centroid.window_pitch_fraction * a.window_pitch_px);
     // The dots are alike (one size printed or fitted), and so are their windows: from the
     // median blob diameter, robust to a blob grown by a speck or shrunk by noise. Cells
     // lit without a blob take the cap.

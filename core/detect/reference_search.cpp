@@ -13,9 +13,8 @@ bool ReferenceSearchOptions::IsValid(std::string* why) const {
     if (why) *why = reason;
     return false;
   };
-  if (!(max_leg_ratio_error > 0.0 && max_leg_ratio_error < 1.0))
-    return fail("max_leg_ratio_error must be in (0, 1)");
-  if (!(max_cos_angle > 0.0 && max_cos_angle < 1.0)) return fail("max_cos_angle must be in (0, 1)");
+  if (!(min_axis_ratio > 0.0 && min_axis_ratio <= 1.0))
+    return fail("min_axis_ratio must be in (0, 1]");
   if (!(min_leg_px > 0.0) || !(max_leg_px >= min_leg_px))
     return fail("need 0 < min_leg_px <= max_leg_px");
   if (!(max_dot_pitch_ratio > 0.0)) return fail("max_dot_pitch_ratio must be > 0");
@@ -38,8 +37,10 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
     for (int other : group) {
       if (other == b) continue;
       const double d = (points[other] - points[b]).norm();
-      if (d >= o.min_leg_px * (1 - o.max_leg_ratio_error) &&
-          d <= o.max_leg_px * (1 + o.max_leg_ratio_error)) {
+      // The legs' mean is within the bounds, and neither leg is more than 1 / ratio times
+      // the other.
+      if (d >= o.min_leg_px * 2 * o.min_axis_ratio / (1 + o.min_axis_ratio) &&
+          d <= o.max_leg_px * 2 / (1 + o.min_axis_ratio)) {
         neighbours.push_back({other, d});
       }
     }
@@ -49,14 +50,18 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
       // Partners of similar distance follow i in the sorted list.
       for (std::size_t j = i + 1; j < neighbours.size(); ++j) {
         const double d1 = neighbours[i].distance, d2 = neighbours[j].distance;
+        // The singular values bound the legs: d1 / d2 >= their ratio.
+        if (d1 < o.min_axis_ratio * d2) break;
         const double mean = 0.5 * (d1 + d2);
-        const double leg_error = (d2 - d1) / mean;
-        if (leg_error > o.max_leg_ratio_error) break;
         if (mean < o.min_leg_px || mean > o.max_leg_px) continue;
         const Eigen::Vector2d e1 = points[neighbours[i].index] - points[b];
         const Eigen::Vector2d e2 = points[neighbours[j].index] - points[b];
-        const double cos_angle = e1.dot(e2) / (d1 * d2);
-        if (std::abs(cos_angle) > o.max_cos_angle) continue;
+        // Singular values of [e1 e2] from the trace and determinant of its Gram matrix.
+        const double trace = d1 * d1 + d2 * d2, det = std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+        const double spread = std::sqrt(std::max(0.0, trace * trace - 4.0 * det * det));
+        const double largest2 = 0.5 * (trace + spread), smallest2 = 0.5 * (trace - spread);
+        const double axis_ratio = std::sqrt(std::max(0.0, smallest2) / largest2);
+        if (axis_ratio < o.min_axis_ratio) continue;
         const double median_diameter = MedianOfThree(
             diameters_px[neighbours[i].index], diameters_px[b], diameters_px[neighbours[j].index]);
         if (median_diameter > o.max_dot_pitch_ratio * mean / 3.0) continue;
@@ -72,7 +77,7 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
           t.a = neighbours[j].index;
           t.c = neighbours[i].index;
         }
-        t.score = leg_error + std::abs(cos_angle);
+        t.score = 1.0 - axis_ratio;
         t.leg_px = mean;
         triples.push_back(t);
       }

@@ -268,14 +268,19 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   const int n = result.tiles_x * result.tiles_y;
   const bool is16 = sizeof(T) == 2;
 
-  // Global statistics from a sparse subsample.
+  // Global statistics from a sparse subsample: the background (median), the darkest
+  // background (minimum) and the noise. The noise comes from the differences of
+  // horizontally neighbouring pixels, which a smooth gradient (a glow, a window's light,
+  // the illuminator's fall-off) leaves alone where the spread of the values would
+  // measure the gradient: for Gaussian noise sigma, the median of |a - b| is
+  // 0.6745 * sqrt(2) * sigma.
   const int shift = is16 ? 4 : 0;
   const int bins = is16 ? 4096 : 256;
   // Four interleaved histograms: a background repeats the same bin, and one histogram
   // would wait on its own last increment.
-  std::vector<int> partial(4 * bins, 0);
+  std::vector<int> partial(4 * bins, 0), differences(bins, 0);
   long long total = 0;
-  int max_sample = 0;
+  int max_sample = 0, min_sample = std::numeric_limits<int>::max();
   // About 2000 samples whatever the resolution: plenty for a median and its spread.
   const int s =
       std::max(2 * options.sample_stride,
@@ -284,21 +289,29 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   int* const p1 = p0 + bins;
   int* const p2 = p1 + bins;
   int* const p3 = p2 + bins;
+  const auto difference = [&](const T* row, int u) {
+    ++differences[std::abs(static_cast<int>(row[u + 1]) - static_cast<int>(row[u])) >> shift];
+  };
   for (int v = s / 2; v < image.rows; v += s) {
     const T* row = image.ptr<T>(v);
     int u = s / 2;
-    for (; u + 3 * s < image.cols; u += 4 * s) {
+    for (; u + 3 * s + 1 < image.cols; u += 4 * s) {
       const int a = row[u], b = row[u + s], c = row[u + 2 * s], d = row[u + 3 * s];
       ++p0[a >> shift];
       ++p1[b >> shift];
       ++p2[c >> shift];
       ++p3[d >> shift];
+      difference(row, u);
+      difference(row, u + 2 * s);
       max_sample = std::max(max_sample, std::max(std::max(a, b), std::max(c, d)));
+      min_sample = std::min(min_sample, std::min(std::min(a, b), std::min(c, d)));
       total += 4;
     }
     for (; u < image.cols; u += s) {
       ++p0[row[u] >> shift];
+      if (u + 1 < image.cols) difference(row, u);
       max_sample = std::max<int>(max_sample, row[u]);
+      min_sample = std::min<int>(min_sample, row[u]);
       ++total;
     }
   }
@@ -307,25 +320,25 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
     for (int i = 0; i < bins; ++i) histogram[i] += partial[k * bins + i];
   if (total == 0 && !image.empty()) {
     ++histogram[image.ptr<T>(0)[0] >> shift];
+    max_sample = min_sample = image.ptr<T>(0)[0];
     total = 1;
   }
-  long long cumulative = 0;
-  int median_bin = 0;
-  for (; median_bin < static_cast<int>(histogram.size()) - 1; ++median_bin) {
-    cumulative += histogram[median_bin];
-    if (2 * cumulative >= total) break;
-  }
-  long long inside = histogram[median_bin];
-  int r = 0;
-  while (2 * inside < total && r < static_cast<int>(histogram.size())) {
-    ++r;
-    if (median_bin - r >= 0) inside += histogram[median_bin - r];
-    if (median_bin + r < static_cast<int>(histogram.size())) inside += histogram[median_bin + r];
-  }
+  const auto median_bin_of = [](const std::vector<int>& h) {
+    long long count = 0;
+    for (int x : h) count += x;
+    long long cumulative = 0;
+    int bin = 0;
+    for (; bin < static_cast<int>(h.size()) - 1; ++bin) {
+      cumulative += h[bin];
+      if (2 * cumulative >= count) break;
+    }
+    return bin;
+  };
   const double bin = is16 ? 16.0 : 1.0;
-  result.background_dn = (median_bin + (is16 ? 0.5 : 0.0)) * bin;
-  // Quantisation makes the MAD of clean 8-bit noise 0 or 1 DN: at least half a DN.
-  result.noise_dn = 1.4826 * std::max(0.5, static_cast<double>(r)) * bin;
+  result.background_dn = (median_bin_of(histogram) + (is16 ? 0.5 : 0.0)) * bin;
+  // Quantisation makes the median difference of clean 8-bit noise 0 or 1 DN: at least
+  // half a DN.
+  result.noise_dn = std::max(0.5, median_bin_of(differences) * bin) / (0.6745 * std::sqrt(2.0));
   result.full_scale_dn = !is16                ? 255.0
                          : max_sample <= 1023 ? 1023.0
                          : max_sample <= 4095 ? 4095.0
@@ -333,9 +346,10 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   const double contrast = std::max(options.min_contrast_fraction * result.full_scale_dn,
                                    options.noise_k * result.noise_dn);
   const bool fixed = options.mode == ThresholdOptions::Mode::kFixed;
-  result.level_dn =
-      std::clamp(fixed ? options.fixed_level_dn : std::ceil(result.background_dn + contrast), 1.0,
-                 result.full_scale_dn);
+  // The floor: the contrast above the darkest background. No tile's level is below it,
+  // and a tile without a pixel at it holds nothing bright.
+  result.level_dn = std::clamp(fixed ? options.fixed_level_dn : std::ceil(min_sample + contrast),
+                               1.0, result.full_scale_dn);
 
   result.tile_active.assign(n, 0);
   MarkActiveTiles<T>(image, static_cast<int>(result.level_dn), tile, result.tiles_x,
@@ -343,12 +357,21 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   result.tile_level_dn.assign(n, static_cast<int>(result.level_dn));
   result.tile_background_dn.assign(n, static_cast<float>(result.background_dn));
   if (fixed) return result;
-  std::vector<int> active;
+  // Every active tile's background is the median of its 3 x 3 neighbourhood's tile
+  // medians, so the medians of the active tiles and of their neighbours are needed.
+  std::vector<std::uint8_t> needed(n, 0);
+  for (int ty = 0; ty < result.tiles_y; ++ty) {
+    for (int tx = 0; tx < result.tiles_x; ++tx) {
+      if (!result.tile_active[ty * result.tiles_x + tx]) continue;
+      for (int y = std::max(0, ty - 1); y <= std::min(result.tiles_y - 1, ty + 1); ++y)
+        for (int x = std::max(0, tx - 1); x <= std::min(result.tiles_x - 1, tx + 1); ++x)
+          needed[y * result.tiles_x + x] = 1;
+    }
+  }
+  std::vector<int> measure, active;
+  NonZeroIndices(needed, measure);
   NonZeroIndices(result.tile_active, active);
-  // Medians of the active tiles, in tile_background_dn until their neighbourhoods' medians
-  // replace them; an inactive tile has no pixel at the global level, so the global
-  // background stands in for it in its neighbours' windows.
-  std::vector<float>& median = result.tile_background_dn;
+  std::vector<float> median(n, static_cast<float>(result.background_dn));
   // Whole tiles at the default size and steps sixteen at a time, the others one by one.
 #if defined(__SSE2__)
   const bool batched = !is16 && tile == 16 && std::max(options.sample_stride, tile / 8) == 4;
@@ -358,7 +381,7 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   const int whole_x = image.cols / tile, whole_y = image.rows / tile;
   std::array<int, 16> batch;
   int batch_size = 0;
-  for (int i : active) {
+  for (int i : measure) {
     const int tx = i % result.tiles_x, ty = i / result.tiles_x;
     if (!batched || tx >= whole_x || ty >= whole_y) {
       median[i] = static_cast<float>(TileMedian<T>(image, tx, ty, tile, options.sample_stride));
@@ -376,18 +399,12 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   if (batch_size > 0)
     WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
 #endif
-  std::vector<float> neighbourhood(active.size());
-  for (std::size_t j = 0; j < active.size(); ++j) {
-    const int i = active[j];
-    neighbourhood[j] = NeighbourhoodMedian(median, i % result.tiles_x, i / result.tiles_x,
-                                           result.tiles_x, result.tiles_y);
-  }
-  for (std::size_t j = 0; j < active.size(); ++j) {
-    const int i = active[j];
-    const double background = neighbourhood[j];
-    result.tile_background_dn[i] = neighbourhood[j];
-    // Never below the global level; saturated pixels are always bright, so a lamp
-    // stays one blob across tiles.
+  for (int i : active) {
+    const float background = NeighbourhoodMedian(median, i % result.tiles_x, i / result.tiles_x,
+                                                 result.tiles_x, result.tiles_y);
+    result.tile_background_dn[i] = background;
+    // Never below the floor; saturated pixels are always bright, so a lamp stays one
+    // blob across tiles.
     result.tile_level_dn[i] = static_cast<int>(std::clamp(
         std::max(result.level_dn, std::ceil(background + contrast)), 1.0, result.full_scale_dn));
   }

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -22,7 +23,15 @@ bool RenderOptions::IsValid(std::string* why) const {
   if (bit_depth != 8 && bit_depth != 10 && bit_depth != 12 && bit_depth != 16) {
     return fail("bit_depth must be 8, 10, 12 or 16");
   }
-  if (sun_patches < 0 || specks < 0) return fail("clutter counts must be >= 0");
+  if (sun_patches < 0 || specks < 0 || glows < 0) return fail("clutter counts must be >= 0");
+  if (!(glow_level_dn >= 0.0)) return fail("glow_level_dn must be >= 0");
+  if (!velocity_world_mps.allFinite() || !std::isfinite(yaw_rate_radps))
+    return fail("velocity_world_mps and yaw_rate_radps must be finite");
+  if (!(exposure_time_s >= 0.0) || exposure_time_s > 1.0)
+    return fail("exposure_time_s must be in [0, 1] s");
+  if (motion_samples < 1 || motion_samples > 64) return fail("motion_samples must be in 1..64");
+  if (jpeg_quality < 0 || jpeg_quality > 100) return fail("jpeg_quality must be in 0..100");
+  if (jpeg_quality > 0 && bit_depth != 8) return fail("jpeg_quality needs bit_depth 8");
   return true;
 }
 
@@ -77,6 +86,19 @@ void AddEllipse(cv::Mat& irradiance, const Eigen::Vector2d& center, const Eigen:
   }
 }
 
+// True when the lens maps the normalized point monotonically from the centre (a
+// polynomial distortion model folds back beyond its valid field: such points are not
+// seen).
+bool InsideValidField(const CameraModel& camera, const Eigen::Vector3d& p_camera) {
+  if (p_camera.z() <= 0.0) return false;
+  if (!camera.HasDistortion()) return true;
+  const Eigen::Vector2d x = p_camera.head<2>() / p_camera.z();
+  const double r = x.norm();
+  if (r < 1e-9) return true;
+  const Eigen::Vector2d a = camera.Distort(x), b = camera.Distort(x * (1.0 + 1e-4));
+  return b.norm() > a.norm() && a.dot(x) > 0.0;
+}
+
 void DrawLamp(cv::Mat& lamps, const CeilingLamp& lamp, const CameraModel& camera,
               const Eigen::Isometry3d& T_camera_world, double level) {
   std::vector<Eigen::Vector2d> outline_m;  // in the lamp plane, lamp frame
@@ -103,7 +125,9 @@ void DrawLamp(cv::Mat& lamps, const CeilingLamp& lamp, const CameraModel& camera
   for (const auto& q : outline_m) {
     const Eigen::Vector3d p_world =
         lamp.center_world_m + Eigen::Vector3d(c * q.x() - s * q.y(), s * q.x() + c * q.y(), 0);
-    const auto px = camera.Project(T_camera_world * p_world);
+    const Eigen::Vector3d p_camera = T_camera_world * p_world;
+    if (!InsideValidField(camera, p_camera)) return;
+    const auto px = camera.Project(p_camera);
     if (!px || std::abs(px->x()) > 1e5 || std::abs(px->y()) > 1e5) return;  // behind or far outside
     polygon.emplace_back(static_cast<int>(std::lround(px->x() * (1 << kShift))),
                          static_cast<int>(std::lround(px->y() * (1 << kShift))));
@@ -149,15 +173,57 @@ void AddSpeck(cv::Mat& irradiance, std::mt19937_64& rng, double level) {
   }
 }
 
-}  // namespace
+// A smooth glow: a wide Gaussian (a lamp's halo) or a soft-edged rotated rectangle (a
+// window's light on the ceiling), centred anywhere in the frame or just outside it.
+void AddGlow(cv::Mat& irradiance, std::mt19937_64& rng, double level) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double w = irradiance.cols, h = irradiance.rows;
+  const double cu = (unit(rng) * 1.2 - 0.1) * w, cv_ = (unit(rng) * 1.2 - 0.1) * h;
+  const double peak = level * (0.5 + 0.5 * unit(rng));
+  const bool window = unit(rng) < 0.5;
+  const double angle = unit(rng) * M_PI, ca = std::cos(angle), sa = std::sin(angle);
+  // Gaussian: sigma 15-40 % of the width. Window: half sizes 15-35 % of the width, an
+  // edge (smoothstep) as wide as 50-100 % of the half size.
+  const double sigma = (0.15 + 0.25 * unit(rng)) * w;
+  const double half_a = (0.15 + 0.2 * unit(rng)) * w, half_b = (0.15 + 0.2 * unit(rng)) * w;
+  const double edge = 0.5 + 0.5 * unit(rng);
+  for (int v = 0; v < irradiance.rows; ++v) {
+    float* row = irradiance.ptr<float>(v);
+    for (int u = 0; u < irradiance.cols; ++u) {
+      const double du = u - cu, dv = v - cv_;
+      double value;
+      if (!window) {
+        value = std::exp(-(du * du + dv * dv) / (2 * sigma * sigma));
+      } else {
+        const double a = std::abs(ca * du + sa * dv) / half_a,
+                     b = std::abs(-sa * du + ca * dv) / half_b;
+        const auto soft = [edge](double x) {  // 1 inside, 0 beyond 1 + edge
+          const double t = std::clamp((1 + edge - x) / (2 * edge), 0.0, 1.0);
+          return t * t * (3 - 2 * t);
+        };
+        value = soft(a) * soft(b);
+      }
+      row[u] += static_cast<float>(peak * value);
+    }
+  }
+}
 
-RenderedFrame Render(const Scene& scene, const CameraModel& camera,
-                     const Eigen::Isometry3d& T_world_camera, const RenderOptions& options) {
-  RenderedFrame frame;
-  const double scale = ((1 << options.bit_depth) - 1) / 255.0;  // 8-bit DN -> image DN
-  cv::Mat irradiance(camera.height_px, camera.width_px, CV_32F, cv::Scalar(0));
+// The camera pose at time t of the exposure (t = 0: the pose given).
+Eigen::Isometry3d PoseDuringExposure(const Eigen::Isometry3d& T_world_camera,
+                                     const RenderOptions& o, double t) {
+  Eigen::Isometry3d T = T_world_camera;
+  T.linear() =
+      Eigen::AngleAxisd(o.yaw_rate_radps * t, Eigen::Vector3d::UnitZ()) * T_world_camera.linear();
+  T.translation() += o.velocity_world_mps * t;
+  return T;
+}
+
+// Dots at one pose, scaled by `weight`, into `irradiance`; with `truth`, the landmarks'
+// ground truth at that pose.
+void DrawDots(const Scene& scene, const CameraModel& camera,
+              const Eigen::Isometry3d& T_world_camera, const RenderOptions& options, double weight,
+              cv::Mat& irradiance, std::vector<LandmarkTruth>* truths) {
   const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
-
   for (const auto& landmark : scene.map.landmarks) {
     const LandmarkType* type = scene.map.FindType(landmark.type);
     if (!type) continue;
@@ -166,7 +232,7 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
     truth.id = landmark.id;
     truth.type = landmark.type;
     const Eigen::Vector3d center_C = T_camera_landmark.translation();
-    if (center_C.z() <= 0.05) continue;
+    if (center_C.z() <= 0.05 || !InsideValidField(camera, center_C)) continue;
     truth.center_px = *camera.Project(center_C);
     const Eigen::Vector3d axis_x_C = T_camera_landmark.linear().col(0);
     const Eigen::Vector3d axis_y_C = T_camera_landmark.linear().col(1);
@@ -181,7 +247,7 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
     bool all_cells_inside = true, any_dot_inside = false;
     for (int k = 0; k < kCellCount; ++k) {
       const Eigen::Vector3d cell_C = T_camera_landmark * type->CellCenter_L(CellOfBit(k));
-      if (cell_C.z() <= 0.05) {
+      if (cell_C.z() <= 0.05 || !InsideValidField(camera, cell_C)) {
         all_cells_inside = false;
         continue;
       }
@@ -201,21 +267,59 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
       any_dot_inside = any_dot_inside || dot.in_image;
       truth.dots.push_back(dot);
       const double distance = cell_C.norm(), cos_off_axis = cell_C.z() / distance;
-      const double level = options.dot_level_dn *
-                           std::pow(options.reference_distance_m / distance, 2) *
-                           std::pow(cos_off_axis, options.falloff_exponent);
-      AddEllipse(irradiance, cell_px, M, level, options.supersampling);
+      const double distance_factor =
+          options.emitting_dots ? 1.0 : std::pow(options.reference_distance_m / distance, 2);
+      const double level =
+          options.dot_level_dn * distance_factor * std::pow(cos_off_axis, options.falloff_exponent);
+      if (weight > 0.0) AddEllipse(irradiance, cell_px, M, weight * level, options.supersampling);
     }
     truth.fully_visible = all_cells_inside;
     truth.partly_visible = !all_cells_inside && any_dot_inside;
-    if (truth.fully_visible || truth.partly_visible) frame.landmarks.push_back(std::move(truth));
+    if (truths && (truth.fully_visible || truth.partly_visible))
+      truths->push_back(std::move(truth));
   }
+}
 
+}  // namespace
+
+RenderedFrame Render(const Scene& scene, const CameraModel& camera,
+                     const Eigen::Isometry3d& T_world_camera, const RenderOptions& options) {
+  RenderedFrame frame;
+  const double scale = ((1 << options.bit_depth) - 1) / 255.0;  // 8-bit DN -> image DN
+  cv::Mat irradiance(camera.height_px, camera.width_px, CV_32F, cv::Scalar(0));
+  // The exposure's poses: one without motion, motion_samples spread evenly over it.
+  const bool moving =
+      options.exposure_time_s > 0.0 &&
+      (options.velocity_world_mps.squaredNorm() > 0.0 || options.yaw_rate_radps != 0.0);
+  const int samples = moving ? options.motion_samples : 1;
+  const double weight = 1.0 / samples;
+  // Ground truth at the pose given (the middle of the exposure).
+  DrawDots(scene, camera, T_world_camera, options, moving ? 0.0 : 1.0, irradiance,
+           &frame.landmarks);
+  cv::Mat lamp_light(irradiance.size(), CV_32F, cv::Scalar(0));  // any lamp at any instant
+  cv::Mat dots, lamps;
+  for (int i = 0; i < samples; ++i) {
+    const double t = moving ? ((i + 0.5) / samples - 0.5) * options.exposure_time_s : 0.0;
+    const Eigen::Isometry3d T = PoseDuringExposure(T_world_camera, options, t);
+    if (moving) {
+      dots.create(irradiance.size(), CV_32F);
+      dots.setTo(0);
+      DrawDots(scene, camera, T, options, 1.0, dots, nullptr);
+    } else {
+      dots = irradiance;  // drawn above
+    }
+    if (!scene.lamps.empty()) {
+      lamps.create(irradiance.size(), CV_32F);
+      lamps.setTo(0);
+      const Eigen::Isometry3d T_camera_world = T.inverse();
+      for (const auto& lamp : scene.lamps)
+        DrawLamp(lamps, lamp, camera, T_camera_world, lamp.level_dn);
+      cv::max(dots, lamps, dots);
+      cv::max(lamp_light, lamps, lamp_light);
+    }
+    if (moving) cv::scaleAdd(dots, weight, irradiance, irradiance);
+  }
   if (!scene.lamps.empty()) {
-    cv::Mat lamps(irradiance.size(), CV_32F, cv::Scalar(0));
-    for (const auto& lamp : scene.lamps)
-      DrawLamp(lamps, lamp, camera, T_camera_world, lamp.level_dn);
-    cv::max(irradiance, lamps, irradiance);
     // A cell whose dot (with blur) touches a lamp is lost in the glare.
     for (auto& truth : frame.landmarks) {
       const int reach =
@@ -223,9 +327,10 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
       for (const auto& c : truth.cells_px) {
         const int u0 = static_cast<int>(c.x()), v0 = static_cast<int>(c.y());
         for (int v = std::max(0, v0 - reach);
-             v <= std::min(lamps.rows - 1, v0 + reach) && !truth.occluded; ++v) {
-          for (int u = std::max(0, u0 - reach); u <= std::min(lamps.cols - 1, u0 + reach); ++u) {
-            if (lamps.at<float>(v, u) > 0.0f) {
+             v <= std::min(lamp_light.rows - 1, v0 + reach) && !truth.occluded; ++v) {
+          for (int u = std::max(0, u0 - reach); u <= std::min(lamp_light.cols - 1, u0 + reach);
+               ++u) {
+            if (lamp_light.at<float>(v, u) > 0.0f) {
               truth.occluded = true;
               break;
             }
@@ -238,6 +343,7 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
   std::mt19937_64 rng(options.seed);
   for (int i = 0; i < options.sun_patches; ++i) AddSunPatch(irradiance, rng, options.sun_level_dn);
   for (int i = 0; i < options.specks; ++i) AddSpeck(irradiance, rng, options.speck_level_dn);
+  for (int i = 0; i < options.glows; ++i) AddGlow(irradiance, rng, options.glow_level_dn);
 
   irradiance += cv::Scalar(options.background_dn);
   if (options.blur_sigma_px > 0.0) {
@@ -263,6 +369,11 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
   cv::min(irradiance, full_scale, irradiance);
   irradiance.convertTo(frame.image,
                        options.bit_depth == 8 ? CV_8U : CV_16U);  // rounds, clamps at 0
+  if (options.jpeg_quality > 0) {
+    std::vector<unsigned char> bytes;
+    cv::imencode(".jpg", frame.image, bytes, {cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality});
+    frame.image = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+  }
   return frame;
 }
 

@@ -139,12 +139,12 @@ TEST(DetectInput, TileBackgroundsAreMediansOfTheirNeighbourhoods) {
       threshold_options.sample_stride = stride;
       const auto t = detect::ComputeThreshold(frame.image, threshold_options);
       const int tile = t.tile_px;
-      std::vector<float> median(t.tile_active.size(), static_cast<float>(t.background_dn));
+      // Every tile's median (the active tiles' neighbours' too).
+      std::vector<float> median(t.tile_active.size());
       int active = 0;
       for (int ty = 0; ty < t.tiles_y; ++ty) {
         for (int tx = 0; tx < t.tiles_x; ++tx) {
-          if (!t.tile_active[ty * t.tiles_x + tx]) continue;
-          ++active;
+          active += t.tile_active[ty * t.tiles_x + tx];
           const int step = std::max(stride, tile / 8);
           std::vector<int> samples;
           for (int v = ty * tile + step / 2; v < std::min(height, (ty + 1) * tile); v += step) {
@@ -172,6 +172,32 @@ TEST(DetectInput, TileBackgroundsAreMediansOfTheirNeighbourhoods) {
         }
       }
       EXPECT_EQ(wrong, 0) << width << "x" << height << " stride " << stride;
+    }
+  }
+}
+
+// Cause 1 of the detection issue: a smooth glow over a third of the frame must not set
+// the noise or the level. The noise estimate stays at the read noise, and every tile
+// with a dot is judged against its own background, dark or in the glow.
+TEST(DetectInput, GlowsSetNeitherTheNoiseNorTheLevelOutsideThem) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    sim::RenderOptions options;
+    options.glows = 1;
+    options.glow_level_dn = 128.0;
+    options.read_noise_dn = 2.0;
+    options.seed = seed;
+    const auto frame = sim::Render(sim::Scene{}, MakeIdealCamera(640, 480, 400.0),
+                                   Eigen::Isometry3d::Identity(), options);
+    const auto t = detect::ComputeThreshold(frame.image, {});
+    EXPECT_GT(t.noise_dn, 1.0) << "seed " << seed;
+    EXPECT_LT(t.noise_dn, 3.0) << "seed " << seed;
+    // Dots 40 DN above the darkest background reach the floor level.
+    EXPECT_LE(t.level_dn, 10.0 + 40.0) << "seed " << seed;
+    for (int i = 0; i < t.tiles_x * t.tiles_y; ++i) {
+      if (!t.tile_active[i]) continue;
+      // A tile's level is its background plus the contrast (the floor at least).
+      EXPECT_LE(t.tile_level_dn[i], std::max(t.level_dn, std::ceil(t.tile_background_dn[i] + 21.0)))
+          << "seed " << seed << " tile " << i;
     }
   }
 }

@@ -227,7 +227,8 @@ TEST(DetectSweep, LampsSunlightAndSpecks) {
   std::printf("clutter: recall %.4f (%d/%d)\n", sweep.recall(), sweep.found, sweep.visible);
 }
 
-// 1000 frames of lamps, sunlight and specks without a landmark: no landmark at all.
+// 1000 frames of lamps (tubes and downlights), sunlight, smooth glows and specks without a
+// landmark: no landmark at all.
 TEST(DetectSweep, NegativeFramesGiveNoLandmark) {
   const CameraModel camera = MakeIdealCamera(640, 480, kFocalPx);
   const detect::Detector detector;
@@ -246,6 +247,8 @@ TEST(DetectSweep, NegativeFramesGiveNoLandmark) {
     sim::RenderOptions options;
     options.sun_patches = static_cast<int>(i % 3);
     options.specks = 40;
+    options.glows = static_cast<int>(i % 2);  // every other frame, up to half full scale
+    options.glow_level_dn = 128.0;
     options.seed = 1000 + i;
     const auto frame = sim::Render(scene, camera, Eigen::Isometry3d::Identity(), options);
     false_landmarks += static_cast<int>(detector.Detect(frame.image).landmarks.size());

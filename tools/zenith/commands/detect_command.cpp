@@ -3,12 +3,15 @@
 #include <iostream>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
 #include "cli.hpp"
 #include "commands.hpp"
 #include "json.hpp"
 #include "zenith/camera/frame_source.hpp"
+#include "zenith/detect/debug_overlay.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
 
 namespace zenith::cli {
 
@@ -91,6 +94,25 @@ int RunDetect(const ParsedArgs& args) {
         line << " [" << time_us << " us]";
       }
       std::cout << line.str() << "\n";
+      if (const auto out = args.GetOptional("debug-image")) {
+        // One image: that file; several: IMAGE's name inserted before the extension.
+        std::string target = *out;
+        if (args.positionals().size() > 1) {
+          const auto slash = path.find_last_of('/');
+          const std::string stem = path.substr(slash == std::string::npos ? 0 : slash + 1);
+          const auto dot = target.find_last_of('.');
+          target = dot == std::string::npos
+                       ? target + "_" + stem
+                       : target.substr(0, dot) + "_" + stem.substr(0, stem.find_last_of('.')) +
+                             target.substr(dot);
+        }
+        std::vector<unsigned char> bytes;
+        const auto dot = target.find_last_of('.');
+        if (dot == std::string::npos ||
+            !cv::imencode(target.substr(dot), detect::DrawDebugOverlay(image, result), bytes))
+          throw UsageError("--debug-image " + target + ": cannot encode (use .png or .jpg)");
+        WriteFileAtomic(target, std::string(bytes.begin(), bytes.end()));
+      }
       if (args.Has("verbose")) {
         std::cerr << path << ": threshold " << result.threshold.level_dn << " DN (background "
                   << result.threshold.background_dn << ", noise " << result.threshold.noise_dn
@@ -128,7 +150,10 @@ std::vector<CommandSpec> DetectCommands() {
         {"calib", "CALIB", "ROS camera_info YAML: undistort before fitting grids"},
         {"type", "NAME", "landmark type to decode with (default: default)"},
         {"json", "", "JSON Lines on stdout, one object per image"},
-        {"verbose", "", "explain on stderr: threshold, blob counts, rejected candidates"}},
+        {"verbose", "", "explain on stderr: threshold, blob counts, rejected candidates"},
+        {"debug-image", "OUT.png",
+         "draw blobs, accepted landmarks and rejected candidates (with reasons) over the image; "
+         "with several images, each one's name is added to OUT"}},
        "Images: PNG, JPEG, PGM, TIFF; 8 or 16 bit; grey or colour. An image that cannot be\n"
        "read is reported (and in --json gets an \"error\" object); the others are still processed.",
        RunDetect}};

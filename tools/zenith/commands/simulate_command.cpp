@@ -1,4 +1,5 @@
 // zenith simulate: render what the ceiling camera would see, with ground truth.
+#include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
 #include "zenith/sim/renderer.hpp"
+#include "zenith/sim/scenario.hpp"
 #include "zenith/sim/trajectory.hpp"
 
 namespace zenith::cli {
@@ -29,7 +31,74 @@ std::vector<double> ParseList(const std::string& option, const std::string& text
   return values;
 }
 
+// The truth of one frame as a JSON line.
+std::string TruthLine(const std::string& image, const sim::RenderedFrame& frame,
+                      const std::string& robot_json) {
+  std::ostringstream truth;
+  truth << "{\"image\": " << json::Quote(image) << ", \"robot\": " << robot_json
+        << ", \"landmarks\": [";
+  for (std::size_t i = 0; i < frame.landmarks.size(); ++i) {
+    const auto& l = frame.landmarks[i];
+    truth << (i ? ", " : "") << "{\"id\": " << l.id
+          << ", \"center_px\": " << json::Point(l.center_px)
+          << ", \"yaw_image_rad\": " << json::Number(l.yaw_image_rad)
+          << ", \"pitch_px\": " << json::Number(l.pitch_px)
+          << ", \"fully_visible\": " << (l.fully_visible ? "true" : "false")
+          << ", \"under_lamp\": " << (l.occluded ? "true" : "false") << "}";
+  }
+  truth << "]}";
+  return truth.str();
+}
+
+void WriteImage(const std::string& out, const cv::Mat& image) {
+  std::vector<unsigned char> bytes;
+  const auto dot = out.find_last_of('.');
+  if (dot == std::string::npos || !cv::imencode(out.substr(dot), image, bytes)) {
+    throw UsageError("cannot encode '" + out + "' (use .png, .pgm or .tiff)");
+  }
+  WriteFileAtomic(out, std::string(bytes.begin(), bytes.end()));
+}
+
+// --scenario NAME: the scenario's frames, its map and its camera into the folder.
+int RunScenario(const ParsedArgs& args, const std::string& name) {
+  const long long frames = args.GetInt("frames", 20);
+  if (frames < 1 || frames > 100000) throw UsageError("--frames: expected 1..100000");
+  const sim::Scenario scenario = sim::MakeScenario(
+      name, static_cast<int>(frames), static_cast<std::uint64_t>(args.GetInt("seed", 1)));
+  const std::string dir = args.Get("out");
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) throw InputError(dir + ": cannot create the folder (" + error.message() + ")");
+  SaveLandmarkMap(scenario.scene.map, dir + "/map.yaml");
+  SaveCameraInfo(scenario.camera, dir + "/camera.yaml");
+  std::string lines;
+  for (std::size_t i = 0; i < scenario.frames.size(); ++i) {
+    const auto& f = scenario.frames[i];
+    const sim::RenderedFrame frame =
+        sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
+    char file[32];
+    std::snprintf(file, sizeof file, "/frame_%05zu.png", i);
+    WriteImage(dir + file, frame.image);
+    const Eigen::Vector3d t = f.T_world_camera.translation();
+    lines += TruthLine(dir + file, frame,
+                       "{\"camera_x\": " + json::Number(t.x()) + ", \"camera_y\": " +
+                           json::Number(t.y()) + ", \"camera_z\": " + json::Number(t.z()) + "}") +
+             "\n";
+  }
+  WriteFileAtomic(dir + "/truth.jsonl", lines);
+  std::cerr << "scenario " << name << " (" << scenario.description << "): wrote " << frames
+            << " frames, map.yaml, camera.yaml and truth.jsonl into " << dir << "\n";
+  return 0;
+}
+
 int RunSimulate(const ParsedArgs& args) {
+  if (args.Has("list-scenarios")) {
+    for (const auto& name : sim::ScenarioNames())
+      std::cout << name << "\t" << sim::ScenarioDescription(name) << "\n";
+    return 0;
+  }
+  if (const auto name = args.GetOptional("scenario")) return RunScenario(args, *name);
+  if (!args.Has("map")) throw UsageError("give --map MAP (or --scenario NAME)");
   sim::Scene scene;
   scene.map = LoadLandmarkMap(args.Get("map"));
   const CameraModel camera =
@@ -60,26 +129,10 @@ int RunSimulate(const ParsedArgs& args) {
         MakeBasePose(x, y, yaw, tilt[0] * M_PI / 180, tilt[1] * M_PI / 180);
     const sim::RenderedFrame frame =
         sim::Render(scene, camera, T_world_base * robot.T_base_camera, frame_options);
-    std::vector<unsigned char> bytes;
-    const auto dot = out.find_last_of('.');
-    if (dot == std::string::npos || !cv::imencode(out.substr(dot), frame.image, bytes)) {
-      throw UsageError("cannot encode '" + out + "' (use .png, .pgm or .tiff)");
-    }
-    WriteFileAtomic(out, std::string(bytes.begin(), bytes.end()));
-    std::ostringstream truth;
-    truth << "{\"image\": " << json::Quote(out) << ", \"robot\": {\"x\": " << json::Number(x)
-          << ", \"y\": " << json::Number(y) << ", \"yaw\": " << json::Number(yaw)
-          << "}, \"landmarks\": [";
-    for (std::size_t i = 0; i < frame.landmarks.size(); ++i) {
-      const auto& l = frame.landmarks[i];
-      truth << (i ? ", " : "") << "{\"id\": " << l.id
-            << ", \"center_px\": " << json::Point(l.center_px)
-            << ", \"yaw_image_rad\": " << json::Number(l.yaw_image_rad)
-            << ", \"pitch_px\": " << json::Number(l.pitch_px)
-            << ", \"fully_visible\": " << (l.fully_visible ? "true" : "false") << "}";
-    }
-    truth << "]}";
-    return truth.str();
+    WriteImage(out, frame.image);
+    return TruthLine(out, frame,
+                     "{\"x\": " + json::Number(x) + ", \"y\": " + json::Number(y) +
+                         ", \"yaw\": " + json::Number(yaw) + "}");
   };
   if (const auto kind = args.GetOptional("trajectory")) {
     std::vector<sim::TrajectoryPose> poses;
@@ -121,11 +174,14 @@ std::vector<CommandSpec> SimulateCommands() {
        "render a simulated ceiling camera image with ground truth",
        "",
        false,
-       {{"map", "MAP", "landmark map to render", true},
+       {{"map", "MAP", "landmark map to render"},
+        {"scenario", "NAME",
+         "render frames of a named scenario (with its map and camera) into --out"},
+        {"list-scenarios", "", "list the named scenarios"},
         {"pose", "X,Y,YAW", "robot pose in the map frame (m, m, rad)"},
-        {"out", "PATH", "output image (.png, .pgm, .tiff), or folder with --trajectory", true},
+        {"out", "PATH", "output image (.png, .pgm, .tiff), or folder with --trajectory/--scenario"},
         {"trajectory", "KIND", "loop or lawnmower over the map's landmarks: a sequence of frames"},
-        {"frames", "N", "with --trajectory: at most N frames"},
+        {"frames", "N", "with --trajectory: at most N frames; with --scenario: N (default 20)"},
         {"calib", "CALIB", "camera (default: 640x480, f = 400 px, no distortion)"},
         {"robot", "ROBOT", "robot file with the camera mount (default: camera at the base origin)"},
         {"tilt-deg", "ROLL,PITCH", "tilt of the robot base in degrees (default 0,0)"},

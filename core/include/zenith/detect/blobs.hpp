@@ -35,6 +35,13 @@ struct BlobOptions {
   int split_min_area_px = 600;
   // ... at their median plus this fraction of full scale.
   double split_contrast_fraction = 0.12;
+  // Small blobs that are not disc-shaped (elongation above this, from
+  // reseparate_min_area_px on) are thresholded again inside themselves, halfway from
+  // their tile's level to their maximum: two blurred dots of a small landmark that touch
+  // at a level near the noise come apart there. When that gives two blobs or more, they
+  // replace the one.
+  double reseparate_min_elongation = 1.5;
+  int reseparate_min_area_px = 4;
   // Above this many runs the frame is not a landmark image (a bright wall, a lens
   // cover off): extraction stops and the frame gives no blobs.
   int max_runs = 200000;

@@ -95,6 +95,11 @@ struct DetectionResult {
     const char* reason;  // static text
   };
   std::vector<Rejection> rejected;  // reference triples that did not make a landmark
+  struct DotCandidate {
+    Eigen::Vector2d center_px;  // blob centroid, image pixels as captured
+    double diameter_px;         // equivalent diameter
+  };
+  std::vector<DotCandidate> dot_candidates;  // the blobs that passed the size and shape filter
   ThresholdResult threshold;
   int blob_count = 0;  // before filtering
   int dot_count = 0;   // after filtering

@@ -1,8 +1,15 @@
 // Detection stage 5: the reference triple, dots (0,0), (3,0), (3,3): an isosceles right
 // triangle with the right angle at (3,0) (the seed paper's eq. 25: legs of similar
-// length, a dot product near zero). Tolerances allow for perspective, tilt and lens
-// distortion. Labelled so that (0,0)->(3,0) is +X and (3,0)->(3,3) is +Y, which turns
-// clockwise in the image (u right, v down), as every landmark does.
+// length, a dot product near zero). Labelled so that (0,0)->(3,0) is +X and (3,0)->(3,3)
+// is +Y, which turns clockwise in the image (u right, v down), as every landmark does.
+//
+// A lens compresses the image unevenly: radially more than tangentially off the axis
+// (barrel distortion), so that locally the landmark is seen through an affine map with
+// unequal axes, which changes both the legs' ratio and the angle between them. The test
+// bounds that map directly: the legs, as the columns of the 2 x 2 matrix that takes the
+// landmark's axes to the image, must have singular values within min_axis_ratio of
+// each other (1 for a similarity; 0.74 in the corners of a plumb_bob k1 = -0.28 lens at
+// f = 410 px seen without its calibration).
 #pragma once
 
 #include <Eigen/Core>
@@ -12,9 +19,10 @@
 namespace zenith::detect {
 
 struct ReferenceSearchOptions {
-  double max_leg_ratio_error = 0.2;  // | |BA| - |BC| | / mean leg
-  double max_cos_angle = 0.2;        // |cos| of the angle at B (about +-11.5 degrees)
-  double min_leg_px = 6.0;           // 3 pitches of 2 px
+  // Smallest over largest singular value of [B - A, C - B]: the compression the local
+  // view may have along one direction relative to the other.
+  double min_axis_ratio = 0.8;
+  double min_leg_px = 6.0;  // 3 pitches of 2 px
   double max_leg_px = 1e9;
   // The references' blobs (their median equivalent diameter) at most this many pitches
   // (mean leg / 3) wide: wider dots would overlap their neighbours. Landmark dots are
@@ -28,7 +36,7 @@ struct ReferenceSearchOptions {
 
 struct ReferenceTriple {
   int a = -1, b = -1, c = -1;  // (0,0), (3,0), (3,3), as indices into the points
-  double score = 0.0;          // smaller is better: leg error + |cos|
+  double score = 0.0;          // smaller is better: 1 - axis ratio
   double leg_px = 0.0;         // mean leg length
 };
 

@@ -2,8 +2,10 @@
 //
 // Steps: dots as supersampled ellipses (each dot's projection linearised at its centre,
 // which keeps the ellipse centroid at the projected dot centre), lamps as projected
-// polygons, then image-space sunlight patches and bright specks, background, optical blur
-// (Gaussian PSF), exposure, shot and read noise, saturation and quantisation.
+// polygons, both averaged over the exposure when the camera moves (motion blur); then
+// image-space sunlight patches, bright specks and smooth glows, background, optical blur
+// (Gaussian PSF), exposure, shot and read noise, saturation, quantisation and, on
+// request, JPEG compression.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -31,6 +33,10 @@ struct RenderOptions {
   double dot_level_dn = 200.0;
   double reference_distance_m = 2.5;
   double falloff_exponent = 3.0;
+  // Dots that emit (IR LED boards) instead of reflecting the illuminator: their
+  // radiance does not fall with distance (a farther LED covers fewer pixels, so its
+  // flux still does), only with cos^falloff_exponent of the angle (the LED's beam).
+  bool emitting_dots = false;
   double exposure = 1.0;  // multiplies every level (exposure time x gain)
   double read_noise_dn = 2.0;
   // Shot noise: variance = signal / electrons_per_dn. 0 disables it.
@@ -41,6 +47,21 @@ struct RenderOptions {
   double sun_level_dn = 70.0;  // their plateau above background
   int specks = 0;              // small bright specks (glints, hot pixels)
   double speck_level_dn = 180.0;
+  // Smooth glows (a window, a lamp's halo on the ceiling): wide Gaussians or soft-edged
+  // window shapes spanning a third of the frame or more, peaking at 50-100 % of
+  // glow_level_dn above the background.
+  int glows = 0;
+  double glow_level_dn = 120.0;
+  // Motion blur: the camera moves during the exposure at this velocity (world frame) and
+  // yaw rate (about world +z); dots and lamps are averaged over motion_samples poses
+  // spread over exposure_time_s, centred on the pose given (the ground truth's).
+  Eigen::Vector3d velocity_world_mps = Eigen::Vector3d::Zero();
+  double yaw_rate_radps = 0.0;
+  double exposure_time_s = 0.0;
+  int motion_samples = 8;
+  // JPEG quality 1-100 (8-bit images): the frame goes through an encoder and back, as
+  // from a camera or a recording that stores JPEG. 0: none.
+  int jpeg_quality = 0;
   std::uint64_t seed = 1;  // same seed, same image
 
   bool IsValid(std::string* why) const;
