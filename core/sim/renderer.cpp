@@ -296,7 +296,8 @@ RenderedFrame Render(const Scene& scene, const CameraModel& camera,
   // Ground truth at the pose given (the middle of the exposure).
   DrawDots(scene, camera, T_world_camera, options, moving ? 0.0 : 1.0, irradiance,
            &frame.landmarks);
-  cv::Mat lamp_light(irradiance.size(), CV_32F, cv::Scalar(0));  // any lamp at any instant
+  cv::Mat lamp_light;  // any lamp at any instant (a frame-sized buffer only with lamps)
+  if (!scene.lamps.empty()) lamp_light = cv::Mat(irradiance.size(), CV_32F, cv::Scalar(0));
   cv::Mat dots, lamps;
   for (int i = 0; i < samples; ++i) {
     const double t = moving ? ((i + 0.5) / samples - 0.5) * options.exposure_time_s : 0.0;
