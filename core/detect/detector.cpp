@@ -796,10 +796,10 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   fitted.reserve(kCellCount);
   for (std::size_t i = 0; i < accepted.size(); ++i) {
     Accepted& a = accepted[i];
-    if (beaten[i]) continue;  // a smaller triangle inside a landmark found
-    if (tied[i]) {
+    if (beaten[i] || tied[i]) {
       result.rejected.push_back(
-          {to_raw(ApplyHomography(a.fit.H_image_grid, {1.5, 1.5})), "ambiguous: shares dots"});
+          {to_raw(ApplyHomography(a.fit.H_image_grid, {1.5, 1.5})),
+           tied[i] ? "ambiguous: shares dots" : "smaller than a candidate sharing its dots"});
       continue;
     }
     Detection& d = a.detection;

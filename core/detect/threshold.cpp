@@ -359,18 +359,16 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   if (fixed) return result;
   // Every active tile's background is the median of its 3 x 3 neighbourhood's tile
   // medians, so the medians of the active tiles and of their neighbours are needed.
-  std::vector<std::uint8_t> needed(n, 0);
-  for (int ty = 0; ty < result.tiles_y; ++ty) {
-    for (int tx = 0; tx < result.tiles_x; ++tx) {
-      if (!result.tile_active[ty * result.tiles_x + tx]) continue;
-      for (int y = std::max(0, ty - 1); y <= std::min(result.tiles_y - 1, ty + 1); ++y)
-        for (int x = std::max(0, tx - 1); x <= std::min(result.tiles_x - 1, tx + 1); ++x)
-          needed[y * result.tiles_x + x] = 1;
-    }
-  }
-  std::vector<int> measure, active;
-  NonZeroIndices(needed, measure);
+  std::vector<int> active, measure;
   NonZeroIndices(result.tile_active, active);
+  std::vector<std::uint8_t> needed(n, 0);
+  for (int i : active) {
+    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
+    for (int y = std::max(0, ty - 1); y <= std::min(result.tiles_y - 1, ty + 1); ++y)
+      for (int x = std::max(0, tx - 1); x <= std::min(result.tiles_x - 1, tx + 1); ++x)
+        needed[y * result.tiles_x + x] = 1;
+  }
+  NonZeroIndices(needed, measure);
   std::vector<float> median(n, static_cast<float>(result.background_dn));
   // Whole tiles at the default size and steps sixteen at a time, the others one by one.
 #if defined(__SSE2__)

@@ -19,6 +19,9 @@ enum class Lens {
   kRational110,  // rational_polynomial, f = 300 px (110 degrees across, 120 diagonal)
 };
 
+// A scenario: a lens, the illuminator, what else the ceiling holds and how the frame
+// reaches the detector. The setters compose (a scenario of everything at once is the
+// same calls as its parts).
 struct Spec {
   const char* name;
   const char* description;
@@ -28,84 +31,88 @@ struct Spec {
   bool lamps = false;             // tubes and downlights between the landmarks
   int sun_patches = 0;
   int specks = 0;
-  int glows = 0;                 // 1 .. glows per frame
-  bool leds = false;             // led08 boards, emitting, dim
-  int jpeg_quality = 0;          // 0: none; < 0: random in [-q, 95]
-  double speed_mps = 0.0;        // along the robot's heading
-  double max_exposure_ms = 0.0;  // uniform in [1, max] ms when moving
+  int max_glows = 0;                               // 1 .. max_glows per frame
+  bool leds = false;                               // led08 boards, emitting, dim
+  int jpeg_min_quality = 0, jpeg_max_quality = 0;  // 0: no JPEG; uniform in [min, max]
+  double speed_mps = 0.0;                          // along the robot's heading
+  double max_exposure_ms = 0.0;                    // uniform in [1, max] ms when moving
+
+  Spec(const char* n, const char* d) : name(n), description(d) {}
+  Spec& WithLens(Lens l, double falloff) {
+    lens = l;
+    falloff_exponent = falloff;
+    return *this;
+  }
+  Spec& Tilted(double degrees) {
+    tilt_deg = degrees;
+    return *this;
+  }
+  Spec& Falloff(double exponent) {
+    falloff_exponent = exponent;
+    return *this;
+  }
+  Spec& LampsSunSpecks() {
+    lamps = true;
+    sun_patches = 1;
+    specks = 30;
+    return *this;
+  }
+  Spec& Glows(int count) {
+    max_glows = count;
+    return *this;
+  }
+  Spec& Leds() {
+    leds = lamps = true;  // the tubes are far brighter than the LEDs
+    return *this;
+  }
+  Spec& Jpeg(int min_quality, int max_quality) {
+    jpeg_min_quality = min_quality;
+    jpeg_max_quality = max_quality;
+    return *this;
+  }
+  Spec& Motion() {  // 1 m/s, 1-4 ms exposures
+    speed_mps = 1.0;
+    max_exposure_ms = 4.0;
+    return *this;
+  }
 };
 
 const std::vector<Spec>& Specs() {
-  static const std::vector<Spec> specs = [] {
-    std::vector<Spec> s;
-    s.push_back({"level_clean", "level camera, distortion-free lens, clean ceiling"});
-    Spec tilt{"tilt_3deg", "camera tilted 3 degrees (uneven floor), clean ceiling"};
-    tilt.tilt_deg = 3.0;
-    s.push_back(tilt);
-    Spec wide{"wide_lens",
-              "wide-angle lens, plumb_bob k1 -0.28 k2 0.09 at f 410 px: corners compressed to "
-              "4-6 px pitch, unevenly along the axes, and dimmed"};
-    wide.lens = Lens::kWide;
-    s.push_back(wide);
-    Spec strong{"wide_lens_strong", "plumb_bob k1 -0.35 k2 0.12 at f 400 px, cos^2 illuminator"};
-    strong.lens = Lens::kWideStrong;
-    strong.falloff_exponent = 2.0;
-    s.push_back(strong);
-    Spec rational{"rational_110",
-                  "rational_polynomial lens, 110 degrees across, 120 diagonal, cos^1.5 "
-                  "illuminator"};
-    rational.lens = Lens::kRational110;
-    rational.falloff_exponent = 1.5;
-    s.push_back(rational);
-    Spec falloff{"illuminator_falloff", "narrow illuminator beam (cos^6): dim landmarks off-axis"};
-    falloff.falloff_exponent = 6.0;
-    s.push_back(falloff);
-    Spec glow{"glow", "one or two smooth glows (window light, lamp halo) up to half full scale"};
-    glow.glows = 2;
-    s.push_back(glow);
-    Spec lamps{"lamps_sun_specks",
-               "fluorescent tubes and downlights between the landmarks, a sunlight patch, 30 "
-               "specks"};
-    lamps.lamps = true;
-    lamps.sun_patches = 1;
-    lamps.specks = 30;
-    s.push_back(lamps);
-    Spec all{"clutter_glow", "lamps, sunlight, specks and glows together, wide-angle lens"};
-    all.lens = Lens::kWide;
-    all.lamps = true;
-    all.sun_patches = 1;
-    all.specks = 30;
-    all.glows = 2;
-    s.push_back(all);
-    Spec leds{"dim_leds",
-              "80 mm LED boards, 10 mm LEDs: dots of 2-3 px peaking at 30-90 DN, tubes far "
-              "brighter"};
-    leds.leds = true;
-    leds.lamps = true;
-    s.push_back(leds);
-    Spec leds_jpeg{"dim_leds_jpeg", "dim LED boards as dim_leds, JPEG quality 70-95, a glow"};
-    leds_jpeg.leds = true;
-    leds_jpeg.lamps = true;
-    leds_jpeg.glows = 1;
-    leds_jpeg.jpeg_quality = -70;
-    s.push_back(leds_jpeg);
-    Spec jpeg70{"jpeg_q70", "JPEG quality 70"};
-    jpeg70.jpeg_quality = 70;
-    s.push_back(jpeg70);
-    Spec jpeg95{"jpeg_q95", "JPEG quality 95"};
-    jpeg95.jpeg_quality = 95;
-    s.push_back(jpeg95);
-    Spec motion{"motion_blur", "robot at 1 m/s turning at 0.5 rad/s, exposure 1-4 ms"};
-    motion.speed_mps = 1.0;
-    motion.max_exposure_ms = 4.0;
-    s.push_back(motion);
-    Spec jpeg_motion{"jpeg_motion", "JPEG quality 70 and motion blur (1 m/s, 1-4 ms)"};
-    jpeg_motion.jpeg_quality = 70;
-    jpeg_motion.speed_mps = 1.0;
-    jpeg_motion.max_exposure_ms = 4.0;
-    s.push_back(jpeg_motion);
-    return s;
-  }();
+  static const std::vector<Spec> specs = {
+      Spec("level_clean", "level camera, distortion-free lens, clean ceiling"),
+      Spec("tilt_3deg", "camera tilted 3 degrees (uneven floor), clean ceiling").Tilted(3.0),
+      Spec("wide_lens",
+           "wide-angle lens, plumb_bob k1 -0.28 k2 0.09 at f 410 px: corners compressed to 4-6 "
+           "px pitch, unevenly along the axes, and dimmed")
+          .WithLens(Lens::kWide, 3.0),
+      Spec("wide_lens_strong", "plumb_bob k1 -0.35 k2 0.12 at f 400 px, cos^2 illuminator")
+          .WithLens(Lens::kWideStrong, 2.0),
+      Spec("rational_110",
+           "rational_polynomial lens, 110 degrees across, 120 diagonal, cos^1.5 illuminator")
+          .WithLens(Lens::kRational110, 1.5),
+      Spec("illuminator_falloff", "narrow illuminator beam (cos^6): dim landmarks off-axis")
+          .Falloff(6.0),
+      Spec("glow", "one or two smooth glows (window light, lamp halo) up to half full scale")
+          .Glows(2),
+      Spec("lamps_sun_specks",
+           "fluorescent tubes and downlights between the landmarks, a sunlight patch, 30 specks")
+          .LampsSunSpecks(),
+      Spec("clutter_glow", "lamps, sunlight, specks and glows together, wide-angle lens")
+          .WithLens(Lens::kWide, 3.0)
+          .LampsSunSpecks()
+          .Glows(2),
+      Spec("dim_leds",
+           "80 mm LED boards, 10 mm LEDs: dots of 2-3 px peaking at 30-90 DN, tubes far brighter")
+          .Leds(),
+      Spec("dim_leds_jpeg", "dim LED boards as dim_leds, JPEG quality 70-95, a glow")
+          .Leds()
+          .Glows(1)
+          .Jpeg(70, 95),
+      Spec("jpeg_q70", "JPEG quality 70").Jpeg(70, 70),
+      Spec("jpeg_q95", "JPEG quality 95").Jpeg(95, 95),
+      Spec("motion_blur", "robot at 1 m/s turning at 0.5 rad/s, exposure 1-4 ms").Motion(),
+      Spec("jpeg_motion", "JPEG quality 70 and motion blur (1 m/s, 1-4 ms)").Jpeg(70, 70).Motion(),
+  };
   return specs;
 }
 
@@ -223,7 +230,7 @@ Scenario MakeScenario(const std::string& name, int frame_count, std::uint64_t se
     r.falloff_exponent = spec.falloff_exponent;
     r.sun_patches = spec.sun_patches;
     r.specks = spec.specks;
-    r.glows = spec.glows ? 1 + static_cast<int>(unit(rng) * spec.glows) : 0;
+    r.glows = spec.max_glows ? 1 + static_cast<int>(unit(rng) * spec.max_glows) : 0;
     r.glow_level_dn = 128.0;
     if (spec.leds) {
       // LEDs of 10 mm at 2.5 m are 1.6 px: with blur, 2-3 px dots. The level is set so
@@ -233,10 +240,11 @@ Scenario MakeScenario(const std::string& name, int frame_count, std::uint64_t se
       r.dot_level_dn = 130.0 + 200.0 * unit(rng);
       r.background_dn = 6.0;
     }
-    if (spec.jpeg_quality > 0) r.jpeg_quality = spec.jpeg_quality;
-    if (spec.jpeg_quality < 0)
-      r.jpeg_quality =
-          -spec.jpeg_quality + static_cast<int>(unit(rng) * (96 + spec.jpeg_quality));  // [q, 95]
+    r.jpeg_quality = spec.jpeg_min_quality;
+    if (spec.jpeg_max_quality > spec.jpeg_min_quality) {
+      r.jpeg_quality += static_cast<int>(
+          unit(rng) * (spec.jpeg_max_quality - spec.jpeg_min_quality + 1));  // [min, max]
+    }
     if (spec.speed_mps > 0.0) {
       r.velocity_world_mps = spec.speed_mps * Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0);
       r.yaw_rate_radps = unit(rng) < 0.5 ? 0.5 : -0.5;
