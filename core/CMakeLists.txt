@@ -16,6 +16,7 @@ zenith_library(core SOURCES
   calib/calibration.cpp
   localize/localizer.cpp
   map/map_builder.cpp
+  map/landmark_vetting.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

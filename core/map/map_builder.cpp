@@ -3,8 +3,10 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -25,6 +27,13 @@ bool MapBuildOptions::IsValid(std::string* why) const {
   if (!(huber_px > 0.0)) return fail("huber_px must be > 0");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (loop_gap_frames < 1) return fail("loop_gap_frames must be >= 1");
+  for (int id : installed_ids)
+    if (!IsValidId(id)) return fail("installed_ids holds an ID that is not a valid landmark ID");
+  std::string reason;
+  if (!vetting.IsValid(&reason)) {
+    if (why) *why = "vetting: " + reason;
+    return false;
+  }
   return true;
 }
 
@@ -36,6 +45,11 @@ std::string MapBuildSummary::BriefReport() const {
       << final_rms_px << " px optimised, " << iterations << " iterations; " << solve_seconds
       << " s (chaining " << chaining_seconds << ", optimisation " << optimisation_seconds
       << ", covariance " << covariance_seconds << ")";
+  const std::set<int> excluded = ExcludedIds(findings);
+  if (!findings.empty())
+    out << "; vetting: " << findings.size() << " findings, " << excluded.size()
+        << " landmarks left out";
+  if (not_installed) out << "; " << not_installed << " detections of IDs not installed dropped";
   return out.str();
 }
 
@@ -154,13 +168,10 @@ std::optional<MapLandmark> LandmarkFromCamera(const detect::Detection& d, const 
   return l;
 }
 
-}  // namespace
-
-MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const CameraModel& camera,
-                        const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
-                        const MapBuildOptions& options, const LandmarkMap* existing) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("map build options: " + why);
+// Steps 1-3 and 5 over the frames as given.
+MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const CameraModel& camera,
+                         const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
+                         const MapBuildOptions& options, const LandmarkMap* existing) {
   for (const auto& f : frames) {
     for (const auto& d : f.landmarks) {
       if (!types.count(d.type))
@@ -432,6 +443,55 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
   result.summary.solve_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.summary.chaining_seconds = chain_s;
+  return result;
+}
+
+// The frames without the detections of the given IDs.
+std::vector<FrameObservation> Without(const std::vector<FrameObservation>& frames,
+                                      const std::function<bool(int)>& drop, int* dropped) {
+  std::vector<FrameObservation> out = frames;
+  for (auto& f : out) {
+    const auto end = std::remove_if(f.landmarks.begin(), f.landmarks.end(),
+                                    [&](const detect::Detection& d) { return drop(d.id); });
+    if (dropped) *dropped += static_cast<int>(f.landmarks.end() - end);
+    f.landmarks.erase(end, f.landmarks.end());
+  }
+  return out;
+}
+
+}  // namespace
+
+MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const CameraModel& camera,
+                        const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
+                        const MapBuildOptions& options, const LandmarkMap* existing) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("map build options: " + why);
+  const auto start = std::chrono::steady_clock::now();
+  int not_installed = 0;
+  const std::vector<FrameObservation> installed =
+      options.installed_ids.empty()
+          ? frames
+          : Without(
+                frames, [&](int id) { return !options.installed_ids.count(id); }, &not_installed);
+  MapBuildResult result = BuildOnce(installed, camera, robot, types, options, existing);
+  if (options.vet) {
+    std::set<int> established;
+    if (result.optimized.reference_id) established.insert(*result.optimized.reference_id);
+    if (existing)
+      for (const auto& l : existing->landmarks) established.insert(l.id);
+    const std::vector<VettingFinding> findings =
+        VetLandmarks(result.optimized, established, options.vetting);
+    const std::set<int> excluded = ExcludedIds(findings);
+    if (!excluded.empty()) {
+      result = BuildOnce(Without(
+                             installed, [&](int id) { return excluded.count(id) > 0; }, nullptr),
+                         camera, robot, types, options, existing);
+    }
+    result.summary.findings = findings;
+  }
+  result.summary.not_installed = not_installed;
+  result.summary.solve_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

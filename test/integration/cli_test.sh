@@ -76,6 +76,31 @@ PY
 check 0 "map build --update keeps a backup" "$zenith" map build --update --calib "$config/calibration/sim_640x480.yaml" \
   --robot "$config/robots/default.yaml" --out "$work/built.yaml" "$work"/seq/frame_0000*.png
 [ -s "$work/built.yaml.bak" ] || { echo "FAIL: no backup of the previous map"; fail=1; }
+# Installed IDs: a list or a file; the landmarks not installed are dropped, bad IDs named.
+check 0 "map build --ids LIST" "$zenith" map build --calib "$config/calibration/sim_640x480.yaml" \
+  --robot "$config/robots/default.yaml" --reference 530 --ids 530,1094,2066 --out "$work/three.yaml" "$work"/seq/frame_*.png
+grep -q '"landmarks": 3' "$work/out" && grep -q '"not_installed": [1-9]' "$work/out" ||
+  { echo "FAIL: --ids did not restrict the map to the installed IDs"; cat "$work/out"; fail=1; }
+printf '# installed\n530, 1094\n2066 18\n' > "$work/ids.txt"
+check 0 "map build --ids FILE" "$zenith" map build --calib "$config/calibration/sim_640x480.yaml" \
+  --robot "$config/robots/default.yaml" --reference 530 --ids "$work/ids.txt" --out "$work/four.yaml" "$work"/seq/frame_*.png
+grep -q '"landmarks": 4' "$work/out" || { echo "FAIL: --ids FILE"; cat "$work/out"; fail=1; }
+printf '530\n531\n' > "$work/bad_ids.txt"
+check 2 "map build --ids with an invalid ID" "$zenith" map build --calib "$config/calibration/sim_640x480.yaml" \
+  --robot "$config/robots/default.yaml" --ids "$work/bad_ids.txt" --out "$work/x.yaml" "$work"/seq/frame_00000.png
+grep -q "bad_ids.txt:2: 531 is not a valid landmark ID" "$work/err" || { echo "FAIL: --ids error does not name file, line and ID"; cat "$work/err"; fail=1; }
+# map check lists what a build would leave out: a misread one bit from a landmark, 9 mm away.
+cat > "$work/phantom.yaml" <<'YAML'
+format: zenith-landmark-map/1
+reference_id: 530
+landmarks:
+  - {id: 530, x: 0.0, y: 0.0, z: 2.80, yaw: 0.0, observations: 50}
+  - {id: 1094, x: 1.5, y: 0.0, z: 2.80, yaw: 0.0, observations: 40}
+  - {id: 1030, x: 1.505, y: 0.008, z: 2.80, yaw: 0.0, observations: 2}
+YAML
+check 0 "map check with a phantom" "$zenith" map check "$work/phantom.yaml"
+grep -q "landmark 1030: ambiguous, overlaps landmark 1094" "$work/out" && grep -q "landmark 1030: few_observations" "$work/out" ||
+  { echo "FAIL: map check does not list the phantom"; cat "$work/out"; fail=1; }
 printf 'format: zenith-landmark-map/1\nlandmarks:\n  - {id: 530, x: 0, y: 0, z: 2.8}\n' > "$work/bad.yaml"
 check 1 "map check rejects a map without yaw" "$zenith" map check "$work/bad.yaml"
 grep -q "bad.yaml:3: missing key 'yaw'" "$work/err" || { echo "FAIL: map error does not name line and key"; cat "$work/err"; fail=1; }

@@ -2,7 +2,9 @@
 // chained and optimised, against the ground truth in the reference landmark's frame.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "zenith/geometry/pose.hpp"
@@ -190,6 +192,186 @@ TEST(MapBuild, RefinesAWrongCalibration) {
   EXPECT_LT(refined.summary.final_rms_px, fixed.summary.final_rms_px);
   EXPECT_LT(Compare(scene.map, refined.optimized, true).position_rms_m,
             Compare(scene.map, fixed.optimized, true).position_rms_m);
+}
+
+}  // namespace
+}  // namespace zenith::map
+
+namespace zenith::map {
+namespace {
+
+// The detection issue's phantom landmarks: a 240-frame sequence under a ceiling whose IDs
+// are drawn at random (not Hamming-separated, as many installations are), with lamps,
+// sunlight, specks and the wide-angle lens's dim corners, mapped without a map. A missed
+// dot reads as another valid ID; such misreads must not become landmarks.
+struct PhantomRun {
+  sim::Scene scene;
+  MapBuildResult result;
+  std::map<int, int> true_frames;  // frames in which each real landmark was decoded right
+};
+
+PhantomRun BuildRandomIdSequence(const MapBuildOptions& base) {
+  PhantomRun run;
+  sim::GridSceneOptions o;
+  o.size_x_m = 8;
+  o.size_y_m = 5;
+  o.spacing_m = 1.0;
+  o.z_min_m = 2.7;
+  o.z_max_m = 2.9;
+  o.lamps = true;
+  o.seed = 11;
+  run.scene = sim::MakeGridScene(o);
+  std::mt19937_64 rng(5);
+  std::vector<int> ids = AllValidIds();
+  std::shuffle(ids.begin(), ids.end(), rng);
+  for (std::size_t i = 0; i < run.scene.map.landmarks.size(); ++i)
+    run.scene.map.landmarks[i].id = ids[i];
+  run.scene.map.reference_id = run.scene.map.landmarks.front().id;
+  CameraModel camera = MakeIdealCamera(640, 480, 410.0);
+  camera.distortion = {-0.28, 0.09, 0, 0, 0, 0, 0, 0};
+  RobotConfig robot;
+  robot.T_base_camera.translation().z() = 0.3;
+  sim::LawnmowerOptions path;
+  path.x1_m = 8;
+  path.y1_m = 5;
+  path.lane_spacing_m = 1.0;
+  path.speed_mps = 1.0;
+  path.frame_rate_hz = 4.5;
+  const auto poses = sim::LawnmowerTrajectory(path);
+  detect::Detector detector;
+  detector.SetCamera(camera);
+  std::vector<FrameObservation> frames;
+  for (std::size_t i = 0; i < poses.size() && i < 240; ++i) {
+    sim::RenderOptions render;
+    render.seed = 100 + i;
+    render.sun_patches = static_cast<int>(i % 2);
+    render.specks = 30;
+    render.glows = static_cast<int>(i % 3 == 0);
+    const auto frame = sim::Render(
+        run.scene, camera,
+        MakeBasePose(poses[i].x_m, poses[i].y_m, poses[i].yaw_rad) * robot.T_base_camera, render);
+    FrameObservation f{static_cast<std::int64_t>(i), "frame" + std::to_string(i),
+                       detector.Detect(frame.image).landmarks};
+    for (const auto& d : f.landmarks) {
+      for (const auto& t : frame.landmarks)
+        if (t.id == d.id && (t.center_px - d.center_px).norm() < t.pitch_px)
+          ++run.true_frames[d.id];
+    }
+    frames.push_back(std::move(f));
+  }
+  EXPECT_GE(frames.size(), 200u);
+  MapBuildOptions options = base;
+  options.reference_id = *run.scene.map.reference_id;
+  options.compute_covariance = false;
+  run.result = BuildMap(frames, camera, robot, run.scene.map.landmark_types, options);
+  return run;
+}
+
+TEST(MapBuild, RandomIdsGiveNoPhantomLandmarks) {
+  const PhantomRun run = BuildRandomIdSequence({});
+  int phantoms = 0, missing = 0, eligible = 0;
+  for (const auto& l : run.result.optimized.landmarks) {
+    if (!run.scene.map.Find(l.id)) {
+      ++phantoms;
+      std::printf("  phantom %d at (%.3f, %.3f, %.3f), seen %d\n", l.id, l.x_m, l.y_m, l.z_m,
+                  l.observations.value_or(0));
+    }
+  }
+  for (const auto& [id, count] : run.true_frames) {
+    if (count < 3) continue;
+    ++eligible;
+    if (!run.result.optimized.Find(id)) {
+      ++missing;
+      std::printf("  missing %d (decoded in %d frames)\n", id, count);
+    }
+  }
+  std::printf("%s\nphantoms %d; real landmarks decoded in >= 3 frames: %d, mapped all but %d\n",
+              run.result.summary.BriefReport().c_str(), phantoms, eligible, missing);
+  EXPECT_EQ(phantoms, 0);
+  EXPECT_EQ(missing, 0);
+  EXPECT_GE(eligible, 30);
+}
+
+}  // namespace
+}  // namespace zenith::map
+
+namespace zenith::map {
+namespace {
+
+// The vetting rules on hand-made maps: each rule, its winner and its report.
+LandmarkMap VettingMap() {
+  LandmarkMap m;
+  const auto add = [&m](int id, double x, double y, double z, int seen) {
+    MapLandmark l;
+    l.id = id;
+    l.x_m = x;
+    l.y_m = y;
+    l.z_m = z;
+    l.observations = seen;
+    m.landmarks.push_back(l);
+  };
+  add(530, 0.0, 0.0, 2.8, 40);  // the reference
+  add(1094, 1.5, 0.0, 2.8, 30);
+  add(1094 ^ 64, 1.505, 0.008, 2.8, 2);  // one bit from 1094, 9 mm away: a misread
+  add(2310, 3.0, 0.0, 2.8, 25);
+  add(2312, 3.0, 1.5, 2.8, 25);  // not one bit from 2310 (two), and 1.5 m away
+  add(4386, 0.0, 1.5, 5.6, 12);  // twice the ceiling height
+  add(4390, 1.5, 1.5, 2.8, 2);   // seen twice
+  add(2404, 4.5, 0.0, 2.8, 9);
+  add(2406, 4.5, 0.12, 2.8, 9);  // overlapping footprints, seen as often: a tie
+  m.reference_id = 530;
+  return m;
+}
+
+TEST(MapVetting, EachRuleFindsItsLandmarkAndKeepsTheBetterOne) {
+  const auto findings = VetLandmarks(VettingMap(), {530}, VettingOptions{});
+  for (const auto& f : findings)
+    std::printf("  %d %s %s%s\n", f.id, ToString(f.rule), f.reason.c_str(),
+                f.excluded ? " (left out)" : "");
+  const std::set<int> excluded = ExcludedIds(findings);
+  EXPECT_EQ(excluded, (std::set<int>{1094 ^ 64, 4386, 4390, 2404, 2406}));
+  const auto find = [&](int id, VettingRule rule) {
+    for (const auto& f : findings)
+      if (f.id == id && f.rule == rule) return &f;
+    return static_cast<const VettingFinding*>(nullptr);
+  };
+  ASSERT_NE(find(1094 ^ 64, VettingRule::kAmbiguous), nullptr);
+  EXPECT_EQ(find(1094 ^ 64, VettingRule::kAmbiguous)->other_id, 1094);
+  ASSERT_NE(find(1094, VettingRule::kAmbiguous), nullptr);
+  EXPECT_FALSE(find(1094, VettingRule::kAmbiguous)->excluded);  // the one seen more stays
+  EXPECT_NE(find(4386, VettingRule::kHeightOutlier), nullptr);
+  EXPECT_NE(find(4390, VettingRule::kFewObservations), nullptr);
+  EXPECT_EQ(find(2310, VettingRule::kAmbiguous), nullptr);
+
+  // Asked to, height outliers are reported and kept; fewer frames needed, the twice-seen
+  // one stays; established landmarks are never left out.
+  VettingOptions lenient;
+  lenient.keep_height_outliers = true;
+  lenient.min_observations = 2;
+  const std::set<int> kept = ExcludedIds(VetLandmarks(VettingMap(), {530, 2404}, lenient));
+  EXPECT_EQ(kept, (std::set<int>{1094 ^ 64, 2406}));
+}
+
+TEST(MapVetting, InstalledIdsDropEveryOtherDetectionBeforeMapping) {
+  MapBuildOptions options;
+  const PhantomRun unrestricted = BuildRandomIdSequence([] {
+    MapBuildOptions o;
+    o.vet = false;
+    return o;
+  }());
+  options.vet = false;
+  for (const auto& l : unrestricted.scene.map.landmarks) options.installed_ids.insert(l.id);
+  const PhantomRun restricted = BuildRandomIdSequence(options);
+  int phantoms_before = 0, phantoms_after = 0;
+  for (const auto& l : unrestricted.result.optimized.landmarks)
+    phantoms_before += !unrestricted.scene.map.Find(l.id);
+  for (const auto& l : restricted.result.optimized.landmarks)
+    phantoms_after += !restricted.scene.map.Find(l.id);
+  std::printf("without vetting: %d phantoms; with the installed IDs: %d (%d detections dropped)\n",
+              phantoms_before, phantoms_after, restricted.result.summary.not_installed);
+  EXPECT_GT(phantoms_before, 0);  // the sequence does make misreads
+  EXPECT_EQ(phantoms_after, 0);
+  EXPECT_GT(restricted.result.summary.not_installed, 0);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 // zenith map build | check | diff
+#include <algorithm>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "cli.hpp"
@@ -7,11 +9,72 @@
 #include "json.hpp"
 #include "zenith/camera/frame_source.hpp"
 #include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
 #include "zenith/map/map_builder.hpp"
 
 namespace zenith::cli {
 
 namespace {
+
+// --ids: a comma-separated list, or a file of IDs (separated by commas or white space,
+// '#' starts a comment).
+std::set<int> ParseInstalledIds(const std::string& value) {
+  std::string text = value;
+  const bool is_list = value.find_first_not_of("0123456789, ") == std::string::npos;
+  if (!is_list) text = ReadFile(value);
+  std::set<int> ids;
+  std::istringstream lines(text);
+  std::string line;
+  int line_number = 0;
+  while (std::getline(lines, line)) {
+    ++line_number;
+    line = line.substr(0, line.find('#'));
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream words(line);
+    std::string word;
+    while (words >> word) {
+      const std::string where =
+          is_list ? "--ids" : "--ids " + value + ":" + std::to_string(line_number);
+      if (word.find_first_not_of("0123456789") != std::string::npos || word.size() > 5)
+        throw UsageError(where + ": '" + word + "' is not a landmark ID");
+      const int id = std::stoi(word);
+      if (!IsValidId(id)) throw UsageError(where + ": " + word + " is not a valid landmark ID");
+      ids.insert(id);
+    }
+  }
+  if (ids.empty()) throw UsageError("--ids " + value + ": no IDs");
+  return ids;
+}
+
+void PrintFindings(const std::vector<map::VettingFinding>& findings, std::ostream& out) {
+  for (const auto& f : findings) {
+    out << "  landmark " << f.id << ": " << map::ToString(f.rule) << ", " << f.reason
+        << (f.excluded ? " (left out)" : "") << "\n";
+  }
+}
+
+std::string FindingsJson(const std::vector<map::VettingFinding>& findings) {
+  std::ostringstream out;
+  out << "[";
+  for (std::size_t i = 0; i < findings.size(); ++i) {
+    const auto& f = findings[i];
+    out << (i ? ", " : "") << "{\"id\": " << f.id
+        << ", \"rule\": " << json::Quote(map::ToString(f.rule)) << ", \"other_id\": " << f.other_id
+        << ", \"excluded\": " << (f.excluded ? "true" : "false")
+        << ", \"reason\": " << json::Quote(f.reason) << "}";
+  }
+  out << "]";
+  return out.str();
+}
+
+map::VettingOptions VettingFromArgs(const ParsedArgs& args) {
+  map::VettingOptions vetting;
+  vetting.min_observations = static_cast<int>(args.GetInt("min-observations", 3));
+  vetting.keep_height_outliers = args.Has("keep-height-outliers");
+  std::string why;
+  if (!vetting.IsValid(&why)) throw UsageError(why);
+  return vetting;
+}
 
 int RunBuild(const ParsedArgs& args) {
   const CameraModel camera = LoadCameraInfo(args.Get("calib"));
@@ -48,12 +111,15 @@ int RunBuild(const ParsedArgs& args) {
   }
   map::MapBuildOptions options;
   options.reference_id = static_cast<int>(args.GetInt("reference", 0));
+  options.vetting = VettingFromArgs(args);
+  if (const auto ids = args.GetOptional("ids")) options.installed_ids = ParseInstalledIds(*ids);
   std::string why;
   if (!options.IsValid(&why)) throw UsageError(why);
   const map::MapBuildResult r =
       map::BuildMap(frames, camera, robot, types, options, existing ? &*existing : nullptr);
   const bool backup = SaveLandmarkMapKeepingBackup(r.optimized, out);
   std::cerr << r.summary.BriefReport() << "\n";
+  PrintFindings(r.summary.findings, std::cerr);
   if (backup) std::cerr << "previous map kept as " << out << ".bak\n";
   std::cout << "{\"map\": " << json::Quote(out) << ", \"landmarks\": " << r.summary.landmarks
             << ", \"frames\": " << r.summary.frames
@@ -63,6 +129,8 @@ int RunBuild(const ParsedArgs& args) {
             << ", \"rms_px\": " << json::Number(r.summary.final_rms_px)
             << ", \"chained_rms_px\": " << json::Number(r.summary.initial_rms_px)
             << ", \"seen_once\": " << r.summary.seen_once.size()
+            << ", \"not_installed\": " << r.summary.not_installed
+            << ", \"findings\": " << FindingsJson(r.summary.findings)
             << ", \"time_s\": " << json::Number(r.summary.solve_seconds) << "}\n";
   return 0;
 }
@@ -90,6 +158,16 @@ int RunCheck(const ParsedArgs& args) {
     std::cout << "  " << without_quality << " landmarks without standard deviations (not mapped)\n";
   if (single)
     std::cout << "  warning: " << single << " landmarks observed once: poorly constrained\n";
+  // The map builder's vetting rules, on the map as it is (hand-made entries without
+  // observation counts are taken as established).
+  std::set<int> established;
+  if (map.reference_id) established.insert(*map.reference_id);
+  const auto findings = map::VetLandmarks(map, established, VettingFromArgs(args));
+  if (!findings.empty()) {
+    std::cout << "  " << findings.size() << " vetting findings (a map build would leave out "
+              << map::ExcludedIds(findings).size() << " landmarks):\n";
+    PrintFindings(findings, std::cout);
+  }
   for (const auto& l : map.landmarks) {
     std::cout << "  " << l.id << "  x " << l.x_m << "  y " << l.y_m << "  z " << l.z_m << "  yaw "
               << l.yaw_rad;
@@ -134,14 +212,28 @@ std::vector<CommandSpec> MapCommands() {
         {"out", "MAP", "map file to write (atomically)", true},
         {"reference", "ID", "landmark that fixes the world frame (default: the first one seen)"},
         {"type", "NAME", "landmark type of the installation (default: default)"},
-        {"update", "", "start from the map in --out: refine it, add new landmarks, keep MAP.bak"}},
+        {"update", "", "start from the map in --out: refine it, add new landmarks, keep MAP.bak"},
+        {"ids", "LIST|FILE",
+         "the IDs installed (comma-separated, or a file of IDs): others are misreads, dropped"},
+        {"min-observations", "N", "frames a landmark needs to enter the map (default 3)"},
+        {"keep-height-outliers", "",
+         "keep landmarks more than 25 % off their neighbours' height (reported either way)"}},
        "Images in driving order. Every frame with a mapped landmark gives the camera pose; the "
        "pose\n"
        "gives the unknown landmarks in view (chaining); then every dot of every frame is "
        "optimised\n"
        "together. Prints a JSON summary; the previous map, if any, is kept as MAP.bak.",
        RunBuild},
-      {"map check", "validate a map and report its quality", "MAP", true, {}, "", RunCheck},
+      {"map check",
+       "validate a map and report its quality and vetting findings",
+       "MAP",
+       true,
+       {{"min-observations", "N", "frames a landmark needs (default 3)"},
+        {"keep-height-outliers", "", "report height outliers without counting them as left out"}},
+       "Lists, as map build would find them: landmarks whose grids overlap or that are one bit\n"
+       "apart at one place (misread IDs), landmarks seen in too few frames, and landmarks far off\n"
+       "their neighbours' height.",
+       RunCheck},
       {"map diff",
        "per-landmark differences between two maps (JSON Lines, B - A)",
        "A B",

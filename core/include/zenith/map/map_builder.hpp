@@ -8,7 +8,10 @@
 // 3. Global optimisation (Ceres) over every dot of every observation: landmark poses
 //    (x, y, z, yaw) and one camera pose per frame used, Huber loss, the reference fixed
 //    (the gauge). Chaining accumulates error along a corridor; the optimum does not.
-// 4. Quality: per-landmark standard deviations from the covariance, observation counts,
+// 4. Vetting (landmark_vetting.hpp): landmarks that cannot all be real (misread IDs next
+//    to the landmark they come from, too few frames, the wrong height) are reported and
+//    excluded, and the map is built again without their observations.
+// 5. Quality: per-landmark standard deviations from the covariance, observation counts,
 //    landmarks seen in one frame only, loop closures (a landmark seen again after a gap).
 #pragma once
 
@@ -16,6 +19,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -23,6 +27,7 @@
 #include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/map/landmark_map.hpp"
+#include "zenith/map/landmark_vetting.hpp"
 
 namespace zenith::map {
 
@@ -48,6 +53,10 @@ struct MapBuildOptions {
   // A landmark observed again at least this many frames after it was last seen counts as
   // a loop closure.
   int loop_gap_frames = 100;
+  // The IDs installed on the ceiling; detections of other IDs are dropped. Empty: any.
+  std::set<int> installed_ids;
+  bool vet = true;
+  VettingOptions vetting;
 
   bool IsValid(std::string* why) const;
 };
@@ -58,7 +67,9 @@ struct MapBuildSummary {
   int observations = 0;  // landmark detections used
   int landmarks = 0;
   int loop_closures = 0;
-  std::vector<int> seen_once;  // landmarks observed in a single frame: poorly constrained
+  std::vector<int> seen_once;            // landmarks observed in a single frame: poorly constrained
+  int not_installed = 0;                 // detections dropped: ID not in installed_ids
+  std::vector<VettingFinding> findings;  // every vetting finding; `excluded` ones left out
   int iterations = 0;
   double initial_rms_px = 0.0;  // dot reprojection RMS of the chained map
   double final_rms_px = 0.0;
