@@ -61,13 +61,53 @@ bool DetectorOptions::IsValid(std::string* why) const {
 Detector::Detector(DetectorOptions options) : options_(std::move(options)) {
   std::string why;
   if (!options_.IsValid(&why)) throw InputError("detector options: " + why);
+  UpdateGrouping();
 }
 
-void Detector::SetCamera(std::optional<CameraModel> camera) { camera_ = std::move(camera); }
-void Detector::SetMap(std::optional<LandmarkMap> map) { map_ = std::move(map); }
+void Detector::SetCamera(std::optional<CameraModel> camera) {
+  camera_ = std::move(camera);
+  UpdateGrouping();
+}
+void Detector::SetMap(std::optional<LandmarkMap> map) {
+  map_ = std::move(map);
+  UpdateGrouping();
+}
 void Detector::SetDefaultType(const std::string& name, const LandmarkType& type) {
   default_type_name_ = name;
   default_type_ = type;
+  UpdateGrouping();
+}
+
+// A landmark's dots are at most 3 pitches from a neighbour (the references, when every
+// data dot between them is missing): in dot diameters, 3 pitch / dot of its type, with a
+// fifth to spare. LED boards (80 mm pitch, 10 mm LEDs) need 29, printed sheets 9. Dots
+// are grouped where they are undistorted while their diameters are measured as captured,
+// so with a camera model the reach grows by the lens's largest local magnification.
+void Detector::UpdateGrouping() {
+  grouping_ = options_.grouping;
+  double ratio = default_type_.pitch_m / std::max(1e-6, default_type_.dot_diameter_m);
+  if (map_) {
+    for (const auto& l : map_->landmarks) {
+      if (const LandmarkType* t = map_->FindType(l.type))
+        ratio = std::max(ratio, t->pitch_m / std::max(1e-6, t->dot_diameter_m));
+    }
+  }
+  double magnification = 1.0;
+  if (camera_ && camera_->HasDistortion()) {
+    // The undistortion's local scale on a 16 x 12 grid over the image, both axes.
+    constexpr double kStep = 0.5;
+    for (int j = 0; j <= 12; ++j) {
+      for (int i = 0; i <= 16; ++i) {
+        const Eigen::Vector2d p((camera_->width_px - 1) * i / 16.0,
+                                (camera_->height_px - 1) * j / 12.0);
+        const Eigen::Vector2d q = camera_->UndistortPixel(p);
+        for (const Eigen::Vector2d& step : {Eigen::Vector2d(kStep, 0), Eigen::Vector2d(0, kStep)})
+          magnification =
+              std::max(magnification, (camera_->UndistortPixel(p + step) - q).norm() / kStep);
+      }
+    }
+  }
+  grouping_.link_factor = std::max(grouping_.link_factor, 3.6 * ratio) * magnification;
 }
 
 namespace {
@@ -601,7 +641,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
     return all;
   };
 
-  const auto groups = GroupBlobs(points, diameters, options_.grouping);
+  const auto groups = GroupBlobs(points, diameters, grouping_);
   result.group_count = static_cast<int>(groups.size());
 
   struct Accepted {
@@ -650,6 +690,12 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       const DiscWindow window(
           std::clamp(0.5 * reference_diameter + 1.5, 1.5,
                      std::max(1.5, options_.cells.window_pitch_fraction * a.window_pitch_px)));
+      // Windows wider than half the short-axis pitch take light from the neighbouring
+      // cells: too small a grid to check cell by cell.
+      if (window.radius > 0.5 * a.window_pitch_px) {
+        result.rejected.push_back({raw[triple.b], "too small to check its cells"});
+        continue;
+      }
       std::array<double, 16> cell_flux{};
       std::array<int, 16> cell_u{}, cell_v{};  // the pixels nearest to the cell centres
       for (int k = 0; k < kCellCount; ++k) {
@@ -697,6 +743,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       // lit by flux alone at such a grid are too weak a proof of a landmark.
       if (!problem && (a.fit.pattern & ~kReferenceMask) == 0)
         problem = "no data dot seen as a blob";
+
       if (problem) {
         result.rejected.push_back({raw[triple.b], problem});
         continue;

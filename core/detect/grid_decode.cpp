@@ -22,6 +22,7 @@ bool GridOptions::IsValid(std::string* why) const {
   if (!(border_margin >= 0.0)) return fail("border_margin must be >= 0");
   if (!(min_relative_flux >= 0.0 && min_relative_flux < 1.0))
     return fail("min_relative_flux must be in [0, 1)");
+  if (!(max_fit_sigma > 0.0)) return fail("max_fit_sigma must be > 0");
   return true;
 }
 
@@ -39,6 +40,8 @@ const char* ToString(GridVerdict verdict) {
       return "partly outside the image";
     case GridVerdict::kBadPattern:
       return "orientation cell lit";
+    case GridVerdict::kPoorFit:
+      return "dots scattered about their cells";
   }
   return "unknown";
 }
@@ -89,6 +92,8 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
     ++count;
   }
   fit.rms_cells = count ? std::sqrt(sum_sq / count) : 0.0;
+  if (count > 3 && sum_sq > o.max_fit_sigma * o.max_fit_sigma * (2 * count - 6))
+    return GridVerdict::kPoorFit;
   return GridVerdict::kOk;
 }
 

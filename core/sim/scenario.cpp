@@ -152,7 +152,7 @@ CameraModel MakeLens(Lens lens) {
 Scene MakeCeiling(const Spec& spec, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Scene scene;
-  scene.map.landmark_types["led08"] = *BuiltInLandmarkType("led08");
+  if (spec.leds) scene.map.landmark_types["led08"] = *BuiltInLandmarkType("led08");
   std::vector<int> ids = AllValidIds();
   std::shuffle(ids.begin(), ids.end(), rng);
   constexpr int kNx = 9, kNy = 7;

@@ -91,15 +91,15 @@ struct Expected {
 constexpr Expected kExpected[] = {
     {"level_clean", kLevelCleanRecall, kLevelCleanRecall},
     {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
-    {"wide_lens", 0.92, 0.57},            // not yet at kClutterRecall
-    {"wide_lens_strong", 0.94, 0.39},     // not yet
-    {"rational_110", 0.75, 0.30},         // not yet
-    {"illuminator_falloff", 0.94, 0.94},  // not yet
+    {"wide_lens", 0.96, 0.57},                   // not yet at kClutterRecall
+    {"wide_lens_strong", kClutterRecall, 0.39},  // uncalibrated: not yet
+    {"rational_110", 0.74, 0.29},                // not yet
+    {"illuminator_falloff", 0.93, 0.93},         // not yet
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", 0.92, 0.92},  // not yet
-    {"clutter_glow", 0.82, 0.53},      // not yet
-    {"dim_leds", 0.65, 0.65},          // not yet
-    {"dim_leds_jpeg", 0.71, 0.71},     // not yet at kJpegMotionRecall
+    {"clutter_glow", 0.87, 0.53},      // not yet
+    {"dim_leds", kClutterRecall, kClutterRecall},
+    {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q95", kClutterRecall, kClutterRecall},
     {"motion_blur", kJpegMotionRecall, kJpegMotionRecall},

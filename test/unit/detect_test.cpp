@@ -10,6 +10,7 @@
 #include "zenith/geometry/pose.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/sim/renderer.hpp"
+#include "zenith/sim/scenario.hpp"
 
 namespace zenith {
 namespace {
@@ -228,10 +229,9 @@ TEST(DetectSweep, LampsSunlightAndSpecks) {
 }
 
 // 1000 frames of lamps (tubes and downlights), sunlight, smooth glows and specks without a
-// landmark: no landmark at all.
-TEST(DetectSweep, NegativeFramesGiveNoLandmark) {
+// landmark: the landmarks the detector reports in them.
+int FalseLandmarksInNegativeFrames(const detect::Detector& detector) {
   const CameraModel camera = MakeIdealCamera(640, 480, kFocalPx);
-  const detect::Detector detector;
   int false_landmarks = 0;
   std::mt19937_64 rng(77);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -253,7 +253,23 @@ TEST(DetectSweep, NegativeFramesGiveNoLandmark) {
     const auto frame = sim::Render(scene, camera, Eigen::Isometry3d::Identity(), options);
     false_landmarks += static_cast<int>(detector.Detect(frame.image).landmarks.size());
   }
-  EXPECT_EQ(false_landmarks, 0);
+  return false_landmarks;
+}
+
+// Printed sheets without a map: every valid ID counts, none may be found.
+TEST(DetectSweep, NegativeFramesGiveNoLandmark) {
+  EXPECT_EQ(FalseLandmarksInNegativeFrames(detect::Detector()), 0);
+}
+
+// LED boards (80 mm pitch, 10 mm LEDs): dots far apart for their size, so a few specks
+// make a plausible board more easily. With the map of an installation with random IDs
+// (the dim_leds scenario's 63), at most one in the 1000 frames: measured, the one found
+// is ID 128, a single data dot (three specks as references and one more); IDs of one data
+// dot are the weakest (`zenith landmark ids --min-dots 2` leaves them out).
+TEST(DetectSweep, NegativeFramesWithAnLedBoardMap) {
+  detect::Detector detector;
+  detector.SetMap(sim::MakeScenario("dim_leds", 1, 7).scene.map);
+  EXPECT_LE(FalseLandmarksInNegativeFrames(detector), 1);
 }
 
 }  // namespace

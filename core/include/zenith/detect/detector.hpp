@@ -131,6 +131,9 @@ class Detector {
   std::optional<LandmarkMap> map_;
   std::string default_type_name_ = "default";
   LandmarkType default_type_;
+  // options_.grouping, its link reaching across the widest-spaced type in use.
+  GroupingOptions grouping_;
+  void UpdateGrouping();
 };
 
 }  // namespace zenith::detect

@@ -26,6 +26,12 @@ struct GridOptions {
   // Blobs fainter than this fraction of the reference dots' median flux are not dots of
   // this landmark (noise at a sunlight edge, a faint speck) and are ignored.
   double min_relative_flux = 0.4;
+  // The dots' scatter about their cells, per degree of freedom of the affine fit
+  // (sqrt(sum of squared distances / (2 n - 6)) for n dots), at most this many pitches.
+  // Real landmarks measure under 0.06 through every lens simulated; a few specks that
+  // happen to fall near the cells of some grid scatter more, and with four or five dots
+  // the per-dot tolerance alone would pass them.
+  double max_fit_sigma = 0.1;
 
   bool IsValid(std::string* why) const;
 };
@@ -37,6 +43,7 @@ enum class GridVerdict {
   kCellConflict,  // two dots in one cell
   kOutsideImage,  // a cell centre outside the image
   kBadPattern,    // orientation cell lit or no data dot
+  kPoorFit,       // the dots scatter about their cells more than max_fit_sigma
 };
 const char* ToString(GridVerdict verdict);
 
