@@ -245,5 +245,44 @@ TEST_F(ComponentsUnderGarbage, CalibrationAnswersGarbageRequestsWithReasons) {
   EXPECT_EQ(calibration->state(), runtime::State::kActive);
 }
 
+// On request the localizer publishes the commissioning overlay as a ROS 2 image (bgr8,
+// twice the frame's size), with the landmark found drawn in; without the request, nothing.
+TEST_F(ComponentsUnderGarbage, LocalizerPublishesTheDebugOverlayOnRequest) {
+  dds::Subscriber<sensor_msgs_msg_dds__Image_> overlays(
+      peer_, dds::RosTopicName(ns_, topics::kDebugImage), dds::QosProfile::kImage);
+  auto frames = context_.channels->Get<camera::Frame>("frames");
+  const auto frame = Frame();
+  {
+    auto quiet = MakeLocalizer();
+    for (int i = 0; i < 20; ++i) {
+      frames->Publish(frame);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_EQ(overlays.Matched(), 0u);  // no writer at all
+  }
+  auto localizer = MakeLocalizer(", debug_image_rate_hz: 10.0");
+  ASSERT_TRUE(WaitUntil([&] { return overlays.Matched() > 0; }));
+  int received = 0;
+  ASSERT_TRUE(WaitUntil([&] {
+    frames->Publish(frame);
+    overlays.Wait(std::chrono::milliseconds(100));
+    overlays.TakeEach([&](const sensor_msgs_msg_dds__Image_& m, const dds_sample_info_t&) {
+      EXPECT_STREQ(m.encoding, "bgr8");
+      EXPECT_EQ(m.width, 2u * static_cast<unsigned>(frame->image.cols));
+      EXPECT_EQ(m.height, 2u * static_cast<unsigned>(frame->image.rows));
+      EXPECT_EQ(m.step, 3 * m.width);
+      ASSERT_EQ(m.data._length, std::size_t{m.step} * m.height);
+      // Somewhere the green of a found landmark's dots (B, G, R = 0, 255, 0, anti-aliased).
+      bool green = false;
+      for (std::size_t i = 0; i + 2 < m.data._length && !green; i += 3)
+        green = m.data._buffer[i] < 90 && m.data._buffer[i + 1] > 200 && m.data._buffer[i + 2] < 90;
+      EXPECT_TRUE(green);
+      ++received;
+    });
+    return received > 0;
+  }));
+  EXPECT_EQ(localizer->state(), runtime::State::kActive);
+}
+
 }  // namespace
 }  // namespace zenith

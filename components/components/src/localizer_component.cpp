@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "frame_input.hpp"
+#include "zenith/detect/debug_overlay.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
@@ -64,6 +65,10 @@ class LocalizerComponent final : public runtime::Component {
     p.Declare({"publish_ros", true, "also publish rt/<ns>/pose and rt/<ns>/tf (ROS 2 types)"});
     p.Declare(
         {"dot_sigma_px", 0.031, "dot centroid noise per axis, scales the covariance", 0.001, 10.0});
+    p.Declare({"debug_image_rate_hz", 0.0,
+               "publish the detection overlay (blobs, landmarks, rejected candidates with "
+               "reasons) on rt/<ns>/zenith/debug_image at most this often; 0: off",
+               0.0, 30.0});
   }
 
   std::string Status() const override {
@@ -105,6 +110,9 @@ class LocalizerComponent final : public runtime::Component {
     maps_in_.emplace(dp, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
     calibrations_in_.emplace(dp, dds::RosTopicName(ns, topics::kCalibrationResult),
                              dds::QosProfile::kCommand);
+    if (p.Get<double>("debug_image_rate_hz") > 0.0)
+      debug_images_out_.emplace(dp, dds::RosTopicName(ns, topics::kDebugImage),
+                                dds::QosProfile::kImage);
     try {
       frames_in_.emplace(*this, p.Get<std::string>("frames"), p.Get<std::string>("channel"), 2);
     } catch (const InputError& e) {
@@ -141,6 +149,7 @@ class LocalizerComponent final : public runtime::Component {
     ros_poses_out_.reset();
     tf_out_.reset();
     observations_out_.reset();
+    debug_images_out_.reset();
     maps_in_.reset();
     calibrations_in_.reset();
     return runtime::Result::kSuccess;
@@ -237,6 +246,7 @@ class LocalizerComponent final : public runtime::Component {
     }
     const auto& p = parameters();
     const std::int64_t stamp = frame.host_time_ns;
+    PublishDebugImage(frame, detections);
     std::vector<detect::Detection> seen = detections.landmarks;
     seen.insert(seen.end(), detections.unknown.begin(), detections.unknown.end());
     if (!seen.empty()) {
@@ -268,6 +278,20 @@ class LocalizerComponent final : public runtime::Component {
     latency_ms_.Add(latency_ms);
   }
 
+  // The overlay, at most debug_image_rate_hz (drawing costs milliseconds: not every frame).
+  void PublishDebugImage(const camera::Frame& frame, const detect::DetectionResult& detections) {
+    if (!debug_images_out_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const auto period =
+        std::chrono::duration<double>(1.0 / parameters().Get<double>("debug_image_rate_hz"));
+    if (now - last_debug_image_ < period) return;
+    last_debug_image_ = now;
+    const cv::Mat overlay = detect::DrawDebugOverlay(frame.image, detections);
+    messages::RosImageMessage message(overlay, frame.host_time_ns,
+                                      parameters().Get<std::string>("camera_frame"));
+    debug_images_out_->Write(message.get());
+  }
+
   // Set up in configure.
   std::optional<FrameInput> frames_in_;
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> poses_out_;
@@ -276,6 +300,8 @@ class LocalizerComponent final : public runtime::Component {
   std::optional<dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_>> observations_out_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_>> maps_in_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__CalibrationResult_>> calibrations_in_;
+  std::optional<dds::Publisher<sensor_msgs_msg_dds__Image_>> debug_images_out_;  // on request
+  std::chrono::steady_clock::time_point last_debug_image_{};
   // Owned by the worker thread while active.
   CameraModel camera_;
   RobotConfig robot_;

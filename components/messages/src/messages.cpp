@@ -253,6 +253,25 @@ ImageMessage::ImageMessage(const cv::Mat& image, std::uint64_t sequence,
   msg_.data._release = false;
 }
 
+RosImageMessage::RosImageMessage(const cv::Mat& image, std::int64_t time_ns,
+                                 const std::string& frame_id)
+    : image_(image.isContinuous() ? image : image.clone()), frame_id_(frame_id) {
+  if (image_.type() != CV_8UC1 && image_.type() != CV_8UC3)
+    throw InputError("ROS image message: expected an 8-bit grey or BGR image");
+  encoding_ = image_.type() == CV_8UC1 ? "mono8" : "bgr8";
+  msg_.header.stamp = ToStamp(time_ns);
+  msg_.header.frame_id = Chars(frame_id_);
+  msg_.height = static_cast<std::uint32_t>(image_.rows);
+  msg_.width = static_cast<std::uint32_t>(image_.cols);
+  msg_.encoding = Chars(encoding_);
+  msg_.is_bigendian = 0;
+  msg_.step = static_cast<std::uint32_t>(image_.cols * image_.elemSize());
+  msg_.data._maximum = msg_.data._length =
+      static_cast<std::uint32_t>(image_.total() * image_.elemSize());
+  msg_.data._buffer = image_.data;
+  msg_.data._release = false;
+}
+
 cv::Mat ParseImage(const zenith_msgs_msg_dds__Image_& msg) {
   if (msg.bits_per_pixel != 8 && msg.bits_per_pixel != 16)
     throw InputError("image sample: bits_per_pixel " + std::to_string(msg.bits_per_pixel) +

@@ -124,6 +124,19 @@ class ImageMessage : NonCopyable {
 // A copy of the pixels as CV_8UC1 or CV_16UC1; InputError when sizes and data disagree.
 cv::Mat ParseImage(const zenith_msgs_msg_dds__Image_& msg);
 
+// sensor_msgs/Image of an 8-bit image: mono8 (CV_8UC1) or bgr8 (CV_8UC3), for ROS 2 tools
+// (rviz2, rqt_image_view). Points at the pixels (no copy); the image must outlive it.
+class RosImageMessage : NonCopyable {
+ public:
+  RosImageMessage(const cv::Mat& image, std::int64_t time_ns, const std::string& frame_id);
+  const sensor_msgs_msg_dds__Image_& get() const { return msg_; }
+
+ private:
+  cv::Mat image_;  // continuous
+  std::string frame_id_, encoding_;
+  sensor_msgs_msg_dds__Image_ msg_{};
+};
+
 // --- Calibration ------------------------------------------------------------------------
 struct CalibrationRequest {
   std::uint64_t request_id = 0;

@@ -10,7 +10,10 @@ inline constexpr const char* kRosPose = "pose";                      // PoseWith
 inline constexpr const char* kTf = "tf";                             // TFMessage map -> base_link
 inline constexpr const char* kObservations = "zenith/observations";  // LandmarkObservations
 inline constexpr const char* kImage = "zenith/image";                // Image, CameraComponent
-inline constexpr const char* kGroundTruth = "zenith/ground_truth";   // Pose, simulated cameras
+// sensor_msgs/Image (bgr8), LocalizerComponent with debug_image_rate_hz > 0: the
+// commissioning overlay (zenith/detect/debug_overlay.hpp).
+inline constexpr const char* kDebugImage = "zenith/debug_image";
+inline constexpr const char* kGroundTruth = "zenith/ground_truth";  // Pose, simulated cameras
 inline constexpr const char* kCalibrationRequest = "zenith/calibration_request";
 inline constexpr const char* kCalibrationResult = "zenith/calibration_result";
 // Fleet-wide (no namespace): rt/zenith/landmark_map, LandmarkMap, MapperComponent,
