@@ -37,6 +37,11 @@ target_sources(zenith_core PRIVATE
   detect/grouping.cpp
   detect/reference_search.cpp
   detect/grid_decode.cpp
+  detect/photometry.cpp
+  detect/cell_check.cpp
+  detect/id_matching.cpp
+  detect/light_between_cells.cpp
+  detect/centroid_refinement.cpp
   detect/detector.cpp
   detect/debug_overlay.cpp
 )

@@ -1,14 +1,19 @@
 // The landmark detector: image in, decoded landmarks out.
 //
-// Stages, one file each under core/detect/:
-//   threshold.cpp         level from the image statistics (or fixed)
-//   blobs.cpp             run-length extraction, union-find labelling, statistics,
-//                         re-threshold inside oversize blobs
-//   blob_filter.cpp       size, spread and elongation tests
-//   grouping.cpp          single-linkage groups of dots
-//   reference_search.cpp  isosceles right triples (the references)
-//   grid_decode.cpp       grid fit, cell check, pattern
-//   detector.cpp          sub-pixel centroids, ID decode against the map, results
+// Stages, one file each under core/detect/, in the order Detect runs them:
+//   threshold.cpp            level from the local background and the noise
+//   blobs.cpp                run-length extraction, union-find labelling, statistics,
+//                            re-threshold inside oversize and touching blobs
+//   blob_filter.cpp          size, spread and elongation tests
+//   grouping.cpp             single-linkage groups of dots
+//   reference_search.cpp     the reference triples
+//   grid_decode.cpp          grid fit and the dots' assignment to cells
+//   cell_check.cpp           every cell measured in the image
+//   id_matching.cpp          the pattern's ID, against the map
+//   light_between_cells.cpp  dark between the cells
+//   centroid_refinement.cpp  sub-pixel dots, the landmark's centre and yaw
+// with photometry.cpp (ring medians, disc fluxes, centroids) under the last four, and
+// detector.cpp the orchestrator (and the competition of candidates for shared dots).
 #pragma once
 
 #include <Eigen/Core>
