@@ -269,7 +269,7 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   const bool is16 = sizeof(T) == 2;
 
   // Global statistics from a sparse subsample: the background (median), the darkest
-  // background (minimum) and the noise. The noise comes from the differences of
+  // background (1st percentile) and the noise. The noise comes from the differences of
   // horizontally neighbouring pixels, which a smooth gradient (a glow, a window's light,
   // the illuminator's fall-off) leaves alone where the spread of the values would
   // measure the gradient: for Gaussian noise sigma, the median of |a - b| is
@@ -280,7 +280,7 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   // would wait on its own last increment.
   std::vector<int> partial(4 * bins, 0), differences(bins, 0);
   long long total = 0;
-  int max_sample = 0, min_sample = std::numeric_limits<int>::max();
+  int max_sample = 0;
   // About 2000 samples whatever the resolution: plenty for a median and its spread.
   const int s =
       std::max(2 * options.sample_stride,
@@ -304,14 +304,12 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
       difference(row, u);
       difference(row, u + 2 * s);
       max_sample = std::max(max_sample, std::max(std::max(a, b), std::max(c, d)));
-      min_sample = std::min(min_sample, std::min(std::min(a, b), std::min(c, d)));
       total += 4;
     }
     for (; u < image.cols; u += s) {
       ++p0[row[u] >> shift];
       if (u + 1 < image.cols) difference(row, u);
       max_sample = std::max<int>(max_sample, row[u]);
-      min_sample = std::min<int>(min_sample, row[u]);
       ++total;
     }
   }
@@ -320,7 +318,7 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
     for (int i = 0; i < bins; ++i) histogram[i] += partial[k * bins + i];
   if (total == 0 && !image.empty()) {
     ++histogram[image.ptr<T>(0)[0] >> shift];
-    max_sample = min_sample = image.ptr<T>(0)[0];
+    max_sample = image.ptr<T>(0)[0];
     total = 1;
   }
   const auto median_bin_of = [](const std::vector<int>& h) {
@@ -346,10 +344,21 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   const double contrast = std::max(options.min_contrast_fraction * result.full_scale_dn,
                                    options.noise_k * result.noise_dn);
   const bool fixed = options.mode == ThresholdOptions::Mode::kFixed;
-  // The floor: the contrast above the darkest background. No tile's level is below it,
-  // and a tile without a pixel at it holds nothing bright.
-  result.level_dn = std::clamp(fixed ? options.fixed_level_dn : std::ceil(min_sample + contrast),
-                               1.0, result.full_scale_dn);
+  // The floor: the contrast above the darkest background, the 1st percentile of the
+  // subsample (a few dead pixels or dark specks do not lower it). No tile's level is
+  // below it, and a tile without a pixel at it holds nothing bright.
+  double dark_dn = 0.0;
+  {
+    long long cumulative = 0;
+    int b = 0;
+    for (; b < bins - 1; ++b) {
+      cumulative += histogram[b];
+      if (100 * cumulative >= total) break;
+    }
+    dark_dn = b * bin;
+  }
+  result.level_dn = std::clamp(fixed ? options.fixed_level_dn : std::ceil(dark_dn + contrast), 1.0,
+                               result.full_scale_dn);
 
   result.tile_active.assign(n, 0);
   MarkActiveTiles<T>(image, static_cast<int>(result.level_dn), tile, result.tiles_x,

@@ -38,6 +38,9 @@ class MapperComponent final : public runtime::Component {
     p.Declare(
         {"max_frames", std::int64_t{3000}, "frames kept for mapping (oldest dropped)", 10.0, 1e6});
     p.Declare({"optimize", true, "global optimisation after chaining"});
+    p.Declare({"min_observations", std::int64_t{3},
+               "frames a new landmark needs to enter the map (misread IDs are seen rarely)", 1.0,
+               1e6});
   }
 
   std::string Status() const override {
@@ -180,6 +183,7 @@ class MapperComponent final : public runtime::Component {
     map::MapBuildOptions options;
     options.reference_id = static_cast<int>(p.Get<std::int64_t>("reference_id"));
     options.optimize = p.Get<bool>("optimize");
+    options.vetting.min_observations = static_cast<int>(p.Get<std::int64_t>("min_observations"));
     std::map<std::string, LandmarkType> types = initial_map_.landmark_types;
     try {
       const map::MapBuildResult result =
