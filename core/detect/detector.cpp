@@ -93,11 +93,12 @@ void Detector::UpdateGrouping() {
 
 namespace {
 
-// Candidates that claim a common dot compete. A landmark's references span its whole
-// grid, 3 x 3 pitches: the largest area any right triangle of its own dots has. A
-// triangle of the same dots that also passed spans less and gives way; where neither
-// spans clearly more (kClearlyLarger), both are ambiguous. Returns, per candidate, why
-// it is out (nullptr: it stands).
+// Candidates that claim a common dot compete. With a map, a landmark it holds beats one
+// it does not (a triangle of the landmark's dots and a speck decodes to some other ID).
+// Otherwise, a landmark's references span its whole grid, 3 x 3 pitches: the largest
+// area any right triangle of its own dots has. A triangle of the same dots that also
+// passed spans less and gives way; where neither spans clearly more (kClearlyLarger),
+// both are ambiguous. Returns, per candidate, why it is out (nullptr: it stands).
 std::vector<const char*> ResolveSharedDots(const std::vector<Candidate>& candidates,
                                            std::size_t dot_count) {
   constexpr double kClearlyLarger = 1.2;
@@ -113,7 +114,16 @@ std::vector<const char*> ResolveSharedDots(const std::vector<Candidate>& candida
       const std::size_t j = static_cast<std::size_t>(claimant[g]);
       if (j == i) continue;
       const double area_i = candidates[i].reference_area, area_j = candidates[j].reference_area;
-      if (area_i > kClearlyLarger * area_j) {
+      if (candidates[i].known != candidates[j].known) {
+        // One of them is a landmark the map holds, the other a triangle of the same dots
+        // (perhaps with a speck) whose ID the map does not hold: the map decides.
+        if (candidates[i].known) {
+          beaten[j] = true;
+          claimant[g] = static_cast<int>(i);
+        } else {
+          beaten[i] = true;
+        }
+      } else if (area_i > kClearlyLarger * area_j) {
         beaten[j] = true;
         claimant[g] = static_cast<int>(i);
       } else if (area_j > kClearlyLarger * area_i) {

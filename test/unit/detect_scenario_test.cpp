@@ -96,8 +96,8 @@ constexpr Expected kExpected[] = {
     {"rational_110", 0.74, 0.29},                // not yet
     {"illuminator_falloff", 0.93, 0.93},         // not yet
     {"glow", kClutterRecall, kClutterRecall},
-    {"lamps_sun_specks", 0.92, 0.92},  // not yet
-    {"clutter_glow", 0.87, 0.53},      // not yet
+    {"lamps_sun_specks", 0.94, 0.94},  // not yet
+    {"clutter_glow", 0.88, 0.53},      // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},
