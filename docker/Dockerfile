@@ -1,14 +1,62 @@
-# Debian 12 image that sets up, builds and tests Zenith exactly as a fresh machine does:
-# the same set-up script, the same `make test`.
-#   docker build -f docker/Dockerfile -t zenith .
-#   docker run --rm zenith                  # runs the test suite
-#   docker run --rm zenith make demo        # runs the demo
-FROM debian:12
+# Zenith's images, from Debian 12 (pulled, or made by docker/base-image.sh where no
+# registry is reachable):
+#   build    the tool chain, the sources, the build tree; sets up and builds exactly as a
+#            fresh machine does (tools/setup-debian.sh, make build) and runs the tests
+#            (ZENITH_TEST=0 skips them)
+#   runtime  (the default) the base image, the shared libraries Zenith loads, `zenith`,
+#            `zenith_container`, the components library and config/, as user zenith
+#
+#   docker build --network host -f docker/Dockerfile -t zenith .
+#   docker run --rm zenith                 # the demo
+#   docker build --network host -f docker/Dockerfile --target build -t zenith:build .
+#   docker run --rm zenith:build make test
+ARG BASE_IMAGE=debian:12
+
+FROM ${BASE_IMAGE} AS build
 ENV DEBIAN_FRONTEND=noninteractive
-RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends ca-certificates make && rm -rf /var/lib/apt/lists/*
+# What the base image has, before anything is added: the runtime stage has it too.
+RUN dpkg-query -W -f '${Package}\n' >/base-packages.txt
+RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends ca-certificates make \
+ && rm -rf /var/lib/apt/lists/*
 WORKDIR /src/zenith
 COPY tools/setup-debian.sh tools/setup-debian.sh
 RUN tools/setup-debian.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN make build PRESET=release
-CMD ["make", "test", "PRESET=release"]
+ARG ZENITH_TEST=1
+RUN if [ "$ZENITH_TEST" = 1 ]; then ctest --preset release; fi
+RUN cmake --install build/release --prefix /opt/zenith \
+ && rm -rf /opt/zenith/include /opt/zenith/lib/cmake /opt/zenith/lib/*.a \
+ && install -m 755 tools/demo.sh /opt/zenith/bin/zenith-demo \
+ && docker/runtime-closure.sh /opt/zenith /runtime /base-packages.txt
+
+FROM ${BASE_IMAGE} AS runtime
+ARG ZENITH_VERSION=0.1.0
+ARG ZENITH_REVISION=unknown
+ARG ZENITH_SOURCE=unknown
+LABEL org.opencontainers.image.title="Zenith" \
+      org.opencontainers.image.description="Indoor localization from ceiling landmarks: components and tools" \
+      org.opencontainers.image.version="${ZENITH_VERSION}" \
+      org.opencontainers.image.revision="${ZENITH_REVISION}" \
+      org.opencontainers.image.source="${ZENITH_SOURCE}" \
+      org.opencontainers.image.base.name="debian:12"
+# Security updates for what the base image has; the libraries below come from the build
+# stage's packages of the same day.
+RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get upgrade -y -qq \
+ && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb
+COPY --from=build /runtime/ /
+COPY --from=build /opt/zenith /opt/zenith
+RUN ldconfig \
+ && ! ldd /opt/zenith/bin/zenith /opt/zenith/bin/zenith_container /opt/zenith/lib/*.so* | grep 'not found' \
+ && useradd --system --uid 10001 --user-group --home-dir /var/lib/zenith --create-home zenith
+ENV PATH=/opt/zenith/bin:$PATH \
+    ZENITH_HEALTH_FILE=/tmp/zenith-health \
+    ZENITH_DDS_CONFIG=""
+USER zenith
+WORKDIR /var/lib/zenith
+# Healthy: the container's components are in the states they were launched to, reported
+# within the last 10 s (see zenith_container --help). Containers running another command
+# (`zenith monitor`) have no report: disable the check for them.
+HEALTHCHECK --interval=5s --timeout=3s --start-period=15s --retries=3 \
+  CMD ["zenith_container", "--check-health", "/tmp/zenith-health"]
+CMD ["zenith-demo", "/opt/zenith"]

@@ -13,6 +13,7 @@ add_executable(zenith
   zenith/commands/dds_cli.cpp
   zenith/commands/dds_commands.cpp
   zenith/commands/monitor_command.cpp
+  zenith/commands/fleet_check_command.cpp
   zenith/commands/calibration_request_command.cpp
 )
 target_include_directories(zenith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/zenith)

@@ -4,25 +4,35 @@
 # `zenith monitor` follows the robot from another process like any client. Writes the
 # trajectory figure, the summary and the logs to BUILD_DIR/demo/.
 #   usage: tools/demo.sh [BUILD_DIR]      (default build/release)
+#          zenith-demo PREFIX             (installed, as in the container image; output
+#                                         in ./demo)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$(cd "${1:-$root/build/release}" && pwd)"
-out="$build/demo"
+if [[ -x $build/bin/zenith ]]; then  # an installed prefix
+  zenith="$build/bin/zenith"
+  zenith_container="$build/bin/zenith_container"
+  config="$build/share/zenith/config"
+  out="$PWD/demo"
+else
+  zenith="$build/tools/zenith"
+  zenith_container="$build/components/container/zenith_container"
+  config="$root/config"
+  out="$build/demo"
+fi
 mkdir -p "$out"
-cp "$root/config/maps/demo_warehouse.yaml" "$out/map.yaml"
+cp "$config/maps/demo_warehouse.yaml" "$out/map.yaml"
 export ZENITH_DEMO_DIR="$out"
 export ZENITH_DOMAIN_ID="${ZENITH_DOMAIN_ID:-0}"
-zenith="$build/tools/zenith"
 
-"$build/components/container/zenith_container" "$root/config/launch/demo.yaml" \
-  >"$out/container.log" 2>&1 &
+"$zenith_container" "$config/launch/demo.yaml" >"$out/container.log" 2>&1 &
 container=$!
 trap 'kill -INT $container 2>/dev/null || true' EXIT
 start_ticks=$(awk '{print $14 + $15}' "/proc/$container/stat")
 
 echo "demo: one loop under config/maps/demo_warehouse.yaml (about 40 s); output in $out"
 status=0
-"$zenith" monitor --namespace robot1 --dds-config "$root/config/cyclonedds-loopback.xml" \
+"$zenith" monitor --namespace robot1 --dds-config "$config/cyclonedds-loopback.xml" \
   --plot "$out/trajectory" --json "$out/summary.json" --max-error-mm 10 --min-poses 100 ||
   status=$?
 

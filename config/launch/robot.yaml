@@ -2,7 +2,8 @@
 # the map server (config/launch/map_server.yaml) over DDS. Images go out over DDS for the
 # calibration process (config/launch/calibration.yaml) and any viewer.
 #   ZENITH_ROBOT        the robot's namespace (default robot1)
-#   ZENITH_CAMERA_FILES a glob of images to replay instead of the simulated camera
+#   ZENITH_CALIBRATION  the camera's camera_info YAML (default: the simulated 640x480)
+#   ZENITH_ROBOT_FILE   the robot file with the camera mount (default: config/robots/default.yaml)
 container:
   name: robot
   domain_id: $(env ZENITH_DOMAIN_ID 0)
@@ -15,8 +16,8 @@ components:
     parameters:
       source: sim
       map: $(dirname)/../maps/demo_warehouse.yaml
-      calibration: $(dirname)/../calibration/sim_640x480.yaml
-      robot: $(dirname)/../robots/default.yaml
+      calibration: $(env ZENITH_CALIBRATION $(dirname)/../calibration/sim_640x480.yaml)
+      robot: $(env ZENITH_ROBOT_FILE $(dirname)/../robots/default.yaml)
       frame_rate_hz: $(env ZENITH_FRAME_RATE_HZ 30)
       repeat: true
       publish_images: true
@@ -24,5 +25,5 @@ components:
   - type: zenith::LocalizerComponent
     name: localizer
     parameters:
-      calibration: $(dirname)/../calibration/sim_640x480.yaml
-      robot: $(dirname)/../robots/default.yaml
+      calibration: $(env ZENITH_CALIBRATION $(dirname)/../calibration/sim_640x480.yaml)
+      robot: $(env ZENITH_ROBOT_FILE $(dirname)/../robots/default.yaml)

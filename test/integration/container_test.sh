@@ -36,6 +36,71 @@ wait_for 20 "lifecycle: localizer active" is_state localizer bot active
   failed "an unknown component answered" || pass "unknown component: no answer, an error"
 stop_container "$c_pid" TERM container
 
+# Health: ZENITH_HEALTH_FILE gets a report with every status; --check-health reads it.
+health=$work/health
+"$container_bin" --check-health "$health" >/dev/null 2>&1 &&
+  failed "health: a missing report passed" || pass "health: no report, not healthy"
+start_container c "$work/launch.yaml" ZENITH_HEALTH_FILE="$health"
+wait_for 20 "health: healthy once started" "$container_bin" --check-health "$health"
+"$container_bin" --check-health "$health" | grep -q "^localizer active (launched active): .* poses" &&
+  pass "health: the report has each component's state and status" ||
+  { failed "health: report lines"; cat "$health"; }
+kill -STOP "$c_pid"
+sleep 1.2
+"$container_bin" --check-health "$health" 1 >/dev/null 2>&1 &&
+  failed "health: a stopped process's report passed" || pass "health: a stale report fails"
+kill -CONT "$c_pid"
+"$zenith" lifecycle localizer deactivate --namespace bot >/dev/null
+wait_for 10 "health: unhealthy below the launched state" \
+  sh -c "! '$container_bin' --check-health '$health' && grep -q 'localizer inactive' '$health'"
+stop_container "$c_pid" TERM container
+grep -q "^healthy: false" "$health" && grep -q "camera finalized" "$health" &&
+  pass "health: the last report says finalized" || failed "health: last report"
+"$container_bin" --check-health "$health" 0 >/dev/null 2>&1; [ $? -eq 2 ] &&
+  pass "health: a bad max age is a usage error" || failed "health: max age 0 accepted"
+
+# The map server: the version survives a restart; a replaced map file is served with the
+# next version; a corrupt one is reported and the last good map stays served.
+mkdir -p "$work/maps"
+cp "$ZENITH_ROOT/config/maps/demo_warehouse.yaml" "$work/maps/map.yaml"
+server_env=(ZENITH_MAP_FILE="$work/maps/map.yaml" ZENITH_HEALTH_FILE="$work/ms_health")
+map_version_is() {  # the served map's version, as a late joiner receives it
+  "$zenith" echo /zenith/landmark_map --count 1 --timeout-s 5 | grep -q "\"version\": $1\b"
+}
+start_container ms "$ZENITH_ROOT/config/launch/map_server.yaml" "${server_env[@]}"
+wait_for 20 "map server: version 1 served" map_version_is 1
+{ cat "$work/maps/map.yaml"; echo "  - {id: 98, type: default, x: 6.0, y: 0.0, z: 2.80, yaw: 0.0}"; } \
+  >"$work/maps/new.yaml"
+mv "$work/maps/new.yaml" "$work/maps/map.yaml"
+wait_for 10 "map server: a replaced map file is served as version 2" map_version_is 2
+stop_container "$ms_pid" TERM map_server
+start_container ms "$ZENITH_ROOT/config/launch/map_server.yaml" "${server_env[@]}"
+wait_for 20 "map server: after a restart, the same map under the same version" map_version_is 2
+cp "$work/maps/map.yaml" "$work/maps/good.yaml"
+echo "landmarks: [ {" >"$work/maps/bad.yaml"
+mv "$work/maps/bad.yaml" "$work/maps/map.yaml"
+wait_for 10 "map server: a corrupt map file is reported" \
+  grep -q "still serving version 2" "$work/ms_health"
+map_version_is 2 && pass "map server: the last good map is still served" ||
+  failed "map server: lost the map on a corrupt file"
+stop_container "$ms_pid" TERM map_server
+cp "$work/maps/good.yaml" "$work/maps/map.yaml"
+start_container ms "$ZENITH_ROOT/config/launch/map_server.yaml" "${server_env[@]}"
+wait_for 20 "map server: the good file back after a restart: version 2 still" map_version_is 2
+# zenith fleet check: a robot on the served map passes; one that is not there fails, named.
+start_container r "$ZENITH_ROOT/config/launch/robot.yaml" ZENITH_ROBOT=bot2 \
+  ZENITH_CALIBRATION="$ZENITH_ROOT/config/calibration/sim_800x600_wide.yaml" \
+  ZENITH_ROBOT_FILE="$ZENITH_ROOT/config/robots/offset_mount.yaml"
+"$zenith" fleet check --robots bot2 --map-version 2 --deadline-s 20 --json "$work/fc.json" \
+  >"$work/fc.out" && grep -q '"passed": true' "$work/fc.json" &&
+  pass "fleet check: a robot with another camera and mount localizes on map version 2" ||
+  { failed "fleet check"; cat "$work/fc.out"; }
+"$zenith" fleet check --robots bot2,ghost --deadline-s 2 >"$work/fc.out"; status=$?
+[ "$status" -eq 1 ] && grep -q "^ghost: FAIL, .*0 poses seen" "$work/fc.out" &&
+  pass "fleet check: a missing robot fails, named" || { failed "fleet check: ghost"; cat "$work/fc.out"; }
+stop_container "$r_pid" TERM robot
+stop_container "$ms_pid" TERM map_server
+
 # Bad launch files: exit 1, the message names the file and what is wrong.
 bad() {  # bad DESCRIPTION EXPECTED_TEXT YAML
   printf '%s\n' "$3" >"$work/bad.yaml"

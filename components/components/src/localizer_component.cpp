@@ -20,6 +20,7 @@ namespace zenith::components {
 namespace {
 
 // Median and 99th percentile of the recent values.
+// The last 1000 values of a measure (latency, error), for its quantiles.
 class LatencyWindow {
  public:
   void Add(double value) {
@@ -79,6 +80,10 @@ class LocalizerComponent final : public runtime::Component {
       << map_landmarks_ << " landmarks), latency p50 " << latency_ms_.Quantile(0.5) << " ms p99 "
       << latency_ms_.Quantile(0.99) << " ms, " << frames_in_dropped_ << " frames dropped (busy), "
       << bad_samples_ << " bad samples";
+    if (truth_poses_ > 0) {
+      s << ", error vs simulator truth p50 " << error_mm_.Quantile(0.5) << " mm max "
+        << max_error_mm_ << " mm over " << truth_poses_ << " poses";
+    }
     if (!last_error_.empty()) s << ", last error: " << last_error_;
     if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
     return s.str();
@@ -276,6 +281,15 @@ class LocalizerComponent final : public runtime::Component {
     std::lock_guard<std::mutex> lock(mutex_);
     ++poses_;
     latency_ms_.Add(latency_ms);
+    if (frame.T_world_base_truth) {  // a simulated camera: how far off the truth, in the plane
+      const double error_mm =
+          1e3 * (pose->T_world_base.translation() - frame.T_world_base_truth->translation())
+                    .head<2>()
+                    .norm();
+      error_mm_.Add(error_mm);
+      max_error_mm_ = std::max(max_error_mm_, error_mm);
+      ++truth_poses_;
+    }
   }
 
   // The overlay, at most debug_image_rate_hz (drawing costs milliseconds: not every frame).
@@ -315,6 +329,9 @@ class LocalizerComponent final : public runtime::Component {
   std::uint32_t map_version_ = 0;
   int map_landmarks_ = 0;
   LatencyWindow latency_ms_;
+  LatencyWindow error_mm_;  // planar error vs the simulator's truth, where frames carry it
+  double max_error_mm_ = 0.0;
+  std::uint64_t truth_poses_ = 0;
   std::string last_error_;
   // Last, so that it is destroyed first: a component destroyed while active joins its
   // thread before the members the thread uses go.

@@ -2,7 +2,12 @@
 // builds it from the observations the localizers publish.
 //
 // configure: loads the map file (if there is one) and publishes it on rt/zenith/landmark_map
-//            (reliable, transient-local: late joiners get it); a restart serves the same map.
+//            (reliable, transient-local: late joiners get it). The version is kept beside
+//            the map (MAP.version, with the file's hash), so a restart serves the same map
+//            under the same version, and a file changed meanwhile under the next one.
+// inactive:  serving. With watch_map_file, a map file replaced by an operator (checked every
+//            second) is loaded and published with a new version; a file that does not
+//            load is reported and the last good map stays served.
 // activate:  mapping mode. Frames with landmarks are collected; every `rebuild_every` new
 //            frames the map is rebuilt (chaining + global optimisation, core/map), written
 //            atomically (the previous file kept as .bak) and published with a new version.
@@ -12,8 +17,10 @@
 #include <filesystem>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/component.hpp"
@@ -41,6 +48,9 @@ class MapperComponent final : public runtime::Component {
     p.Declare({"min_observations", std::int64_t{3},
                "frames a new landmark needs to enter the map (misread IDs are seen rarely)", 1.0,
                1e6});
+    p.Declare({"watch_map_file", true,
+               "while serving, publish a replaced map file with a new version (checked every "
+               "second)"});
   }
 
   std::string Status() const override {
@@ -74,21 +84,34 @@ class MapperComponent final : public runtime::Component {
       return runtime::Result::kFailure;
     }
     LandmarkMap map;
+    std::string contents;
     std::error_code error;
     try {
-      if (std::filesystem::exists(path, error)) map = LoadLandmarkMap(path);
+      if (std::filesystem::exists(path, error)) {
+        contents = ReadFile(path);
+        map = ParseLandmarkMap(contents, path);
+      }
     } catch (const InputError& e) {
       *why = e.what();  // a corrupt map file is never overwritten
       return runtime::Result::kFailure;
     }
+    const StoredVersion stored = ReadStoredVersion(path);
+    const std::uint64_t hash = ContentHash(contents);
     maps_out_.emplace(participant(), dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      version_ = 0;
       frames_.clear();
+      // The same file as when the version was stored: the same version.
+      version_ = stored.version - (stored.version > 0 && stored.hash == hash ? 1 : 0);
+      initial_map_ = map;
     }
-    initial_map_ = map;
-    Publish(map);
+    Publish(map, hash);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      watched_ = FileStamp(path);
+    }
+    if (parameters().Get<bool>("watch_map_file"))
+      watcher_.Start([this](const auto& stop) { WatchMapFile(stop); });
     return runtime::Result::kSuccess;
   }
 
@@ -121,6 +144,7 @@ class MapperComponent final : public runtime::Component {
   }
 
   runtime::Result OnCleanup(std::string*) override {
+    watcher_.Stop();
     maps_out_.reset();
     return runtime::Result::kSuccess;
   }
@@ -133,16 +157,96 @@ class MapperComponent final : public runtime::Component {
  private:
   using ObservationSubscriber = dds::Subscriber<zenith_msgs_msg_dds__LandmarkObservations_>;
 
-  void Publish(const LandmarkMap& map) {
+  // The version published last and the hash of the map file it was published from.
+  struct StoredVersion {
+    std::uint32_t version = 0;
+    std::uint64_t hash = 0;
+  };
+  static std::string VersionFile(const std::string& map_file) { return map_file + ".version"; }
+  static StoredVersion ReadStoredVersion(const std::string& map_file) {
+    StoredVersion stored;
+    std::error_code error;
+    if (!std::filesystem::exists(VersionFile(map_file), error)) return stored;
+    std::istringstream in(ReadFile(VersionFile(map_file)));
+    std::string key_version, key_hash;
+    if (!(in >> key_version >> stored.version >> key_hash >> std::hex >> stored.hash) ||
+        key_version != "version" || key_hash != "map_file_fnv1a64") {
+      return {};  // unreadable: start over at version 1, as for a new map
+    }
+    return stored;
+  }
+  // FNV-1a, 64 bits: tells whether the map file is the one a version was published from.
+  static std::uint64_t ContentHash(const std::string& bytes) {
+    std::uint64_t h = 14695981039346656037ull;
+    for (const unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+    return h;
+  }
+  // Modification time and size: what the watcher compares between checks.
+  static std::pair<std::int64_t, std::uintmax_t> FileStamp(const std::string& path) {
+    std::error_code error;
+    const auto time = std::filesystem::last_write_time(path, error);
+    if (error) return {0, 0};
+    const auto size = std::filesystem::file_size(path, error);
+    return {static_cast<std::int64_t>(time.time_since_epoch().count()), error ? 0 : size};
+  }
+
+  // Publishes `map` with the next version and stores that version beside the map file,
+  // with the hash of the file's contents.
+  void Publish(const LandmarkMap& map, std::uint64_t file_hash) {
     std::uint32_t version;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       version = ++version_;
       landmarks_ = static_cast<int>(map.landmarks.size());
+      published_hash_ = file_hash;
     }
     if (map.landmarks.empty()) return;  // nothing to serve yet
+    const std::string path = parameters().Get<std::string>("map_file");
+    std::ostringstream stored;
+    stored << "version " << version << "\nmap_file_fnv1a64 " << std::hex << file_hash << "\n";
+    try {
+      WriteFileAtomic(VersionFile(path), stored.str());
+    } catch (const InputError& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_error_ = e.what();
+    }
     messages::MapMessage message(map, version, messages::NowNs());
     maps_out_->Write(message.get());
+  }
+
+  // Serving: a map file replaced by an operator is published with a new version.
+  void WatchMapFile(const std::atomic<bool>& stop) {
+    const std::string path = parameters().Get<std::string>("map_file");
+    while (!stop) {
+      for (int i = 0; i < 20 && !stop; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (stop || state() == runtime::State::kActive) continue;  // mapping owns the file
+      const auto stamp = FileStamp(path);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stamp == watched_ || stamp.second == 0) continue;
+        watched_ = stamp;
+      }
+      try {
+        const std::string contents = ReadFile(path);
+        const std::uint64_t hash = ContentHash(contents);
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (hash == published_hash_) continue;  // touched, not changed
+        }
+        const LandmarkMap map = ParseLandmarkMap(contents, path);
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          initial_map_ = map;
+        }
+        Publish(map, hash);
+      } catch (const InputError& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++bad_samples_;
+        last_error_ =
+            std::string(e.what()) + " (still serving version " + std::to_string(version_) + ")";
+      }
+    }
   }
 
   void Run(const std::atomic<bool>& stop) {
@@ -184,15 +288,24 @@ class MapperComponent final : public runtime::Component {
     options.reference_id = static_cast<int>(p.Get<std::int64_t>("reference_id"));
     options.optimize = p.Get<bool>("optimize");
     options.vetting.min_observations = static_cast<int>(p.Get<std::int64_t>("min_observations"));
-    std::map<std::string, LandmarkType> types = initial_map_.landmark_types;
+    LandmarkMap initial;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      initial = initial_map_;
+    }
+    std::map<std::string, LandmarkType> types = initial.landmark_types;
     try {
-      const map::MapBuildResult result =
-          map::BuildMap(frames, camera_, robot_, types, options,
-                        initial_map_.landmarks.empty() ? nullptr : &initial_map_);
+      const map::MapBuildResult result = map::BuildMap(
+          frames, camera_, robot_, types, options, initial.landmarks.empty() ? nullptr : &initial);
       LandmarkMap built = result.optimized;
-      built.frame_id = initial_map_.frame_id;
-      SaveLandmarkMapKeepingBackup(built, p.Get<std::string>("map_file"));
-      Publish(built);
+      built.frame_id = initial.frame_id;
+      const std::string path = p.Get<std::string>("map_file");
+      SaveLandmarkMapKeepingBackup(built, path);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        watched_ = FileStamp(path);
+      }
+      Publish(built, ContentHash(ReadFile(path)));
       std::lock_guard<std::mutex> lock(mutex_);
       ++rebuilds_;
       last_report_ = result.summary.BriefReport();
@@ -212,12 +325,15 @@ class MapperComponent final : public runtime::Component {
   std::vector<map::FrameObservation> frames_;
   std::atomic<std::int64_t> pending_{0};
   std::uint32_t version_ = 0;
+  std::uint64_t published_hash_ = 0;                 // of the map file last published
+  std::pair<std::int64_t, std::uintmax_t> watched_;  // the map file's stamp, last seen
   int landmarks_ = 0;
   std::uint64_t rebuilds_ = 0, bad_samples_ = 0;
   std::string last_report_, last_error_;
   // Last, so that it is destroyed first: a component destroyed while active joins its
   // thread before the members the thread uses go.
   runtime::Worker worker_;
+  runtime::Worker watcher_;  // from configure to cleanup
 };
 
 }  // namespace zenith::components

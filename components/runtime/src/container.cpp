@@ -239,13 +239,15 @@ std::vector<std::string> Container::Start() {
   return failures;
 }
 
-void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds status_period) {
-  auto next_status = std::chrono::steady_clock::now() + status_period;
+void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds status_period,
+                     const std::function<void()>& on_status) {
+  auto next_status = std::chrono::steady_clock::now();
   while (!stop) {
     for (auto& h : hosted_) h.endpoint->Poll();
     if (std::chrono::steady_clock::now() >= next_status) {
       next_status += status_period;
       for (auto& h : hosted_) h.endpoint->PublishState(Result::kSuccess, h.component->Status());
+      if (on_status) on_status();
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -265,6 +267,35 @@ void Container::Stop() {
       it->endpoint->PublishState(result, message);
     }
   }
+}
+
+bool Container::Healthy(std::string* report) const {
+  const auto rank = [](State state) {
+    switch (state) {
+      case State::kUnconfigured:
+        return 0;
+      case State::kInactive:
+        return 1;
+      case State::kActive:
+        return 2;
+      case State::kFinalized:
+        break;
+    }
+    return -1;
+  };
+  const auto launched_rank = [](const std::string& autostart) {
+    return autostart == "active" ? 2 : autostart == "inactive" ? 1 : 0;
+  };
+  bool healthy = !hosted_.empty();
+  std::string lines;
+  for (const auto& h : hosted_) {
+    const State state = h.component->state();
+    healthy = healthy && rank(state) >= launched_rank(h.autostart);
+    lines += h.component->name() + " " + ToString(state) + " (launched " + h.autostart +
+             "): " + h.component->Status() + "\n";
+  }
+  if (report) *report = lines;
+  return healthy;
 }
 
 std::vector<Component*> Container::components() const {

@@ -18,6 +18,7 @@ std::vector<CommandSpec> SimulateCommands();
 std::vector<CommandSpec> SelfCheckCommands();
 std::vector<CommandSpec> DdsCommands();
 std::vector<CommandSpec> MonitorCommands();
+std::vector<CommandSpec> FleetCommands();
 std::vector<CommandSpec> CalibrationRequestCommands();
 
 // The landmark type named by --type (default "default"): from `map` when given, else a

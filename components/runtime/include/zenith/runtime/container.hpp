@@ -22,6 +22,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,9 +75,14 @@ class Container {
   // per transition that did not succeed; the other components still start.
   std::vector<std::string> Start();
   // Serves lifecycle commands and publishes each component's status every
-  // `status_period`, until `stop` is set.
+  // `status_period`, until `stop` is set; calls `on_status` (if set) at the same times.
   void Spin(const std::atomic<bool>& stop,
-            std::chrono::milliseconds status_period = std::chrono::milliseconds(2000));
+            std::chrono::milliseconds status_period = std::chrono::milliseconds(2000),
+            const std::function<void()>& on_status = {});
+  // Healthy: every component at least in the state it was launched to (active >
+  // inactive > unconfigured) and none finalized. `report` gets a line per component:
+  // "<name> <state> (launched <autostart>): <its status>".
+  bool Healthy(std::string* report) const;
   // Deactivates, cleans up and shuts down every component, last first. Idempotent.
   void Stop();
 
