@@ -5,7 +5,7 @@
 PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 
-.PHONY: demo test setup build bench format format-check clean
+.PHONY: demo test setup build bench format format-check clean docker-test
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
@@ -26,6 +26,12 @@ bench: build
 	  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 	$(BUILD_DIR)/test/zenith_dds_bench --seconds 10
 	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
+
+# The containerised fleet test (test/docker/fleet_test.sh): installs the container tools,
+# starts a Docker daemon if none runs, builds the images, runs the fleet with its faults.
+docker-test:
+	tools/setup-debian.sh --docker
+	test/docker/fleet_test.sh
 
 format: build
 	cmake --build $(BUILD_DIR) --target format

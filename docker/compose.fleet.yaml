@@ -1,47 +1,84 @@
-# A fleet on one DDS domain, one container per process, from the image of docker/Dockerfile:
-# the map server, two simulated robots, and a monitor following robot1.
-#   docker build -f docker/Dockerfile -t zenith .
-#   docker compose -f docker/compose.fleet.yaml up --abort-on-container-exit monitor
-# The containers share a bridge network where Cyclone's default multicast discovery works,
-# so no Cyclone XML is passed (CYCLONEDDS_URI unset); the map lives in a named volume, so
-# restarting map_server serves the same map.
+# A fleet on one DDS domain, one container per process, from the runtime image of
+# docker/Dockerfile: the map server, three simulated robots (robot3 with another camera,
+# 800x600 with a wider lens, and another mount) and, on request, a fourth robot and a
+# checker. The network is internal (no route out) with its own subnet; Cyclone's default
+# discovery (multicast on that network) finds the peers, so no Cyclone XML is passed.
+# The map lives in a named volume: a restarted map server serves the same map under the
+# same version.
+#   docker build --network host -f docker/Dockerfile -t zenith .
+#   docker-compose -f docker/compose.fleet.yaml up -d
+#   docker-compose -f docker/compose.fleet.yaml run --rm checker \
+#     zenith monitor --namespace robot3 --duration-s 20 --max-error-mm 5
+#   docker-compose -f docker/compose.fleet.yaml down -v
+# test/docker/fleet_test.sh (make docker-test) runs it with faults.
 x-zenith: &zenith
-  image: zenith
-  working_dir: /src/zenith
-  environment:
-    ZENITH_DOMAIN_ID: "7"
-    ZENITH_DDS_CONFIG: ""
-  networks: [fleet]
+  image: ${ZENITH_IMAGE:-zenith}
+  init: true
+  stop_grace_period: 5s
+
+x-robot-environment: &robot-environment
+  ZENITH_DOMAIN_ID: "7"
+  ZENITH_FRAME_RATE_HZ: "15"
 
 services:
   map_server:
     <<: *zenith
     command: >
-      sh -c "mkdir -p /var/lib/zenith &&
-             ([ -f /var/lib/zenith/map.yaml ] || cp config/maps/demo_warehouse.yaml /var/lib/zenith/map.yaml) &&
-             exec build/release/components/container/zenith_container config/launch/map_server.yaml"
+      sh -c "[ -f maps/map.yaml ] || cp /opt/zenith/share/zenith/config/maps/demo_warehouse.yaml maps/map.yaml;
+             exec zenith_container /opt/zenith/share/zenith/config/launch/map_server.yaml"
     environment:
       ZENITH_DOMAIN_ID: "7"
-      ZENITH_DDS_CONFIG: ""
-      ZENITH_MAP_FILE: /var/lib/zenith/map.yaml
-      ZENITH_ROBOTS: "robot1 robot2"
-    volumes: [maps:/var/lib/zenith]
+      ZENITH_MAP_FILE: /var/lib/zenith/maps/map.yaml
+      ZENITH_ROBOTS: "robot1 robot2 robot3 robot4"
+    volumes: [maps:/var/lib/zenith/maps]
+    networks:
+      fleet: {ipv4_address: 172.31.77.10}
+
   robot1:
     <<: *zenith
-    command: build/release/components/container/zenith_container config/launch/robot.yaml
-    environment: {ZENITH_DOMAIN_ID: "7", ZENITH_DDS_CONFIG: "", ZENITH_ROBOT: robot1}
-    depends_on: [map_server]
+    command: zenith_container /opt/zenith/share/zenith/config/launch/robot.yaml
+    environment: {<<: *robot-environment, ZENITH_ROBOT: robot1}
+    networks:
+      fleet: {ipv4_address: 172.31.77.11}
+
   robot2:
     <<: *zenith
-    command: build/release/components/container/zenith_container config/launch/robot.yaml
-    environment: {ZENITH_DOMAIN_ID: "7", ZENITH_DDS_CONFIG: "", ZENITH_ROBOT: robot2}
-    depends_on: [map_server]
-  monitor:
+    command: zenith_container /opt/zenith/share/zenith/config/launch/robot.yaml
+    environment: {<<: *robot-environment, ZENITH_ROBOT: robot2}
+    networks:
+      fleet: {ipv4_address: 172.31.77.12}
+
+  robot3:  # another camera model and mount
     <<: *zenith
-    command: build/release/tools/zenith monitor --namespace robot1 --duration-s 60 --max-error-mm 5
-    depends_on: [robot1]
+    command: zenith_container /opt/zenith/share/zenith/config/launch/robot.yaml
+    environment:
+      <<: *robot-environment
+      ZENITH_ROBOT: robot3
+      ZENITH_CALIBRATION: /opt/zenith/share/zenith/config/calibration/sim_800x600_wide.yaml
+      ZENITH_ROBOT_FILE: /opt/zenith/share/zenith/config/robots/offset_mount.yaml
+    networks:
+      fleet: {ipv4_address: 172.31.77.13}
+
+  robot4:  # joins later: docker-compose up -d robot4
+    <<: *zenith
+    profiles: [late]
+    command: zenith_container /opt/zenith/share/zenith/config/launch/robot.yaml
+    environment: {<<: *robot-environment, ZENITH_ROBOT: robot4}
+    networks:
+      fleet: {ipv4_address: 172.31.77.14}
+
+  checker:  # a client: docker-compose run --rm checker zenith fleet check ... | zenith monitor ...
+    <<: *zenith
+    profiles: [tools]
+    environment: {ZENITH_DOMAIN_ID: "7"}
+    healthcheck: {disable: true}
+    networks: [fleet]
 
 networks:
-  fleet: {}
+  fleet:
+    internal: true
+    ipam:
+      config: [{subnet: 172.31.77.0/24}]
+
 volumes:
   maps: {}

@@ -2,6 +2,8 @@
 # Installs every Debian package Zenith needs to build, test and run.
 # Idempotent: packages already installed are skipped; it says what it installs.
 # Usage: tools/setup-debian.sh            (as root, or with sudo available)
+#        tools/setup-debian.sh --docker   also the container tools (make docker-test):
+#                                          Docker engine, docker-compose, debootstrap
 set -euo pipefail
 
 packages=(
@@ -15,6 +17,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev
   opencv-doc   # OpenCV's sample chessboards (left01.jpg ... left14.jpg) for calibration tests
 )
+if [ "${1:-}" = --docker ]; then
+  packages+=(docker.io docker-compose debootstrap)
+elif [ $# -gt 0 ]; then
+  echo "setup: unknown option '$1' (expected --docker or nothing)" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,198 @@
+#!/usr/bin/env bash
+# The containerised fleet test (make docker-test): builds the images (what is cached is
+# reused), then runs docker/compose.fleet.yaml with faults, each check a late-joining
+# checker container (`zenith fleet check`, `zenith monitor`) with a deadline:
+#   1. every robot localizes within 5 mm of the simulator's truth;
+#   2. the map server killed and restarted: the same map version served to every robot,
+#      and a robot started during the outage localizes once it is back;
+#   3. a robot killed and restarted localizes within 3 s of starting;
+#   4. a robot cut off the network for 10 s keeps localizing on its cached map and, once
+#      reconnected, takes the newer map version published meanwhile;
+#   5. a late-joining monitor gets the map and the poses.
+# Starts a Docker daemon when none answers, and stops only the one it started, and only
+# the containers, networks and volumes of its own compose project. Figures and, when a
+# check fails, every container's log go to build/docker-test/.
+#   usage: test/docker/fleet_test.sh
+set -uo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+out=$root/build/docker-test
+mkdir -p "$out/logs"
+rm -f "$out"/logs/*.log
+report=$out/report.txt
+: >"$report"
+project=zenith-fleet-test
+image=zenith:fleet-test
+export ZENITH_IMAGE=$image
+compose=(docker-compose -p "$project" -f "$root/docker/compose.fleet.yaml")
+fail=0
+started_daemon=""
+
+note() { echo "$*" | tee -a "$report"; }
+pass() { echo "ok: $*"; }
+failed() { echo "FAIL: $*"; fail=1; }
+now_ns() { date +%s%N; }
+seconds_since() { awk -v a="$1" -v b="$(now_ns)" 'BEGIN { printf "%.1f", (b - a) / 1e9 }'; }
+
+keep_logs() {
+  for service in map_server robot1 robot2 robot3 robot4; do
+    local id
+    id=$("${compose[@]}" ps -q "$service" 2>/dev/null)
+    [ -n "$id" ] && docker logs "$id" >"$out/logs/$service.log" 2>&1
+  done
+  echo "container logs in $out/logs/"
+}
+
+cleanup() {
+  if [ "$fail" -ne 0 ]; then keep_logs; fi
+  "${compose[@]}" --profile late --profile tools down -v --remove-orphans >/dev/null 2>&1
+  if [ -n "$started_daemon" ]; then
+    kill "$started_daemon" 2>/dev/null
+    for _ in $(seq 100); do kill -0 "$started_daemon" 2>/dev/null || break; sleep 0.1; done
+    echo "docker-test: stopped the Docker daemon it started"
+  fi
+}
+trap cleanup EXIT
+trap 'fail=1; exit 1' INT TERM
+
+# --- the daemon -------------------------------------------------------------------------
+if ! docker info >/dev/null 2>&1; then
+  command -v dockerd >/dev/null || { echo "docker-test: no dockerd (tools/setup-debian.sh --docker)"; exit 1; }
+  # No overlay mounts and no iptables on these machines: vfs, and no default bridge (the
+  # fleet's network is a user-defined one).
+  dockerd --storage-driver vfs --iptables=false --bridge=none \
+    --pidfile /var/run/zenith-test-dockerd.pid >"$out/logs/dockerd.log" 2>&1 &
+  started_daemon=$!
+  for _ in $(seq 300); do docker info >/dev/null 2>&1 && break; sleep 0.1; done
+  docker info >/dev/null 2>&1 || { echo "docker-test: dockerd did not start"; tail "$out/logs/dockerd.log"; exit 1; }
+  echo "docker-test: started a Docker daemon (pid $started_daemon)"
+fi
+
+# --- the images -------------------------------------------------------------------------
+"$root/docker/base-image.sh" || exit 1
+start=$(now_ns)
+revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
+for target in build runtime; do
+  tag=$image
+  [ "$target" = build ] && tag=$image-build
+  if ! docker build --network host -f "$root/docker/Dockerfile" --target "$target" \
+    --build-arg ZENITH_TEST=0 --build-arg ZENITH_REVISION="$revision" -t "$tag" "$root" \
+    >"$out/logs/build-$target.log" 2>&1; then
+    echo "docker-test: building the $target image failed:"; tail -n 30 "$out/logs/build-$target.log"
+    fail=1; exit 1
+  fi
+done
+size_mb() { docker image inspect -f '{{.Size}}' "$1" | awk '{ printf "%.0f", $1 / 1e6 }'; }
+note "images: built in $(seconds_since "$start") s; runtime $(size_mb "$image") MB, build stage $(size_mb "$image-build") MB"
+runtime_mb=$(size_mb "$image")
+[ "$runtime_mb" -le 350 ] && pass "runtime image <= 350 MB" || failed "runtime image $runtime_mb MB > 350 MB"
+[ "$(docker image inspect -f '{{.Config.User}}' "$image")" = zenith ] &&
+  pass "runtime image runs as user zenith" || failed "runtime image user"
+
+# --- the fleet --------------------------------------------------------------------------
+test_start=$(now_ns)
+"${compose[@]}" --profile late --profile tools down -v --remove-orphans >/dev/null 2>&1
+"${compose[@]}" up -d map_server robot1 robot2 robot3 >"$out/logs/compose-up.log" 2>&1 ||
+  { failed "compose up"; cat "$out/logs/compose-up.log"; exit 1; }
+id_of() { "${compose[@]}" ps -q "$1"; }
+started_ns() { date -d "$(docker inspect -f '{{.State.StartedAt}}' "$(id_of "$1")")" +%s%N; }
+check() {  # check SLUG DESCRIPTION ARGS...: a checker container runs `zenith fleet check ARGS`
+  local slug=$1 what=$2; shift 2
+  if "${compose[@]}" run --rm -T checker zenith fleet check "$@" \
+    >"$out/logs/check-$slug.log" 2>&1; then
+    pass "$what"; sed 's/^/    /' "$out/logs/check-$slug.log" | grep -v "^    fleet check: [0-9]"
+    return 0
+  fi
+  failed "$what"; cat "$out/logs/check-$slug.log"; return 1
+}
+first_pose_s() {  # first_pose_s SLUG ROBOT: from that check's log
+  sed -n "s/^$2: ok.*first pose \([0-9.]*\) s after the start.*/\1/p" "$out/logs/check-$1.log"
+}
+status_of() {  # the container's health report (components' states and statuses)
+  docker exec "$(id_of "$1")" zenith_container --check-health /tmp/zenith-health 2>&1
+}
+localizer_field() {  # localizer_field ROBOT REGEX: a number from the localizer's status
+  status_of "$1" | sed -n "s/^localizer .*$2.*/\1/p"
+}
+
+# 1. Every robot localizes.
+check localize "every robot localizes within 5 mm of the truth" \
+  --robots robot1,robot2,robot3 --same-map-version --deadline-s 90 --max-error-mm 5
+version=$(status_of robot1 | sed -n 's/^localizer .*map version \([0-9]*\).*/\1/p')
+note "fleet: up and checked $(seconds_since "$test_start") s after compose up; map version $version"
+for service in map_server robot1; do
+  health=$(docker inspect -f '{{.State.Health.Status}}' "$(id_of "$service")")
+  for _ in $(seq 40); do [ "$health" = healthy ] && break; sleep 0.5
+    health=$(docker inspect -f '{{.State.Health.Status}}' "$(id_of "$service")"); done
+  [ "$health" = healthy ] && pass "$service: Docker reports it healthy" || failed "$service health: $health"
+done
+
+# 2. The map server killed, a robot started during the outage, the server back.
+"${compose[@]}" kill map_server >/dev/null 2>&1
+outage_start=$(now_ns)
+"${compose[@]}" --profile late up -d --no-deps robot4 >>"$out/logs/compose-up.log" 2>&1
+sleep 3
+"${compose[@]}" start map_server >/dev/null 2>&1
+back_ns=$(started_ns map_server)
+note "map server: outage $(awk -v a="$outage_start" -v b="$back_ns" 'BEGIN { printf "%.1f", (b - a) / 1e9 }') s"
+if check map-restart "after the map server's restart: every robot on map version $version, robot4 too" \
+  --robots robot1,robot2,robot3,robot4 --map-version "$version" --since-unix-ns "$back_ns" \
+  --deadline-s 60 --poses 15; then
+  first=$(first_pose_s map-restart robot4)
+  note "map server restart: robot4 (started during the outage) first pose ${first:-?} s after the server started"
+fi
+
+# 3. A robot killed and restarted.
+"${compose[@]}" kill robot2 >/dev/null 2>&1
+"${compose[@]}" start robot2 >/dev/null 2>&1
+robot2_ns=$(started_ns robot2)
+if check robot-restart "robot2 killed and restarted: localizes within 3 s of starting" \
+  --robots robot2 --since-unix-ns "$robot2_ns" --first-pose-within-s 3 --poses 15 --deadline-s 30; then
+  first=$(first_pose_s robot-restart robot2)
+  note "robot restart: first pose ${first:-?} s after the container started"
+fi
+
+# 4. robot1 off the network for 10 s; a newer map published meanwhile.
+network=${project//-/}_fleet
+docker network inspect "$network" >/dev/null 2>&1 || network=${project}_fleet
+poses_before=$(localizer_field robot1 ' \([0-9]*\) poses, map')
+docker network disconnect "$network" "$(id_of robot1)"
+cut_start=$(now_ns)
+docker exec "$(id_of map_server)" sh -c 'cp maps/map.yaml maps/map.next &&
+  echo "  - {id: 98, type: default, x: 6.0, y: 0.0, z: 2.80, yaw: 0.0}" >>maps/map.next &&
+  mv maps/map.next maps/map.yaml'
+new_version=$((version + 1))
+sleep 10
+status_cut=$(status_of robot1)
+poses_after=$(localizer_field robot1 ' \([0-9]*\) poses, map')
+cut_version=$(localizer_field robot1 'map version \([0-9]*\)')
+cut_max=$(localizer_field robot1 'max \([0-9.]*\) mm over')
+cut_p50=$(localizer_field robot1 'truth p50 \([0-9.]*\) mm')
+docker network connect --ip 172.31.77.11 "$network" "$(id_of robot1)"
+cut_s=$(seconds_since "$cut_start")
+gained=$(( ${poses_after:-0} - ${poses_before:-0} ))
+note "network cut: robot1 off for $cut_s s: $gained poses meanwhile on map version $cut_version, error vs truth p50 ${cut_p50:-?} mm, max ${cut_max:-?} mm (since its start)"
+[ "$gained" -ge 100 ] && pass "cut off, robot1 kept localizing ($gained poses in $cut_s s)" ||
+  { failed "cut off, robot1 made $gained poses"; echo "$status_cut"; }
+[ "$cut_version" = "$version" ] && pass "cut off, robot1 stayed on its cached map (version $version)" ||
+  failed "cut off, robot1 on map version $cut_version"
+awk -v m="${cut_max:-1e9}" 'BEGIN { exit !(m <= 5) }' &&
+  pass "cut off, robot1 within 5 mm of the truth" || failed "cut off, robot1 error ${cut_max:-?} mm"
+reconnect_ns=$(now_ns)
+if check reconnect "reconnected, robot1 takes map version $new_version, as does the fleet" \
+  --robots robot1,robot2,robot3 --map-version "$new_version" --deadline-s 60 --poses 15; then
+  note "reconnection: the fleet on map version $new_version $(seconds_since "$reconnect_ns") s after robot1 reconnected (checker start included)"
+fi
+
+# 5. A late-joining monitor.
+if "${compose[@]}" run --rm -T checker zenith monitor --namespace robot3 --duration-s 6 \
+  --min-poses 30 --max-error-mm 5 --quiet >"$out/logs/check-monitor.log" 2>&1 &&
+  grep -q "map version $new_version" "$out/logs/check-monitor.log"; then
+  pass "a late-joining monitor gets the map (version $new_version) and robot3's poses"
+  sed -n 's/^\(poses\|position error\).*/    &/p' "$out/logs/check-monitor.log"
+else
+  failed "late-joining monitor"; cat "$out/logs/check-monitor.log"
+fi
+
+note "fleet test: $(seconds_since "$test_start") s"
+[ "$fail" -eq 0 ] && echo "docker-test: all passed" || echo "docker-test: some checks failed"
+exit "$fail"
