@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <set>
 #include <thread>
 
 #include "zenith/camera/simulated_camera.hpp"
@@ -282,6 +283,86 @@ TEST_F(ComponentsUnderGarbage, LocalizerPublishesTheDebugOverlayOnRequest) {
     return received > 0;
   }));
   EXPECT_EQ(localizer->state(), runtime::State::kActive);
+}
+
+// What ROS 2 tools expect of a camera robot: camera/image_raw (sensor-data QoS by default,
+// reliable when asked) with camera/camera_info of the same stamp and frame, the camera
+// model's values in it, and camera_info for a late joiner.
+TEST_F(ComponentsUnderGarbage, CameraPublishesRosImagesWithCameraInfo) {
+  const std::string wide = ZENITH_SOURCE_DIR "/config/calibration/sim_800x600_wide.yaml";
+  const std::string params = "{source: sim, map: " + kMap + ", calibration: " + wide +
+                             ", frame_rate_hz: 20.0, repeat: true, ros_image_rate_hz: 10.0";
+  dds::Subscriber<sensor_msgs_msg_dds__Image_> images(
+      peer_, dds::RosTopicName(ns_, topics::kRosImage), dds::QosProfile::kSensorData);
+  dds::Subscriber<sensor_msgs_msg_dds__Image_> reliable_images(
+      peer_, dds::RosTopicName(ns_, topics::kRosImage), dds::QosProfile::kSensorDataReliable);
+  {
+    auto off = Make("zenith::CameraComponent", params + ", ros_image_rate_hz: 0.0}");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_EQ(images.Matched(), 0u);  // rate 0: no writer
+  }
+  auto camera = Make("zenith::CameraComponent", params + "}");
+  ASSERT_TRUE(WaitUntil([&] { return images.Matched() > 0; }));
+  EXPECT_EQ(reliable_images.Matched(), 0u);  // best effort does not serve a reliable reader
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Joined late: the latest camera_info all the same (transient-local).
+  dds::Subscriber<sensor_msgs_msg_dds__CameraInfo_> infos(
+      peer_, dds::RosTopicName(ns_, topics::kCameraInfo), dds::QosProfile::kLatched);
+  std::set<std::int64_t> image_stamps, info_stamps;
+  ASSERT_TRUE(WaitUntil([&] {
+    images.Wait(std::chrono::milliseconds(50));
+    images.TakeEach([&](const sensor_msgs_msg_dds__Image_& m, const dds_sample_info_t&) {
+      EXPECT_STREQ(m.encoding, "mono8");
+      EXPECT_EQ(m.width, 800u);
+      EXPECT_EQ(m.height, 600u);
+      EXPECT_EQ(m.step, 800u);
+      EXPECT_EQ(m.data._length, 800u * 600u);
+      EXPECT_STREQ(m.header.frame_id, "camera");
+      image_stamps.insert(messages::FromStamp(m.header.stamp));
+    });
+    infos.TakeEach([&](const sensor_msgs_msg_dds__CameraInfo_& m, const dds_sample_info_t&) {
+      EXPECT_EQ(m.width, 800u);
+      EXPECT_EQ(m.height, 600u);
+      EXPECT_STREQ(m.distortion_model, "plumb_bob");
+      EXPECT_DOUBLE_EQ(m.k[0], 420.0);
+      EXPECT_DOUBLE_EQ(m.k[2], 401.2);
+      EXPECT_DOUBLE_EQ(m.k[4], 421.5);
+      EXPECT_DOUBLE_EQ(m.p[0], 420.0);
+      EXPECT_DOUBLE_EQ(m.p[10], 1.0);
+      ASSERT_EQ(m.d._length, 5u);
+      EXPECT_DOUBLE_EQ(m.d._buffer[0], -0.12);
+      EXPECT_STREQ(m.header.frame_id, "camera");
+      info_stamps.insert(messages::FromStamp(m.header.stamp));
+    });
+    if (info_stamps.empty() || image_stamps.size() < 3) return false;
+    for (const auto stamp : image_stamps)
+      if (info_stamps.count(stamp)) return true;  // a pair of the same stamp
+    return false;
+  }));
+  camera.reset();
+  auto reliable = Make("zenith::CameraComponent", params + ", ros_image_reliable: true}");
+  EXPECT_TRUE(WaitUntil([&] { return reliable_images.Matched() > 0; }));
+  int received = 0;
+  EXPECT_TRUE(WaitUntil([&] {
+    reliable_images.Wait(std::chrono::milliseconds(50));
+    reliable_images.TakeEach(
+        [&](const sensor_msgs_msg_dds__Image_&, const dds_sample_info_t&) { ++received; });
+    return received >= 3;
+  }));
+}
+
+TEST(RosImageMessage, CarriesMono16AndRefusesOtherFormats) {
+  cv::Mat deep(4, 6, CV_16UC1, cv::Scalar(1000));
+  messages::RosImageMessage message(deep, 5, "camera");
+  EXPECT_STREQ(message.get().encoding, "mono16");
+  EXPECT_EQ(message.get().step, 12u);
+  EXPECT_EQ(message.get().data._length, 48u);
+  EXPECT_EQ(message.get().is_bigendian, 0);
+  EXPECT_THROW(messages::RosImageMessage(cv::Mat(4, 6, CV_32FC1), 5, "camera"), InputError);
+  messages::CameraInfoMessage uncalibrated(std::nullopt, 6, 4, 5, "camera");
+  EXPECT_EQ(uncalibrated.get().width, 6u);
+  EXPECT_EQ(uncalibrated.get().k[0], 0.0);  // ROS's convention for an uncalibrated camera
+  EXPECT_EQ(uncalibrated.get().d._length, 0u);
 }
 
 }  // namespace

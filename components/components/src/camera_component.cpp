@@ -53,13 +53,20 @@ class CameraComponent final : public runtime::Component {
     p.Declare({"camera_frame", std::string("camera"), "frame_id of the images"});
     p.Declare({"publish_images", false, "also publish frames on rt/<ns>/zenith/image"});
     p.Declare({"image_rate_hz", 5.0, "at most this many images per second over DDS", 0.1, 1000.0});
+    p.Declare({"ros_image_rate_hz", 5.0,
+               "rt/<ns>/camera/image_raw (sensor_msgs/Image) and camera/camera_info at most this "
+               "often; 0: off",
+               0.0, 1000.0});
+    p.Declare({"ros_image_reliable", false,
+               "camera/image_raw reliable instead of ROS 2's sensor-data QoS (best effort)"});
     // files
     p.Declare({"files", std::string(""), "source files: a glob pattern of images"});
     p.Declare({"repeat", false, "start again at the end (files, sim)"});
     // sim
     p.Declare({"map", std::string(""), "source sim: the landmark map of the simulated ceiling"});
     p.Declare({"calibration", std::string(""),
-               "source sim: camera_info YAML (empty: 640x480, f = 400 px)"});
+               "camera_info YAML: what camera/camera_info publishes, and the simulated camera "
+               "(empty: uncalibrated; sim: 640x480, f = 400 px)"});
     p.Declare({"robot", std::string(""), "source sim: robot file with the camera mount"});
     p.Declare({"trajectory", std::string("loop"), "source sim: loop or lawnmower over the map"});
     p.Declare({"laps", std::int64_t{1}, "source sim: laps of the loop", 1.0, 1000.0});
@@ -73,7 +80,8 @@ class CameraComponent final : public runtime::Component {
     std::lock_guard<std::mutex> lock(mutex_);
     std::ostringstream s;
     s << source_description_ << ": " << frames_ << " frames, " << images_sent_
-      << " images over DDS, " << read_errors_ << " unreadable";
+      << " images over DDS, " << ros_images_sent_ << " on camera/image_raw, " << read_errors_
+      << " unreadable";
     if (ended_) s << ", source ended";
     if (aravis_) {
       const camera::StreamStatistics a = aravis_->Statistics();
@@ -116,7 +124,27 @@ class CameraComponent final : public runtime::Component {
                     dds::QosProfile::kImage);
     truth_.emplace(participant(), dds::RosTopicName(context().ros_namespace, topics::kGroundTruth),
                    dds::QosProfile::kState);
-    (void)why;
+    if (p.Get<double>("ros_image_rate_hz") > 0) {
+      ros_images_.emplace(participant(),
+                          dds::RosTopicName(context().ros_namespace, topics::kRosImage),
+                          p.Get<bool>("ros_image_reliable") ? dds::QosProfile::kSensorDataReliable
+                                                            : dds::QosProfile::kSensorData);
+      camera_infos_.emplace(participant(),
+                            dds::RosTopicName(context().ros_namespace, topics::kCameraInfo),
+                            dds::QosProfile::kLatched);
+    }
+    camera_model_.reset();
+    try {
+      const auto calibration = p.Get<std::string>("calibration");
+      if (!calibration.empty()) {
+        camera_model_ = LoadCameraInfo(calibration);
+      } else if (p.Get<std::string>("source") == "sim") {
+        camera_model_ = MakeIdealCamera(640, 480, 400.0);
+      }
+    } catch (const InputError& e) {
+      *why = e.what();
+      return runtime::Result::kFailure;
+    }
     return runtime::Result::kSuccess;
   }
 
@@ -135,12 +163,12 @@ class CameraComponent final : public runtime::Component {
     }
     // A camera paces itself; replayed and simulated sources run on our clock.
     const double rate = aravis_ ? 0.0 : p.Get<double>("frame_rate_hz");
-    const double image_rate = p.Get<double>("image_rate_hz");
-    const bool publish_images = p.Get<bool>("publish_images");
-    const std::string camera_frame = p.Get<std::string>("camera_frame");
-    worker_.Start([this, rate, image_rate, publish_images, camera_frame](const auto& stop) {
-      Run(stop, rate, image_rate, publish_images, camera_frame);
-    });
+    Outputs outputs;
+    outputs.image_rate_hz = p.Get<double>("image_rate_hz");
+    outputs.publish_images = p.Get<bool>("publish_images");
+    outputs.ros_image_rate_hz = p.Get<double>("ros_image_rate_hz");
+    outputs.camera_frame = p.Get<std::string>("camera_frame");
+    worker_.Start([this, rate, outputs](const auto& stop) { Run(stop, rate, outputs); });
     return runtime::Result::kSuccess;
   }
 
@@ -155,6 +183,8 @@ class CameraComponent final : public runtime::Component {
   runtime::Result OnCleanup(std::string*) override {
     images_.reset();
     truth_.reset();
+    ros_images_.reset();
+    camera_infos_.reset();
     channel_.reset();
     return runtime::Result::kSuccess;
   }
@@ -189,9 +219,7 @@ class CameraComponent final : public runtime::Component {
     }
     camera::SimulatedCameraOptions sim;
     sim.scene.map = LoadLandmarkMap(p.Get<std::string>("map"));
-    const auto calibration = p.Get<std::string>("calibration");
-    sim.camera =
-        calibration.empty() ? MakeIdealCamera(640, 480, 400.0) : LoadCameraInfo(calibration);
+    sim.camera = *camera_model_;  // set for sim in configure
     sim.robot = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
     if (p.Get<bool>("lamps")) AddLamps(&sim.scene);
     const double rate = p.Get<double>("frame_rate_hz");
@@ -224,16 +252,28 @@ class CameraComponent final : public runtime::Component {
     }
   }
 
-  void Run(const std::atomic<bool>& stop, double rate_hz, double image_rate_hz, bool publish_images,
-           const std::string& camera_frame) {
+  // What goes out over DDS besides the in-process frames.
+  struct Outputs {
+    bool publish_images = false;  // zenith/image
+    double image_rate_hz = 5.0;
+    double ros_image_rate_hz = 0.0;  // camera/image_raw + camera/camera_info; 0: off
+    std::string camera_frame;
+  };
+
+  void Run(const std::atomic<bool>& stop, double rate_hz, const Outputs& outputs) {
     using Clock = std::chrono::steady_clock;
-    const auto period = rate_hz > 0 ? std::chrono::duration_cast<Clock::duration>(
-                                          std::chrono::duration<double>(1.0 / rate_hz))
-                                    : Clock::duration::zero();
-    const auto image_period = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(1.0 / image_rate_hz));
+    const auto period_of = [](double hz) {
+      return hz > 0 ? std::chrono::duration_cast<Clock::duration>(
+                          std::chrono::duration<double>(1.0 / hz))
+                    : Clock::duration::zero();
+    };
+    const auto period = period_of(rate_hz);
+    const auto image_period = period_of(outputs.image_rate_hz);
+    const auto ros_image_period = period_of(outputs.ros_image_rate_hz);
+    const std::string& camera_frame = outputs.camera_frame;
     auto next_frame = Clock::now();
     auto next_image = Clock::now();
+    auto next_ros_image = Clock::now();
     while (!stop) {
       if (period.count() > 0) {
         std::this_thread::sleep_until(next_frame);
@@ -261,7 +301,11 @@ class CameraComponent final : public runtime::Component {
       auto shared = std::make_shared<const camera::Frame>(std::move(*frame));
       channel_->Publish(shared);
       if (shared->T_world_base_truth) PublishTruth(*shared);
-      if (publish_images && Clock::now() >= next_image) {
+      if (ros_images_ && Clock::now() >= next_ros_image) {
+        next_ros_image = Clock::now() + ros_image_period;
+        PublishRosImage(*shared, camera_frame);
+      }
+      if (outputs.publish_images && Clock::now() >= next_image) {
         next_image = Clock::now() + image_period;
         messages::ImageMessage image(shared->image, shared->sequence, shared->device_time_ns,
                                      shared->host_time_ns, camera_frame);
@@ -271,6 +315,22 @@ class CameraComponent final : public runtime::Component {
       }
       std::lock_guard<std::mutex> lock(mutex_);
       ++frames_;
+    }
+  }
+
+  // camera/image_raw and camera/camera_info, same stamp and frame, as ROS 2 drivers do.
+  void PublishRosImage(const camera::Frame& frame, const std::string& camera_frame) {
+    try {
+      messages::RosImageMessage image(frame.image, frame.host_time_ns, camera_frame);
+      messages::CameraInfoMessage info(camera_model_, frame.image.cols, frame.image.rows,
+                                       frame.host_time_ns, camera_frame);
+      camera_infos_->Write(info.get());
+      ros_images_->Write(image.get());
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++ros_images_sent_;
+    } catch (const InputError& e) {  // a pixel format ROS images do not carry
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++read_errors_;
     }
   }
 
@@ -289,11 +349,14 @@ class CameraComponent final : public runtime::Component {
   std::shared_ptr<runtime::Channel<camera::Frame>> channel_;
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Image_>> images_;
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> truth_;
+  std::optional<dds::Publisher<sensor_msgs_msg_dds__Image_>> ros_images_;
+  std::optional<dds::Publisher<sensor_msgs_msg_dds__CameraInfo_>> camera_infos_;
+  std::optional<CameraModel> camera_model_;  // for camera_info; none: uncalibrated
   std::unique_ptr<camera::FrameSource> source_;
   camera::AravisSource* aravis_ = nullptr;  // source_, when it is a camera
   mutable std::mutex mutex_;
   std::string source_description_ = "no source";
-  std::uint64_t frames_ = 0, images_sent_ = 0, read_errors_ = 0;
+  std::uint64_t frames_ = 0, images_sent_ = 0, ros_images_sent_ = 0, read_errors_ = 0;
   bool ended_ = false;
   // Last, so that it is destroyed first: a component destroyed while active joins its
   // thread before the members the thread uses go.

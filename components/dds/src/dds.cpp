@@ -50,6 +50,19 @@ Qos::Qos(QosProfile profile) : qos_(dds_create_qos()) {
       dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
       dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 32);
       break;
+    case QosProfile::kSensorData:
+      dds_qset_reliability(qos_, DDS_RELIABILITY_BEST_EFFORT, 0);
+      dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 5);
+      break;
+    case QosProfile::kSensorDataReliable:
+      dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 5);
+      break;
+    case QosProfile::kLatched:
+      dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      dds_qset_durability(qos_, DDS_DURABILITY_TRANSIENT_LOCAL);
+      dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 1);
+      break;
   }
 }
 

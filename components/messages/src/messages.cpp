@@ -256,9 +256,9 @@ ImageMessage::ImageMessage(const cv::Mat& image, std::uint64_t sequence,
 RosImageMessage::RosImageMessage(const cv::Mat& image, std::int64_t time_ns,
                                  const std::string& frame_id)
     : image_(image.isContinuous() ? image : image.clone()), frame_id_(frame_id) {
-  if (image_.type() != CV_8UC1 && image_.type() != CV_8UC3)
-    throw InputError("ROS image message: expected an 8-bit grey or BGR image");
-  encoding_ = image_.type() == CV_8UC1 ? "mono8" : "bgr8";
+  if (image_.type() != CV_8UC1 && image_.type() != CV_16UC1 && image_.type() != CV_8UC3)
+    throw InputError("ROS image message: expected an 8- or 16-bit grey or 8-bit BGR image");
+  encoding_ = image_.type() == CV_8UC1 ? "mono8" : image_.type() == CV_16UC1 ? "mono16" : "bgr8";
   msg_.header.stamp = ToStamp(time_ns);
   msg_.header.frame_id = Chars(frame_id_);
   msg_.height = static_cast<std::uint32_t>(image_.rows);
@@ -270,6 +270,33 @@ RosImageMessage::RosImageMessage(const cv::Mat& image, std::int64_t time_ns,
       static_cast<std::uint32_t>(image_.total() * image_.elemSize());
   msg_.data._buffer = image_.data;
   msg_.data._release = false;
+}
+
+CameraInfoMessage::CameraInfoMessage(const std::optional<CameraModel>& camera, int width_px,
+                                     int height_px, std::int64_t time_ns,
+                                     const std::string& frame_id)
+    : frame_id_(frame_id) {
+  msg_.header.stamp = ToStamp(time_ns);
+  msg_.header.frame_id = Chars(frame_id_);
+  msg_.width = static_cast<std::uint32_t>(camera ? camera->width_px : width_px);
+  msg_.height = static_cast<std::uint32_t>(camera ? camera->height_px : height_px);
+  if (camera) {
+    const CameraModel& c = *camera;
+    distortion_model_ =
+        c.distortion_model == DistortionModel::kNone ? "plumb_bob" : ToString(c.distortion_model);
+    const std::size_t n = c.distortion_model == DistortionModel::kRationalPolynomial ? 8 : 5;
+    d_.assign(c.distortion.begin(), c.distortion.begin() + static_cast<long>(n));
+    const double k[9] = {c.fx_px, c.skew_px, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1};
+    const double p[12] = {c.fx_px, c.skew_px, c.cx_px, 0, 0, c.fy_px, c.cy_px, 0, 0, 0, 1, 0};
+    std::copy(k, k + 9, msg_.k);
+    std::copy(p, p + 12, msg_.p);
+    const double r[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    std::copy(r, r + 9, msg_.r);
+  }
+  msg_.distortion_model = Chars(distortion_model_);
+  msg_.d._maximum = msg_.d._length = static_cast<std::uint32_t>(d_.size());
+  msg_.d._buffer = d_.data();
+  msg_.d._release = false;
 }
 
 cv::Mat ParseImage(const zenith_msgs_msg_dds__Image_& msg) {

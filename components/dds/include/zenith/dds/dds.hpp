@@ -79,6 +79,13 @@ enum class QosProfile {
   kMap,      // the map: reliable, transient-local, keep-last 1 (late joiners get it)
   kImage,    // frames: best effort, keep-last 1
   kCommand,  // requests and results: reliable, keep-last 32, volatile
+  // ROS 2's sensor-data profile (rmw_qos_profile_sensor_data): best effort, keep-last 5,
+  // volatile; what rviz2 and image_transport subscribers ask for.
+  kSensorData,
+  kSensorDataReliable,  // the same, reliable: for readers that ask for reliable images
+  // A robot's camera model and mount: reliable, transient-local, keep-last 1, so that a
+  // late joiner (the mapper) gets it; also matches best-effort, volatile readers.
+  kLatched,
 };
 
 class Qos {

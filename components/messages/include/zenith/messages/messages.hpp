@@ -8,9 +8,11 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "zenith/camera_model/camera_model.hpp"
 #include "zenith/dds/types.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/localize/localizer.hpp"
@@ -124,8 +126,9 @@ class ImageMessage : NonCopyable {
 // A copy of the pixels as CV_8UC1 or CV_16UC1; InputError when sizes and data disagree.
 cv::Mat ParseImage(const zenith_msgs_msg_dds__Image_& msg);
 
-// sensor_msgs/Image of an 8-bit image: mono8 (CV_8UC1) or bgr8 (CV_8UC3), for ROS 2 tools
-// (rviz2, rqt_image_view). Points at the pixels (no copy); the image must outlive it.
+// sensor_msgs/Image: mono8 (CV_8UC1), mono16 (CV_16UC1, little-endian) or bgr8 (CV_8UC3),
+// for ROS 2 tools (rviz2, rqt_image_view, image_pipeline). Points at the pixels (no copy);
+// the image must outlive it.
 class RosImageMessage : NonCopyable {
  public:
   RosImageMessage(const cv::Mat& image, std::int64_t time_ns, const std::string& frame_id);
@@ -135,6 +138,21 @@ class RosImageMessage : NonCopyable {
   cv::Mat image_;  // continuous
   std::string frame_id_, encoding_;
   sensor_msgs_msg_dds__Image_ msg_{};
+};
+
+// sensor_msgs/CameraInfo of a camera model (K, D, R = I, P = [K | 0]: an unrectified
+// monocular camera), as ROS 2 camera drivers publish it beside image_raw. Without a
+// model, the uncalibrated message of ROS's convention: size only, K all zero.
+class CameraInfoMessage : NonCopyable {
+ public:
+  CameraInfoMessage(const std::optional<CameraModel>& camera, int width_px, int height_px,
+                    std::int64_t time_ns, const std::string& frame_id);
+  const sensor_msgs_msg_dds__CameraInfo_& get() const { return msg_; }
+
+ private:
+  std::string frame_id_, distortion_model_;
+  std::vector<double> d_;
+  sensor_msgs_msg_dds__CameraInfo_ msg_{};
 };
 
 // --- Calibration ------------------------------------------------------------------------

@@ -10,6 +10,10 @@ inline constexpr const char* kRosPose = "pose";                      // PoseWith
 inline constexpr const char* kTf = "tf";                             // TFMessage map -> base_link
 inline constexpr const char* kObservations = "zenith/observations";  // LandmarkObservations
 inline constexpr const char* kImage = "zenith/image";                // Image, CameraComponent
+// sensor_msgs/Image and sensor_msgs/CameraInfo (same stamp and frame), CameraComponent:
+// what ROS 2 tools expect of a camera robot.
+inline constexpr const char* kRosImage = "camera/image_raw";
+inline constexpr const char* kCameraInfo = "camera/camera_info";
 // sensor_msgs/Image (bgr8), LocalizerComponent with debug_image_rate_hz > 0: the
 // commissioning overlay (zenith/detect/debug_overlay.hpp).
 inline constexpr const char* kDebugImage = "zenith/debug_image";
