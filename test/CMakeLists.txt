@@ -101,7 +101,8 @@ zenith_test(components_tests LABEL integration TIMEOUT 120
   SOURCES integration/components_test.cpp
   LIBS zenith::runtime zenith::messages zenith::camera)
 target_compile_definitions(components_tests PRIVATE
-  ZENITH_COMPONENTS_LIBRARY="$<TARGET_FILE:zenith_components>")
+  ZENITH_COMPONENTS_LIBRARY="$<TARGET_FILE:zenith_components>"
+  ZENITH_COMPONENTS_DIR="$<TARGET_FILE_DIR:zenith_components>")
 add_dependencies(components_tests zenith_components)
 
 # DDS latency and image throughput between processes, next to ddsperf (`make bench`).

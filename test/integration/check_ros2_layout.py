@@ -34,7 +34,13 @@ def idl_structs(idl_dir):
                     fields.append((ros_type(seq.group(1), package) + "[]", seq.group(2)))
                     continue
                 kind, field = decl.split()
-                if kind in typedefs:
+                array = re.match(r"(\w+)\[(\d+)\]$", field)  # uint8 data[16]
+                bounded = re.match(r"string<(\d+)>$", kind)  # string<256>
+                if array:
+                    fields.append((ros_type(kind, package) + f"[{array.group(2)}]", array.group(1)))
+                elif bounded:
+                    fields.append((f"string<={bounded.group(1)}", field))
+                elif kind in typedefs:
                     base, size = typedefs[kind]
                     fields.append((ros_type(base, package) + f"[{size}]", field))
                 else:
@@ -56,13 +62,16 @@ def msg_fields(path, package):
     fields = []
     for line in path.read_text().splitlines():
         line = line.split("#")[0].strip()
-        if not line or "=" in line:  # blank, comment or a constant
+        if not line or re.match(r"\S+\s+\w+\s*=", line):  # blank, comment or a constant
             continue
         kind, name = line.split()[:2]
         array = ""
         m = re.match(r"([\w/]+)(\[\d*\])?$", kind)
+        if not m:
+            m = re.match(r"(string<=\d+)()$", kind)  # a bounded string
         kind, array = m.group(1), m.group(2) or ""
-        if kind not in PRIMITIVES.values() and "/" not in kind:
+        kind = "uint8" if kind == "char" else kind  # ROS 2's char is uint8
+        if kind not in PRIMITIVES.values() and "/" not in kind and not kind.startswith("string<="):
             kind = f"{package}/{kind}"
         fields.append((kind + array, name))
     return fields

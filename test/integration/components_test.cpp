@@ -4,10 +4,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
+#include <map>
 #include <set>
 #include <thread>
 
 #include "zenith/camera/simulated_camera.hpp"
+#include "zenith/dds/ros_graph.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/container.hpp"
@@ -349,6 +352,102 @@ TEST_F(ComponentsUnderGarbage, CameraPublishesRosImagesWithCameraInfo) {
         [&](const sensor_msgs_msg_dds__Image_&, const dds_sample_info_t&) { ++received; });
     return received >= 3;
   }));
+}
+
+// The ROS 2 graph: a container's components are nodes in ros_discovery_info, each with
+// the gids of its own readers and writers; the participant is named and carries ROS 2's
+// USER_DATA.
+TEST_F(ComponentsUnderGarbage, ContainerListsItsComponentsAsRosNodes) {
+  const std::string launch_yaml =
+      "container: {name: graph_test, domain_id: " + std::to_string(domain_) +
+      ", namespace: " + ns_ +
+      ", dds_config: " ZENITH_SOURCE_DIR
+      "/config/cyclonedds-loopback.xml}\n"
+      "libraries: [zenith_components]\n"
+      "components:\n"
+      "  - {type: zenith::CameraComponent, name: camera, parameters: {source: sim, map: " +
+      kMap +
+      ", repeat: true}}\n"
+      "  - {type: zenith::LocalizerComponent, name: localizer, parameters: {calibration: " +
+      kCalibration + ", map: " + kMap + "}}\n";
+  runtime::Container container(runtime::ParseLaunchFile(launch_yaml, "graph_test.yaml", ""),
+                               {ZENITH_COMPONENTS_DIR});
+  container.Load();
+  ASSERT_TRUE(container.Start().empty());
+  // The localizer's pose writer, as a reader on the other side sees it.
+  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
+                                                    dds::QosProfile::kState);
+  dds::Subscriber<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_> graph(
+      peer_, dds::kRosDiscoveryTopic, dds::QosProfile::kLatched);
+  ASSERT_TRUE(WaitUntil([&] { return poses.Matched() > 0; }));
+  dds_instance_handle_t handle = 0;
+  ASSERT_EQ(dds_get_matched_publications(poses.reader().get(), &handle, 1), 1);
+  dds_builtintopic_endpoint_t* pose_writer =
+      dds_get_matched_publication_data(poses.reader().get(), handle);
+  ASSERT_NE(pose_writer, nullptr);
+  const auto has = [](const dds_sequence_rmw_dds_common_msg_dds__Gid_& seq,
+                      const dds_guid_t& guid) {
+    for (std::uint32_t i = 0; i < seq._length; ++i)
+      if (std::memcmp(seq._buffer[i].data, guid.v, 16) == 0) return true;
+    return false;
+  };
+  dds_guid_t pose_guid;
+  std::memcpy(&pose_guid, &pose_writer->key, sizeof pose_guid);
+  dds_guid_t participant_guid;
+  std::memcpy(&participant_guid, &pose_writer->participant_key, sizeof participant_guid);
+  dds_builtintopic_free_endpoint(pose_writer);
+  bool checked = false;
+  ASSERT_TRUE(WaitUntil([&] {
+    graph.Wait(std::chrono::milliseconds(50));
+    graph.TakeEach(
+        [&](const rmw_dds_common_msg_dds__ParticipantEntitiesInfo_& m, const dds_sample_info_t&) {
+          if (std::memcmp(m.gid.data, participant_guid.v, 16) != 0) return;  // another participant
+          std::map<std::string, const rmw_dds_common_msg_dds__NodeEntitiesInfo_*> nodes;
+          for (std::uint32_t i = 0; i < m.node_entities_info_seq._length; ++i) {
+            const auto& n = m.node_entities_info_seq._buffer[i];
+            EXPECT_EQ(std::string(n.node_namespace), "/" + ns_);
+            nodes[n.node_name] = &n;
+          }
+          if (!nodes.count("camera") || !nodes.count("localizer")) return;
+          if (!has(nodes["localizer"]->writer_gid_seq, pose_guid)) return;  // not yet
+          EXPECT_FALSE(has(nodes["camera"]->writer_gid_seq, pose_guid));
+          EXPECT_GE(nodes["localizer"]->reader_gid_seq._length, 2u);  // the map, the lifecycle
+          EXPECT_GE(nodes["camera"]->writer_gid_seq._length, 3u);     // images, truth, states
+          checked = true;
+        });
+    return checked;
+  }));
+  // The participant: named after the container, with ROS 2's enclave in USER_DATA.
+  dds_entity_t participants =
+      dds_create_reader(peer_.get(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  ASSERT_GT(participants, 0);
+  bool named = false;
+  ASSERT_TRUE(WaitUntil([&] {
+    void* samples[8] = {};
+    dds_sample_info_t infos[8];
+    const int n = dds_read(participants, samples, infos, 8, 8);
+    for (int i = 0; i < n; ++i) {
+      const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
+      if (std::memcmp(&p->key, &participant_guid, sizeof participant_guid) != 0) continue;
+      char* name = nullptr;
+      void* user_data = nullptr;
+      size_t size = 0;
+      if (dds_qget_entity_name(p->qos, &name)) {
+        EXPECT_STREQ(name, "graph_test");
+        dds_free(name);
+        named = true;
+      }
+      if (dds_qget_userdata(p->qos, &user_data, &size)) {
+        EXPECT_EQ(std::string(static_cast<const char*>(user_data), size), "enclave=/;");
+        dds_free(user_data);
+      } else {
+        ADD_FAILURE() << "no USER_DATA on the container's participant";
+      }
+    }
+    if (n > 0) dds_return_loan(participants, samples, n);
+    return named;
+  }));
+  dds_delete(participants);
 }
 
 TEST(RosImageMessage, CarriesMono16AndRefusesOtherFormats) {

@@ -66,15 +66,53 @@ Qos::Qos(QosProfile profile) : qos_(dds_create_qos()) {
   }
 }
 
-Participant::Participant(dds_domainid_t domain, const std::string& config) : domain_(domain) {
+Participant::Participant(dds_domainid_t domain, const std::string& config, const std::string& name)
+    : domain_(domain) {
   if (!config.empty()) {
     const dds_entity_t created = dds_create_domain(domain, config.c_str());
     // Another participant of this process made the domain already: share it.
     if (created != DDS_RETCODE_PRECONDITION_NOT_MET)
       domain_entity_ = Entity(Check(created, "create domain"));
   }
-  participant_ =
-      Entity(Check(dds_create_participant(domain, nullptr, nullptr), "create participant"));
+  dds_qos_t* qos = dds_create_qos();
+  // ROS 2 (Foxy and later) puts the security enclave in the participant's USER_DATA.
+  static constexpr char kUserData[] = "enclave=/;";
+  dds_qset_userdata(qos, kUserData, sizeof kUserData - 1);
+  if (!name.empty()) dds_qset_entity_name(qos, name.c_str());
+  const dds_entity_t participant = dds_create_participant(domain, qos, nullptr);
+  dds_delete_qos(qos);
+  participant_ = Entity(Check(participant, "create participant"));
+}
+
+dds_guid_t GuidOf(dds_entity_t entity) {
+  dds_guid_t guid{};
+  Check(dds_get_guid(entity, &guid), "get guid");
+  return guid;
+}
+
+namespace {
+thread_local const NodeScope* g_current_scope = nullptr;
+}  // namespace
+
+NodeScope::NodeScope(EndpointListener& l, std::string ns, std::string name)
+    : listener(l),
+      node_namespace(std::move(ns)),
+      node_name(std::move(name)),
+      outer_(g_current_scope) {
+  g_current_scope = this;
+}
+NodeScope::~NodeScope() { g_current_scope = outer_; }
+const NodeScope* NodeScope::Current() { return g_current_scope; }
+
+EndpointRegistration::EndpointRegistration(dds_entity_t endpoint, bool is_writer) {
+  const NodeScope* scope = NodeScope::Current();
+  if (!scope) return;
+  guid_ = GuidOf(endpoint);
+  listener_ = &scope->listener;
+  listener_->Added(scope->node_namespace, scope->node_name, guid_, is_writer);
+}
+EndpointRegistration::~EndpointRegistration() {
+  if (listener_) listener_->Removed(guid_);
 }
 
 }  // namespace zenith::dds

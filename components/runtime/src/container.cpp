@@ -193,7 +193,9 @@ void Container::Load() {
   for (const auto& library : launch_.libraries) LoadComponentLibrary(library, library_dirs_);
   context_.ros_namespace = launch_.ros_namespace;
   context_.participant = std::make_shared<dds::Participant>(
-      launch_.domain_id, launch_.dds_config.empty() ? "" : "file://" + launch_.dds_config);
+      launch_.domain_id, launch_.dds_config.empty() ? "" : "file://" + launch_.dds_config,
+      launch_.name);
+  graph_ = std::make_unique<dds::RosGraph>(*context_.participant);
   for (const auto& entry : launch_.components) {
     std::unique_ptr<Component> component = Registry::Instance().Create(entry.type, entry.name);
     if (!component) {
@@ -210,6 +212,9 @@ void Container::Load() {
       throw InputError(launch_.source + ": component '" + entry.name + "': " + e.what());
     }
     component->Bind(context_);
+    // Each component is a node of the ROS 2 graph: its endpoints are listed under it.
+    graph_->AddNode(launch_.ros_namespace, entry.name);
+    const dds::NodeScope scope(*graph_, launch_.ros_namespace, entry.name);
     Hosted hosted;
     hosted.endpoint = std::make_unique<LifecycleEndpoint>(*context_.participant,
                                                           launch_.ros_namespace, *component);
@@ -225,6 +230,7 @@ std::vector<std::string> Container::Start() {
     std::vector<Transition> steps;
     if (h.autostart != "unconfigured") steps.push_back(Transition::kConfigure);
     if (h.autostart == "active") steps.push_back(Transition::kActivate);
+    const dds::NodeScope scope(*graph_, launch_.ros_namespace, h.component->name());
     for (const Transition t : steps) {
       std::string message;
       const Result result = h.component->Apply(t, &message);
@@ -243,7 +249,10 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
                      const std::function<void()>& on_status) {
   auto next_status = std::chrono::steady_clock::now();
   while (!stop) {
-    for (auto& h : hosted_) h.endpoint->Poll();
+    for (auto& h : hosted_) {
+      const dds::NodeScope scope(*graph_, launch_.ros_namespace, h.component->name());
+      h.endpoint->Poll();  // lifecycle commands: transitions make and drop endpoints
+    }
     if (std::chrono::steady_clock::now() >= next_status) {
       next_status += status_period;
       for (auto& h : hosted_) h.endpoint->PublishState(Result::kSuccess, h.component->Status());
@@ -256,6 +265,7 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
 void Container::Stop() {
   for (auto it = hosted_.rbegin(); it != hosted_.rend(); ++it) {
     Component& c = *it->component;
+    const dds::NodeScope scope(*graph_, launch_.ros_namespace, c.name());
     for (const Transition t :
          {Transition::kDeactivate, Transition::kCleanup, Transition::kShutdown}) {
       const bool applies = (t == Transition::kDeactivate && c.state() == State::kActive) ||

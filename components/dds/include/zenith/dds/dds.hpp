@@ -103,10 +103,12 @@ class Qos {
 // A participant. `config` is Cyclone XML (a document or "file://path"), for example
 // config/cyclonedds-loopback.xml; empty uses the defaults and the CYCLONEDDS_URI
 // environment variable. Participants of one process on one domain share the domain (and
-// the configuration of the first one).
+// the configuration of the first one). `name` is the participant's entity name (what
+// DDS tools show); every participant carries ROS 2's USER_DATA, "enclave=/;".
 class Participant {
  public:
-  explicit Participant(dds_domainid_t domain, const std::string& config = "");
+  explicit Participant(dds_domainid_t domain, const std::string& config = "",
+                       const std::string& name = "");
   dds_entity_t get() const { return participant_.get(); }
   dds_domainid_t domain() const { return domain_; }
 
@@ -114,6 +116,49 @@ class Participant {
   dds_domainid_t domain_;
   Entity domain_entity_;
   Entity participant_;
+};
+
+// A DDS entity's GUID (16 bytes): what ROS 2 calls its gid.
+dds_guid_t GuidOf(dds_entity_t entity);
+
+// Who is told of the readers and writers made while a NodeScope is active on a thread:
+// the ROS 2 graph of a container (ros_graph.hpp), which lists them under their node.
+class EndpointListener {
+ public:
+  virtual ~EndpointListener() = default;
+  virtual void Added(const std::string& node_namespace, const std::string& node_name,
+                     const dds_guid_t& guid, bool is_writer) = 0;
+  virtual void Removed(const dds_guid_t& guid) = 0;
+};
+
+// While alive, readers and writers made on this thread belong to the node (ROS 2
+// namespace and name) and are reported to the listener, and again when they go.
+class NodeScope {
+ public:
+  NodeScope(EndpointListener& listener, std::string node_namespace, std::string node_name);
+  ~NodeScope();
+  NodeScope(const NodeScope&) = delete;
+  NodeScope& operator=(const NodeScope&) = delete;
+  static const NodeScope* Current();
+
+  EndpointListener& listener;
+  const std::string node_namespace, node_name;
+
+ private:
+  const NodeScope* outer_;
+};
+
+// Registers an endpoint with the current NodeScope (if any) and unregisters it when gone.
+class EndpointRegistration {
+ public:
+  EndpointRegistration(dds_entity_t endpoint, bool is_writer);
+  ~EndpointRegistration();
+  EndpointRegistration(const EndpointRegistration&) = delete;
+  EndpointRegistration& operator=(const EndpointRegistration&) = delete;
+
+ private:
+  EndpointListener* listener_ = nullptr;
+  dds_guid_t guid_{};
 };
 
 // The descriptor of a generated C type; specialised with ZENITH_DDS_TYPE.
@@ -148,7 +193,8 @@ class Writer {
   Writer(const Participant& participant, const Topic<T>& topic, QosProfile profile)
       : writer_(
             Check(dds_create_writer(participant.get(), topic.get(), Qos(profile).get(), nullptr),
-                  "create writer")) {}
+                  "create writer")),
+        registration_(writer_.get(), true) {}
   void Write(const T& sample) { Check(dds_write(writer_.get(), &sample), "write"); }
   // Number of matched readers.
   int Matched() const {
@@ -160,6 +206,7 @@ class Writer {
 
  private:
   Entity writer_;
+  EndpointRegistration registration_;
 };
 
 template <typename T>
@@ -170,8 +217,9 @@ class Reader {
             Check(dds_create_reader(participant.get(), topic.get(), Qos(profile).get(), nullptr),
                   "create reader")),
         waitset_(Check(dds_create_waitset(participant.get()), "create waitset")),
-        condition_(Check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
-                         "create read condition")) {
+        condition_(
+            Check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "create read condition")),
+        registration_(reader_.get(), false) {
     Check(dds_waitset_attach(waitset_.get(), condition_.get(), 0), "attach read condition");
   }
 
@@ -222,6 +270,7 @@ class Reader {
   Entity reader_;
   Entity waitset_;
   Entity condition_;
+  EndpointRegistration registration_;
 };
 
 // A topic with its writer, and a topic with its reader: what components and tools use.
@@ -251,6 +300,7 @@ class Subscriber {
     return reader_.TakeEach(std::forward<F>(f), max);
   }
   const std::string& topic_name() const { return topic_.name(); }
+  const Reader<T>& reader() const { return reader_; }
 
  private:
   Topic<T> topic_;

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "zenith/dds/ros_graph.hpp"
 #include "zenith/runtime/component.hpp"
 #include "zenith/runtime/lifecycle_endpoint.hpp"
 
@@ -98,6 +99,7 @@ class Container {
   LaunchFile launch_;
   std::vector<std::string> library_dirs_;
   ComponentContext context_;
+  std::unique_ptr<dds::RosGraph> graph_;  // ros_discovery_info; outlives the components
   std::vector<Hosted> hosted_;
 };
 
