@@ -36,17 +36,16 @@ RUN if [ "$ZENITH_TEST" = 1 ]; then make build PRESET=release && ctest --preset 
  && docker/runtime-closure.sh /opt/zenith /runtime /base-packages.txt
 
 FROM ${BASE_IMAGE} AS runtime
-# Security updates for what the base image has; the libraries below come from the build
-# stage's packages of the same day.
-RUN apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get upgrade -y -qq \
- && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb
+# The base image's own packages stay as they are (pull or make it anew for updates; an
+# upgrade here would add a layer of 120 MB); the libraries below come from the build
+# stage's packages.
 COPY --from=build /runtime/ /
 COPY --from=build /opt/zenith /opt/zenith
 RUN ldconfig \
  && ! ldd /opt/zenith/bin/zenith /opt/zenith/bin/zenith_container /opt/zenith/lib/*.so* | grep 'not found' \
  && useradd --system --uid 10001 --user-group --home-dir /var/lib/zenith --create-home zenith \
  && install -d -o zenith -g zenith /var/lib/zenith/maps
-ENV PATH=/opt/zenith/bin:$PATH \
+ENV PATH=/opt/zenith/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
     ZENITH_HEALTH_FILE=/tmp/zenith-health \
     ZENITH_DDS_CONFIG=""
 USER zenith

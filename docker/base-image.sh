@@ -49,6 +49,12 @@ security=$(sed -n 's/^URIs: *\([^ ]*debian-security\/*\)$/\1/p' /etc/apt/sources
 security=${security:-http://deb.debian.org/debian-security}
 printf 'deb %s bookworm main\ndeb %s bookworm-updates main\ndeb %s bookworm-security main\n' \
   "$mirror" "$mirror" "$security" >"$root/etc/apt/sources.list"
+# Up to date, as a pulled image is: the security and point-release updates.
+chroot "$root" sh -c 'apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get upgrade -y -qq' \
+  >/dev/null || { echo "base-image: updating the packages failed" >&2; exit 1; }
 rm -rf "$root"/var/cache/apt/archives/*.deb "$root"/var/lib/apt/lists/*
-tar -C "$root" -c . | docker import --change 'CMD ["bash"]' - "$image" >/dev/null
+chmod 755 "$root"  # mktemp made it 0700: the image's / would be closed to other users
+tar -C "$root" -c . | docker import \
+  --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
+  --change 'CMD ["bash"]' - "$image" >/dev/null
 echo "base-image: imported $image ($(($(date +%s) - start)) s)"

@@ -13,7 +13,6 @@
 # test/docker/fleet_test.sh (make docker-test) runs it with faults.
 x-zenith: &zenith
   image: ${ZENITH_IMAGE:-zenith}
-  init: true
   stop_grace_period: 5s
 
 x-robot-environment: &robot-environment

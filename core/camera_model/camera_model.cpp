@@ -128,44 +128,68 @@ std::vector<double> ReadMatrix(const std::string& src, const YAML::Node& root,
 
 }  // namespace
 
-CameraModel ParseCameraInfo(const std::string& text, const std::string& src) {
-  const YAML::Node root = yaml::Parse(src, text);
-  if (!root.IsMap()) throw InputError(src + ": expected a ROS camera_info YAML mapping");
-  CameraModel c;
-  c.width_px = static_cast<int>(
-      yaml::ToInteger(src, yaml::Required(src, root, "image_width"), "image_width"));
-  c.height_px = static_cast<int>(
-      yaml::ToInteger(src, yaml::Required(src, root, "image_height"), "image_height"));
-  if (root["camera_name"]) c.name = yaml::ToString(src, root["camera_name"], "camera_name");
-  const auto K = ReadMatrix(src, root, "camera_matrix", 3, 3, 3);
+CameraModel MakeCameraModel(int width_px, int height_px, const std::array<double, 9>& K,
+                            const std::vector<double>& D, const std::string& distortion_model,
+                            const std::string& src) {
   if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
-    yaml::Fail(src, root["camera_matrix"], "camera_matrix", "[fx, s, cx, 0, fy, cy, 0, 0, 1]");
+    throw InputError(src + ": camera matrix: expected [fx, s, cx, 0, fy, cy, 0, 0, 1]");
   }
+  CameraModel c;
+  c.width_px = width_px;
+  c.height_px = height_px;
   c.fx_px = K[0];
   c.skew_px = K[1];
   c.cx_px = K[2];
   c.fy_px = K[4];
   c.cy_px = K[5];
-  const std::string model = root["distortion_model"]
-                                ? yaml::ToString(src, root["distortion_model"], "distortion_model")
-                                : "plumb_bob";
   std::size_t max_coefficients = 5;
-  if (model == "plumb_bob") {
+  if (distortion_model == "plumb_bob" || distortion_model.empty()) {
     c.distortion_model = DistortionModel::kPlumbBob;
-  } else if (model == "rational_polynomial") {
+  } else if (distortion_model == "rational_polynomial") {
     c.distortion_model = DistortionModel::kRationalPolynomial;
     max_coefficients = 8;
   } else {
+    throw InputError(src + ": distortion_model: expected plumb_bob or rational_polynomial, got '" +
+                     distortion_model + "'");
+  }
+  if (D.size() > max_coefficients) {
+    throw InputError(src + ": " + std::to_string(D.size()) + " distortion coefficients for " +
+                     (distortion_model.empty() ? "plumb_bob" : distortion_model) +
+                     " (expected at most " + std::to_string(max_coefficients) + ")");
+  }
+  for (std::size_t i = 0; i < D.size(); ++i) c.distortion[i] = D[i];
+  std::string why;
+  if (!c.IsValid(&why)) throw InputError(src + ": " + why);
+  return c;
+}
+
+CameraModel ParseCameraInfo(const std::string& text, const std::string& src) {
+  const YAML::Node root = yaml::Parse(src, text);
+  if (!root.IsMap()) throw InputError(src + ": expected a ROS camera_info YAML mapping");
+  const int width = static_cast<int>(
+      yaml::ToInteger(src, yaml::Required(src, root, "image_width"), "image_width"));
+  const int height = static_cast<int>(
+      yaml::ToInteger(src, yaml::Required(src, root, "image_height"), "image_height"));
+  const auto K = ReadMatrix(src, root, "camera_matrix", 3, 3, 3);
+  if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
+    yaml::Fail(src, root["camera_matrix"], "camera_matrix", "[fx, s, cx, 0, fy, cy, 0, 0, 1]");
+  }
+  const std::string model = root["distortion_model"]
+                                ? yaml::ToString(src, root["distortion_model"], "distortion_model")
+                                : "plumb_bob";
+  if (model != "plumb_bob" && model != "rational_polynomial") {
     yaml::Fail(src, root["distortion_model"], "distortion_model",
                "plumb_bob or rational_polynomial");
   }
+  std::vector<double> D;
   if (root["distortion_coefficients"]) {
-    const auto D =
-        ReadMatrix(src, root, "distortion_coefficients", 1, 0, static_cast<int>(max_coefficients));
-    for (std::size_t i = 0; i < D.size(); ++i) c.distortion[i] = D[i];
+    D = ReadMatrix(src, root, "distortion_coefficients", 1, 0,
+                   model == "rational_polynomial" ? 8 : 5);
   }
-  std::string why;
-  if (!c.IsValid(&why)) throw InputError(src + ": " + why);
+  std::array<double, 9> k{};
+  std::copy(K.begin(), K.end(), k.begin());
+  CameraModel c = MakeCameraModel(width, height, k, D, model, src);
+  if (root["camera_name"]) c.name = yaml::ToString(src, root["camera_name"], "camera_name");
   return c;
 }
 

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <set>
@@ -157,8 +158,61 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
   messages::CalibrationResultMessage message(outcome);
   results.Write(message.get());
   ASSERT_TRUE(WaitUntil([&] {
-    return localizer->Status().find("calibration is for another image size") != std::string::npos;
+    return localizer->Status().find("for 512x512 images, the camera's are 640x480") !=
+           std::string::npos;
   })) << localizer->Status();
+  EXPECT_EQ(localizer->state(), runtime::State::kActive);
+}
+
+// A calibration made on another host: the result's content is the model, the file it
+// names does not exist here. And the camera mount on tf_static for a late joiner.
+TEST_F(ComponentsUnderGarbage, LocalizerTakesACalibrationFromTheResultAndPublishesItsMount) {
+  auto localizer = MakeLocalizer(", robot: " ZENITH_SOURCE_DIR "/config/robots/offset_mount.yaml");
+  dds::Subscriber<tf2_msgs_msg_dds__TFMessage_> mounts(
+      peer_, dds::RosTopicName(ns_, topics::kTfStatic), dds::QosProfile::kLatched);
+  bool mounted = false;
+  ASSERT_TRUE(WaitUntil([&] {
+    mounts.Wait(std::chrono::milliseconds(50));
+    mounts.TakeEach([&](const tf2_msgs_msg_dds__TFMessage_& m, const dds_sample_info_t&) {
+      ASSERT_EQ(m.transforms._length, 1u);
+      const auto& t = m.transforms._buffer[0];
+      EXPECT_STREQ(t.header.frame_id, "base_link");
+      EXPECT_STREQ(t.child_frame_id, "camera");
+      // config/robots/offset_mount.yaml: 0.15, 0.06, 0.42 m, turned 90 degrees about z.
+      EXPECT_NEAR(t.transform.translation.x, 0.15, 1e-12);
+      EXPECT_NEAR(t.transform.translation.y, 0.06, 1e-12);
+      EXPECT_NEAR(t.transform.translation.z, 0.42, 1e-12);
+      EXPECT_NEAR(t.transform.rotation.z, std::sqrt(0.5), 1e-5);
+      EXPECT_NEAR(t.transform.rotation.w, std::sqrt(0.5), 1e-5);
+      mounted = true;
+    });
+    return mounted;
+  }));
+  dds::Publisher<zenith_msgs_msg_dds__CalibrationResult_> results(
+      peer_, dds::RosTopicName(ns_, topics::kCalibrationResult), dds::QosProfile::kCommand);
+  ASSERT_TRUE(WaitUntil([&] { return results.Matched() > 0; }));
+  messages::CalibrationOutcome outcome;
+  outcome.ok = true;
+  outcome.request_id = 41;
+  outcome.camera = MakeIdealCamera(640, 480, 402.0);
+  outcome.camera.distortion = {-0.01, 0.002, 0, 0, 0, 0, 0, 0};
+  outcome.calibration_file = "/on/another/host/calibration.yaml";
+  messages::CalibrationResultMessage message(outcome);
+  results.Write(message.get());
+  ASSERT_TRUE(WaitUntil([&] {
+    return localizer->Status().find("1 calibrations taken") != std::string::npos;
+  })) << localizer->Status();
+  EXPECT_EQ(localizer->Status().find("calibration rejected"), std::string::npos)
+      << localizer->Status();
+  // A failed session's result is not a calibration: nothing taken, nothing rejected.
+  messages::CalibrationOutcome failed;
+  failed.request_id = 42;
+  failed.error = "too few views";
+  messages::CalibrationResultMessage failed_message(failed);
+  results.Write(failed_message.get());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_NE(localizer->Status().find("1 calibrations taken"), std::string::npos)
+      << localizer->Status();
   EXPECT_EQ(localizer->state(), runtime::State::kActive);
 }
 

@@ -79,7 +79,7 @@ class LocalizerComponent final : public runtime::Component {
     s << frames_ << " frames, " << poses_ << " poses, map version " << map_version_ << " ("
       << map_landmarks_ << " landmarks), latency p50 " << latency_ms_.Quantile(0.5) << " ms p99 "
       << latency_ms_.Quantile(0.99) << " ms, " << frames_in_dropped_ << " frames dropped (busy), "
-      << bad_samples_ << " bad samples";
+      << bad_samples_ << " bad samples, " << calibrations_taken_ << " calibrations taken";
     if (truth_poses_ > 0) {
       s << ", error vs simulator truth p50 " << error_mm_.Quantile(0.5) << " mm max "
         << max_error_mm_ << " mm over " << truth_poses_ << " poses";
@@ -110,6 +110,7 @@ class LocalizerComponent final : public runtime::Component {
     poses_out_.emplace(dp, dds::RosTopicName(ns, topics::kPose), dds::QosProfile::kState);
     ros_poses_out_.emplace(dp, dds::RosTopicName(ns, topics::kRosPose), dds::QosProfile::kState);
     tf_out_.emplace(dp, dds::RosTopicName(ns, topics::kTf), dds::QosProfile::kState);
+    tf_static_out_.emplace(dp, dds::RosTopicName(ns, topics::kTfStatic), dds::QosProfile::kLatched);
     observations_out_.emplace(dp, dds::RosTopicName(ns, topics::kObservations),
                               dds::QosProfile::kState);
     maps_in_.emplace(dp, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
@@ -138,6 +139,10 @@ class LocalizerComponent final : public runtime::Component {
       *why = e.what();
       return runtime::Result::kFailure;
     }
+    // The camera mount, for ROS 2 tools and the mapper: base -> camera on tf_static.
+    messages::TfMessage mount(robot_.T_base_camera, messages::NowNs(),
+                              p.Get<std::string>("base_frame"), p.Get<std::string>("camera_frame"));
+    tf_static_out_->Write(mount.get());
     frames_.store(0);
     worker_.Start([this](const auto& stop) { Run(stop); });
     return runtime::Result::kSuccess;
@@ -153,6 +158,7 @@ class LocalizerComponent final : public runtime::Component {
     poses_out_.reset();
     ros_poses_out_.reset();
     tf_out_.reset();
+    tf_static_out_.reset();
     observations_out_.reset();
     debug_images_out_.reset();
     maps_in_.reset();
@@ -208,22 +214,30 @@ class LocalizerComponent final : public runtime::Component {
         }
       }
     }
-    std::optional<std::string> calibration_file;
+    // A new calibration, from the result's content: the file it names may be on another
+    // host.
+    std::optional<CameraModel> calibrated;
     calibrations_in_->TakeEach(
         [&](const zenith_msgs_msg_dds__CalibrationResult_& r, const dds_sample_info_t&) {
-          if (r.ok && r.calibration_file && *r.calibration_file)
-            calibration_file = r.calibration_file;
+          if (!r.ok) return;  // a failed session: nothing to take
+          try {
+            const CameraModel camera = messages::ParseCalibrationResultCamera(r);
+            if (camera.width_px != camera_.width_px || camera.height_px != camera_.height_px)
+              throw InputError("calibration result " + std::to_string(r.request_id) + ": for " +
+                               std::to_string(camera.width_px) + "x" +
+                               std::to_string(camera.height_px) + " images, the camera's are " +
+                               std::to_string(camera_.width_px) + "x" +
+                               std::to_string(camera_.height_px));
+            calibrated = camera;
+          } catch (const InputError& e) {
+            Fault(std::string("calibration rejected: ") + e.what());
+          }
         });
-    if (calibration_file) {
-      try {
-        const CameraModel camera = LoadCameraInfo(*calibration_file);
-        if (camera.width_px != camera_.width_px || camera.height_px != camera_.height_px)
-          throw InputError(*calibration_file + ": calibration is for another image size");
-        camera_ = camera;
-        UseMap(map_, map_version_);
-      } catch (const InputError& e) {
-        Fault(std::string("calibration rejected: ") + e.what());
-      }
+    if (calibrated) {
+      camera_ = *calibrated;
+      UseMap(map_, map_version_);
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++calibrations_taken_;
     }
   }
 
@@ -311,6 +325,7 @@ class LocalizerComponent final : public runtime::Component {
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> poses_out_;
   std::optional<dds::Publisher<geometry_msgs_msg_dds__PoseWithCovarianceStamped_>> ros_poses_out_;
   std::optional<dds::Publisher<tf2_msgs_msg_dds__TFMessage_>> tf_out_;
+  std::optional<dds::Publisher<tf2_msgs_msg_dds__TFMessage_>> tf_static_out_;  // the mount
   std::optional<dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_>> observations_out_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_>> maps_in_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__CalibrationResult_>> calibrations_in_;
@@ -325,7 +340,7 @@ class LocalizerComponent final : public runtime::Component {
   // Shared with Status().
   mutable std::mutex mutex_;
   std::atomic<std::uint64_t> frames_{0};
-  std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0;
+  std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0, calibrations_taken_ = 0;
   std::uint32_t map_version_ = 0;
   int map_landmarks_ = 0;
   LatencyWindow latency_ms_;

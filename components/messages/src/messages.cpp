@@ -156,11 +156,15 @@ RosPoseMessage::RosPoseMessage(const localize::RobotPose& pose, const PoseFrames
   for (const int i : {2, 3, 4}) msg_.pose.covariance[6 * i + i] = kNotEstimated;
 }
 
-TfMessage::TfMessage(const localize::RobotPose& pose, const PoseFrames& frames) : frames_(frames) {
-  transform_.header.stamp = ToStamp(pose.time_ns);
+TfMessage::TfMessage(const localize::RobotPose& pose, const PoseFrames& frames)
+    : TfMessage(pose.T_world_base, pose.time_ns, frames.map_frame, frames.base_frame) {}
+
+TfMessage::TfMessage(const Eigen::Isometry3d& T, std::int64_t time_ns,
+                     const std::string& parent_frame, const std::string& child_frame)
+    : frames_{parent_frame, child_frame} {
+  transform_.header.stamp = ToStamp(time_ns);
   transform_.header.frame_id = Chars(frames_.map_frame);
   transform_.child_frame_id = Chars(frames_.base_frame);
-  const Eigen::Isometry3d& T = pose.T_world_base;
   transform_.transform.translation.x = T.translation().x();
   transform_.transform.translation.y = T.translation().y();
   transform_.transform.translation.z = T.translation().z();
@@ -297,6 +301,38 @@ CameraInfoMessage::CameraInfoMessage(const std::optional<CameraModel>& camera, i
   msg_.d._maximum = msg_.d._length = static_cast<std::uint32_t>(d_.size());
   msg_.d._buffer = d_.data();
   msg_.d._release = false;
+}
+
+namespace {
+
+CameraModel CameraFromFields(std::uint32_t width, std::uint32_t height, const double* k,
+                             const dds_sequence_double& d, const char* model,
+                             const std::string& source) {
+  if (width == 0 || height == 0 || width > 16384 || height > 16384)
+    throw InputError(source + ": image size " + std::to_string(width) + "x" +
+                     std::to_string(height) + " (expected 1..16384 per side)");
+  if (d._length > 14 || (d._length > 0 && !d._buffer))
+    throw InputError(source + ": " + std::to_string(d._length) + " distortion coefficients");
+  std::array<double, 9> K;
+  std::copy(k, k + 9, K.begin());
+  return MakeCameraModel(static_cast<int>(width), static_cast<int>(height), K,
+                         std::vector<double>(d._buffer, d._buffer + d._length), model ? model : "",
+                         source);
+}
+
+}  // namespace
+
+CameraModel ParseCameraInfo(const sensor_msgs_msg_dds__CameraInfo_& msg,
+                            const std::string& source) {
+  if (msg.k[0] == 0.0 && msg.k[4] == 0.0)
+    throw InputError(source + ": uncalibrated camera (K is zero)");
+  return CameraFromFields(msg.width, msg.height, msg.k, msg.d, msg.distortion_model, source);
+}
+
+CameraModel ParseCalibrationResultCamera(const zenith_msgs_msg_dds__CalibrationResult_& msg) {
+  const std::string source = "calibration result " + std::to_string(msg.request_id);
+  if (!msg.ok) throw InputError(source + ": not a successful calibration");
+  return CameraFromFields(msg.width, msg.height, msg.k, msg.d, msg.distortion_model, source);
 }
 
 cv::Mat ParseImage(const zenith_msgs_msg_dds__Image_& msg) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace zenith {
 
@@ -49,6 +50,13 @@ struct CameraModel {
 
 // A distortion-free camera of the given size and focal length, centred.
 CameraModel MakeIdealCamera(int width_px, int height_px, double focal_px);
+
+// A camera model from the fields of a ROS camera_info (K row-major, D, the model's ROS
+// name; empty is plumb_bob), as a message carries them. Throws InputError naming `src` and
+// what is wrong (K not of a camera, unknown model, too many coefficients, ...).
+CameraModel MakeCameraModel(int width_px, int height_px, const std::array<double, 9>& K,
+                            const std::vector<double>& D, const std::string& distortion_model,
+                            const std::string& src);
 
 // ROS camera_calibration_parsers YAML (FORMATS.md). Throws InputError naming the file,
 // line and key. Extra keys (rms, standard deviations) are ignored on read.

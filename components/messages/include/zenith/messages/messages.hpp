@@ -85,6 +85,9 @@ class RosPoseMessage : NonCopyable {
 class TfMessage : NonCopyable {
  public:
   TfMessage(const localize::RobotPose& pose, const PoseFrames& frames);
+  // One transform: parent -> child (T_parent_child), e.g. base_link -> camera for tf_static.
+  TfMessage(const Eigen::Isometry3d& T_parent_child, std::int64_t time_ns,
+            const std::string& parent_frame, const std::string& child_frame);
   const tf2_msgs_msg_dds__TFMessage_& get() const { return msg_; }
 
  private:
@@ -155,6 +158,10 @@ class CameraInfoMessage : NonCopyable {
   sensor_msgs_msg_dds__CameraInfo_ msg_{};
 };
 
+// The camera model a CameraInfo carries; InputError (naming `source`) when it is not a
+// usable model (uncalibrated: K all zero; unknown distortion model; sizes out of range).
+CameraModel ParseCameraInfo(const sensor_msgs_msg_dds__CameraInfo_& msg, const std::string& source);
+
 // --- Calibration ------------------------------------------------------------------------
 struct CalibrationRequest {
   std::uint64_t request_id = 0;
@@ -177,6 +184,10 @@ struct CalibrationOutcome {
   CameraModel camera;  // when ok
   std::string calibration_file;
 };
+// The camera model of a successful calibration result, from its content (k, d, model,
+// size); InputError when the result is not ok or the model is unusable.
+CameraModel ParseCalibrationResultCamera(const zenith_msgs_msg_dds__CalibrationResult_& msg);
+
 class CalibrationResultMessage : NonCopyable {
  public:
   explicit CalibrationResultMessage(const CalibrationOutcome& outcome);

@@ -5,9 +5,11 @@
 namespace zenith::topics {
 
 // Per robot: rt/<namespace>/...
-inline constexpr const char* kPose = "zenith/pose";                  // Pose, LocalizerComponent
-inline constexpr const char* kRosPose = "pose";                      // PoseWithCovarianceStamped
-inline constexpr const char* kTf = "tf";                             // TFMessage map -> base_link
+inline constexpr const char* kPose = "zenith/pose";  // Pose, LocalizerComponent
+inline constexpr const char* kRosPose = "pose";      // PoseWithCovarianceStamped
+inline constexpr const char* kTf = "tf";             // TFMessage map -> base_link
+// TFMessage base_link -> camera (the mount), transient-local, LocalizerComponent.
+inline constexpr const char* kTfStatic = "tf_static";
 inline constexpr const char* kObservations = "zenith/observations";  // LandmarkObservations
 inline constexpr const char* kImage = "zenith/image";                // Image, CameraComponent
 // sensor_msgs/Image and sensor_msgs/CameraInfo (same stamp and frame), CameraComponent:
