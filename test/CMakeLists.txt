@@ -99,7 +99,7 @@ endforeach()
 
 zenith_test(components_tests LABEL integration TIMEOUT 120
   SOURCES integration/components_test.cpp
-  LIBS zenith::runtime zenith::messages zenith::camera)
+  LIBS zenith::runtime zenith::messages zenith::camera opencv_imgproc)
 target_compile_definitions(components_tests PRIVATE
   ZENITH_COMPONENTS_LIBRARY="$<TARGET_FILE:zenith_components>"
   ZENITH_COMPONENTS_DIR="$<TARGET_FILE_DIR:zenith_components>")

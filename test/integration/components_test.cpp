@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <thread>
 
@@ -502,6 +503,114 @@ TEST_F(ComponentsUnderGarbage, ContainerListsItsComponentsAsRosNodes) {
     return named;
   }));
   dds_delete(participants);
+}
+
+// A ROS 2 camera driver feeds the camera component (source: ros2): simulator frames sent
+// as bgr8 sensor_msgs/Image with sensor-data QoS become poses within the simulator's
+// tolerance, stamped with the images' stamps; samples of an unknown encoding or a wrong
+// size are counted, and the component keeps working.
+TEST_F(ComponentsUnderGarbage, CameraTakesImagesFromARos2Driver) {
+  dds::Publisher<sensor_msgs_msg_dds__Image_> driver(
+      peer_, dds::RosTopicName(ns_, "driver/image_raw"), dds::QosProfile::kSensorData);
+  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
+                                                    dds::QosProfile::kState);
+  auto camera = Make("zenith::CameraComponent",
+                     "{source: ros2, ros_input_topic: driver/image_raw, ros_image_rate_hz: 5.0}");
+  auto localizer = MakeLocalizer();
+  ASSERT_TRUE(WaitUntil([&] { return driver.Matched() > 0 && poses.Matched() > 0; }));
+  camera::SimulatedCameraOptions o;
+  o.scene.map = LoadLandmarkMap(kMap);
+  o.camera = LoadCameraInfo(kCalibration);
+  for (int i = 0; i < 40; ++i) o.trajectory.push_back({0.2 + 0.03 * i, 1.5, 1.4, 0.1 * i});
+  camera::SimulatedCamera source(o);
+  std::map<std::int64_t, Eigen::Vector2d> truth_by_stamp;
+  std::vector<double> errors_mm;
+  std::int64_t stamp = 1'700'000'000'000'000'000;
+  while (auto frame = source.Next()) {
+    cv::Mat bgr;
+    cv::cvtColor(frame->image, bgr, cv::COLOR_GRAY2BGR);
+    stamp += 33'000'000;
+    truth_by_stamp[stamp] = frame->T_world_base_truth->translation().head<2>();
+    messages::RosImageMessage image(bgr, stamp, "camera");
+    driver.Write(image.get());
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    poses.TakeEach([&](const zenith_msgs_msg_dds__Pose_& m, const dds_sample_info_t&) {
+      const auto it = truth_by_stamp.find(messages::FromStamp(m.header.stamp));
+      ASSERT_NE(it, truth_by_stamp.end()) << "a pose not stamped with its image's stamp";
+      errors_mm.push_back(1e3 * (Eigen::Vector2d(m.x, m.y) - it->second).norm());
+    });
+  }
+  WaitUntil([&] {
+    poses.TakeEach([&](const zenith_msgs_msg_dds__Pose_& m, const dds_sample_info_t&) {
+      const auto it = truth_by_stamp.find(messages::FromStamp(m.header.stamp));
+      if (it != truth_by_stamp.end())
+        errors_mm.push_back(1e3 * (Eigen::Vector2d(m.x, m.y) - it->second).norm());
+    });
+    return errors_mm.size() >= 30;
+  });
+  ASSERT_GE(errors_mm.size(), 30u) << camera->Status() << "\n" << localizer->Status();
+  std::sort(errors_mm.begin(), errors_mm.end());
+  EXPECT_LE(errors_mm[errors_mm.size() * 95 / 100], 5.0);  // as the simulator's own frames
+  // Garbage from the driver: an encoding we do not read, a step that does not fit.
+  cv::Mat grey(480, 640, CV_8UC1, cv::Scalar(10));
+  messages::RosImageMessage yuv(grey, stamp + 1, "camera");
+  auto bad_encoding = yuv.get();
+  bad_encoding.encoding = const_cast<char*>("yuv422");
+  driver.Write(bad_encoding);
+  auto bad_step = yuv.get();
+  bad_step.step = 600;
+  driver.Write(bad_step);
+  EXPECT_TRUE(WaitUntil([&] {
+    return camera->Status().find(", 2 unreadable") != std::string::npos;
+  })) << camera->Status();
+  EXPECT_EQ(camera->state(), runtime::State::kActive);
+  // Nothing of ours on the driver's topics (no loop back into ourselves).
+  dds::Subscriber<sensor_msgs_msg_dds__Image_> ours(
+      peer_, dds::RosTopicName(ns_, topics::kRosImage), dds::QosProfile::kSensorData);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(ours.Matched(), 0);
+}
+
+TEST(RosImageMessage, ParsesTheEncodingsOfRos2Drivers) {
+  cv::Mat grey(6, 8, CV_8UC1);
+  cv::randu(grey, 0, 255);
+  cv::Mat bgr, rgb;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  cv::cvtColor(grey, rgb, cv::COLOR_GRAY2RGB);
+  for (const cv::Mat& image : {grey, bgr}) {
+    messages::RosImageMessage m(image, 1, "camera");
+    EXPECT_EQ(cv::norm(messages::ParseRosImage(m.get()), grey, cv::NORM_INF), 0.0);
+  }
+  messages::RosImageMessage as_rgb(rgb, 1, "camera");
+  auto rgb_sample = as_rgb.get();
+  rgb_sample.encoding = const_cast<char*>("rgb8");
+  EXPECT_LE(cv::norm(messages::ParseRosImage(rgb_sample), grey, cv::NORM_INF), 1.0);
+  // mono16, big-endian: swapped on the way in.
+  cv::Mat deep(2, 3, CV_16UC1, cv::Scalar(0x0102));
+  messages::RosImageMessage sixteen(deep, 1, "camera");
+  auto big = sixteen.get();
+  big.is_bigendian = 1;
+  EXPECT_EQ(messages::ParseRosImage(big).at<std::uint16_t>(0, 0), 0x0201);
+  EXPECT_EQ(messages::ParseRosImage(sixteen.get()).at<std::uint16_t>(1, 2), 0x0102);
+  // Bayer: a flat grey mosaic stays flat.
+  cv::Mat mosaic(8, 8, CV_8UC1, cv::Scalar(100));
+  messages::RosImageMessage bayer(mosaic, 1, "camera");
+  auto bayer_sample = bayer.get();
+  bayer_sample.encoding = const_cast<char*>("bayer_rggb8");
+  EXPECT_NEAR(cv::mean(messages::ParseRosImage(bayer_sample))[0], 100.0, 1.0);
+  // A row stride with padding is honoured.
+  std::vector<std::uint8_t> padded(4 * 10, 7);
+  sensor_msgs_msg_dds__Image_ strided = messages::RosImageMessage(grey, 1, "camera").get();
+  strided.width = 8;
+  strided.height = 4;
+  strided.step = 10;
+  strided.data._buffer = padded.data();
+  strided.data._length = strided.data._maximum = 40;
+  const cv::Mat parsed = messages::ParseRosImage(strided);
+  EXPECT_EQ(parsed.cols, 8);
+  EXPECT_EQ(parsed.at<std::uint8_t>(3, 7), 7);
+  strided.data._length = 39;
+  EXPECT_THROW(messages::ParseRosImage(strided), InputError);
 }
 
 TEST(RosImageMessage, CarriesMono16AndRefusesOtherFormats) {

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "ros_image_source.hpp"
 #include "zenith/camera/aravis_source.hpp"
 #include "zenith/camera/simulated_camera.hpp"
 #include "zenith/io/error.hpp"
@@ -38,9 +39,16 @@ class CameraComponent final : public runtime::Component {
  public:
   explicit CameraComponent(std::string name) : Component(std::move(name)) {
     auto& p = parameters();
-    p.Declare(
-        {"source", std::string("sim"),
-         "aravis (GigE Vision / USB3 Vision camera), sim (simulated ceiling camera) or files"});
+    p.Declare({"source", std::string("sim"),
+               "aravis (GigE Vision / USB3 Vision camera), ros2 (a ROS 2 camera driver's "
+               "sensor_msgs/Image topic), sim (simulated ceiling camera) or files"});
+    // ros2
+    p.Declare({"ros_input_topic", std::string("camera/image_raw"),
+               "source ros2: the driver's image topic, ROS 2 name (relative names are in the "
+               "robot's namespace)"});
+    p.Declare({"ros_input_reliable", false,
+               "source ros2: ask for reliable delivery instead of the sensor-data QoS (best "
+               "effort matches every driver)"});
     // aravis
     p.Declare({"camera", std::string(""),
                "source aravis: Aravis id, serial number or IP address (empty: the first camera)"});
@@ -97,8 +105,12 @@ class CameraComponent final : public runtime::Component {
  protected:
   bool ValidateParameters(std::string* why) const override {
     const auto source = parameters().Get<std::string>("source");
-    if (source != "sim" && source != "files" && source != "aravis") {
-      *why = "parameter 'source': expected aravis, sim or files, got '" + source + "'";
+    if (source != "sim" && source != "files" && source != "aravis" && source != "ros2") {
+      *why = "parameter 'source': expected aravis, ros2, sim or files, got '" + source + "'";
+      return false;
+    }
+    if (source == "ros2" && parameters().Get<std::string>("ros_input_topic").empty()) {
+      *why = "parameter 'ros_input_topic': source ros2 needs the driver's image topic";
       return false;
     }
     if (source == "sim" && parameters().Get<std::string>("map").empty()) {
@@ -124,7 +136,9 @@ class CameraComponent final : public runtime::Component {
                     dds::QosProfile::kImage);
     truth_.emplace(participant(), dds::RosTopicName(context().ros_namespace, topics::kGroundTruth),
                    dds::QosProfile::kState);
-    if (p.Get<double>("ros_image_rate_hz") > 0) {
+    // From a ROS 2 driver, the images are on the driver's topics already (and ours would
+    // come back in).
+    if (p.Get<double>("ros_image_rate_hz") > 0 && p.Get<std::string>("source") != "ros2") {
       ros_images_.emplace(participant(),
                           dds::RosTopicName(context().ros_namespace, topics::kRosImage),
                           p.Get<bool>("ros_image_reliable") ? dds::QosProfile::kSensorDataReliable
@@ -161,8 +175,10 @@ class CameraComponent final : public runtime::Component {
       source_description_ = source_->Describe();
       ended_ = false;
     }
-    // A camera paces itself; replayed and simulated sources run on our clock.
-    const double rate = aravis_ ? 0.0 : p.Get<double>("frame_rate_hz");
+    // A camera (or a ROS 2 driver) paces itself; replayed and simulated sources run on our
+    // clock.
+    const double rate =
+        aravis_ || p.Get<std::string>("source") == "ros2" ? 0.0 : p.Get<double>("frame_rate_hz");
     Outputs outputs;
     outputs.image_rate_hz = p.Get<double>("image_rate_hz");
     outputs.publish_images = p.Get<bool>("publish_images");
@@ -211,6 +227,14 @@ class CameraComponent final : public runtime::Component {
       return source;
     }
     aravis_ = nullptr;
+    if (p.Get<std::string>("source") == "ros2") {
+      const std::string name = p.Get<std::string>("ros_input_topic");
+      const std::string topic = name.front() == '/'
+                                    ? dds::RosTopicName("", name.substr(1))
+                                    : dds::RosTopicName(context().ros_namespace, name);
+      return std::make_unique<RosImageSource>(participant(), topic,
+                                              p.Get<bool>("ros_input_reliable"));
+    }
     if (p.Get<std::string>("source") == "files") {
       const auto pattern = p.Get<std::string>("files");
       auto paths = Glob(pattern);

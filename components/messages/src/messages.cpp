@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "zenith/io/error.hpp"
 #include "zenith/landmark/codec.hpp"
@@ -333,6 +334,63 @@ CameraModel ParseCalibrationResultCamera(const zenith_msgs_msg_dds__CalibrationR
   const std::string source = "calibration result " + std::to_string(msg.request_id);
   if (!msg.ok) throw InputError(source + ": not a successful calibration");
   return CameraFromFields(msg.width, msg.height, msg.k, msg.d, msg.distortion_model, source);
+}
+
+cv::Mat ParseRosImage(const sensor_msgs_msg_dds__Image_& msg) {
+  const std::string encoding = msg.encoding ? msg.encoding : "";
+  struct Format {
+    const char* name;
+    int type;        // of the pixels as sent
+    int conversion;  // to grey; -1: none
+  };
+  static const Format kFormats[] = {
+      {"mono8", CV_8UC1, -1},
+      {"8UC1", CV_8UC1, -1},
+      {"mono16", CV_16UC1, -1},
+      {"16UC1", CV_16UC1, -1},
+      {"bgr8", CV_8UC3, cv::COLOR_BGR2GRAY},
+      {"rgb8", CV_8UC3, cv::COLOR_RGB2GRAY},
+      {"bgra8", CV_8UC4, cv::COLOR_BGRA2GRAY},
+      {"rgba8", CV_8UC4, cv::COLOR_RGBA2GRAY},
+      // ROS names the first row's colours, OpenCV the second's (as cv_bridge maps them).
+      {"bayer_rggb8", CV_8UC1, cv::COLOR_BayerBG2GRAY},
+      {"bayer_bggr8", CV_8UC1, cv::COLOR_BayerRG2GRAY},
+      {"bayer_gbrg8", CV_8UC1, cv::COLOR_BayerGR2GRAY},
+      {"bayer_grbg8", CV_8UC1, cv::COLOR_BayerGB2GRAY},
+  };
+  const Format* format = nullptr;
+  for (const Format& f : kFormats)
+    if (encoding == f.name) format = &f;
+  if (!format)
+    throw InputError("image sample: encoding '" + encoding +
+                     "' (expected mono8, mono16, bgr8, rgb8, bgra8, rgba8 or bayer_*8)");
+  if (msg.width == 0 || msg.height == 0 || msg.width > 16384 || msg.height > 16384)
+    throw InputError("image sample: size " + std::to_string(msg.width) + "x" +
+                     std::to_string(msg.height) + " (expected 1..16384 per side)");
+  const std::size_t row_bytes = std::size_t{msg.width} * CV_ELEM_SIZE(format->type);
+  if (msg.step < row_bytes || std::size_t{msg.step} * msg.height != msg.data._length ||
+      !msg.data._buffer)
+    throw InputError("image sample: " + std::to_string(msg.data._length) + " bytes, step " +
+                     std::to_string(msg.step) + " for " + std::to_string(msg.width) + "x" +
+                     std::to_string(msg.height) + " " + encoding + " (expected step >= " +
+                     std::to_string(row_bytes) + " and step x height bytes)");
+  const cv::Mat view(static_cast<int>(msg.height), static_cast<int>(msg.width), format->type,
+                     msg.data._buffer, msg.step);
+  cv::Mat grey;
+  if (format->conversion >= 0) {
+    cv::cvtColor(view, grey, format->conversion);
+  } else {
+    grey = view.clone();
+    const bool host_big_endian = cv::Mat(1, 1, CV_16UC1, cv::Scalar(1)).data[0] == 0;
+    if (format->type == CV_16UC1 && (msg.is_bigendian != 0) != host_big_endian) {
+      for (int v = 0; v < grey.rows; ++v) {
+        auto* row = grey.ptr<std::uint16_t>(v);
+        for (int u = 0; u < grey.cols; ++u)
+          row[u] = static_cast<std::uint16_t>((row[u] >> 8) | (row[u] << 8));
+      }
+    }
+  }
+  return grey;
 }
 
 cv::Mat ParseImage(const zenith_msgs_msg_dds__Image_& msg) {

@@ -158,6 +158,12 @@ class CameraInfoMessage : NonCopyable {
   sensor_msgs_msg_dds__CameraInfo_ msg_{};
 };
 
+// The grey frame of a sensor_msgs/Image from a ROS 2 camera driver: mono8 / 8UC1 and
+// mono16 / 16UC1 (either byte order) as they are; bgr8, rgb8, bgra8, rgba8 and the 8-bit
+// Bayer encodings converted to grey (a copy). InputError, naming the encoding or the
+// size, for anything else: an unknown encoding, a step or data length that does not fit.
+cv::Mat ParseRosImage(const sensor_msgs_msg_dds__Image_& msg);
+
 // The camera model a CameraInfo carries; InputError (naming `source`) when it is not a
 // usable model (uncalibrated: K all zero; unknown distortion model; sizes out of range).
 CameraModel ParseCameraInfo(const sensor_msgs_msg_dds__CameraInfo_& msg, const std::string& source);
