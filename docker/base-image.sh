@@ -51,7 +51,13 @@ printf 'deb %s bookworm main\ndeb %s bookworm-updates main\ndeb %s bookworm-secu
   "$mirror" "$mirror" "$security" >"$root/etc/apt/sources.list"
 # Up to date, as a pulled image is: the security and point-release updates.
 chroot "$root" sh -c 'apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get upgrade -y -qq' \
-  >/dev/null || { echo "base-image: updating the packages failed" >&2; exit 1; }
+  >"$root.log" 2>&1 || {
+  echo "base-image: updating the packages failed; the log:" >&2
+  tail -n 20 "$root.log" >&2
+  rm -f "$root.log"
+  exit 1
+}
+rm -f "$root.log"
 rm -rf "$root"/var/cache/apt/archives/*.deb "$root"/var/lib/apt/lists/*
 chmod 755 "$root"  # mktemp made it 0700: the image's / would be closed to other users
 tar -C "$root" -c . | docker import \

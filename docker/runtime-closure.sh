@@ -10,12 +10,6 @@ prefix=$1 dest=$2 base_packages=$3
 libdir=/usr/lib/x86_64-linux-gnu
 mkdir -p "$dest$libdir"
 
-owner() {  # the package that holds a file (paths differ by the /usr merge)
-  local p=$1
-  dpkg -S "$p" 2>/dev/null || dpkg -S "/usr$p" 2>/dev/null || dpkg -S "$(readlink -f "$p")" 2>/dev/null ||
-    echo "?: $p"
-}
-
 mapfile -t objects < <(find "$prefix/bin" "$prefix/lib" -type f \( -perm -u+x -o -name '*.so*' \) \
   -exec sh -c 'head -c 4 "$1" | grep -q ELF' _ {} \; -print)
 # Cyclone loads its security plug-ins by name at run time (ldd cannot see them).
@@ -23,36 +17,41 @@ for plugin in "$libdir"/libdds_security_*.so; do
   [[ -e $plugin ]] && objects+=("$plugin")
 done
 
-declare -A done_paths=()
+# Every library the objects load, as ldd resolves it (name => path), outside PREFIX.
+declare -A path_of=()
+while read -r name _ path _; do
+  [[ $path == /* && $path != "$prefix"/* ]] && path_of[$name]=$path
+done < <(ldd "${objects[@]}" 2>/dev/null | grep '=>')
+for object in "${objects[@]}"; do
+  [[ $object == "$libdir"/* ]] && path_of[$(basename "$object")]=$object
+done
+
+# Their packages, in one dpkg query (a path may be known to dpkg as /lib/..., /usr/lib/...
+# or by its real name, after the /usr merge).
+declare -A package_of=()
+candidates=()
+for path in "${path_of[@]}"; do candidates+=("$path" "/usr$path" "$(readlink -f "$path")"); done
+while IFS= read -r line; do
+  package_of[${line#*: }]=${line%%: *}
+done < <(dpkg -S "${candidates[@]}" 2>/dev/null)
+
 copied=0 bytes=0
-copy() {  # copies a library (the real file and the name it was found by)
-  local path=$1 real name
+for name in "${!path_of[@]}"; do
+  path=${path_of[$name]}
   real=$(readlink -f "$path")
-  name=$(basename "$path")
-  [[ -n ${done_paths[$name]:-} ]] && return
-  done_paths[$name]=1
+  package=${package_of[$path]:-${package_of[/usr$path]:-${package_of[$real]:-}}}
+  if [[ -z $package ]]; then
+    echo "runtime-closure: $path ($name) belongs to no package" >&2
+    exit 1
+  fi
+  package=${package%%:*}  # libfoo:amd64
+  grep -qx "$package" "$base_packages" && continue
   if [[ ! -e "$dest$libdir/$(basename "$real")" ]]; then
     cp "$real" "$dest$libdir/"
     copied=$((copied + 1))
     bytes=$((bytes + $(stat -c %s "$real")))
   fi
   [[ $name != "$(basename "$real")" ]] && ln -sf "$(basename "$real")" "$dest$libdir/$name"
-  return 0
-}
-
-for object in "${objects[@]}"; do
-  [[ $object == "$libdir"/* ]] && copy "$object"
-  while read -r name _ path _; do
-    [[ $path == /* ]] || continue
-    [[ $path == "$prefix"/* ]] && continue
-    package=$(owner "$path" | cut -d: -f1)
-    if [[ $package == "?" ]]; then
-      echo "runtime-closure: $path ($name, needed by $object) belongs to no package" >&2
-      exit 1
-    fi
-    grep -qx "$package" "$base_packages" && continue
-    copy "$path"
-  done < <(ldd "$object" | grep '=>')
 done
 if ldd "${objects[@]}" 2>/dev/null | grep -q 'not found'; then
   ldd "${objects[@]}" | grep 'not found' >&2
