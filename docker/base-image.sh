@@ -7,9 +7,14 @@
 set -euo pipefail
 
 image=debian:12
-if docker image inspect "$image" >/dev/null 2>&1; then
-  echo "base-image: $image already present"
-  exit 0
+# Images this script made carry its revision; one made by an older revision is made again.
+revision=2
+if made=$(docker image inspect -f '{{index .Config.Labels "zenith.base-image"}}' "$image" 2>/dev/null); then
+  if [ -z "$made" ] || [ "$made" = "<no value>" ] || [ "$made" = "$revision" ]; then
+    echo "base-image: $image already present"
+    exit 0
+  fi
+  echo "base-image: $image was made by an older revision of this script ($made): making it again"
 fi
 if timeout 60 docker pull -q "$image" >/dev/null 2>&1; then
   echo "base-image: pulled $image"
@@ -58,9 +63,9 @@ chroot "$root" sh -c 'apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-g
   exit 1
 }
 rm -f "$root.log"
-rm -rf "$root"/var/cache/apt/archives/*.deb "$root"/var/lib/apt/lists/*
+rm -rf "$root"/var/cache/apt/archives/*.deb "$root"/var/cache/apt/*.bin "$root"/var/lib/apt/lists/*
 chmod 755 "$root"  # mktemp made it 0700: the image's / would be closed to other users
 tar -C "$root" -c . | docker import \
   --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
-  --change 'CMD ["bash"]' - "$image" >/dev/null
+  --change 'CMD ["bash"]' --change "LABEL zenith.base-image=$revision" - "$image" >/dev/null
 echo "base-image: imported $image ($(($(date +%s) - start)) s)"

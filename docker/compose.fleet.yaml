@@ -2,7 +2,8 @@
 # docker/Dockerfile: the map server, three simulated robots (robot3 with another camera,
 # 800x600 with a wider lens, and another mount) and, on request, a fourth robot and a
 # checker. The network is internal (no route out) with its own subnet; Cyclone's default
-# discovery (multicast on that network) finds the peers, so no Cyclone XML is passed.
+# discovery (multicast on that network) finds the peers; config/cyclonedds-fleet.xml
+# sends data by unicast and keeps a peer cut off for up to a minute (its lease).
 # The map lives in a named volume: a restarted map server serves the same map under the
 # same version.
 #   docker build --network host -f docker/Dockerfile -t zenith .
@@ -17,6 +18,7 @@ x-zenith: &zenith
 
 x-robot-environment: &robot-environment
   ZENITH_DOMAIN_ID: "7"
+  ZENITH_DDS_CONFIG: &dds-config /opt/zenith/share/zenith/config/cyclonedds-fleet.xml
   ZENITH_FRAME_RATE_HZ: "15"
 
 services:
@@ -27,6 +29,7 @@ services:
              exec zenith_container /opt/zenith/share/zenith/config/launch/map_server.yaml"
     environment:
       ZENITH_DOMAIN_ID: "7"
+      ZENITH_DDS_CONFIG: *dds-config
       ZENITH_MAP_FILE: /var/lib/zenith/maps/map.yaml
       ZENITH_ROBOTS: "robot1 robot2 robot3 robot4"
     volumes: [maps:/var/lib/zenith/maps]
@@ -69,7 +72,9 @@ services:
   checker:  # a client: docker-compose run --rm checker zenith fleet check ... | zenith monitor ...
     <<: *zenith
     profiles: [tools]
-    environment: {ZENITH_DOMAIN_ID: "7"}
+    environment:
+      ZENITH_DOMAIN_ID: "7"
+      CYCLONEDDS_URI: file:///opt/zenith/share/zenith/config/cyclonedds-fleet.xml
     healthcheck: {disable: true}
     networks: [fleet]
 

@@ -104,20 +104,48 @@ check() {  # check SLUG DESCRIPTION ARGS...: a checker container runs `zenith fl
   fi
   failed "$what"; cat "$out/logs/check-$slug.log"; return 1
 }
+# A checker that must be listening before a fault ends (it counts from --since-unix-ns):
+# check_start SLUG ARGS... runs it detached and returns once it has joined the domain;
+# check_finish SLUG DESCRIPTION waits for its verdict.
+check_start() {
+  local slug=$1; shift
+  local name=$project-check-$slug
+  docker rm -f "$name" >/dev/null 2>&1
+  "${compose[@]}" run -d -T --name "$name" checker zenith fleet check "$@" >/dev/null 2>&1
+  for _ in $(seq 200); do
+    docker logs "$name" 2>&1 | grep -q "^fleet check: [0-9]* robots" && break
+    sleep 0.1
+  done
+  sleep 1  # discovery
+}
+check_finish() {
+  local slug=$1 what=$2 name=$project-check-$1 status
+  status=$(docker wait "$name")
+  docker logs "$name" >"$out/logs/check-$slug.log" 2>&1
+  docker rm -f "$name" >/dev/null 2>&1
+  if [ "$status" = 0 ]; then
+    pass "$what"; sed 's/^/    /' "$out/logs/check-$slug.log" | grep -v "^    fleet check: [0-9]"
+    return 0
+  fi
+  failed "$what"; cat "$out/logs/check-$slug.log"; return 1
+}
+after() {  # after T0_NS SECONDS_AFTER_T0 T1_NS: seconds from T1 to T0 + SECONDS_AFTER_T0
+  awk -v a="$1" -v s="$2" -v b="$3" 'BEGIN { printf "%.2f", (a - b) / 1e9 + s }'
+}
 first_pose_s() {  # first_pose_s SLUG ROBOT: from that check's log
   sed -n "s/^$2: ok.*first pose \([0-9.]*\) s after the start.*/\1/p" "$out/logs/check-$1.log"
 }
 status_of() {  # the container's health report (components' states and statuses)
   docker exec "$(id_of "$1")" zenith_container --check-health /tmp/zenith-health 2>&1
 }
-localizer_field() {  # localizer_field ROBOT REGEX: a number from the localizer's status
-  status_of "$1" | sed -n "s/^localizer .*$2.*/\1/p"
+field() {  # field STATUS REGEX: a number from the localizer's line of a health report
+  sed -n "s/^localizer .*$2.*/\1/p" <<<"$1"
 }
 
 # 1. Every robot localizes.
 check localize "every robot localizes within 5 mm of the truth" \
   --robots robot1,robot2,robot3 --same-map-version --deadline-s 90 --max-error-mm 5
-version=$(status_of robot1 | sed -n 's/^localizer .*map version \([0-9]*\).*/\1/p')
+version=$(field "$(status_of robot1)" 'map version \([0-9]*\)')
 note "fleet: up and checked $(seconds_since "$test_start") s after compose up; map version $version"
 for service in map_server robot1; do
   health=$(docker inspect -f '{{.State.Health.Status}}' "$(id_of "$service")")
@@ -130,48 +158,53 @@ done
 "${compose[@]}" kill map_server >/dev/null 2>&1
 outage_start=$(now_ns)
 "${compose[@]}" --profile late up -d --no-deps robot4 >>"$out/logs/compose-up.log" 2>&1
-sleep 3
+t0=$(now_ns)
+check_start map-restart --robots robot1,robot2,robot3,robot4 --map-version "$version" \
+  --since-unix-ns "$t0" --deadline-s 60 --poses 15
+sleep 2
 "${compose[@]}" start map_server >/dev/null 2>&1
 back_ns=$(started_ns map_server)
 note "map server: outage $(awk -v a="$outage_start" -v b="$back_ns" 'BEGIN { printf "%.1f", (b - a) / 1e9 }') s"
-if check map-restart "after the map server's restart: every robot on map version $version, robot4 too" \
-  --robots robot1,robot2,robot3,robot4 --map-version "$version" --since-unix-ns "$back_ns" \
-  --deadline-s 60 --poses 15; then
-  first=$(first_pose_s map-restart robot4)
-  note "map server restart: robot4 (started during the outage) first pose ${first:-?} s after the server started"
+if check_finish map-restart "after the map server's restart: every robot on map version $version, robot4 (started during the outage) too"; then
+  note "map server restart: robot4's first pose $(after "$t0" "$(first_pose_s map-restart robot4)" "$back_ns") s after the server started; robots 1-3 never stopped (cached map)"
 fi
 
 # 3. A robot killed and restarted.
 "${compose[@]}" kill robot2 >/dev/null 2>&1
+t0=$(now_ns)
+check_start robot-restart --robots robot2 --since-unix-ns "$t0" --poses 15 --deadline-s 30
 "${compose[@]}" start robot2 >/dev/null 2>&1
 robot2_ns=$(started_ns robot2)
-if check robot-restart "robot2 killed and restarted: localizes within 3 s of starting" \
-  --robots robot2 --since-unix-ns "$robot2_ns" --first-pose-within-s 3 --poses 15 --deadline-s 30; then
-  first=$(first_pose_s robot-restart robot2)
-  note "robot restart: first pose ${first:-?} s after the container started"
+if check_finish robot-restart "robot2 killed and restarted localizes again"; then
+  first=$(after "$t0" "$(first_pose_s robot-restart robot2)" "$robot2_ns")
+  note "robot restart: robot2's first pose $first s after its container started"
+  awk -v f="$first" 'BEGIN { exit !(f <= 3) }' && pass "robot2 localizes within 3 s of starting" ||
+    failed "robot2's first pose $first s after starting (more than 3 s)"
 fi
 
 # 4. robot1 off the network for 10 s; a newer map published meanwhile.
 network=${project//-/}_fleet
 docker network inspect "$network" >/dev/null 2>&1 || network=${project}_fleet
-poses_before=$(localizer_field robot1 ' \([0-9]*\) poses, map')
+poses_before=$(field "$(status_of robot1)" ' \([0-9]*\) poses, map')
 docker network disconnect "$network" "$(id_of robot1)"
 cut_start=$(now_ns)
 docker exec "$(id_of map_server)" sh -c 'cp maps/map.yaml maps/map.next &&
   echo "  - {id: 98, type: default, x: 6.0, y: 0.0, z: 2.80, yaw: 0.0}" >>maps/map.next &&
   mv maps/map.next maps/map.yaml'
 new_version=$((version + 1))
-sleep 10
+sleep "$(awk -v a="$cut_start" -v b="$(now_ns)" 'BEGIN { s = 10 - (b - a) / 1e9; print (s > 0 ? s : 0) }')"
 status_cut=$(status_of robot1)
-poses_after=$(localizer_field robot1 ' \([0-9]*\) poses, map')
-cut_version=$(localizer_field robot1 'map version \([0-9]*\)')
-cut_max=$(localizer_field robot1 'max \([0-9.]*\) mm over')
-cut_p50=$(localizer_field robot1 'truth p50 \([0-9.]*\) mm')
 docker network connect --ip 172.31.77.11 "$network" "$(id_of robot1)"
 cut_s=$(seconds_since "$cut_start")
+poses_after=$(field "$status_cut" ' \([0-9]*\) poses, map')
+cut_version=$(field "$status_cut" 'map version \([0-9]*\)')
+cut_max=$(field "$status_cut" 'max \([0-9.]*\) mm over')
+cut_p50=$(field "$status_cut" 'truth p50 \([0-9.]*\) mm')
 gained=$(( ${poses_after:-0} - ${poses_before:-0} ))
 note "network cut: robot1 off for $cut_s s: $gained poses meanwhile on map version $cut_version, error vs truth p50 ${cut_p50:-?} mm, max ${cut_max:-?} mm (since its start)"
-[ "$gained" -ge 100 ] && pass "cut off, robot1 kept localizing ($gained poses in $cut_s s)" ||
+# At least 5 poses a second of the cut (15 frames a second are sent, on 2 shared cores).
+awk -v g="$gained" -v s="$cut_s" 'BEGIN { exit !(g >= 5 * s) }' &&
+  pass "cut off, robot1 kept localizing ($gained poses in $cut_s s)" ||
   { failed "cut off, robot1 made $gained poses"; echo "$status_cut"; }
 [ "$cut_version" = "$version" ] && pass "cut off, robot1 stayed on its cached map (version $version)" ||
   failed "cut off, robot1 on map version $cut_version"
