@@ -40,6 +40,10 @@ void RoundTrip(const Participant& p, const std::string& ns, const std::string& n
   Reader<T> reader(p, pong, qos);
   ASSERT_TRUE(Eventually([&] { return writer.Matched() > 0; }))
       << name << ": the peer's reader never matched";
+  // And the peer's echo writer to our reader: a volatile echo written before that match
+  // is lost.
+  ASSERT_TRUE(Eventually([&] { return reader.Matched() > 0; }))
+      << name << ": the peer's writer never matched";
   writer.Write(sample);
   int received = 0;
   const auto end = std::chrono::steady_clock::now() + kDeadline;
