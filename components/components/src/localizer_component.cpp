@@ -19,9 +19,8 @@ namespace zenith::components {
 
 namespace {
 
-// Median and 99th percentile of the recent values.
 // The last 1000 values of a measure (latency, error), for its quantiles.
-class LatencyWindow {
+class RecentValues {
  public:
   void Add(double value) {
     if (values_.size() < kSize) {
@@ -343,8 +342,8 @@ class LocalizerComponent final : public runtime::Component {
   std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0, calibrations_taken_ = 0;
   std::uint32_t map_version_ = 0;
   int map_landmarks_ = 0;
-  LatencyWindow latency_ms_;
-  LatencyWindow error_mm_;  // planar error vs the simulator's truth, where frames carry it
+  RecentValues latency_ms_;
+  RecentValues error_mm_;  // planar error vs the simulator's truth, where frames carry it
   double max_error_mm_ = 0.0;
   std::uint64_t truth_poses_ = 0;
   std::string last_error_;

@@ -162,10 +162,10 @@ TfMessage::TfMessage(const localize::RobotPose& pose, const PoseFrames& frames)
 
 TfMessage::TfMessage(const Eigen::Isometry3d& T, std::int64_t time_ns,
                      const std::string& parent_frame, const std::string& child_frame)
-    : frames_{parent_frame, child_frame} {
+    : parent_frame_(parent_frame), child_frame_(child_frame) {
   transform_.header.stamp = ToStamp(time_ns);
-  transform_.header.frame_id = Chars(frames_.map_frame);
-  transform_.child_frame_id = Chars(frames_.base_frame);
+  transform_.header.frame_id = Chars(parent_frame_);
+  transform_.child_frame_id = Chars(child_frame_);
   transform_.transform.translation.x = T.translation().x();
   transform_.transform.translation.y = T.translation().y();
   transform_.transform.translation.z = T.translation().z();
@@ -381,7 +381,7 @@ cv::Mat ParseRosImage(const sensor_msgs_msg_dds__Image_& msg) {
     cv::cvtColor(view, grey, format->conversion);
   } else {
     grey = view.clone();
-    const bool host_big_endian = cv::Mat(1, 1, CV_16UC1, cv::Scalar(1)).data[0] == 0;
+    constexpr bool host_big_endian = __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__;
     if (format->type == CV_16UC1 && (msg.is_bigendian != 0) != host_big_endian) {
       for (int v = 0; v < grey.rows; ++v) {
         auto* row = grey.ptr<std::uint16_t>(v);

@@ -91,7 +91,7 @@ class TfMessage : NonCopyable {
   const tf2_msgs_msg_dds__TFMessage_& get() const { return msg_; }
 
  private:
-  PoseFrames frames_;
+  std::string parent_frame_, child_frame_;
   geometry_msgs_msg_dds__TransformStamped_ transform_{};
   tf2_msgs_msg_dds__TFMessage_ msg_{};
 };
