@@ -1,6 +1,6 @@
 // A second process for the DDS tests: echoes every sample of rt/<ns>/ping_<type> to
-// rt/<ns>/pong_<type>, for each of our types, until it has echoed `count` samples or a
-// deadline passes. Usage: dds_echo_peer DOMAIN CONFIG NAMESPACE COUNT
+// rt/<ns>/pong_<type>, for each of our types, until it has echoed `count` samples or
+// nothing has come for a minute. Usage: dds_echo_peer DOMAIN CONFIG NAMESPACE COUNT
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +27,9 @@ struct Echo : EchoBase {
         reader(p, in, qos),
         writer(p, out, qos) {}
   int Pump() override {
+    // Echo only once the echo writer has matched the test's reader: a volatile sample
+    // written before that is lost. Until then the ping waits in the reader's cache.
+    if (writer.Matched() == 0) return 0;
     return reader.TakeEach(
         [&](const T& sample, const dds_sample_info_t&) { writer.Write(sample); });
   }
@@ -74,11 +77,13 @@ int main(int argc, char** argv) {
     std::printf("ready\n");
     std::fflush(stdout);
     int echoed = 0;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (echoed < count && std::chrono::steady_clock::now() < deadline) {
+    constexpr auto kIdleLimit = std::chrono::seconds(60);  // the test's steps are 30 s each
+    auto last_echo = std::chrono::steady_clock::now();
+    while (echoed < count && std::chrono::steady_clock::now() - last_echo < kIdleLimit) {
       int pumped = 0;
       for (auto& e : echoes) pumped += e->Pump();
       echoed += pumped;
+      if (pumped > 0) last_echo = std::chrono::steady_clock::now();
       if (pumped == 0) dds_sleepfor(DDS_MSECS(1));  // polling the readers, not synchronising
     }
     return echoed >= count ? 0 : 1;
