@@ -133,3 +133,6 @@ target_link_libraries(zenith_aravis_bench PRIVATE zenith::camera)
 zenith_target_defaults(zenith_aravis_bench)
 add_test(NAME aravis_bench_smoke COMMAND zenith_aravis_bench --seconds 2)
 set_tests_properties(aravis_bench_smoke PROPERTIES LABELS bench TIMEOUT 120 RESOURCE_LOCK aravis_gvcp)
+
+# Fast DDS as the second vendor, with types from ROS 2's own tools (interop/).
+add_subdirectory(interop)

@@ -16,6 +16,9 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libapriltag-dev
   opencv-doc   # OpenCV's sample chessboards (left01.jpg ... left14.jpg) for calibration tests
+  # the second DDS vendor for the interop test: Fast DDS, and ROS 2's own IDL tools
+  # (rosidl translate needs catkin_pkg and empy, which rosidl-tools does not pull in)
+  libfastrtps-dev libfastcdr-dev fastddsgen rosidl-tools python3-catkin-pkg python3-empy
 )
 if [ "${1:-}" = --docker ]; then
   packages+=(docker.io docker-compose debootstrap)

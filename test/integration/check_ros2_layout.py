@@ -15,6 +15,18 @@ PRIMITIVES = {"double": "float64", "float": "float32", "boolean": "bool", "octet
               "uint32": "uint32", "int64": "int64", "uint64": "uint64"}
 
 
+# IDL 4.2 keywords (case-insensitive): a field with one of these names is legal in a .msg
+# and for Cyclone's idlc, but strict IDL compilers (fastddsgen, rtiddsgen) refuse the file.
+IDL_KEYWORDS = set("""abstract any alias attribute bitfield bitmask bitset boolean case char
+component connector const consumes context custom default double exception emits enum
+eventtype factory false finder fixed float getraises getter home import in inout interface
+local long manages map mirrorport module multiple native object octet oneway out primarykey
+private port porttype provides public publishes raises readonly setraises setter sequence
+short string struct supports switch true truncatable typedef typeid typename typeprefix
+unsigned union uses valuebase valuetype void wchar wstring int8 uint8 int16 int32 int64
+uint16 uint32 uint64""".split())
+
+
 def idl_structs(idl_dir):
     structs = {}
     for path in sorted(pathlib.Path(idl_dir).rglob("*.idl")):
@@ -82,13 +94,18 @@ def main():
     structs = idl_structs(idl_dir)
     definitions = {}
     for path in reference_dir.rglob("*.msg"):
-        definitions[f"{path.parent.name}/{path.stem}"] = path
+        definitions[f"{path.parent.parent.name}/{path.stem}"] = path  # <package>/msg/<Type>.msg
     for path in (idl_dir / "zenith_msgs" / "ros2" / "msg").glob("*.msg"):
         definitions[f"zenith_msgs/{path.stem}"] = path
     failures = 0
     for name, (idl_path, fields) in sorted(structs.items()):
         if name not in definitions:
             print(f"FAIL: {name} ({idl_path}) has no ROS 2 message definition")
+            failures += 1
+            continue
+        keywords = [f for _, f in fields if f.lower() in IDL_KEYWORDS]
+        if keywords:
+            print(f"FAIL: {name}: field names {keywords} are IDL keywords")
             failures += 1
             continue
         expected = msg_fields(definitions[name], name.split("/")[0])

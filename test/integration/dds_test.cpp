@@ -219,7 +219,7 @@ TEST_F(Dds, EveryTypeRoundTripsThroughAnotherProcess) {
   zenith_msgs_msg_dds__LifecycleCommand_ command{};
   command.header = MakeHeader("");
   command.request_id = 8;
-  command.component = const_cast<char*>("localizer");
+  command.component_name = const_cast<char*>("localizer");
   command.transition = const_cast<char*>("activate");
   RoundTrip<zenith_msgs_msg_dds__LifecycleCommand_>(p, ns_, "lifecycle", QosProfile::kCommand,
                                                     command, [](const auto& e) {
@@ -229,7 +229,7 @@ TEST_F(Dds, EveryTypeRoundTripsThroughAnotherProcess) {
 
   zenith_msgs_msg_dds__ComponentState_ state{};
   state.header = MakeHeader("");
-  state.component = const_cast<char*>("localizer");
+  state.component_name = const_cast<char*>("localizer");
   state.state = const_cast<char*>("active");
   state.request_id = 8;
   state.result = const_cast<char*>("success");

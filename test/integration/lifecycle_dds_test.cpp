@@ -61,7 +61,7 @@ class LifecycleOverDds : public ::testing::Test {
     zenith_msgs_msg_dds__LifecycleCommand_ c{};
     c.header.frame_id = const_cast<char*>("");
     c.request_id = id;
-    c.component = const_cast<char*>(component);
+    c.component_name = const_cast<char*>(component);
     c.transition = const_cast<char*>(transition);
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (commands_.Matched() == 0 && std::chrono::steady_clock::now() < end)
@@ -102,7 +102,7 @@ TEST_F(LifecycleOverDds, TransitionsRefusalsAndGarbage) {
   zenith_msgs_msg_dds__LifecycleCommand_ other{};
   other.header.frame_id = const_cast<char*>("");
   other.request_id = 999;
-  other.component = const_cast<char*>("mapper");
+  other.component_name = const_cast<char*>("mapper");
   other.transition = const_cast<char*>("shutdown");
   commands_.Write(other);
   for (int i = 0; i < 20; ++i) {

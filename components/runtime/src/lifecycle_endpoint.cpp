@@ -29,7 +29,7 @@ void LifecycleEndpoint::PublishState(Result result, const std::string& message,
   state.header.stamp.nanosec = static_cast<uint32_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(now).count() % 1000000000);
   state.header.frame_id = const_cast<char*>("");
-  state.component = const_cast<char*>(component_.name().c_str());
+  state.component_name = const_cast<char*>(component_.name().c_str());
   state.state = const_cast<char*>(ToString(component_.state()));
   state.request_id = request_id;
   state.result = const_cast<char*>(ToString(result));
@@ -46,7 +46,7 @@ int LifecycleEndpoint::Poll() {
   commands_.TakeEach(
       [&](const zenith_msgs_msg_dds__LifecycleCommand_& c, const dds_sample_info_t&) {
         // Strings from the wire may be null in a malformed sample.
-        if (!c.component || component_.name() != c.component) return;
+        if (!c.component_name || component_.name() != c.component_name) return;
         mine.push_back({c.request_id, c.transition ? c.transition : ""});
       });
   for (const auto& c : mine) {

@@ -204,7 +204,7 @@ std::string ToJson(const zenith_msgs_msg_dds__LifecycleCommand_& m) {
   return Object()
       .Field("header", Header(m.header))
       .UInt("request_id", m.request_id)
-      .Str("component", m.component)
+      .Str("component_name", m.component_name)
       .Str("transition", m.transition)
       .Done();
 }
@@ -212,7 +212,7 @@ std::string ToJson(const zenith_msgs_msg_dds__LifecycleCommand_& m) {
 std::string ToJson(const zenith_msgs_msg_dds__ComponentState_& m) {
   return Object()
       .Field("header", Header(m.header))
-      .Str("component", m.component)
+      .Str("component_name", m.component_name)
       .Str("state", m.state)
       .UInt("request_id", m.request_id)
       .Str("result", m.result)

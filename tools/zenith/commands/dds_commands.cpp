@@ -175,7 +175,7 @@ bool SendTransition(dds::Publisher<zenith_msgs_msg_dds__LifecycleCommand_>& comm
   zenith_msgs_msg_dds__LifecycleCommand_ command{};
   command.header.frame_id = const_cast<char*>("");
   command.request_id = id;
-  command.component = const_cast<char*>(component.c_str());
+  command.component_name = const_cast<char*>(component.c_str());
   command.transition = const_cast<char*>(transition.c_str());
   const auto end = Clock::now() + timeout;
   // Both directions matched before the command goes out (once: a transition must not be

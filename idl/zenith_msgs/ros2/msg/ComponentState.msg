@@ -1,5 +1,5 @@
 std_msgs/Header header
-string component
+string component_name
 string state
 uint64 request_id
 string result

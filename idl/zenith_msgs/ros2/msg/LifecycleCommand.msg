@@ -1,4 +1,4 @@
 std_msgs/Header header
 uint64 request_id
-string component
+string component_name
 string transition
