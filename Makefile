@@ -26,6 +26,7 @@ bench: build
 	  --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
 	$(BUILD_DIR)/test/zenith_dds_bench --seconds 10
 	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
+	test/interop/image_rates.sh $(BUILD_DIR) . 10
 
 # The containerised fleet test (test/docker/fleet_test.sh): installs the container tools,
 # starts a Docker daemon if none runs, builds the images, runs the fleet with its faults.

@@ -15,7 +15,8 @@
 //       ten; checks TO_NS's poses against FROM_NS's ground truth and that every bad sample
 //       was counted by TO_NS's camera.
 //   fastdds_peer images DOMAIN NAMESPACE RATE_HZ SECONDS
-//       image_raw with Fast DDS's default settings: received and lost.
+//       image_raw to two readers, one with Fast DDS's default socket buffers and one with
+//       4 MB: received and lost (test/interop/image_rates.sh).
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -749,26 +750,66 @@ int RunDriver(int domain, const std::string& from_ns, const std::string& to_ns, 
 
 // --- images --------------------------------------------------------------------------
 
+// The count of images the camera has published, from its status ("... N on camera/image_raw").
+long PublishedImages(const zenith_msgs::msg::ComponentState& state) {
+  const auto at = state.message().find(" on camera/image_raw");
+  if (state.component_name() != "camera" || at == std::string::npos) return -1;
+  const auto start = state.message().rfind(' ', at - 1);
+  return std::strtol(state.message().c_str() + start + 1, nullptr, 10);
+}
+
 int RunImages(int domain, const std::string& ns, double rate_hz, double seconds) {
-  Peer peer(domain, "fastdds_image_reader", false);
-  Samples<sensor_msgs::msg::Image> images{peer.Reader<sensor_msgs::msg::ImagePubSubType>(
-      "rt/" + ns + "/camera/image_raw", Reliability::kBestEffort, Durability::kVolatile, 5)};
+  Peer plain(domain, "fastdds_image_reader", false),
+      tuned(domain, "fastdds_image_reader_4mb", true);
+  const std::string topic = "rt/" + ns + "/camera/image_raw";
+  Samples<sensor_msgs::msg::Image> plain_images{plain.Reader<sensor_msgs::msg::ImagePubSubType>(
+      topic, Reliability::kBestEffort, Durability::kVolatile, 5)};
+  Samples<sensor_msgs::msg::Image> tuned_images{tuned.Reader<sensor_msgs::msg::ImagePubSubType>(
+      topic, Reliability::kBestEffort, Durability::kVolatile, 5)};
+  Samples<zenith_msgs::msg::ComponentState> states{
+      tuned.Reader<zenith_msgs::msg::ComponentStatePubSubType>(
+          "rt/" + ns + "/zenith/component_state", Reliability::kReliable, Durability::kVolatile,
+          100)};
+  // The next camera status: the images published so far.
+  auto next_count = [&](const Clock::time_point& deadline) {
+    states.values.clear();
+    while (Clock::now() < deadline) {
+      plain_images.Drain();
+      tuned_images.Drain();
+      states.Drain();
+      for (const auto& s : states.values)
+        if (PublishedImages(s) >= 0) return PublishedImages(s);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return -1L;
+  };
   const auto first_end = Clock::now() + std::chrono::seconds(20);
-  while (Clock::now() < first_end && images.Drain() == 0)
+  while (Clock::now() < first_end && tuned_images.Drain() == 0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  images.values.clear();
+  next_count(Clock::now() + std::chrono::seconds(5));  // a status in flight may be stale
+  const long published_before = next_count(Clock::now() + std::chrono::seconds(5));
+  plain_images.values.clear();
+  tuned_images.values.clear();
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < end) {
-    images.Drain();
+    plain_images.Drain();
+    tuned_images.Drain();
+    states.Drain();  // statuses from within the window are not its end
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  std::vector<std::int64_t> stamps;
-  for (const auto& i : images.values) stamps.push_back(StampNs(i.header().stamp()));
-  const int lost = LostFromStamps(stamps, rate_hz);
-  std::printf("figure: %.1f Hz: %zu received, %d lost (%.1f %%) in %.0f s\n", rate_hz,
-              images.values.size(), lost,
-              100.0 * lost / std::max<std::size_t>(1, images.values.size() + lost), seconds);
-  return images.values.empty() ? 1 : 0;
+  const long published = next_count(Clock::now() + std::chrono::seconds(5)) - published_before;
+  if (published_before < 0 || published <= 0) {
+    std::printf("FAIL: no camera status with the count of images published\n");
+    return 1;
+  }
+  auto report = [&](const char* what, std::size_t received) {
+    const long lost = std::max(0L, published - static_cast<long>(received));
+    std::printf("figure: %.1f Hz, %s: %zu of %ld received, %ld lost (%.1f %%)\n", rate_hz, what,
+                received, published, lost, 100.0 * lost / published);
+  };
+  report("Fast DDS default socket buffers", plain_images.values.size());
+  report("4 MB socket buffers", tuned_images.values.size());
+  return tuned_images.values.empty() ? 1 : 0;
 }
 
 std::set<int> ParseIds(const std::string& text) {

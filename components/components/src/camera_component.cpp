@@ -2,9 +2,11 @@
 // to the in-process channel (no copies) and, rate-limited, to the Image topic for other
 // processes; a simulated camera also publishes the true pose (ground truth).
 #include <glob.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
+#include <iomanip>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -22,6 +24,13 @@
 namespace zenith::components {
 
 namespace {
+
+// CPU time of the calling thread: what publishing costs, whatever else the machine runs.
+std::int64_t ThreadCpuNs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return std::int64_t{t.tv_sec} * 1000000000 + t.tv_nsec;
+}
 
 std::vector<std::string> Glob(const std::string& pattern) {
   glob_t matches{};
@@ -88,7 +97,12 @@ class CameraComponent final : public runtime::Component {
     std::lock_guard<std::mutex> lock(mutex_);
     std::ostringstream s;
     s << source_description_ << ": " << frames_ << " frames, " << images_sent_
-      << " images over DDS, " << ros_images_sent_ << " on camera/image_raw, " << read_errors_
+      << " images over DDS, " << ros_images_sent_ << " on camera/image_raw";
+    if (ros_images_sent_ > 0)
+      s << " (" << std::fixed << std::setprecision(2)
+        << 1e-6 * static_cast<double>(ros_image_cpu_ns_) / static_cast<double>(ros_images_sent_)
+        << " ms CPU each)";
+    s << ", " << read_errors_
       << " unreadable";
     if (ended_) s << ", source ended";
     if (aravis_) {
@@ -344,6 +358,7 @@ class CameraComponent final : public runtime::Component {
 
   // camera/image_raw and camera/camera_info, same stamp and frame, as ROS 2 drivers do.
   void PublishRosImage(const camera::Frame& frame, const std::string& camera_frame) {
+    const std::int64_t cpu_start_ns = ThreadCpuNs();
     try {
       messages::RosImageMessage image(frame.image, frame.host_time_ns, camera_frame);
       messages::CameraInfoMessage info(camera_model_, frame.image.cols, frame.image.rows,
@@ -352,6 +367,7 @@ class CameraComponent final : public runtime::Component {
       ros_images_->Write(image.get());
       std::lock_guard<std::mutex> lock(mutex_);
       ++ros_images_sent_;
+      ros_image_cpu_ns_ += ThreadCpuNs() - cpu_start_ns;
     } catch (const InputError& e) {  // a pixel format ROS images do not carry
       std::lock_guard<std::mutex> lock(mutex_);
       ++read_errors_;
@@ -381,6 +397,7 @@ class CameraComponent final : public runtime::Component {
   mutable std::mutex mutex_;
   std::string source_description_ = "no source";
   std::uint64_t frames_ = 0, images_sent_ = 0, ros_images_sent_ = 0, read_errors_ = 0;
+  std::int64_t ros_image_cpu_ns_ = 0;  // converting and writing image_raw + camera_info
   bool ended_ = false;
   // Last, so that it is destroyed first: a component destroyed while active joins its
   // thread before the members the thread uses go.
