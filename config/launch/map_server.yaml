@@ -1,6 +1,7 @@
 # The fleet's map server: serves the map file on rt/zenith/landmark_map (transient-local)
 # and, when activated (`zenith lifecycle mapper activate --namespace fleet`), builds the
-# map from the observations of the robots listed in `namespaces`.
+# map from the observations of the robots listed in `namespaces`, each through its own
+# camera_info and tf_static; `calibration` and `robot` serve robots that publish neither.
 container:
   name: map_server
   domain_id: $(env ZENITH_DOMAIN_ID 0)

@@ -169,10 +169,14 @@ std::optional<MapLandmark> LandmarkFromCamera(const detect::Detection& d, const 
 }
 
 // Steps 1-3 and 5 over the frames as given.
-MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const CameraModel& camera,
-                         const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
+MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
+                         const std::vector<CameraRig>& rigs,
+                         const std::map<std::string, LandmarkType>& types,
                          const MapBuildOptions& options, const LandmarkMap* existing) {
   for (const auto& f : frames) {
+    if (f.rig >= rigs.size())
+      throw InputError(f.source + ": camera rig " + std::to_string(f.rig) + " (expected below " +
+                       std::to_string(rigs.size()) + ")");
     for (const auto& d : f.landmarks) {
       if (!types.count(d.type))
         throw InputError(f.source + ": landmark " + std::to_string(d.id) + " has unknown type '" +
@@ -195,8 +199,8 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
         // In its own frame: camera pose from the landmark alone, then the landmark at the
         // origin with yaw 0 and its height above the floor.
         const LandmarkType& type = types.at(d.type);
-        const auto l = LandmarkFromCamera(d, type, camera,
-                                          robot.T_base_camera);  // camera frame = base frame here
+        const auto l = LandmarkFromCamera(d, type, rigs[f.rig].camera,
+                                          rigs[f.rig].robot.T_base_camera);  // base = world here
         if (!l) continue;
         MapLandmark reference;
         reference.id = d.id;
@@ -220,8 +224,16 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
   // 2. Chaining, pass after pass, until no frame adds a landmark.
   MapBuildResult result;
   std::map<int, Eigen::Isometry3d> T_world_camera;
-  std::optional<localize::Localizer> localizer;
-  std::size_t localizer_size = 0;
+  // A localizer per rig over the map as it is; rebuilt only when the map grew.
+  std::vector<std::optional<localize::Localizer>> localizers(rigs.size());
+  std::vector<std::size_t> localizer_sizes(rigs.size(), 0);
+  const auto localizer_of = [&](std::size_t rig) -> localize::Localizer& {
+    if (!localizers[rig] || localizer_sizes[rig] != known.landmarks.size()) {
+      localizers[rig].emplace(known, rigs[rig].camera, rigs[rig].robot);
+      localizer_sizes[rig] = known.landmarks.size();
+    }
+    return *localizers[rig];
+  };
   bool added = true;
   while (added) {
     added = false;
@@ -235,17 +247,14 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
           has_unknown = true;
       }
       if (seen_known.empty() || (T_world_camera.count(f) && !has_unknown)) continue;
-      // A localizer over the map as it is; rebuilt only when the map grew.
-      if (!localizer || localizer_size != known.landmarks.size()) {
-        localizer.emplace(known, camera, robot);
-        localizer_size = known.landmarks.size();
-      }
-      const auto pose = localizer->Locate(seen_known, frames[f].time_ns);
+      const std::size_t rig = frames[f].rig;
+      const auto pose = localizer_of(rig).Locate(seen_known, frames[f].time_ns);
       if (!pose) continue;
       T_world_camera[f] = pose->T_world_camera;
       for (const auto& d : frames[f].landmarks) {
         if (known.Find(d.id)) continue;
-        if (auto l = LandmarkFromCamera(d, types.at(d.type), camera, pose->T_world_camera)) {
+        if (auto l =
+                LandmarkFromCamera(d, types.at(d.type), rigs[rig].camera, pose->T_world_camera)) {
           known.landmarks.push_back(*l);
           added = true;
         }
@@ -253,17 +262,14 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
     }
   }
   // Camera poses for the frames seen before all their landmarks were mapped.
-  {
-    localizer.emplace(known, camera, robot);
-    for (std::size_t f = 0; f < frames.size(); ++f) {
-      std::vector<detect::Detection> seen;
-      for (const auto& d : frames[f].landmarks) {
-        if (known.Find(d.id)) seen.push_back(d);
-      }
-      if (seen.empty()) continue;
-      if (const auto pose = localizer->Locate(seen, frames[f].time_ns))
-        T_world_camera[f] = pose->T_world_camera;
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    std::vector<detect::Detection> seen;
+    for (const auto& d : frames[f].landmarks) {
+      if (known.Find(d.id)) seen.push_back(d);
     }
+    if (seen.empty()) continue;
+    if (const auto pose = localizer_of(frames[f].rig).Locate(seen, frames[f].time_ns))
+      T_world_camera[f] = pose->T_world_camera;
   }
   result.chained = known;
 
@@ -272,15 +278,20 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
   for (const auto& l : known.landmarks) landmark_blocks[l.id] = {l.x_m, l.y_m, l.z_m, l.yaw_rad};
   std::map<int, std::array<double, 6>> camera_blocks;
   for (const auto& [f, T] : T_world_camera) camera_blocks[f] = ToBlock(T.inverse());
-  std::array<double, calib::kIntrinsicCount> intrinsics{};
-  intrinsics[calib::kFx] = camera.fx_px;
-  intrinsics[calib::kFy] = camera.fy_px;
-  intrinsics[calib::kCx] = camera.cx_px;
-  intrinsics[calib::kCy] = camera.cy_px;
-  intrinsics[calib::kSkew] = camera.skew_px;
-  std::array<double, calib::kDistortionCount> distortion{};
-  if (camera.distortion_model != DistortionModel::kNone) {
-    std::copy(camera.distortion.begin(), camera.distortion.end(), distortion.begin());
+  // Intrinsics and distortion per rig (parameter blocks when refined).
+  std::vector<std::array<double, calib::kIntrinsicCount>> intrinsics(rigs.size());
+  std::vector<std::array<double, calib::kDistortionCount>> distortion(rigs.size());
+  for (std::size_t r = 0; r < rigs.size(); ++r) {
+    const CameraModel& camera = rigs[r].camera;
+    intrinsics[r] = {};
+    intrinsics[r][calib::kFx] = camera.fx_px;
+    intrinsics[r][calib::kFy] = camera.fy_px;
+    intrinsics[r][calib::kCx] = camera.cx_px;
+    intrinsics[r][calib::kCy] = camera.cy_px;
+    intrinsics[r][calib::kSkew] = camera.skew_px;
+    distortion[r] = {};
+    if (camera.distortion_model != DistortionModel::kNone)
+      std::copy(camera.distortion.begin(), camera.distortion.end(), distortion[r].begin());
   }
   ceres::Problem problem;
   std::map<int, int> observations;
@@ -289,6 +300,7 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
   int dots = 0;
   std::vector<ceres::ResidualBlockId> dot_blocks;
   for (auto& [f, block] : camera_blocks) {
+    const std::size_t rig = frames[f].rig;
     for (const auto& d : frames[f].landmarks) {
       auto it = landmark_blocks.find(d.id);
       if (it == landmark_blocks.end()) continue;
@@ -301,11 +313,13 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
               new ceres::AutoDiffCostFunction<DotResidual, 2, 4, 6, calib::kIntrinsicCount,
                                               calib::kDistortionCount>(
                   new DotResidual(cell_L, dot.center_px)),
-              loss, it->second.data(), block.data(), intrinsics.data(), distortion.data()));
+              loss, it->second.data(), block.data(), intrinsics[rig].data(),
+              distortion[rig].data()));
         } else {
           dot_blocks.push_back(problem.AddResidualBlock(
               new ceres::AutoDiffCostFunction<FixedCameraDotResidual, 2, 4, 6>(
-                  new FixedCameraDotResidual(cell_L, dot.center_px, intrinsics, distortion)),
+                  new FixedCameraDotResidual(cell_L, dot.center_px, intrinsics[rig],
+                                             distortion[rig])),
               loss, it->second.data(), block.data()));
         }
         ++dots;
@@ -330,14 +344,15 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
           it->second.data());
     }
   }
-  if (options.refine_intrinsics && problem.HasParameterBlock(intrinsics.data())) {
+  for (std::size_t r = 0; r < rigs.size(); ++r) {
+    if (!options.refine_intrinsics || !problem.HasParameterBlock(intrinsics[r].data())) continue;
     // Principal point, k1 and k2. The focal length stays: seen from below a ceiling, a
     // longer focal length and higher landmarks give the same images (the ambiguity of a
     // fronto-parallel plane), so the map cannot fix it; skew and higher terms stay too.
     problem.SetManifold(
-        intrinsics.data(),
+        intrinsics[r].data(),
         new ceres::SubsetManifold(calib::kIntrinsicCount, {calib::kFx, calib::kFy, calib::kSkew}));
-    problem.SetManifold(distortion.data(),
+    problem.SetManifold(distortion[r].data(),
                         new ceres::SubsetManifold(calib::kDistortionCount, {2, 3, 4, 5, 6, 7}));
   }
   const int reference = *known.reference_id;
@@ -373,9 +388,10 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
     for (auto& [id, block] : landmark_blocks) {
       if (problem.HasParameterBlock(block.data())) ordering->AddElementToGroup(block.data(), 1);
     }
-    if (options.refine_intrinsics) {
-      ordering->AddElementToGroup(intrinsics.data(), 1);
-      ordering->AddElementToGroup(distortion.data(), 1);
+    for (std::size_t r = 0; r < rigs.size(); ++r) {
+      if (!options.refine_intrinsics || !problem.HasParameterBlock(intrinsics[r].data())) continue;
+      ordering->AddElementToGroup(intrinsics[r].data(), 1);
+      ordering->AddElementToGroup(distortion[r].data(), 1);
     }
     solver.linear_solver_ordering.reset(ordering);
     ceres::Solver::Summary summary;
@@ -429,13 +445,16 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames, const Came
   for (const auto& [f, block] : camera_blocks) {
     result.T_world_camera[f] = options.optimize ? FromBlock(block).inverse() : T_world_camera[f];
   }
-  result.camera = camera;
-  if (options.refine_intrinsics) {
-    result.camera.fx_px = intrinsics[calib::kFx];
-    result.camera.fy_px = intrinsics[calib::kFy];
-    result.camera.cx_px = intrinsics[calib::kCx];
-    result.camera.cy_px = intrinsics[calib::kCy];
-    std::copy(distortion.begin(), distortion.end(), result.camera.distortion.begin());
+  for (std::size_t r = 0; r < rigs.size(); ++r) {
+    CameraModel camera = rigs[r].camera;
+    if (options.refine_intrinsics) {
+      camera.fx_px = intrinsics[r][calib::kFx];
+      camera.fy_px = intrinsics[r][calib::kFy];
+      camera.cx_px = intrinsics[r][calib::kCx];
+      camera.cy_px = intrinsics[r][calib::kCy];
+      std::copy(distortion[r].begin(), distortion[r].end(), camera.distortion.begin());
+    }
+    result.cameras.push_back(camera);
   }
   result.summary.frames = static_cast<int>(frames.size());
   result.summary.frames_used = static_cast<int>(camera_blocks.size());
@@ -464,6 +483,13 @@ std::vector<FrameObservation> Without(const std::vector<FrameObservation>& frame
 MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const CameraModel& camera,
                         const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
                         const MapBuildOptions& options, const LandmarkMap* existing) {
+  return BuildMap(frames, std::vector<CameraRig>{{camera, robot}}, types, options, existing);
+}
+
+MapBuildResult BuildMap(const std::vector<FrameObservation>& frames,
+                        const std::vector<CameraRig>& rigs,
+                        const std::map<std::string, LandmarkType>& types,
+                        const MapBuildOptions& options, const LandmarkMap* existing) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("map build options: " + why);
   const auto start = std::chrono::steady_clock::now();
@@ -473,7 +499,7 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
           ? frames
           : Without(
                 frames, [&](int id) { return !options.installed_ids.count(id); }, &not_installed);
-  MapBuildResult result = BuildOnce(installed, camera, robot, types, options, existing);
+  MapBuildResult result = BuildOnce(installed, rigs, types, options, existing);
   if (options.vet) {
     std::set<int> established;
     if (result.optimized.reference_id) established.insert(*result.optimized.reference_id);
@@ -485,7 +511,7 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const Camer
     if (!excluded.empty()) {
       result = BuildOnce(Without(
                              installed, [&](int id) { return excluded.count(id) > 0; }, nullptr),
-                         camera, robot, types, options, existing);
+                         rigs, types, options, existing);
     }
     result.summary.findings = findings;
   }

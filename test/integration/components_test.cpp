@@ -258,6 +258,52 @@ TEST_F(ComponentsUnderGarbage, MapperRefusesMalformedObservations) {
   EXPECT_EQ(mapper->state(), runtime::State::kActive);
 }
 
+// The mapper takes each robot's camera from its camera_info and its mount from tf_static;
+// a robot with neither (and no calibration file) has its frames counted, not mapped; a
+// mount that is no rotation is refused with a reason.
+TEST_F(ComponentsUnderGarbage, MapperTakesEachRobotsCameraAndMount) {
+  const std::string map_file = ::testing::TempDir() + "/rig_map_" + std::to_string(::getpid());
+  auto mapper = Make("zenith::MapperComponent", "{map_file: " + map_file + "}");
+  dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_> observations(
+      peer_, dds::RosTopicName(ns_, topics::kObservations), dds::QosProfile::kState);
+  ASSERT_TRUE(WaitUntil([&] { return observations.Matched() > 0; }));
+  detect::Detection d;
+  d.id = 2;
+  d.type = "default";
+  d.dots = {{0, {1.0, 2.0}}, {3, {2.0, 2.0}}, {15, {2.0, 3.0}}};
+  messages::ObservationsMessage message({d}, 0, 1, "camera");
+  observations.Write(message.get());
+  ASSERT_TRUE(WaitUntil([&] {
+    return mapper->Status().find("1 frames dropped: no camera model") != std::string::npos;
+  })) << mapper->Status();
+
+  dds::Publisher<sensor_msgs_msg_dds__CameraInfo_> infos(
+      peer_, dds::RosTopicName(ns_, topics::kCameraInfo), dds::QosProfile::kLatched);
+  dds::Publisher<tf2_msgs_msg_dds__TFMessage_> mounts(
+      peer_, dds::RosTopicName(ns_, topics::kTfStatic), dds::QosProfile::kLatched);
+  messages::CameraInfoMessage info(MakeIdealCamera(800, 600, 420.0), 800, 600, 0, "camera");
+  infos.Write(info.get());
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  mount.translation() = Eigen::Vector3d(0.1, 0, 0.4);
+  messages::TfMessage bad(mount, 0, "base_link", "camera");
+  auto bad_sample = bad.get();
+  auto transform = bad_sample.transforms._buffer[0];
+  transform.transform.rotation.w = 2.0;  // not a rotation
+  bad_sample.transforms._buffer = &transform;
+  mounts.Write(bad_sample);
+  ASSERT_TRUE(WaitUntil([&] {
+    return mapper->Status().find("rotation quaternion of length 2") != std::string::npos;
+  })) << mapper->Status();
+  messages::TfMessage good(mount, 0, "base_link", "camera");
+  mounts.Write(good.get());
+  ASSERT_TRUE(WaitUntil([&] {
+    return mapper->Status().find("1 robots (1 with camera_info, 1 with tf_static)") !=
+           std::string::npos;
+  })) << mapper->Status();
+  EXPECT_NE(mapper->Status().find("1 bad samples"), std::string::npos) << mapper->Status();
+  EXPECT_EQ(mapper->state(), runtime::State::kActive);
+}
+
 TEST_F(ComponentsUnderGarbage, CalibrationAnswersGarbageRequestsWithReasons) {
   auto calibration = Make("zenith::CalibrationComponent", "{output_file: /nonexistent/c.yaml}");
   dds::Publisher<zenith_msgs_msg_dds__CalibrationRequest_> requests(

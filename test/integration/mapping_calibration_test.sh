@@ -5,32 +5,55 @@ ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=110
 launch="$ZENITH_ROOT/config/launch"
 truth="$ZENITH_ROOT/config/maps/demo_warehouse.yaml"
 
-# 1. Mapping mode from an empty map: the robot drives lanes under the ceiling; its localizer
-#    has no map and publishes observations; the mapper (active) builds the map, reference
-#    landmark 2.
-start_container server "$launch/map_server.yaml" ZENITH_MAP_FILE="$work/built.yaml" \
-  ZENITH_MAPPER_AUTOSTART=active ZENITH_REFERENCE_ID=2 ZENITH_ROBOTS=mapbot
+# 1. Mapping mode from an empty map: two robots with different cameras and mounts drive
+#    lanes under the ceiling; their localizers have no map and publish observations; the
+#    mapper (active) builds one map, reference landmark 2, each robot's frames through its
+#    own camera_info and tf_static. The mapper's own calibration file is neither robot's
+#    camera: a mapper that used it would build a wrong map.
+cat >"$work/wrong_calibration.yaml" <<YAML
+image_width: 640
+image_height: 480
+camera_matrix: {rows: 3, cols: 3, data: [470, 0, 330, 0, 470, 230, 0, 0, 1]}
+distortion_model: plumb_bob
+distortion_coefficients: {rows: 1, cols: 5, data: [0.05, 0, 0, 0, 0]}
+YAML
+cp "$launch/map_server.yaml" "$work/map_server.yaml"
+sed -i "s|calibration: .*|calibration: $work/wrong_calibration.yaml|; s|robot: .*|robot: ''|" \
+  "$work/map_server.yaml"
+sed -i "s|\$(dirname)|$launch|g" "$work/map_server.yaml"
+start_container server "$work/map_server.yaml" ZENITH_MAP_FILE="$work/built.yaml" \
+  ZENITH_MAPPER_AUTOSTART=active ZENITH_REFERENCE_ID=2 ZENITH_ROBOTS="mapbot mapbot2"
 wait_for 20 "mapper in mapping mode" is_state mapper fleet active
-cat >"$work/robot.yaml" <<YAML
-container: {name: mapbot, domain_id: $ZENITH_DOMAIN_ID, namespace: mapbot, dds_config: $ZENITH_ROOT/config/cyclonedds-loopback.xml}
+robot_launch() {  # robot_launch NAME CALIBRATION ROBOT_FILE
+  cat <<YAML
+container: {name: $1, domain_id: $ZENITH_DOMAIN_ID, namespace: $1, dds_config: $ZENITH_ROOT/config/cyclonedds-loopback.xml}
 libraries: [zenith_components]
 components:
   - type: zenith::CameraComponent
     name: camera
     parameters: {source: sim, map: $truth, trajectory: lawnmower, speed_mps: 1.5, frame_rate_hz: 30,
-                 calibration: $ZENITH_ROOT/config/calibration/sim_640x480.yaml,
-                 robot: $ZENITH_ROOT/config/robots/default.yaml}
+                 calibration: $2, robot: $3, ros_image_rate_hz: 0}
   - type: zenith::LocalizerComponent
     name: localizer
-    parameters: {calibration: $ZENITH_ROOT/config/calibration/sim_640x480.yaml,
-                 robot: $ZENITH_ROOT/config/robots/default.yaml, follow_map_topic: false}
+    parameters: {calibration: $2, robot: $3, follow_map_topic: false}
 YAML
+}
+robot_launch mapbot "$ZENITH_ROOT/config/calibration/sim_640x480.yaml" \
+  "$ZENITH_ROOT/config/robots/default.yaml" >"$work/robot.yaml"
+robot_launch mapbot2 "$ZENITH_ROOT/config/calibration/sim_800x600_wide.yaml" \
+  "$ZENITH_ROOT/config/robots/offset_mount.yaml" >"$work/robot2.yaml"
 start_container robot "$work/robot.yaml"
-wait_for 60 "every landmark mapped" \
+start_container robot2 "$work/robot2.yaml"
+wait_for 90 "every landmark mapped" \
   sh -c "[ -f '$work/built.yaml' ] && [ \$(grep -c '{id:' '$work/built.yaml') -eq 12 ]"
 # Finish mapping: deactivate rebuilds with every frame and writes the file.
-wait_for 60 "the robot's loop is done" \
-  sh -c "! '$zenith' echo /mapbot/zenith/observations --count 1 --timeout-s 1"
+wait_for 90 "both robots' loops are done" \
+  sh -c "! '$zenith' echo /mapbot/zenith/observations --count 1 --timeout-s 1 &&
+         ! '$zenith' echo /mapbot2/zenith/observations --count 1 --timeout-s 1"
+"$zenith" echo /fleet/zenith/component_state --count 1 --timeout-s 5 >"$work/mapper_status" 2>&1
+grep -q '2 robots (2 with camera_info, 2 with tf_static)' "$work/mapper_status" &&
+  pass "the mapper has each robot's camera_info and tf_static" ||
+  { failed "the mapper's robots"; cat "$work/mapper_status"; }
 "$zenith" lifecycle mapper inactive --namespace fleet >/dev/null && pass "mapping stopped" ||
   failed "mapping did not stop"
 "$zenith" map diff "$truth" "$work/built.yaml" >"$work/diff" 2>&1
@@ -42,6 +65,7 @@ awk -v d="${largest:-1e9}" 'BEGIN { exit !(d < 20) }' &&
   { failed "built map off by ${largest:-?} mm"; cat "$work/diff"; }
 [ -f "$work/built.yaml.bak" ] && pass "the previous map file kept as .bak" || failed "no backup"
 stop_container "$robot_pid" TERM robot
+stop_container "$robot2_pid" TERM robot2
 stop_container "$server_pid" TERM server
 
 # 2. Calibration: OpenCV's chessboard samples replayed as a camera; the request collects

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "zenith/geometry/pose.hpp"
+#include "zenith/io/error.hpp"
 #include "zenith/map/map_builder.hpp"
 #include "zenith/sim/renderer.hpp"
 #include "zenith/sim/trajectory.hpp"
@@ -183,12 +184,12 @@ TEST(MapBuild, RefinesAWrongCalibration) {
       "refined camera: fx %.2f fy %.2f cx %.2f cy %.2f (truth 400, 400, 319.5, 239.5); dot RMS "
       "%.3f px fixed, "
       "%.3f px refined\n",
-      refined.camera.fx_px, refined.camera.fy_px, refined.camera.cx_px, refined.camera.cy_px,
-      fixed.summary.final_rms_px, refined.summary.final_rms_px);
-  EXPECT_EQ(refined.camera.fx_px, 400.0);  // not refined: unobservable from a ceiling
-  EXPECT_NEAR(refined.camera.cx_px, 319.5, 0.5);
-  EXPECT_NEAR(refined.camera.cy_px, 239.5, 0.5);
-  EXPECT_NEAR(refined.camera.distortion[0], 0.0, 0.005);
+      refined.cameras[0].fx_px, refined.cameras[0].fy_px, refined.cameras[0].cx_px,
+      refined.cameras[0].cy_px, fixed.summary.final_rms_px, refined.summary.final_rms_px);
+  EXPECT_EQ(refined.cameras[0].fx_px, 400.0);  // not refined: unobservable from a ceiling
+  EXPECT_NEAR(refined.cameras[0].cx_px, 319.5, 0.5);
+  EXPECT_NEAR(refined.cameras[0].cy_px, 239.5, 0.5);
+  EXPECT_NEAR(refined.cameras[0].distortion[0], 0.0, 0.005);
   EXPECT_LT(refined.summary.final_rms_px, fixed.summary.final_rms_px);
   EXPECT_LT(Compare(scene.map, refined.optimized, true).position_rms_m,
             Compare(scene.map, fixed.optimized, true).position_rms_m);
@@ -372,6 +373,108 @@ TEST(MapVetting, InstalledIdsDropEveryOtherDetectionBeforeMapping) {
   EXPECT_GT(phantoms_before, 0);  // the sequence does make misreads
   EXPECT_EQ(phantoms_after, 0);
   EXPECT_GT(restricted.result.summary.not_installed, 0);
+}
+
+}  // namespace
+}  // namespace zenith::map
+
+namespace zenith::map {
+namespace {
+
+// Two robots with different cameras and mounts map one ceiling together, each half of it:
+// every frame through its own rig. Against the truth, next to one robot mapping the whole
+// ceiling alone, and to the same frames mapped with one robot's camera for both (what a
+// mapper with one calibration for the fleet did).
+TEST(MapBuild, TwoRobotsWithDifferentCamerasMapOneCeiling) {
+  sim::GridSceneOptions o;
+  o.size_x_m = 8;
+  o.size_y_m = 6;
+  o.spacing_m = 1.6;
+  o.spacing_y_m = 1.5;
+  o.z_min_m = 2.7;
+  o.z_max_m = 3.1;
+  o.lamps = false;
+  o.seed = 7;
+  const sim::Scene scene = sim::MakeGridScene(o);
+  CameraRig a{MakeIdealCamera(640, 480, 400.0), {}};
+  a.robot.T_base_camera.translation().z() = 0.3;
+  CameraRig b{MakeIdealCamera(800, 600, 330.0), {}};
+  b.camera.distortion = {-0.12, 0.03, 0, 0, 0, 0, 0, 0};
+  b.robot.T_base_camera = MakeBasePose(0.15, -0.05, 0.3);
+  b.robot.T_base_camera.translation().z() = 0.45;
+  const std::vector<CameraRig> rigs = {a, b};
+
+  // Robot `rig` drives lanes from y0 to y1; its frames go to `frames`.
+  auto drive = [&](std::size_t rig, double y0, double y1, std::vector<FrameObservation>* frames) {
+    sim::LawnmowerOptions path;
+    path.x1_m = 8;
+    path.y0_m = y0;
+    path.y1_m = y1;
+    path.lane_spacing_m = 0.6;
+    path.speed_mps = 1.0;
+    path.frame_rate_hz = 10;
+    detect::Detector detector;
+    detector.SetCamera(rigs[rig].camera);
+    for (const auto& p : sim::LawnmowerTrajectory(path)) {
+      sim::RenderOptions render;
+      render.seed = frames->size() + 1;
+      const auto frame = sim::Render(
+          scene, rigs[rig].camera,
+          MakeBasePose(p.x_m, p.y_m, p.yaw_rad) * rigs[rig].robot.T_base_camera, render);
+      FrameObservation f{static_cast<std::int64_t>(frames->size()), "",
+                         detector.Detect(frame.image).landmarks};
+      f.rig = rig;
+      frames->push_back(std::move(f));
+    }
+  };
+  std::vector<FrameObservation> together, alone;
+  drive(0, 0.0, 3.3, &together);  // robot a: the first half and a lane of overlap
+  drive(1, 2.7, 6.0, &together);  // robot b: the other half
+  drive(0, 0.0, 6.0, &alone);     // robot a alone over everything
+
+  MapBuildOptions options;
+  options.reference_id = scene.map.landmarks.front().id;
+  options.compute_covariance = false;
+  const MapBuildResult two = BuildMap(together, rigs, scene.map.landmark_types, options);
+  const MapBuildResult one = BuildMap(alone, a.camera, a.robot, scene.map.landmark_types, options);
+  std::vector<FrameObservation> as_one = together;
+  for (auto& f : as_one) f.rig = 0;
+  const MapBuildResult single_model = BuildMap(as_one, rigs, scene.map.landmark_types, options);
+  const Errors e_two = Compare(scene.map, two.optimized, true),
+               e_one = Compare(scene.map, one.optimized, true),
+               e_single = Compare(scene.map, single_model.optimized, true);
+  std::printf(
+      "two robots, own cameras: %d landmarks, position RMS %.2f mm, yaw RMS %.4f deg, height "
+      "RMS %.2f mm\none robot alone: %d landmarks, position RMS %.2f mm, height RMS %.2f mm\n"
+      "two robots, robot a's camera for both: %d landmarks, position RMS %.2f mm, height RMS "
+      "%.2f mm\n",
+      e_two.compared, e_two.position_rms_m * 1e3, e_two.yaw_rms_rad * 180 / M_PI,
+      e_two.height_rms_m * 1e3, e_one.compared, e_one.position_rms_m * 1e3,
+      e_one.height_rms_m * 1e3, e_single.compared, e_single.position_rms_m * 1e3,
+      e_single.height_rms_m * 1e3);
+  EXPECT_EQ(e_two.compared, static_cast<int>(scene.map.landmarks.size()));
+  EXPECT_LE(e_two.position_rms_m, 0.003);  // the single-robot tolerance (the warehouse test)
+  EXPECT_LE(e_two.yaw_rms_rad, 0.1 * M_PI / 180);
+  EXPECT_LE(e_two.height_rms_m, 0.01);
+  EXPECT_LE(e_two.position_rms_m, 2 * std::max(e_one.position_rms_m, 0.0005));
+  EXPECT_GT(e_single.position_rms_m + e_single.height_rms_m,
+            5 * (e_two.position_rms_m + e_two.height_rms_m));
+  ASSERT_EQ(two.cameras.size(), 2u);
+  EXPECT_EQ(two.cameras[1].fx_px, 330.0);
+}
+
+TEST(MapBuild, AFrameOfAnUnknownRigIsRefused) {
+  std::vector<FrameObservation> frames(1);
+  frames[0].source = "frame 0";
+  frames[0].rig = 2;
+  try {
+    BuildMap(frames, {CameraRig{MakeIdealCamera(640, 480, 400.0), {}}}, {}, MapBuildOptions{});
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 0: camera rig 2 (expected below 1)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -102,8 +102,7 @@ class CameraComponent final : public runtime::Component {
       s << " (" << std::fixed << std::setprecision(2)
         << 1e-6 * static_cast<double>(ros_image_cpu_ns_) / static_cast<double>(ros_images_sent_)
         << " ms CPU each)";
-    s << ", " << read_errors_
-      << " unreadable";
+    s << ", " << read_errors_ << " unreadable";
     if (ended_) s << ", source ended";
     if (aravis_) {
       const camera::StreamStatistics a = aravis_->Statistics();
@@ -157,6 +156,10 @@ class CameraComponent final : public runtime::Component {
                           dds::RosTopicName(context().ros_namespace, topics::kRosImage),
                           p.Get<bool>("ros_image_reliable") ? dds::QosProfile::kSensorDataReliable
                                                             : dds::QosProfile::kSensorData);
+    }
+    // The camera model, transient-local, even without images: the mapper takes each
+    // robot's camera from it.
+    if (p.Get<std::string>("source") != "ros2") {
       camera_infos_.emplace(participant(),
                             dds::RosTopicName(context().ros_namespace, topics::kCameraInfo),
                             dds::QosProfile::kLatched);
@@ -198,6 +201,12 @@ class CameraComponent final : public runtime::Component {
     outputs.publish_images = p.Get<bool>("publish_images");
     outputs.ros_image_rate_hz = p.Get<double>("ros_image_rate_hz");
     outputs.camera_frame = p.Get<std::string>("camera_frame");
+    if (camera_infos_ && camera_model_) {
+      messages::CameraInfoMessage info(camera_model_, camera_model_->width_px,
+                                       camera_model_->height_px, messages::NowNs(),
+                                       outputs.camera_frame);
+      camera_infos_->Write(info.get());
+    }
     worker_.Start([this, rate, outputs](const auto& stop) { Run(stop, rate, outputs); });
     return runtime::Result::kSuccess;
   }

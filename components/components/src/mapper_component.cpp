@@ -8,7 +8,10 @@
 // inactive:  serving. With watch_map_file, a map file replaced by an operator (checked every
 //            second) is loaded and published with a new version; a file that does not
 //            load is reported and the last good map stays served.
-// activate:  mapping mode. Frames with landmarks are collected; every `rebuild_every` new
+// activate:  mapping mode. Frames with landmarks are collected from each robot, each with
+//            that robot's own camera: its camera model from rt/<ns>/camera/camera_info and
+//            its mount from rt/<ns>/tf_static (both transient-local), the `calibration` and
+//            `robot` files only for a robot that publishes none. Every `rebuild_every` new
 //            frames the map is rebuilt (chaining + global optimisation, core/map), written
 //            atomically (the previous file kept as .bak) and published with a new version.
 // deactivate: a last rebuild if frames are pending, then serving only.
@@ -34,8 +37,12 @@ class MapperComponent final : public runtime::Component {
     auto& p = parameters();
     p.Declare(
         {"map_file", std::string(""), "the map file: loaded at start, written on every rebuild"});
-    p.Declare({"calibration", std::string(""), "camera_info YAML of the robots' camera (mapping)"});
-    p.Declare({"robot", std::string(""), "robot file with the camera mount (mapping)"});
+    p.Declare({"calibration", std::string(""),
+               "camera_info YAML for robots that publish no camera/camera_info (mapping)"});
+    p.Declare({"robot", std::string(""),
+               "robot file with the camera mount for robots that publish no tf_static"});
+    p.Declare({"base_frame", std::string("base_link"), "parent frame of the mount on tf_static"});
+    p.Declare({"camera_frame", std::string("camera"), "child frame of the mount on tf_static"});
     p.Declare({"namespaces", std::string(""),
                "robots whose observations to map, space-separated (empty: this container's)"});
     p.Declare({"reference_id", std::int64_t{0},
@@ -59,6 +66,15 @@ class MapperComponent final : public runtime::Component {
     s << "map version " << version_ << ", " << landmarks_ << " landmarks, "
       << (state() == runtime::State::kActive ? "mapping" : "serving") << ", " << frames_.size()
       << " frames kept, " << rebuilds_ << " rebuilds, " << bad_samples_ << " bad samples";
+    if (!robots_.empty()) {
+      int own_camera = 0, own_mount = 0;
+      for (const auto& r : robots_)
+        own_camera += r->camera.has_value(), own_mount += r->mount.has_value();
+      s << ", " << robots_.size() << " robots (" << own_camera << " with camera_info, " << own_mount
+        << " with tf_static)";
+    }
+    if (frames_without_camera_ > 0)
+      s << ", " << frames_without_camera_ << " frames dropped: no camera model for the robot";
     if (!last_report_.empty()) s << ", last build: " << last_report_;
     if (!last_error_.empty()) s << ", last error: " << last_error_;
     return s.str();
@@ -68,10 +84,6 @@ class MapperComponent final : public runtime::Component {
   bool ValidateParameters(std::string* why) const override {
     if (parameters().Get<std::string>("map_file").empty()) {
       *why = "parameter 'map_file': the mapper needs a file to keep the map in";
-      return false;
-    }
-    if (parameters().Get<std::string>("calibration").empty()) {
-      *why = "parameter 'calibration': mapping needs the camera's camera_info YAML";
       return false;
     }
     return true;
@@ -101,6 +113,7 @@ class MapperComponent final : public runtime::Component {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       frames_.clear();
+      rigs_.clear();
       // The same file as when the version was stored: the same version.
       version_ = stored.version - (stored.version > 0 && stored.hash == hash ? 1 : 0);
       initial_map_ = map;
@@ -118,20 +131,33 @@ class MapperComponent final : public runtime::Component {
   runtime::Result OnActivate(std::string* why) override {
     const auto& p = parameters();
     try {
-      camera_ = LoadCameraInfo(p.Get<std::string>("calibration"));
-      robot_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
+      const auto calibration = p.Get<std::string>("calibration");
+      fallback_camera_.reset();
+      if (!calibration.empty()) fallback_camera_ = LoadCameraInfo(calibration);
+      fallback_robot_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
     } catch (const InputError& e) {
       *why = e.what();
       return runtime::Result::kFailure;
     }
     std::istringstream names(p.Get<std::string>("namespaces"));
-    std::vector<std::string> robots;
-    for (std::string ns; names >> ns;) robots.push_back(ns);
-    if (robots.empty()) robots.push_back(context().ros_namespace);
-    observations_in_.clear();
-    for (const auto& ns : robots)
-      observations_in_.emplace_back(std::make_unique<ObservationSubscriber>(
-          participant(), dds::RosTopicName(ns, topics::kObservations), dds::QosProfile::kState));
+    std::vector<std::string> namespaces;
+    for (std::string ns; names >> ns;) namespaces.push_back(ns);
+    if (namespaces.empty()) namespaces.push_back(context().ros_namespace);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      robots_.clear();  // frames kept from before keep their rigs
+      for (const auto& ns : namespaces) {
+        auto r = std::make_unique<Robot>();
+        r->ros_namespace = ns;
+        r->observations = std::make_unique<ObservationSubscriber>(
+            participant(), dds::RosTopicName(ns, topics::kObservations), dds::QosProfile::kState);
+        r->camera_info = std::make_unique<CameraInfoSubscriber>(
+            participant(), dds::RosTopicName(ns, topics::kCameraInfo), dds::QosProfile::kLatched);
+        r->tf_static = std::make_unique<TfSubscriber>(
+            participant(), dds::RosTopicName(ns, topics::kTfStatic), dds::QosProfile::kLatched);
+        robots_.push_back(std::move(r));
+      }
+    }
     worker_.Start([this](const auto& stop) { Run(stop); });
     return runtime::Result::kSuccess;
   }
@@ -139,7 +165,8 @@ class MapperComponent final : public runtime::Component {
   runtime::Result OnDeactivate(std::string*) override {
     worker_.Stop();
     if (pending_ > 0) Rebuild();
-    observations_in_.clear();
+    std::lock_guard<std::mutex> lock(mutex_);
+    robots_.clear();
     return runtime::Result::kSuccess;
   }
 
@@ -156,6 +183,21 @@ class MapperComponent final : public runtime::Component {
 
  private:
   using ObservationSubscriber = dds::Subscriber<zenith_msgs_msg_dds__LandmarkObservations_>;
+  using CameraInfoSubscriber = dds::Subscriber<sensor_msgs_msg_dds__CameraInfo_>;
+  using TfSubscriber = dds::Subscriber<tf2_msgs_msg_dds__TFMessage_>;
+
+  // A robot being mapped: its observations, and its camera model and mount as it publishes
+  // them. `rig` indexes rigs_: the rig its frames are mapped with, a new one whenever its
+  // camera or mount changes (frames taken before keep theirs).
+  struct Robot {
+    std::string ros_namespace;
+    std::unique_ptr<ObservationSubscriber> observations;
+    std::unique_ptr<CameraInfoSubscriber> camera_info;
+    std::unique_ptr<TfSubscriber> tf_static;
+    std::optional<CameraModel> camera;       // from camera_info
+    std::optional<Eigen::Isometry3d> mount;  // T_base_camera from tf_static
+    std::optional<std::size_t> rig;
+  };
 
   // The version published last and the hash of the map file it was published from.
   struct StoredVersion {
@@ -252,15 +294,23 @@ class MapperComponent final : public runtime::Component {
   void Run(const std::atomic<bool>& stop) {
     const auto rebuild_every = parameters().Get<std::int64_t>("rebuild_every");
     const auto max_frames = static_cast<std::size_t>(parameters().Get<std::int64_t>("max_frames"));
+    const auto wait = std::chrono::milliseconds(robots_.size() > 1 ? 10 : 50);
     while (!stop) {
-      for (auto& in : observations_in_) {
-        if (!in->Wait(std::chrono::milliseconds(observations_in_.size() > 1 ? 10 : 50))) continue;
-        in->TakeEach(
+      for (auto& robot : robots_) {
+        UpdateRig(*robot);
+        if (!robot->observations->Wait(wait)) continue;
+        robot->observations->TakeEach(
             [&](const zenith_msgs_msg_dds__LandmarkObservations_& m, const dds_sample_info_t&) {
               try {
                 map::FrameObservation frame = messages::ParseObservations(m);
                 if (frame.landmarks.empty()) return;
                 std::lock_guard<std::mutex> lock(mutex_);
+                if (!robot->rig) {
+                  ++frames_without_camera_;
+                  return;
+                }
+                frame.rig = *robot->rig;
+                frame.source = robot->ros_namespace + " " + frame.source;
                 frames_.push_back(std::move(frame));
                 if (frames_.size() > max_frames) frames_.erase(frames_.begin());
                 ++pending_;
@@ -276,11 +326,66 @@ class MapperComponent final : public runtime::Component {
     }
   }
 
+  // The robot's newest camera_info and tf_static, and the rig its next frames are mapped
+  // with: its own camera and mount where it publishes them, else the files'.
+  void UpdateRig(Robot& robot) {
+    const std::string ns = robot.ros_namespace.empty() ? "/" : robot.ros_namespace;
+    std::optional<CameraModel> camera;
+    std::optional<Eigen::Isometry3d> mount;
+    std::vector<std::string> errors;
+    robot.camera_info->TakeEach(
+        [&](const sensor_msgs_msg_dds__CameraInfo_& m, const dds_sample_info_t&) {
+          try {
+            camera = messages::ParseCameraInfo(m, ns + " camera_info");
+          } catch (const InputError& e) {
+            errors.push_back(e.what());
+          }
+        });
+    robot.tf_static->TakeEach([&](const tf2_msgs_msg_dds__TFMessage_& m, const dds_sample_info_t&) {
+      try {
+        if (auto T = messages::ParseTransform(m, parameters().Get<std::string>("base_frame"),
+                                              parameters().Get<std::string>("camera_frame"),
+                                              ns + " tf_static"))
+          mount = T;
+      } catch (const InputError& e) {
+        errors.push_back(e.what());
+      }
+    });
+    std::lock_guard<std::mutex> lock(mutex_);
+    bad_samples_ += errors.size();
+    if (!errors.empty()) last_error_ = errors.back();
+    bool changed = !robot.rig;
+    if (camera && (!robot.camera || !SameCamera(*robot.camera, *camera))) {
+      robot.camera = std::move(camera);
+      changed = true;
+    }
+    if (mount && (!robot.mount || !mount->isApprox(*robot.mount, 1e-12))) {
+      robot.mount = mount;
+      changed = true;
+    }
+    if (!changed) return;
+    const std::optional<CameraModel>& model = robot.camera ? robot.camera : fallback_camera_;
+    if (!model) return;  // no camera model yet: its frames are dropped, counted
+    map::CameraRig rig{*model, fallback_robot_};
+    if (robot.mount) rig.robot.T_base_camera = *robot.mount;
+    rigs_.push_back(std::move(rig));
+    robot.rig = rigs_.size() - 1;
+  }
+
+  static bool SameCamera(const CameraModel& a, const CameraModel& b) {
+    return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px &&
+           a.fy_px == b.fy_px && a.cx_px == b.cx_px && a.cy_px == b.cy_px &&
+           a.skew_px == b.skew_px && a.distortion_model == b.distortion_model &&
+           a.distortion == b.distortion;
+  }
+
   void Rebuild() {
     std::vector<map::FrameObservation> frames;
+    std::vector<map::CameraRig> rigs;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       frames = frames_;
+      rigs = rigs_;
       pending_ = 0;
     }
     const auto& p = parameters();
@@ -296,7 +401,7 @@ class MapperComponent final : public runtime::Component {
     std::map<std::string, LandmarkType> types = initial.landmark_types;
     try {
       const map::MapBuildResult result = map::BuildMap(
-          frames, camera_, robot_, types, options, initial.landmarks.empty() ? nullptr : &initial);
+          frames, rigs, types, options, initial.landmarks.empty() ? nullptr : &initial);
       LandmarkMap built = result.optimized;
       built.frame_id = initial.frame_id;
       const std::string path = p.Get<std::string>("map_file");
@@ -317,12 +422,14 @@ class MapperComponent final : public runtime::Component {
   }
 
   std::optional<dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_>> maps_out_;
-  std::vector<std::unique_ptr<ObservationSubscriber>> observations_in_;
   LandmarkMap initial_map_;
-  CameraModel camera_;
-  RobotConfig robot_;
+  std::optional<CameraModel> fallback_camera_;  // the `calibration` file, if given
+  RobotConfig fallback_robot_;                  // the `robot` file
   mutable std::mutex mutex_;
+  std::vector<std::unique_ptr<Robot>> robots_;  // the worker's (the status reads them)
+  std::vector<map::CameraRig> rigs_;            // every camera rig frames_ refer to
   std::vector<map::FrameObservation> frames_;
+  std::uint64_t frames_without_camera_ = 0;
   std::atomic<std::int64_t> pending_{0};
   std::uint32_t version_ = 0;
   std::uint64_t published_hash_ = 0;                 // of the map file last published

@@ -177,6 +177,36 @@ TfMessage::TfMessage(const Eigen::Isometry3d& T, std::int64_t time_ns,
   msg_.transforms._release = false;
 }
 
+std::optional<Eigen::Isometry3d> ParseTransform(const tf2_msgs_msg_dds__TFMessage_& msg,
+                                                const std::string& parent_frame,
+                                                const std::string& child_frame,
+                                                const std::string& source) {
+  for (std::uint32_t i = 0; i < msg.transforms._length; ++i) {
+    const auto& t = msg.transforms._buffer[i];
+    // Strings from the wire may be null in a malformed sample.
+    if (!t.header.frame_id || !t.child_frame_id || parent_frame != t.header.frame_id ||
+        child_frame != t.child_frame_id)
+      continue;
+    const auto& v = t.transform.translation;
+    const auto& q = t.transform.rotation;
+    const double values[] = {v.x, v.y, v.z, q.x, q.y, q.z, q.w};
+    for (double value : values)
+      if (!std::isfinite(value))
+        throw InputError(source + ": transform " + parent_frame + " -> " + child_frame +
+                         " holds a value that is not finite");
+    const Eigen::Quaterniond rotation(q.w, q.x, q.y, q.z);
+    if (std::abs(rotation.norm() - 1.0) > 1e-3)
+      throw InputError(source + ": transform " + parent_frame + " -> " + child_frame +
+                       ": rotation quaternion of length " + std::to_string(rotation.norm()) +
+                       " (expected 1)");
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = rotation.normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v.x, v.y, v.z);
+    return T;
+  }
+  return std::nullopt;
+}
+
 // --- LandmarkObservations ---------------------------------------------------------------
 
 ObservationsMessage::ObservationsMessage(const std::vector<detect::Detection>& detections,

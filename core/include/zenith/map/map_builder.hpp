@@ -5,6 +5,8 @@
 // 2. Chaining (seed paper eq. 31), the initial guess: a frame that sees a known landmark
 //    gives the camera pose, and the camera pose gives every unknown landmark in the same
 //    frame (its height from its apparent size). Repeated until nothing new is added.
+//    Each frame is seen through its own camera rig (intrinsics and mount): robots with
+//    different cameras map one ceiling together.
 // 3. Global optimisation (Ceres) over every dot of every observation: landmark poses
 //    (x, y, z, yaw) and one camera pose per frame used, Huber loss, the reference fixed
 //    (the gauge). Chaining accumulates error along a corridor; the optimum does not.
@@ -35,6 +37,14 @@ struct FrameObservation {
   std::int64_t time_ns = 0;
   std::string source;  // image name, for reports
   std::vector<detect::Detection> landmarks;
+  std::size_t rig = 0;  // index of the camera rig that took the frame (BuildMap's `rigs`)
+};
+
+// A camera and how it is mounted on its robot: one per robot (or per calibration) in a
+// fleet that maps together.
+struct CameraRig {
+  CameraModel camera;
+  RobotConfig robot;
 };
 
 struct MapBuildOptions {
@@ -86,14 +96,19 @@ struct MapBuildResult {
   LandmarkMap chained;                              // the initial guess
   LandmarkMap optimized;                            // equals chained when options.optimize is false
   std::map<int, Eigen::Isometry3d> T_world_camera;  // by frame index, for the frames used
-  CameraModel camera;  // the camera, refined when options.refine_intrinsics
+  std::vector<CameraModel> cameras;  // by rig, refined when options.refine_intrinsics
   MapBuildSummary summary;
 };
 
-// `types`: the landmark types the detections refer to. `existing` (optional): a map to
-// extend: its landmarks are the starting point and are refined, new ones are added.
-// Throws InputError when no frame holds the reference landmark or a detection's type is
-// unknown.
+// `rigs`: the camera rigs the frames name. `types`: the landmark types the detections
+// refer to. `existing` (optional): a map to extend: its landmarks are the starting point
+// and are refined, new ones are added. Throws InputError when no frame holds the
+// reference landmark, a detection's type is unknown or a frame names a rig not given.
+MapBuildResult BuildMap(const std::vector<FrameObservation>& frames,
+                        const std::vector<CameraRig>& rigs,
+                        const std::map<std::string, LandmarkType>& types,
+                        const MapBuildOptions& options, const LandmarkMap* existing = nullptr);
+// Every frame from one camera rig.
 MapBuildResult BuildMap(const std::vector<FrameObservation>& frames, const CameraModel& camera,
                         const RobotConfig& robot, const std::map<std::string, LandmarkType>& types,
                         const MapBuildOptions& options, const LandmarkMap* existing = nullptr);

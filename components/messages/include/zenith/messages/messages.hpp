@@ -96,6 +96,15 @@ class TfMessage : NonCopyable {
   tf2_msgs_msg_dds__TFMessage_ msg_{};
 };
 
+// The transform parent -> child (T_parent_child) in a TFMessage, e.g. the camera mount
+// base_link -> camera on tf_static; nullopt when the message has no such transform.
+// Throws InputError naming `source` for one that is not a rigid transform (a value not
+// finite, a quaternion far from unit length).
+std::optional<Eigen::Isometry3d> ParseTransform(const tf2_msgs_msg_dds__TFMessage_& msg,
+                                                const std::string& parent_frame,
+                                                const std::string& child_frame,
+                                                const std::string& source);
+
 // --- LandmarkObservations ---------------------------------------------------------------
 class ObservationsMessage : NonCopyable {
  public:
