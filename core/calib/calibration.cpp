@@ -51,8 +51,11 @@ std::optional<std::vector<Eigen::Vector2d>> DetectPattern(const cv::Mat& grey, c
   std::vector<cv::Point2f> found;
   bool ok = false;
   if (board.pattern == Pattern::kChessboard) {
-    ok = cv::findChessboardCorners(grey, size, found,
-                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    // FAST_CHECK: a frame without a board (most of a live session's) returns at once
+    // instead of after the full search.
+    ok = cv::findChessboardCorners(
+        grey, size, found,
+        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
     if (ok) {
       cv::cornerSubPix(grey, found, cv::Size(11, 11), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));

@@ -229,4 +229,10 @@ void SaveCameraInfo(const CameraModel& camera, const std::string& path,
   WriteFileAtomic(path, SerializeCameraInfo(camera, extra_yaml));
 }
 
+bool SameProjection(const CameraModel& a, const CameraModel& b) {
+  return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px &&
+         a.fy_px == b.fy_px && a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.skew_px == b.skew_px &&
+         a.distortion_model == b.distortion_model && a.distortion == b.distortion;
+}
+
 }  // namespace zenith

@@ -55,6 +55,9 @@ class CameraComponent final : public runtime::Component {
     p.Declare({"ros_input_topic", std::string("camera/image_raw"),
                "source ros2: the driver's image topic, ROS 2 name (relative names are in the "
                "robot's namespace)"});
+    p.Declare({"ros_camera_info_topic", std::string(""),
+               "source ros2: the driver's sensor_msgs/CameraInfo topic (empty: camera_info beside "
+               "ros_input_topic, as ROS 2 drivers name it)"});
     p.Declare({"ros_input_reliable", false,
                "source ros2: ask for reliable delivery instead of the sensor-data QoS (best "
                "effort matches every driver)"});
@@ -158,11 +161,12 @@ class CameraComponent final : public runtime::Component {
                                                             : dds::QosProfile::kSensorData);
     }
     // The camera model, transient-local, even without images: the mapper takes each
-    // robot's camera from it.
-    if (p.Get<std::string>("source") != "ros2") {
-      camera_infos_.emplace(participant(),
-                            dds::RosTopicName(context().ros_namespace, topics::kCameraInfo),
-                            dds::QosProfile::kLatched);
+    // robot's camera from it. From a ROS 2 driver, the driver's model, unless the driver
+    // publishes it on that topic itself.
+    const std::string camera_info_topic =
+        dds::RosTopicName(context().ros_namespace, topics::kCameraInfo);
+    if (p.Get<std::string>("source") != "ros2" || DriverCameraInfoTopic() != camera_info_topic) {
+      camera_infos_.emplace(participant(), camera_info_topic, dds::QosProfile::kLatched);
     }
     camera_model_.reset();
     try {
@@ -215,6 +219,8 @@ class CameraComponent final : public runtime::Component {
     worker_.Stop();
     std::lock_guard<std::mutex> lock(mutex_);
     aravis_ = nullptr;
+    ros_source_ = nullptr;
+    driver_camera_changes_ = 0;
     source_.reset();
     return runtime::Result::kSuccess;
   }
@@ -251,13 +257,13 @@ class CameraComponent final : public runtime::Component {
     }
     aravis_ = nullptr;
     if (p.Get<std::string>("source") == "ros2") {
-      const std::string name = p.Get<std::string>("ros_input_topic");
-      const std::string topic = name.front() == '/'
-                                    ? dds::RosTopicName("", name.substr(1))
-                                    : dds::RosTopicName(context().ros_namespace, name);
-      return std::make_unique<RosImageSource>(participant(), topic,
-                                              p.Get<bool>("ros_input_reliable"));
+      auto source = std::make_unique<RosImageSource>(
+          participant(), DdsTopic(p.Get<std::string>("ros_input_topic")),
+          p.Get<bool>("ros_input_reliable"), DriverCameraInfoTopic());
+      ros_source_ = source.get();
+      return source;
     }
+    ros_source_ = nullptr;
     if (p.Get<std::string>("source") == "files") {
       const auto pattern = p.Get<std::string>("files");
       auto paths = Glob(pattern);
@@ -286,6 +292,24 @@ class CameraComponent final : public runtime::Component {
     sim.render.seed = static_cast<std::uint64_t>(p.Get<std::int64_t>("seed"));
     sim.repeat = p.Get<bool>("repeat");
     return std::make_unique<camera::SimulatedCamera>(std::move(sim));
+  }
+
+  // A ROS 2 name as a DDS topic: relative names are in the robot's namespace.
+  std::string DdsTopic(const std::string& ros_name) const {
+    return !ros_name.empty() && ros_name.front() == '/'
+               ? dds::RosTopicName("", ros_name.substr(1))
+               : dds::RosTopicName(context().ros_namespace, ros_name);
+  }
+  // The driver's camera_info: the parameter, or beside its image topic.
+  std::string DriverCameraInfoTopic() const {
+    std::string name = parameters().Get<std::string>("ros_camera_info_topic");
+    if (name.empty()) {
+      name = parameters().Get<std::string>("ros_input_topic");
+      const auto slash = name.rfind('/');
+      name =
+          (slash == std::string::npos ? std::string() : name.substr(0, slash + 1)) + "camera_info";
+    }
+    return DdsTopic(name);
   }
 
   // A tube half-way between neighbouring landmarks, off the line between them.
@@ -345,6 +369,7 @@ class CameraComponent final : public runtime::Component {
         while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
         return;
       }
+      if (ros_source_) TakeDriverCamera(camera_frame);
       auto shared = std::make_shared<const camera::Frame>(std::move(*frame));
       channel_->Publish(shared);
       if (shared->T_world_base_truth) PublishTruth(*shared);
@@ -362,6 +387,23 @@ class CameraComponent final : public runtime::Component {
       }
       std::lock_guard<std::mutex> lock(mutex_);
       ++frames_;
+    }
+  }
+
+  // A new camera model from the ROS 2 driver: ours from now on, and on our camera_info.
+  void TakeDriverCamera(const std::string& camera_frame) {
+    std::uint64_t changes = 0;
+    const auto camera = ros_source_->Camera(&changes);
+    if (!camera || changes == driver_camera_changes_) return;
+    driver_camera_changes_ = changes;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      camera_model_ = camera;
+    }
+    if (camera_infos_) {
+      messages::CameraInfoMessage info(camera, camera->width_px, camera->height_px,
+                                       messages::NowNs(), camera_frame);
+      camera_infos_->Write(info.get());
     }
   }
 
@@ -401,6 +443,8 @@ class CameraComponent final : public runtime::Component {
   std::optional<dds::Publisher<sensor_msgs_msg_dds__Image_>> ros_images_;
   std::optional<dds::Publisher<sensor_msgs_msg_dds__CameraInfo_>> camera_infos_;
   std::optional<CameraModel> camera_model_;  // for camera_info; none: uncalibrated
+  RosImageSource* ros_source_ = nullptr;     // source_, when it is a ROS 2 driver
+  std::uint64_t driver_camera_changes_ = 0;  // the driver's models taken
   std::unique_ptr<camera::FrameSource> source_;
   camera::AravisSource* aravis_ = nullptr;  // source_, when it is a camera
   mutable std::mutex mutex_;

@@ -355,7 +355,7 @@ class MapperComponent final : public runtime::Component {
     bad_samples_ += errors.size();
     if (!errors.empty()) last_error_ = errors.back();
     bool changed = !robot.rig;
-    if (camera && (!robot.camera || !SameCamera(*robot.camera, *camera))) {
+    if (camera && (!robot.camera || !SameProjection(*robot.camera, *camera))) {
       robot.camera = std::move(camera);
       changed = true;
     }
@@ -370,13 +370,6 @@ class MapperComponent final : public runtime::Component {
     if (robot.mount) rig.robot.T_base_camera = *robot.mount;
     rigs_.push_back(std::move(rig));
     robot.rig = rigs_.size() - 1;
-  }
-
-  static bool SameCamera(const CameraModel& a, const CameraModel& b) {
-    return a.width_px == b.width_px && a.height_px == b.height_px && a.fx_px == b.fx_px &&
-           a.fy_px == b.fy_px && a.cx_px == b.cx_px && a.cy_px == b.cy_px &&
-           a.skew_px == b.skew_px && a.distortion_model == b.distortion_model &&
-           a.distortion == b.distortion;
   }
 
   void Rebuild() {

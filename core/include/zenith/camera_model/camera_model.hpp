@@ -48,6 +48,9 @@ struct CameraModel {
   bool HasDistortion() const;
 };
 
+// The same projection (size, K, distortion), whatever the names.
+bool SameProjection(const CameraModel& a, const CameraModel& b);
+
 // A distortion-free camera of the given size and focal length, centred.
 CameraModel MakeIdealCamera(int width_px, int height_px, double focal_px);
 
