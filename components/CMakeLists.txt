@@ -1,6 +1,8 @@
-# Components and their infrastructure: the DDS wrapper (dds/), core <-> DDS samples
-# (messages/), the component runtime (runtime/: lifecycle, parameters, registry,
-# container), the components themselves (components/) and the container executable.
+# Components and their infrastructure: the DDS wrapper (dds/), DDS Security keystores
+# (security/), core <-> DDS samples (messages/), the component runtime (runtime/:
+# lifecycle, parameters, registry, container), the components themselves (components/)
+# and the container executable.
+add_subdirectory(security)
 add_subdirectory(dds)
 add_subdirectory(messages)
 add_subdirectory(runtime)

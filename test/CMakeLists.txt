@@ -34,6 +34,11 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/homography_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
+# DDS Security keystores (SROS2 layout), checked with the openssl command line too.
+zenith_test(security_tests LABEL unit TIMEOUT 120
+  SOURCES unit/security_test.cpp
+  LIBS zenith::security)
+
 # Whole frames of every named simulator scenario: recall per scenario (detection issue).
 zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300
   SOURCES unit/detect_scenario_test.cpp
@@ -91,7 +96,7 @@ set_tests_properties(ros2_message_layout PROPERTIES LABELS unit TIMEOUT 60)
 
 # Components and container in separate processes on loopback, each test on its own DDS
 # domain (see integration/lib.sh).
-foreach(script container_test pipeline_test mapping_calibration_test)
+foreach(script container_test pipeline_test mapping_calibration_test security_test)
   add_test(NAME ${script} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/${script}.sh
     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(${script} PROPERTIES LABELS integration TIMEOUT 240)

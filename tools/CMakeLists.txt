@@ -15,9 +15,11 @@ add_executable(zenith
   zenith/commands/monitor_command.cpp
   zenith/commands/fleet_check_command.cpp
   zenith/commands/calibration_request_command.cpp
+  zenith/commands/security_commands.cpp
 )
 target_include_directories(zenith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/zenith)
 target_link_libraries(zenith PRIVATE zenith::core zenith::camera zenith::messages zenith::runtime
+  zenith::security
   opencv_imgcodecs opencv_imgproc)
 zenith_target_defaults(zenith)
 install(TARGETS zenith RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

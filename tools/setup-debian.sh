@@ -19,6 +19,8 @@ packages=(
   # the second DDS vendor for the interop test: Fast DDS, and ROS 2's own IDL tools
   # (rosidl translate needs catkin_pkg and empy, which rosidl-tools does not pull in)
   libfastrtps-dev libfastcdr-dev fastddsgen rosidl-tools python3-catkin-pkg python3-empy
+  # DDS Security keystores (zenith security) and the tests that check them
+  libssl-dev openssl
 )
 if [ "${1:-}" = --docker ]; then
   packages+=(docker.io docker-compose debootstrap)

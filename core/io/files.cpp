@@ -38,7 +38,7 @@ std::string FolderOf(const std::string& path) {
 
 }  // namespace
 
-void WriteFileAtomic(const std::string& path, std::string_view contents) {
+void WriteFileAtomic(const std::string& path, std::string_view contents, unsigned mode) {
   std::string tmp = path + ".tmp.XXXXXX";
   const int fd = ::mkstemp(tmp.data());
   if (fd < 0) Fail(path, "cannot create a temporary file next to it");
@@ -55,8 +55,8 @@ void WriteFileAtomic(const std::string& path, std::string_view contents) {
     data += n;
     left -= static_cast<std::size_t>(n);
   }
-  // mkstemp creates 0600; files we write are ordinary documents.
-  ::fchmod(fd, 0644);
+  // mkstemp creates 0600; then the mode asked for.
+  ::fchmod(fd, static_cast<mode_t>(mode));
   if (::fsync(fd) != 0) {
     ::close(fd);
     ::unlink(tmp.c_str());

@@ -40,6 +40,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -213,6 +214,20 @@ struct Samples {
     return n;
   }
 };
+
+// The answer with a request id (calibration results, component states) within 30 s, a
+// deadline for a loaded machine.
+template <typename Msg>
+std::optional<Msg> AnswerTo(Samples<Msg>& answers, std::uint64_t request_id) {
+  const auto end = Clock::now() + std::chrono::seconds(30);
+  while (Clock::now() < end) {
+    answers.Drain();
+    for (const auto& a : answers.values)
+      if (a.request_id() == request_id) return a;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return std::nullopt;
+}
 
 bool WaitMatched(dds::DataWriter* writer, double seconds) {
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
@@ -544,16 +559,9 @@ int RunCheck(int domain, const std::string& ns, const std::set<int>& map_ids, do
     r.square_m(0.025);
     r.views(0);
     calibration_requests->write(&r);
-    const auto end = Clock::now() + std::chrono::seconds(30);
-    while (Clock::now() < end) {
-      calibration_results.Drain();
-      for (const auto& a : calibration_results.values)
-        if (a.request_id() == id) return a;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    zenith_msgs::msg::CalibrationResult none;
-    none.error("no answer within 30 s (a deadline for a loaded machine)");
-    return none;
+    auto answer = AnswerTo(calibration_results, id);
+    if (!answer) answer.emplace().error("no answer within 30 s");
+    return *answer;
   };
   Check(WaitMatched(calibration_requests, 10),
         "calibration_request: matched the calibration component");
@@ -577,16 +585,9 @@ int RunCheck(int domain, const std::string& ns, const std::set<int>& map_ids, do
     c.component_name("localizer");
     c.transition(name);
     lifecycle->write(&c);
-    const auto end = Clock::now() + std::chrono::seconds(30);
-    while (Clock::now() < end) {
-      states.Drain();
-      for (const auto& s : states.values)
-        if (s.request_id() == id) return s;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    zenith_msgs::msg::ComponentState none;
-    none.message("no answer within 30 s");
-    return none;
+    auto answer = AnswerTo(states, id);
+    if (!answer) answer.emplace().message("no answer within 30 s");
+    return *answer;
   };
   Check(WaitMatched(lifecycle, 10), "lifecycle: matched the container");
   const auto bogus = transition(9101, "explode");

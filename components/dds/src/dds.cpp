@@ -1,6 +1,16 @@
 #include "zenith/dds/dds.hpp"
 
+#include "zenith/dds/security.hpp"
+
 namespace zenith::dds {
+
+dds_return_t Check(dds_return_t rc, const char* what, const std::string& topic) {
+  if (rc >= 0) return rc;
+  const std::string on = std::string(what) + " on " + topic;
+  if (rc == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+    return Check(rc, (on + " (the enclave's permissions do not allow it)").c_str());
+  return Check(rc, on.c_str());
+}
 
 dds_return_t Check(dds_return_t rc, const char* what) {
   if (rc >= 0) return rc;
@@ -74,10 +84,12 @@ Participant::Participant(dds_domainid_t domain, const std::string& config, const
     if (created != DDS_RETCODE_PRECONDITION_NOT_MET)
       domain_entity_ = Entity(Check(created, "create domain"));
   }
+  const std::optional<EnclaveFiles> security = SecurityFromEnvironment();
   dds_qos_t* qos = dds_create_qos();
   // ROS 2 (Foxy and later) puts the security enclave in the participant's USER_DATA.
-  static constexpr char kUserData[] = "enclave=/;";
-  dds_qset_userdata(qos, kUserData, sizeof kUserData - 1);
+  const std::string user_data = "enclave=" + (security ? security->enclave : "/") + ";";
+  dds_qset_userdata(qos, user_data.data(), user_data.size());
+  if (security) ApplySecurity(qos, *security);
   if (!name.empty()) dds_qset_entity_name(qos, name.c_str());
   const dds_entity_t participant = dds_create_participant(domain, qos, nullptr);
   dds_delete_qos(qos);

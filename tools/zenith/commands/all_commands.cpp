@@ -6,7 +6,7 @@ std::vector<CommandSpec> AllCommands() {
   std::vector<CommandSpec> all;
   for (auto group : {CalibrateCommands, DetectCommands, LocalizeCommands, LandmarkCommands,
                      MapCommands, SimulateCommands, SelfCheckCommands, DdsCommands, MonitorCommands,
-                     FleetCommands, CalibrationRequestCommands}) {
+                     FleetCommands, CalibrationRequestCommands, SecurityCommands}) {
     for (auto& command : group()) all.push_back(std::move(command));
   }
   return all;

@@ -13,7 +13,9 @@ std::string ReadFile(const std::string& path);
 // same folder, is flushed to disk, then renamed over `path`, and the folder is synced.
 // A crash at any point leaves either the old file or the new one, never a mix.
 // Throws InputError naming the path on failure (the old file is then untouched).
-void WriteFileAtomic(const std::string& path, std::string_view contents);
+// `mode`: the file's permissions from the start (0600 for private keys: never readable by
+// others, not even for a moment).
+void WriteFileAtomic(const std::string& path, std::string_view contents, unsigned mode = 0644);
 
 // Shortest decimal text that reads back to exactly the same double.
 std::string FormatDouble(double value);

@@ -43,6 +43,8 @@ class OutOfResourcesError : public Error {
 
 // Returns rc when it is not an error; throws the typed Error naming `what` otherwise.
 dds_return_t Check(dds_return_t rc, const char* what);
+// The same for an entity of a topic: the message names it ("create writer on rt/...").
+dds_return_t Check(dds_return_t rc, const char* what, const std::string& topic);
 
 // "rt/<namespace>/<name>" as ROS 2 maps topic names; namespace may be empty.
 std::string RosTopicName(const std::string& ros_namespace, const std::string& name);
@@ -178,7 +180,7 @@ class Topic {
       : name_(dds_name),
         topic_(Check(dds_create_topic(participant.get(), TypeTraits<T>::descriptor(),
                                       dds_name.c_str(), nullptr, nullptr),
-                     "create topic")) {}
+                     "create topic", dds_name)) {}
   dds_entity_t get() const { return topic_.get(); }
   const std::string& name() const { return name_; }
 
@@ -193,7 +195,7 @@ class Writer {
   Writer(const Participant& participant, const Topic<T>& topic, QosProfile profile)
       : writer_(
             Check(dds_create_writer(participant.get(), topic.get(), Qos(profile).get(), nullptr),
-                  "create writer")),
+                  "create writer", topic.name())),
         registration_(writer_.get(), true) {}
   void Write(const T& sample) { Check(dds_write(writer_.get(), &sample), "write"); }
   // Number of matched readers.
@@ -215,7 +217,7 @@ class Reader {
   Reader(const Participant& participant, const Topic<T>& topic, QosProfile profile)
       : reader_(
             Check(dds_create_reader(participant.get(), topic.get(), Qos(profile).get(), nullptr),
-                  "create reader")),
+                  "create reader", topic.name())),
         waitset_(Check(dds_create_waitset(participant.get()), "create waitset")),
         condition_(
             Check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "create read condition")),

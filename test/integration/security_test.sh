@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# DDS Security with real processes on loopback: a keystore made by `zenith security`, a
+# secured map server and robot, and participants that must not get in (no credentials,
+# another CA) or must not be obeyed (a monitor's commands, a robot serving a map).
+ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=170
+. "$(dirname "$0")/lib.sh"
+launch="$ZENITH_ROOT/config/launch"
+cp "$ZENITH_ROOT/config/maps/demo_warehouse.yaml" "$work/map.yaml"
+ks="$work/keystore"
+pose_type=zenith_msgs::msg::dds_::Pose_
+
+"$zenith" security create-keystore "$ks" >/dev/null &&
+  "$zenith" security create-enclave "$ks" /fleet/map_server --role map_server --namespace fleet >/dev/null &&
+  "$zenith" security create-enclave "$ks" /fleet/robot1 --role robot >/dev/null &&
+  "$zenith" security create-enclave "$ks" /fleet/robot2 --role robot >/dev/null &&
+  "$zenith" security create-enclave "$ks" /site/monitor --role monitor >/dev/null &&
+  "$zenith" security create-enclave "$ks" /site/operator --role operator >/dev/null &&
+  pass "keystore with five enclaves" || failed "keystore"
+"$zenith" security create-keystore "$work/other" >/dev/null &&
+  "$zenith" security create-enclave "$work/other" /site/monitor --role monitor >/dev/null
+"$zenith" security list "$ks" >"$work/list" && [ "$(grep -c '"problems": \[\]' "$work/list")" -eq 5 ] &&
+  pass "zenith security list: five enclaves, no problem" || { failed "security list"; cat "$work/list"; }
+
+secure() {  # secure KEYSTORE ENCLAVE COMMAND...: runs COMMAND in that enclave, Enforce
+  local keystore=$1 enclave=$2; shift 2
+  ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=$keystore \
+    ROS_SECURITY_ENCLAVE=$enclave "$@"
+}
+sec_env() { echo ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=$ks ROS_SECURITY_ENCLAVE=$1; }
+
+# 1. A secured fleet: the robot localizes with the map server's map (both secured).
+start_container server "$launch/map_server.yaml" ZENITH_MAP_FILE="$work/map.yaml" $(sec_env /fleet/map_server)
+start_container robot "$launch/robot.yaml" ZENITH_ROBOT=robot1 $(sec_env /fleet/robot1)
+wait_for 30 "secured: the monitor reads robot1's poses (the robot has the secured map)" \
+  secure "$ks" /site/monitor "$zenith" echo /robot1/zenith/pose --type $pose_type --count 3 --timeout-s 2
+
+# 2. Who must not get in.
+"$zenith" echo /robot1/zenith/pose --type $pose_type --count 1 --timeout-s 5 >"$work/open.out" 2>&1 &&
+  failed "a participant without credentials received a pose" ||
+  pass "no credentials: no pose received"
+secure "$work/other" /site/monitor "$zenith" echo /robot1/zenith/pose --type $pose_type --count 1 \
+  --timeout-s 5 >"$work/other.out" 2>&1 &&
+  failed "a participant of another CA received a pose" ||
+  pass "another CA's certificate: no pose received"
+
+# 3. Who must not be obeyed: a monitor's lifecycle command cannot even be written; the
+#    operator's is obeyed.
+secure "$ks" /site/monitor "$zenith" lifecycle localizer inactive --namespace robot1 --wait-s 3 \
+  >"$work/monitor_cmd.out" 2>&1 && failed "the monitor's command was accepted" ||
+  { grep -qi "not allowed by security" "$work/monitor_cmd.out" && pass "a monitor cannot send commands: $(head -c 160 "$work/monitor_cmd.out")" ||
+      { failed "the monitor's refusal does not say why"; cat "$work/monitor_cmd.out"; }; }
+secure "$ks" /site/operator "$zenith" lifecycle localizer inactive --namespace robot1 --wait-s 5 \
+  | grep -qx "localizer: inactive" && pass "the operator deactivates robot1's localizer" ||
+  failed "the operator's command"
+secure "$ks" /site/operator "$zenith" lifecycle localizer active --namespace robot1 --wait-s 5 \
+  | grep -qx "localizer: active" && pass "and activates it again" || failed "reactivation"
+
+# 4. A robot's enclave serving a map: its mapper cannot publish rt/zenith/landmark_map.
+start_container rogue "$launch/map_server.yaml" ZENITH_MAP_FILE="$work/map.yaml" $(sec_env /fleet/robot2)
+wait_for 20 "a map server in a robot's enclave fails to start, saying why" \
+  grep -qi "landmark_map.*not allowed by security\|not allowed by security" "$work/rogue.log"
+kill -TERM "$rogue_pid" 2>/dev/null
+wait "$rogue_pid" && failed "the rogue map server exited 0" || pass "the rogue map server exited non-zero"
+
+# 5. Bad keystores: each a clear error, never an open start (Enforce).
+expect_error() {  # expect_error WHAT PATTERN ENV...
+  local what=$1 pattern=$2; shift 2
+  env "$@" "$zenith" echo /robot1/zenith/pose --type $pose_type --count 1 --timeout-s 2 \
+    >"$work/bad.out" 2>&1 && { failed "$what: started"; return; }
+  grep -q -- "$pattern" "$work/bad.out" && pass "$what: $(grep -o -- "$pattern.*" "$work/bad.out" | head -c 140)" ||
+    { failed "$what: no clear error"; cat "$work/bad.out"; }
+}
+on="ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce"
+expect_error "no keystore" "ROS_SECURITY_KEYSTORE: not set" $on
+expect_error "no such enclave" "/site/nobody.*missing" $on ROS_SECURITY_KEYSTORE="$ks" ROS_SECURITY_ENCLAVE=/site/nobody
+cp -r "$ks" "$work/broken"
+cp "$ks/enclaves/fleet/robot2/key.pem" "$work/broken/enclaves/site/monitor/key.pem"
+expect_error "another enclave's key" "key.pem: not the key of" $on ROS_SECURITY_KEYSTORE="$work/broken" ROS_SECURITY_ENCLAVE=/site/monitor
+sed -i 's/DENY/ALLOW/' "$work/broken/enclaves/fleet/robot1/permissions.p7s"
+expect_error "tampered permissions" "permissions.p7s: signature not valid" $on ROS_SECURITY_KEYSTORE="$work/broken" ROS_SECURITY_ENCLAVE=/fleet/robot1
+expect_error "a strategy that is none" "expected Enforce or Permissive" ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Lenient
+
+stop_container "$robot_pid" TERM robot
+stop_container "$server_pid" TERM server
+finish

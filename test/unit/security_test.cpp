@@ -1,0 +1,152 @@
+// DDS Security keystores: the SROS2 layout, certificates and signatures that OpenSSL's own
+// command line accepts, and the checks of `zenith security list` on broken ones.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
+#include "zenith/security/keystore.hpp"
+
+namespace zenith::security {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Keystore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) /
+           ("keystore_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    CreateKeystore(dir_.string());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  // Runs the openssl command line; true when it succeeds.
+  static bool OpenSsl(const std::string& arguments) {
+    return std::system(("openssl " + arguments + " >/dev/null 2>&1").c_str()) == 0;
+  }
+  fs::path dir_;
+};
+
+TEST_F(Keystore, HasRos2sLayoutAndOpenSslAcceptsIt) {
+  EnclaveOptions robot;
+  robot.role = Role::kRobot;
+  CreateEnclave(dir_.string(), "/fleet/robot1", robot);
+  const fs::path e = dir_ / "enclaves/fleet/robot1";
+  for (const char* file :
+       {"public/ca.cert.pem", "public/identity_ca.cert.pem", "public/permissions_ca.cert.pem",
+        "private/ca.key.pem", "private/identity_ca.key.pem", "private/permissions_ca.key.pem",
+        "enclaves/governance.xml", "enclaves/governance.p7s"})
+    EXPECT_TRUE(fs::is_regular_file(dir_ / file)) << file;
+  for (const char* file : {"cert.pem", "key.pem", "identity_ca.cert.pem", "permissions_ca.cert.pem",
+                           "governance.p7s", "permissions.xml", "permissions.p7s"})
+    EXPECT_TRUE(fs::is_regular_file(e / file)) << file;
+  EXPECT_TRUE(fs::is_symlink(e / "identity_ca.cert.pem"));
+  // Private keys are the owner's only.
+  EXPECT_EQ(fs::status(e / "key.pem").permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);
+  EXPECT_EQ(fs::status(dir_ / "private").permissions() & fs::perms::all, fs::perms::owner_all);
+
+  const std::string ca = (dir_ / "public/ca.cert.pem").string();
+  EXPECT_TRUE(OpenSsl("verify -CAfile " + ca + " " + (e / "cert.pem").string()));
+  EXPECT_TRUE(OpenSsl("smime -verify -in " + (e / "permissions.p7s").string() + " -CAfile " + ca +
+                      " -out /dev/null"));
+  EXPECT_TRUE(OpenSsl("smime -verify -in " + (dir_ / "enclaves/governance.p7s").string() +
+                      " -CAfile " + ca + " -out /dev/null"));
+  // The key is the certificate's: the same public key.
+  const std::string from_key = (dir_ / "from_key.pem").string(),
+                    from_cert = (dir_ / "from_cert.pem").string();
+  ASSERT_TRUE(OpenSsl("pkey -in " + (e / "key.pem").string() + " -pubout -out " + from_key));
+  ASSERT_TRUE(
+      OpenSsl("x509 -in " + (e / "cert.pem").string() + " -noout -pubkey -out " + from_cert));
+  EXPECT_EQ(ReadFile(from_key), ReadFile(from_cert));
+
+  const auto list = ListEnclaves(dir_.string());
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].path, "/fleet/robot1");
+  EXPECT_EQ(list[0].subject, "CN=/fleet/robot1");
+  EXPECT_EQ(list[0].role, "robot");
+  EXPECT_TRUE(list[0].problems.empty()) << list[0].problems.front();
+}
+
+TEST_F(Keystore, PermissionsFollowTheRole) {
+  const auto xml = [](Role role, const std::string& ns) {
+    EnclaveOptions o;
+    o.role = role;
+    o.ros_namespace = ns;
+    return PermissionsXml("/fleet/x", o, "2026-01-01T00:00:00", "2036-01-01T00:00:00");
+  };
+  const std::string robot = xml(Role::kRobot, "robot1");
+  const auto publishes = [](const std::string& x, const std::string& topic) {
+    const auto p = x.find("<publish>"), s = x.find("<subscribe>");
+    const auto t = x.find("<topic>" + topic + "</topic>", p);
+    return p != std::string::npos && t != std::string::npos && t < s;
+  };
+  EXPECT_TRUE(publishes(robot, "rt/robot1/*"));
+  EXPECT_FALSE(publishes(robot, "rt/zenith/landmark_map"));
+  EXPECT_NE(robot.find("<topic>rt/zenith/landmark_map</topic>"), std::string::npos);  // reads it
+  EXPECT_NE(robot.find("<default>DENY</default>"), std::string::npos);
+  EXPECT_TRUE(publishes(xml(Role::kMapServer, "fleet"), "rt/zenith/landmark_map"));
+  EXPECT_TRUE(publishes(xml(Role::kOperator, ""), "rt/*/zenith/lifecycle"));
+  const std::string monitor = xml(Role::kMonitor, "");
+  EXPECT_EQ(monitor.find("<topic>rt/"), monitor.find("<topic>rt/*</topic>"));  // reads only
+  EXPECT_FALSE(publishes(monitor, "rt/*"));
+}
+
+TEST_F(Keystore, ListFindsWhatIsBroken) {
+  EnclaveOptions o;
+  o.role = Role::kMonitor;
+  CreateEnclave(dir_.string(), "/site/monitor", o);
+  CreateEnclave(dir_.string(), "/site/tampered", o);
+  CreateEnclave(dir_.string(), "/site/stranger", o);
+  // A permissions document changed after signing.
+  const fs::path tampered = dir_ / "enclaves/site/tampered/permissions.p7s";
+  std::string signed_text = ReadFile(tampered.string());
+  signed_text.replace(signed_text.find("<default>DENY</default>"), 23, "<default>ALLOW</default>");
+  WriteFileAtomic(tampered.string(), signed_text);
+  // A certificate from another keystore's CA.
+  const fs::path other = dir_.string() + "_other";
+  fs::remove_all(other);
+  CreateKeystore(other.string());
+  CreateEnclave(other.string(), "/site/stranger", o);
+  fs::copy_file(other / "enclaves/site/stranger/cert.pem", dir_ / "enclaves/site/stranger/cert.pem",
+                fs::copy_options::overwrite_existing);
+  fs::remove_all(other);
+
+  const auto list = ListEnclaves(dir_.string());
+  ASSERT_EQ(list.size(), 3u);
+  EXPECT_TRUE(list[0].problems.empty());   // /site/monitor
+  ASSERT_EQ(list[1].problems.size(), 2u);  // /site/stranger: another CA's, not its key's
+  EXPECT_NE(list[1].problems[0].find("key.pem: not the key of"), std::string::npos)
+      << list[1].problems[0];
+  EXPECT_NE(list[1].problems[1].find("identity CA"), std::string::npos) << list[1].problems[1];
+  ASSERT_EQ(list[2].problems.size(), 1u);  // /site/tampered
+  EXPECT_NE(list[2].problems[0].find("permissions.p7s: signature not valid"), std::string::npos)
+      << list[2].problems[0];
+}
+
+TEST_F(Keystore, RefusesWhatItCannotMake) {
+  EnclaveOptions o;
+  EXPECT_THROW(CreateKeystore(dir_.string()), InputError);  // exists
+  EXPECT_THROW(CreateEnclave(dir_.string(), "fleet/robot1", o), InputError);
+  EXPECT_THROW(CreateEnclave(dir_.string(), "/fleet/1robot", o), InputError);
+  EXPECT_THROW(CreateEnclave(dir_.string(), "/fleet//robot", o), InputError);
+  EXPECT_THROW(CreateEnclave((dir_ / "nowhere").string(), "/fleet/robot1", o), InputError);
+  CreateEnclave(dir_.string(), "/fleet/robot1", o);
+  try {
+    CreateEnclave(dir_.string(), "/fleet/robot1", o);
+    FAIL() << "made twice";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("exists already"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ParseRole("admin"), InputError);
+}
+
+}  // namespace
+}  // namespace zenith::security

@@ -1,0 +1,92 @@
+// zenith security create-keystore | create-enclave | list: DDS Security keystores in
+// ROS 2's layout (zenith/security/keystore.hpp does the work).
+#include <cstdio>
+
+#include "commands.hpp"
+#include "json.hpp"
+#include "zenith/io/error.hpp"
+#include "zenith/security/keystore.hpp"
+
+namespace zenith::cli {
+namespace {
+
+int RunCreateKeystore(const ParsedArgs& args) {
+  const std::string keystore = args.positionals().at(0);
+  security::CreateKeystore(keystore);
+  std::printf(
+      "keystore %s: CA, governance signed; add enclaves with `zenith security "
+      "create-enclave %s /fleet/robot1 --role robot`\n",
+      keystore.c_str(), keystore.c_str());
+  return 0;
+}
+
+int RunCreateEnclave(const ParsedArgs& args) {
+  if (args.positionals().size() != 2)
+    throw UsageError("expected KEYSTORE and an enclave path, e.g. /fleet/robot1");
+  security::EnclaveOptions options;
+  options.role = security::ParseRole(args.Get("role"));
+  options.ros_namespace = args.GetOr("namespace", "");
+  options.validity_days = static_cast<int>(args.GetInt("validity-days", 3650));
+  const std::string& keystore = args.positionals()[0];
+  const std::string& enclave = args.positionals()[1];
+  security::CreateEnclave(keystore, enclave, options);
+  std::printf("enclave %s (%s) in %s\n", enclave.c_str(), security::ToString(options.role),
+              keystore.c_str());
+  return 0;
+}
+
+int RunList(const ParsedArgs& args) {
+  int problems = 0;
+  for (const auto& e : security::ListEnclaves(args.positionals().at(0))) {
+    std::string list;
+    for (const auto& p : e.problems) list += (list.empty() ? "" : ", ") + json::Quote(p);
+    std::printf(
+        "{\"enclave\": %s, \"role\": %s, \"subject\": %s, \"not_after\": %s, \"problems\": "
+        "[%s]}\n",
+        json::Quote(e.path).c_str(), json::Quote(e.role).c_str(), json::Quote(e.subject).c_str(),
+        json::Quote(e.not_after).c_str(), list.c_str());
+    problems += static_cast<int>(e.problems.size());
+  }
+  return problems > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+std::vector<CommandSpec> SecurityCommands() {
+  return {
+      {"security create-keystore",
+       "make a DDS Security keystore (ROS 2's SROS2 layout)",
+       "KEYSTORE",
+       true,
+       {},
+       "A CA (ECDSA prime256v1) for identities and permissions, and the governance (every\n"
+       "topic authenticated, access-controlled and encrypted) signed by it. ROS 2 nodes use\n"
+       "it as they use one made by `ros2 security create_keystore`.",
+       RunCreateKeystore},
+      {"security create-enclave",
+       "add an enclave: key, certificate and permissions for a role",
+       "KEYSTORE ENCLAVE",
+       true,
+       {{"role", "ROLE", "robot, map_server, operator or monitor (required)"},
+        {"namespace", "NS",
+         "robot, map_server: the namespace it publishes in (default: the "
+         "enclave's last name)"},
+        {"validity-days", "N", "certificate and permissions valid for N days (default 3650)"}},
+       "robot: publishes rt/<ns>/*, reads rt/<ns>/* and the map. map_server: publishes the\n"
+       "map and rt/<ns>/*, reads observations, camera_info and tf_static of every robot.\n"
+       "operator: sends lifecycle commands and calibration requests, reads everything.\n"
+       "monitor: reads everything. All: ros_discovery_info.",
+       RunCreateEnclave},
+      {"security list",
+       "the keystore's enclaves, each checked",
+       "KEYSTORE",
+       true,
+       {},
+       "One JSON line per enclave: path, role, certificate subject and expiry, and the\n"
+       "problems found (missing files, a certificate not from the identity CA, a signature\n"
+       "not from the permissions CA). Exits 1 when there is a problem.",
+       RunList},
+  };
+}
+
+}  // namespace zenith::cli
