@@ -27,6 +27,7 @@ bench: build
 	$(BUILD_DIR)/test/zenith_dds_bench --seconds 10
 	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
 	test/interop/image_rates.sh $(BUILD_DIR) . 10
+	test/integration/security_bench.sh $(BUILD_DIR) . 10
 
 # The containerised fleet test (test/docker/fleet_test.sh): installs the container tools,
 # starts a Docker daemon if none runs, builds the images, runs the fleet with its faults.

@@ -20,7 +20,7 @@ packages=(
   # (rosidl translate needs catkin_pkg and empy, which rosidl-tools does not pull in)
   libfastrtps-dev libfastcdr-dev fastddsgen rosidl-tools python3-catkin-pkg python3-empy
   # DDS Security keystores (zenith security) and the tests that check them
-  libssl-dev openssl
+  libssl-dev openssl iproute2
 )
 if [ "${1:-}" = --docker ]; then
   packages+=(docker.io docker-compose debootstrap)

@@ -80,6 +80,41 @@ sed -i 's/DENY/ALLOW/' "$work/broken/enclaves/fleet/robot1/permissions.p7s"
 expect_error "tampered permissions" "permissions.p7s: signature not valid" $on ROS_SECURITY_KEYSTORE="$work/broken" ROS_SECURITY_ENCLAVE=/fleet/robot1
 expect_error "a strategy that is none" "expected Enforce or Permissive" ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Lenient
 
+# 6. On the wire: a map server and a robot in a network namespace of this test's own
+#    (nothing else on its loopback), captured with a raw socket. Unsecured, pose samples
+#    and topic names are there in clear; secured, neither is.
+wire() {  # wire SECURE(0|1): the capture's counts, from discovery on, with a pose reader
+  unshare -rn bash -c '
+    ip link set lo up
+    sec=""
+    [ "$1" = 1 ] && sec="ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=$2"
+    python3 "$6" 8 base_link rt/robot1/zenith/pose >"$7" &
+    capture=$!
+    sleep 0.5
+    env $sec ROS_SECURITY_ENCLAVE=/fleet/map_server ZENITH_MAP_FILE="$3" "$4" "$5/map_server.yaml" >/dev/null 2>&1 &
+    env $sec ROS_SECURITY_ENCLAVE=/fleet/robot1 ZENITH_ROBOT=robot1 "$4" "$5/robot.yaml" >/dev/null 2>&1 &
+    env $sec ROS_SECURITY_ENCLAVE=/site/monitor "$8" echo /robot1/zenith/pose --count 60 --timeout-s 7 >"$7.poses" 2>&1
+    wait $capture
+    kill $(jobs -p) 2>/dev/null; wait' _ "$1" "$ks" "$work/map.yaml" "$container_bin" "$launch" \
+    "$ZENITH_ROOT/test/integration/capture_loopback.py" "$2" "$zenith"
+}
+if unshare -rn true 2>/dev/null; then
+  wire 0 "$work/wire_open"
+  wire 1 "$work/wire_secure"
+  count() { awk -v k="$1" '$1 == k {print $2}' "$2"; }
+  echo "figure: unsecured: $(tr '\n' ' ' <"$work/wire_open"); secured: $(tr '\n' ' ' <"$work/wire_secure")"
+  [ "$(count base_link "$work/wire_open")" -gt 10 ] && [ "$(count rt/robot1/zenith/pose "$work/wire_open")" -gt 0 ] &&
+    pass "unsecured: pose samples and topic names in clear on the wire" ||
+    failed "unsecured capture does not show the poses (the capture does not work)"
+  [ "$(grep -c '"x":' "$work/wire_secure.poses")" -ge 30 ] && [ "$(count base_link "$work/wire_secure")" -eq 0 ] &&
+    [ "$(count rt/robot1/zenith/pose "$work/wire_secure")" -eq 0 ] &&
+    pass "secured: the monitor received $(grep -c '"x":' "$work/wire_secure.poses") poses, none of them (nor a topic name) in clear on the wire" ||
+    failed "secured capture shows plaintext"
+
+else  # inside a container build, say: user namespaces are not allowed there
+  echo "skipped: the wire capture needs user namespaces (unshare -rn), not available here"
+fi
+
 stop_container "$robot_pid" TERM robot
 stop_container "$server_pid" TERM server
 finish
