@@ -49,6 +49,15 @@ secure "$ks" /site/monitor "$zenith" lifecycle localizer inactive --namespace ro
   >"$work/monitor_cmd.out" 2>&1 && failed "the monitor's command was accepted" ||
   { grep -qi "not allowed by security" "$work/monitor_cmd.out" && pass "a monitor cannot send commands: $(head -c 160 "$work/monitor_cmd.out")" ||
       { failed "the monitor's refusal does not say why"; cat "$work/monitor_cmd.out"; }; }
+secure "$ks" /fleet/robot2 "$zenith" lifecycle localizer inactive --namespace robot1 --wait-s 3 \
+  >"$work/robot2_cmd.out" 2>&1 && failed "robot2's enclave commanded robot1" ||
+  { grep -qi "rt/robot1/zenith/lifecycle.*not allowed by security" "$work/robot2_cmd.out" &&
+      pass "another robot's enclave cannot command robot1" ||
+      { failed "robot2's refusal"; cat "$work/robot2_cmd.out"; }; }
+secure "$ks" /site/monitor "$zenith" echo /robot1/zenith/component_state --count 4 --timeout-s 5 |
+  grep '"component_name": "localizer"' | grep -q '"state": "active"' &&
+  pass "robot1's localizer still active after the refused commands" ||
+  failed "robot1's localizer is not active"
 secure "$ks" /site/operator "$zenith" lifecycle localizer inactive --namespace robot1 --wait-s 5 \
   | grep -qx "localizer: inactive" && pass "the operator deactivates robot1's localizer" ||
   failed "the operator's command"

@@ -131,6 +131,32 @@ TEST_F(Keystore, ListFindsWhatIsBroken) {
       << list[2].problems[0];
 }
 
+// An enclave whose certificate expired (re-issued by the CA with `openssl ca` for 2020).
+TEST_F(Keystore, CheckFindsAnExpiredCertificate) {
+  EnclaveOptions o;
+  CreateEnclave(dir_.string(), "/site/old", o);
+  const fs::path e = dir_ / "enclaves/site/old", ca_dir = dir_ / "ca_db";
+  fs::create_directories(ca_dir);
+  WriteFileAtomic((ca_dir / "index.txt").string(), "");
+  WriteFileAtomic((ca_dir / "serial").string(), "01\n");
+  WriteFileAtomic((ca_dir / "ca.cnf").string(),
+                  "[ca]\ndefault_ca = z\n[z]\ndatabase = " + (ca_dir / "index.txt").string() +
+                      "\nnew_certs_dir = " + ca_dir.string() +
+                      "\nserial = " + (ca_dir / "serial").string() +
+                      "\ndefault_md = sha256\npolicy = p\n[p]\ncommonName = supplied\n");
+  ASSERT_TRUE(OpenSsl("req -new -key " + (e / "key.pem").string() +
+                      " -subj '/CN=\\/site\\/old' -out " + (ca_dir / "old.csr").string()));
+  ASSERT_TRUE(OpenSsl("ca -batch -notext -config " + (ca_dir / "ca.cnf").string() + " -cert " +
+                      (dir_ / "public/ca.cert.pem").string() + " -keyfile " +
+                      (dir_ / "private/ca.key.pem").string() + " -in " +
+                      (ca_dir / "old.csr").string() + " -out " + (e / "cert.pem").string() +
+                      " -startdate 20200101000000Z -enddate 20200102000000Z"));
+  const EnclaveInfo info = CheckEnclave(e.string());
+  ASSERT_FALSE(info.problems.empty());
+  EXPECT_NE(info.problems[0].find("cert.pem: expired on 2020-01-02T00:00:00Z"), std::string::npos)
+      << info.problems[0];
+}
+
 TEST_F(Keystore, RefusesWhatItCannotMake) {
   EnclaveOptions o;
   EXPECT_THROW(CreateKeystore(dir_.string()), InputError);  // exists
