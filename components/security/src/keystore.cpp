@@ -297,9 +297,9 @@ std::string PermissionsXml(const std::string& enclave, const EnclaveOptions& opt
          "</not_before>\n        <not_after>" + not_after +
          "</not_after>\n      </validity>\n      <allow_rule>\n"
          "        <domains><id_range><min>0</min><max>230</max></id_range></domains>\n";
-  if (publish.size() > 0)
-    xml += "        <publish>\n          <topics>\n" + topics(publish) +
-           "          </topics>\n        </publish>\n";
+  xml += "        <publish>\n          <topics>\n" +
+         topics(publish) +  // ros_discovery_info at least
+         "          </topics>\n        </publish>\n";
   xml += "        <subscribe>\n          <topics>\n" + topics(subscribe) +
          "          </topics>\n        </subscribe>\n";
   xml +=
