@@ -35,9 +35,10 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
 # DDS Security keystores (SROS2 layout), checked with the openssl command line too.
+find_package(OpenSSL 3 REQUIRED)
 zenith_test(security_tests LABEL unit TIMEOUT 120
   SOURCES unit/security_test.cpp
-  LIBS zenith::security)
+  LIBS zenith::security OpenSSL::Crypto)
 
 # Whole frames of every named simulator scenario: recall per scenario (detection issue).
 zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300

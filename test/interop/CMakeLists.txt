@@ -74,3 +74,7 @@ zenith_target_defaults(fastdds_peer)
 add_test(NAME fastdds_interop_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fastdds_interop_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(fastdds_interop_test PROPERTIES LABELS integration TIMEOUT 240)
+
+add_test(NAME fastdds_security_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fastdds_security_test.sh
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(fastdds_security_test PROPERTIES LABELS integration TIMEOUT 240)

@@ -17,6 +17,11 @@
 //   fastdds_peer images DOMAIN NAMESPACE RATE_HZ SECONDS
 //       image_raw to two readers, one with Fast DDS's default socket buffers and one with
 //       4 MB: received and lost (test/interop/image_rates.sh).
+//   fastdds_peer secure DOMAIN READ_NS WRITE_NS SECONDS
+//       a secured ROS 2 node on rmw_fastrtps, its enclave from ROS_SECURITY_*: reads
+//       READ_NS's poses, writes its own on WRITE_NS, tries to write the fleet's map, and
+//       prints what was received and which writers its permissions refused
+//       (test/interop/fastdds_security_test.sh).
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -45,6 +50,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "geometry_msgs/msg/PoseWithCovarianceStampedPubSubTypes.h"
@@ -97,9 +103,13 @@ class Peer : public dds::DomainParticipantListener {
     std::string user_data;
   };
 
-  Peer(int domain, const std::string& name, bool big_socket_buffers) {
+  // security: DDS Security properties (dds.sec.*), empty for an unsecured participant.
+  Peer(int domain, const std::string& name, bool big_socket_buffers,
+       const std::vector<std::pair<std::string, std::string>>& security = {}) {
     dds::DomainParticipantQos qos = dds::PARTICIPANT_QOS_DEFAULT;
     qos.name(name);
+    for (const auto& [key, value] : security)
+      qos.properties().properties().emplace_back(key, value);
     qos.transport().use_builtin_transports = false;  // no shared memory
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.emplace_back("127.0.0.1");
@@ -201,7 +211,8 @@ struct Samples {
   explicit Samples(dds::DataReader* r) : reader(r) {}
   dds::DataReader* reader;
   std::vector<Msg> values;
-  int Drain() {
+  int Drain() {  // a reader the permissions refused is nullptr: nothing to take
+    if (!reader) return 0;
     int n = 0;
     Msg msg;
     dds::SampleInfo info;
@@ -784,6 +795,73 @@ int RunDriver(int domain, const std::string& from_ns, const std::string& to_ns, 
   return failures ? 1 : 0;
 }
 
+// --- secure --------------------------------------------------------------------------
+
+// DDS Security for Fast DDS from ROS 2's environment, as rmw_fastrtps reads it: the
+// enclave's folder in the keystore and the builtin plugins' properties naming its files.
+// Empty when ROS_SECURITY_ENABLE is not "true".
+std::vector<std::pair<std::string, std::string>> SecurityFromRosEnvironment() {
+  const char* enable = std::getenv("ROS_SECURITY_ENABLE");
+  if (!enable || std::string(enable) != "true") return {};
+  const char* keystore = std::getenv("ROS_SECURITY_KEYSTORE");
+  const char* enclave = std::getenv("ROS_SECURITY_ENCLAVE");
+  if (!keystore || !enclave) {
+    std::fprintf(stderr, "fastdds_peer: ROS_SECURITY_KEYSTORE and ROS_SECURITY_ENCLAVE needed\n");
+    std::exit(2);
+  }
+  const std::string dir = "file://" + std::string(keystore) + "/enclaves" + enclave + "/";
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+          {auth + "identity_ca", dir + "identity_ca.cert.pem"},
+          {auth + "identity_certificate", dir + "cert.pem"},
+          {auth + "private_key", dir + "key.pem"},
+          {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+          {access + "permissions_ca", dir + "permissions_ca.cert.pem"},
+          {access + "governance", dir + "governance.p7s"},
+          {access + "permissions", dir + "permissions.p7s"},
+          {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+}
+
+// A Fast DDS participant in the enclave of the environment, as a ROS 2 node on
+// rmw_fastrtps would be: reads READ_NS's poses, writes poses of its own on WRITE_NS ("-"
+// for none) for SECONDS, and tries to write the fleet's map. Prints what it got; the
+// test decides what it should have got.
+int RunSecure(int domain, const std::string& read_ns, const std::string& write_ns, double seconds) {
+  const auto security = SecurityFromRosEnvironment();
+  Peer peer(domain, "fastdds_secure_peer", false, security);
+  using R = Reliability;
+  Samples<zenith_msgs::msg::Pose> poses{peer.Reader<zenith_msgs::msg::PosePubSubType>(
+      "rt/" + read_ns + "/zenith/pose", R::kBestEffort, Durability::kVolatile, 100)};
+  dds::DataWriter* pose_out = write_ns == "-"
+                                  ? nullptr
+                                  : peer.Writer<zenith_msgs::msg::PosePubSubType>(
+                                        "rt/" + write_ns + "/zenith/pose", R::kReliable, 10);
+  dds::DataWriter* map_out = peer.Writer<zenith_msgs::msg::LandmarkMapPubSubType>(
+      "rt/zenith/landmark_map", R::kReliable, 1);
+  std::printf("pose writer on rt/%s/zenith/pose: %s\n", write_ns.c_str(),
+              pose_out ? "created" : "refused");
+  std::printf("map writer on rt/zenith/landmark_map: %s\n", map_out ? "created" : "refused");
+  std::uint32_t sequence = 0;
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < end) {
+    if (pose_out) {
+      zenith_msgs::msg::Pose p;
+      p.header().frame_id("map");
+      p.header().stamp().sec(1700000000);
+      p.header().stamp().nanosec(++sequence);
+      p.child_frame_id("fastdds_secure_base_link");
+      p.x(2.5);
+      pose_out->write(&p);
+    }
+    poses.Drain();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::printf("poses received on rt/%s/zenith/pose: %zu\n", read_ns.c_str(), poses.values.size());
+  std::fflush(stdout);
+  return 0;
+}
+
 // --- images --------------------------------------------------------------------------
 
 // The count of images the camera has published, from its status ("... N on camera/image_raw").
@@ -867,9 +945,12 @@ int main(int argc, char** argv) {
   if (args.size() == 5 && args[0] == "images")
     return RunImages(std::atoi(args[1].c_str()), args[2], std::atof(args[3].c_str()),
                      std::atof(args[4].c_str()));
+  if (args.size() == 5 && args[0] == "secure")
+    return RunSecure(std::atoi(args[1].c_str()), args[2], args[3], std::atof(args[4].c_str()));
   std::fprintf(stderr,
                "usage: fastdds_peer check DOMAIN NAMESPACE MAP_IDS FX ROS_IMAGE_RATE_HZ\n"
                "       fastdds_peer driver DOMAIN FROM_NS TO_NS SECONDS\n"
-               "       fastdds_peer images DOMAIN NAMESPACE RATE_HZ SECONDS\n");
+               "       fastdds_peer images DOMAIN NAMESPACE RATE_HZ SECONDS\n"
+               "       fastdds_peer secure DOMAIN READ_NS WRITE_NS SECONDS  (ROS_SECURITY_*)\n");
   return 2;
 }

@@ -1,12 +1,18 @@
 // DDS Security keystores: the SROS2 layout, certificates and signatures that OpenSSL's own
 // command line accepts, and the checks of `zenith security list` on broken ones.
 #include <gtest/gtest.h>
+#include <openssl/pem.h>
+#include <openssl/sha.h>
+#include <openssl/x509.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <utility>
 
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
@@ -70,7 +76,12 @@ TEST_F(Keystore, HasRos2sLayoutAndOpenSslAcceptsIt) {
   const auto list = ListEnclaves(dir_.string());
   ASSERT_EQ(list.size(), 1u);
   EXPECT_EQ(list[0].path, "/fleet/robot1");
-  EXPECT_EQ(list[0].subject, "CN=/fleet/robot1");
+  EXPECT_EQ(list[0].subject.rfind("OU=dds handshake ", 0), 0u) << list[0].subject;
+  EXPECT_EQ(list[0].subject.substr(list[0].subject.size() - 17), ",CN=/fleet/robot1");
+  // The grant names the certificate's subject.
+  EXPECT_NE(ReadFile((e / "permissions.xml").string())
+                .find("<subject_name>" + list[0].subject + "</subject_name>"),
+            std::string::npos);
   EXPECT_EQ(list[0].role, "robot");
   EXPECT_TRUE(list[0].problems.empty()) << list[0].problems.front();
 }
@@ -80,7 +91,8 @@ TEST_F(Keystore, PermissionsFollowTheRole) {
     EnclaveOptions o;
     o.role = role;
     o.ros_namespace = ns;
-    return PermissionsXml("/fleet/x", o, "2026-01-01T00:00:00", "2036-01-01T00:00:00");
+    return PermissionsXml("/fleet/x", "CN=/fleet/x", o, "2026-01-01T00:00:00",
+                          "2036-01-01T00:00:00");
   };
   const std::string robot = xml(Role::kRobot, "robot1");
   const auto publishes = [](const std::string& x, const std::string& topic) {
@@ -97,6 +109,47 @@ TEST_F(Keystore, PermissionsFollowTheRole) {
   const std::string monitor = xml(Role::kMonitor, "");
   EXPECT_EQ(monitor.find("<topic>rt/"), monitor.find("<topic>rt/*</topic>"));  // reads only
   EXPECT_FALSE(publishes(monitor, "rt/*"));
+}
+
+// The GUID prefix's first two bytes a participant takes from its certificate (DDS Security
+// 1.1, 9.3.3: a set bit, then the SHA-256 of the subject's DER shifted by one bit).
+std::pair<int, int> GuidStartOf(const fs::path& cert) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(cert.c_str(), "r"), std::fclose);
+  X509* x = PEM_read_X509(f.get(), nullptr, nullptr, nullptr);
+  if (!x) return {-1, -1};
+  unsigned char* bytes = nullptr;
+  const int length = i2d_X509_NAME(X509_get_subject_name(x), &bytes);
+  unsigned char md[32];
+  SHA256(bytes, static_cast<std::size_t>(length), md);
+  OPENSSL_free(bytes);
+  X509_free(x);
+  return {0x80 | (md[0] >> 1), ((md[0] << 7) | (md[1] >> 1)) & 0xff};
+}
+
+TEST_F(Keystore, SubjectPicksTheHandshakeSide) {
+  EnclaveOptions o;
+  o.handshake = Handshake::kBegin;
+  CreateEnclave(dir_.string(), "/fleet/begins", o);
+  o.handshake = Handshake::kAnswer;
+  CreateEnclave(dir_.string(), "/fleet/answers", o);
+  o.handshake = Handshake::kAny;
+  CreateEnclave(dir_.string(), "/fleet/plain", o);
+  const auto begins = GuidStartOf(dir_ / "enclaves/fleet/begins/cert.pem");
+  EXPECT_EQ(begins.first, 0x80);
+  EXPECT_LT(begins.second, 0x08);
+  const auto answers = GuidStartOf(dir_ / "enclaves/fleet/answers/cert.pem");
+  EXPECT_EQ(answers.first, 0xff);
+  EXPECT_GE(answers.second, 0xf8);
+  const auto list = ListEnclaves(dir_.string());
+  ASSERT_EQ(list.size(), 3u);
+  EXPECT_EQ(list[2].path, "/fleet/plain");
+  EXPECT_EQ(list[2].subject, "CN=/fleet/plain");  // as `ros2 security` makes them
+  char begins_hex[8];
+  std::snprintf(begins_hex, sizeof begins_hex, "%02x%02x", begins.first, begins.second);
+  EXPECT_EQ(list[1].guid_prefix.substr(0, 4), begins_hex);  // list: answers, begins, plain
+  EXPECT_EQ(list[1].guid_prefix.size(), 12u);
+  for (const auto& e : list) EXPECT_TRUE(e.problems.empty()) << e.path;
+  EXPECT_THROW(ParseHandshakeDds("opendds"), InputError);
 }
 
 TEST_F(Keystore, ListFindsWhatIsBroken) {

@@ -11,6 +11,8 @@
 #include <openssl/x509v3.h>
 #include <sys/stat.h>
 
+#include <array>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <memory>
@@ -32,6 +34,7 @@ struct Deleter {
 using Bio = std::unique_ptr<BIO, Deleter<BIO, BIO_free_all>>;
 using Key = std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>>;
 using Cert = std::unique_ptr<X509, Deleter<X509, X509_free>>;
+using Name = std::unique_ptr<X509_NAME, Deleter<X509_NAME, X509_NAME_free>>;
 using Pkcs7 = std::unique_ptr<PKCS7, Deleter<PKCS7, PKCS7_free>>;
 using Store = std::unique_ptr<X509_STORE, Deleter<X509_STORE, X509_STORE_free>>;
 using StoreCtx = std::unique_ptr<X509_STORE_CTX, Deleter<X509_STORE_CTX, X509_STORE_CTX_free>>;
@@ -62,9 +65,50 @@ Key MakeKey() {
   return key;
 }
 
-// A certificate for `common_name`, signed by the issuer (self-signed without one).
-Cert MakeCert(const std::string& common_name, EVP_PKEY* key, X509* issuer, EVP_PKEY* issuer_key,
-              bool ca, int validity_days) {
+Name CommonName(const std::string& common_name) {
+  Name name(X509_NAME_new());
+  X509_NAME_add_entry_by_txt(name.get(), "CN", MBSTRING_UTF8,
+                             reinterpret_cast<const unsigned char*>(common_name.c_str()), -1, -1,
+                             0);
+  return name;
+}
+
+// The first six bytes of the GUID prefix a participant with this subject takes (DDS
+// Security 1.1, 9.3.3: a set bit, then the SHA-256 of the subject's DER shifted by one
+// bit). Of two participants, the one with the lower prefix begins the handshake.
+std::array<unsigned char, 6> AdjustedGuidStart(X509_NAME* subject) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (X509_NAME_digest(subject, EVP_sha256(), md, &length) != 1 || length < 6)
+    Fail("subject name", "cannot hash it (" + OpenSslError() + ")");
+  std::array<unsigned char, 6> prefix{};
+  prefix[0] = static_cast<unsigned char>(0x80 | (md[0] >> 1));
+  for (int i = 1; i < 6; ++i)
+    prefix[i] = static_cast<unsigned char>((md[i - 1] << 7) | (md[i] >> 1));
+  return prefix;
+}
+
+// CN = the enclave path, and for Handshake::kBegin / kAnswer an OU chosen so that the
+// participant's GUID prefix is among the lowest / highest 1/4096 of all (see
+// EnclaveOptions::handshake).
+Name EnclaveSubject(const std::string& enclave, Handshake handshake) {
+  if (handshake == Handshake::kAny) return CommonName(enclave);
+  for (int n = 0; n < 1000000; ++n) {
+    Name name = CommonName(enclave);
+    const std::string unit = "dds handshake " + std::to_string(n);
+    X509_NAME_add_entry_by_txt(name.get(), "OU", MBSTRING_UTF8,
+                               reinterpret_cast<const unsigned char*>(unit.c_str()), -1, -1, 0);
+    const auto prefix = AdjustedGuidStart(name.get());
+    if (handshake == Handshake::kBegin ? prefix[0] == 0x80 && prefix[1] < 0x08
+                                       : prefix[0] == 0xff && prefix[1] >= 0xf8)
+      return name;
+  }
+  Fail("subject for " + enclave, "no name found for the handshake side asked for");
+}
+
+// A certificate for `subject`, signed by the issuer (self-signed without one).
+Cert MakeCert(X509_NAME* subject, EVP_PKEY* key, X509* issuer, EVP_PKEY* issuer_key, bool ca,
+              int validity_days) {
   Cert cert(X509_new());
   X509_set_version(cert.get(), 2);  // v3
   std::unique_ptr<BIGNUM, Deleter<BIGNUM, BN_free>> serial(BN_new());
@@ -73,20 +117,18 @@ Cert MakeCert(const std::string& common_name, EVP_PKEY* key, X509* issuer, EVP_P
   X509_gmtime_adj(X509_getm_notBefore(cert.get()), -24L * 3600);  // clocks a day behind
   X509_gmtime_adj(X509_getm_notAfter(cert.get()), 24L * 3600 * validity_days);
   X509_set_pubkey(cert.get(), key);
-  X509_NAME_add_entry_by_txt(X509_get_subject_name(cert.get()), "CN", MBSTRING_UTF8,
-                             reinterpret_cast<const unsigned char*>(common_name.c_str()), -1, -1,
-                             0);
+  X509_set_subject_name(cert.get(), subject);
   X509_set_issuer_name(cert.get(),
                        issuer ? X509_get_subject_name(issuer) : X509_get_subject_name(cert.get()));
   X509V3_CTX context;
   X509V3_set_ctx(&context, issuer ? issuer : cert.get(), cert.get(), nullptr, nullptr, 0);
   X509_EXTENSION* constraints = X509V3_EXT_conf_nid(nullptr, &context, NID_basic_constraints,
                                                     ca ? "critical,CA:TRUE,pathlen:1" : "CA:FALSE");
-  if (!constraints) Fail("certificate for " + common_name, OpenSslError());
+  if (!constraints) Fail("certificate", OpenSslError());
   X509_add_ext(cert.get(), constraints, -1);
   X509_EXTENSION_free(constraints);
   if (X509_sign(cert.get(), issuer_key ? issuer_key : key, EVP_sha256()) == 0)
-    Fail("certificate for " + common_name, OpenSslError());
+    Fail("certificate", OpenSslError());
   return cert;
 }
 
@@ -213,6 +255,25 @@ Role ParseRole(const std::string& name) {
   throw InputError("role '" + name + "' (expected robot, map_server, operator or monitor)");
 }
 
+Handshake ParseHandshakeDds(const std::string& dds) {
+  if (dds == "cyclonedds") return Handshake::kBegin;
+  if (dds == "fastdds") return Handshake::kAnswer;
+  if (dds == "any") return Handshake::kAny;
+  throw InputError("dds '" + dds + "' (expected cyclonedds, fastdds or any)");
+}
+
+const char* ToString(Handshake handshake) {
+  switch (handshake) {
+    case Handshake::kBegin:
+      return "begins the handshake";
+    case Handshake::kAnswer:
+      return "answers the handshake";
+    case Handshake::kAny:
+      return "either side of the handshake";
+  }
+  return "?";
+}
+
 const char* ToString(Role role) {
   switch (role) {
     case Role::kRobot:
@@ -257,8 +318,9 @@ std::string GovernanceXml() {
 )";
 }
 
-std::string PermissionsXml(const std::string& enclave, const EnclaveOptions& options,
-                           const std::string& not_before, const std::string& not_after) {
+std::string PermissionsXml(const std::string& enclave, const std::string& subject,
+                           const EnclaveOptions& options, const std::string& not_before,
+                           const std::string& not_after) {
   const std::string ns =
       options.ros_namespace.empty() ? LastComponent(enclave) : options.ros_namespace;
   std::vector<std::string> publish = {"ros_discovery_info"}, subscribe = {"ros_discovery_info"};
@@ -291,8 +353,7 @@ std::string PermissionsXml(const std::string& enclave, const EnclaveOptions& opt
 )";
   xml += "  <!-- zenith role: " + std::string(ToString(options.role)) + ", namespace: " + ns +
          " -->\n";
-  xml += "  <permissions>\n    <grant name=\"" + enclave +
-         "\">\n      <subject_name>CN=" + enclave +
+  xml += "  <permissions>\n    <grant name=\"" + enclave + "\">\n      <subject_name>" + subject +
          "</subject_name>\n      <validity>\n        <not_before>" + not_before +
          "</not_before>\n        <not_after>" + not_after +
          "</not_after>\n      </validity>\n      <allow_rule>\n"
@@ -319,7 +380,8 @@ void CreateKeystore(const std::string& keystore_path) {
                                         fs::perms::group_exec | fs::perms::others_read |
                                         fs::perms::others_exec);
   Key key = MakeKey();
-  Cert ca = MakeCert("zenith_keystore_ca", key.get(), nullptr, nullptr, true, 3650);
+  Cert ca =
+      MakeCert(CommonName("zenith_keystore_ca").get(), key.get(), nullptr, nullptr, true, 3650);
   WriteFileAtomic((keystore / "private/ca.key.pem").string(), Pem(key.get()), 0600);
   WriteFileAtomic((keystore / "public/ca.cert.pem").string(), Pem(ca.get()));
   for (const char* name : {"identity_ca", "permissions_ca"}) {
@@ -353,8 +415,8 @@ void CreateEnclave(const std::string& keystore_path, const std::string& enclave,
   Cert identity_ca = LoadCert((keystore / "public/identity_ca.cert.pem").string());
   Key identity_key = LoadKey((keystore / "private/identity_ca.key.pem").string());
   Key key = MakeKey();
-  Cert cert = MakeCert(enclave, key.get(), identity_ca.get(), identity_key.get(), false,
-                       options.validity_days);
+  Cert cert = MakeCert(EnclaveSubject(enclave, options.handshake).get(), key.get(),
+                       identity_ca.get(), identity_key.get(), false, options.validity_days);
   WriteFileAtomic((dir / "key.pem").string(), Pem(key.get()), 0600);
   WriteFileAtomic((dir / "cert.pem").string(), Pem(cert.get()));
   for (const char* name : {"identity_ca.cert.pem", "permissions_ca.cert.pem"})
@@ -363,7 +425,7 @@ void CreateEnclave(const std::string& keystore_path, const std::string& enclave,
 
   const std::time_t now = std::time(nullptr);
   const std::string permissions =
-      PermissionsXml(enclave, options, Iso8601(now - 24 * 3600),
+      PermissionsXml(enclave, Subject(cert.get()), options, Iso8601(now - 24 * 3600),
                      Iso8601(now + std::time_t{24 * 3600} * options.validity_days));
   Cert permissions_ca = LoadCert((keystore / "public/permissions_ca.cert.pem").string());
   Key permissions_key = LoadKey((keystore / "private/permissions_ca.key.pem").string());
@@ -387,6 +449,11 @@ EnclaveInfo CheckEnclave(const std::string& enclave_dir) {
     Cert identity_ca = LoadCert((dir / "identity_ca.cert.pem").string());
     Cert permissions_ca = LoadCert((dir / "permissions_ca.cert.pem").string());
     info.subject = Subject(cert.get());
+    char hex[4];
+    for (unsigned char byte : AdjustedGuidStart(X509_get_subject_name(cert.get()))) {
+      std::snprintf(hex, sizeof hex, "%02x", byte);
+      info.guid_prefix += hex;
+    }
     info.not_after = TimeText(X509_get0_notAfter(cert.get()));
     if (X509_cmp_current_time(X509_get0_notAfter(cert.get())) < 0)
       info.problems.push_back(cert_path + ": expired on " + info.not_after);

@@ -27,11 +27,12 @@ int RunCreateEnclave(const ParsedArgs& args) {
   options.role = security::ParseRole(args.Get("role"));
   options.ros_namespace = args.GetOr("namespace", "");
   options.validity_days = static_cast<int>(args.GetInt("validity-days", 3650));
+  options.handshake = security::ParseHandshakeDds(args.GetOr("dds", "cyclonedds"));
   const std::string& keystore = args.positionals()[0];
   const std::string& enclave = args.positionals()[1];
   security::CreateEnclave(keystore, enclave, options);
-  std::printf("enclave %s (%s) in %s\n", enclave.c_str(), security::ToString(options.role),
-              keystore.c_str());
+  std::printf("enclave %s (%s; %s) in %s\n", enclave.c_str(), security::ToString(options.role),
+              security::ToString(options.handshake), keystore.c_str());
   return 0;
 }
 
@@ -41,10 +42,10 @@ int RunList(const ParsedArgs& args) {
     std::string list;
     for (const auto& p : e.problems) list += (list.empty() ? "" : ", ") + json::Quote(p);
     std::printf(
-        "{\"enclave\": %s, \"role\": %s, \"subject\": %s, \"not_after\": %s, \"problems\": "
-        "[%s]}\n",
+        "{\"enclave\": %s, \"role\": %s, \"subject\": %s, \"not_after\": %s, "
+        "\"guid_prefix\": %s, \"problems\": [%s]}\n",
         json::Quote(e.path).c_str(), json::Quote(e.role).c_str(), json::Quote(e.subject).c_str(),
-        json::Quote(e.not_after).c_str(), list.c_str());
+        json::Quote(e.not_after).c_str(), json::Quote(e.guid_prefix).c_str(), list.c_str());
     problems += static_cast<int>(e.problems.size());
   }
   return problems > 0 ? 1 : 0;
@@ -71,18 +72,26 @@ std::vector<CommandSpec> SecurityCommands() {
         {"namespace", "NS",
          "robot, map_server: the namespace it publishes in (default: the "
          "enclave's last name)"},
-        {"validity-days", "N", "certificate and permissions valid for N days (default 3650)"}},
+        {"validity-days", "N", "certificate and permissions valid for N days (default 3650)"},
+        {"dds", "DDS",
+         "cyclonedds (default: Zenith, ROS 2 on rmw_cyclonedds), fastdds (a ROS 2 node on "
+         "rmw_fastrtps) or any"}},
        "robot: publishes rt/<ns>/*, reads rt/<ns>/* and the map. map_server: publishes the\n"
        "map and rt/<ns>/*, reads observations, camera_info and tf_static of every robot.\n"
        "operator: sends lifecycle commands and calibration requests, reads everything.\n"
-       "monitor: reads everything. All: ros_discovery_info.",
+       "monitor: reads everything. All: ros_discovery_info.\n"
+       "--dds: Cyclone DDS 0.10 cannot answer a handshake begun by Fast DDS 2.9\n"
+       "(eclipse-cyclonedds/cyclonedds#701); the lower GUID begins, and the GUID comes from\n"
+       "the certificate's subject, so an OU in it puts cyclonedds enclaves first and\n"
+       "fastdds ones last.",
        RunCreateEnclave},
       {"security list",
        "the keystore's enclaves, each checked",
        "KEYSTORE",
        true,
        {},
-       "One JSON line per enclave: path, role, certificate subject and expiry, and the\n"
+       "One JSON line per enclave: path, role, certificate subject and expiry, the GUID\n"
+       "prefix its participants take (the lower of two begins the handshake), and the\n"
        "problems found (missing files, a certificate not from the identity CA, a signature\n"
        "not from the permissions CA). Exits 1 when there is a problem.",
        RunList},

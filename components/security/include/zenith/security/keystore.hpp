@@ -8,7 +8,8 @@
 //           private/identity_ca.key.pem     -> ca.key.pem
 //           private/permissions_ca.key.pem  -> ca.key.pem
 //           enclaves/governance.xml, governance.p7s (signed by the permissions CA)
-//           enclaves/<enclave path>/cert.pem, key.pem (CN = the enclave path),
+//           enclaves/<enclave path>/cert.pem, key.pem (CN = the enclave path; OU: see
+//               Handshake),
 //               permissions.xml, permissions.p7s, and links to the two CA certificates
 //               and the governance
 //
@@ -32,12 +33,26 @@ enum class Role { kRobot, kMapServer, kOperator, kMonitor };
 Role ParseRole(const std::string& name);  // throws InputError listing the roles
 const char* ToString(Role role);
 
+// Which side of the DDS Security authentication handshake an enclave's participant takes
+// with others: the one whose GUID prefix (from the SHA-256 of its certificate's subject)
+// is lower begins. Cyclone DDS 0.10 cannot answer a handshake that Fast DDS 2.9 begins
+// (Fast DDS begins with DH+MODP-2048, whose public key Cyclone fails to parse:
+// eclipse-cyclonedds/cyclonedds#701), so mixed pairs authenticate only when Cyclone
+// begins. An OU in the subject picks the side:
+//   kBegin   (Cyclone DDS participants: Zenith's own) the lowest 1/4096 of prefixes
+//   kAnswer  (Fast DDS participants) the highest 1/4096
+//   kAny     CN only, as `ros2 security` makes them
+enum class Handshake { kBegin, kAnswer, kAny };
+Handshake ParseHandshakeDds(const std::string& dds);  // cyclonedds | fastdds | any
+const char* ToString(Handshake handshake);
+
 struct EnclaveOptions {
   Role role = Role::kMonitor;
   // The namespace a robot or map server publishes in; empty: the enclave path's last
   // component (/fleet/robot1 -> robot1).
   std::string ros_namespace;
   int validity_days = 3650;
+  Handshake handshake = Handshake::kBegin;
 };
 
 // Creates the keystore's CA and signed governance (authentication, access control and
@@ -54,8 +69,9 @@ void CreateEnclave(const std::string& keystore, const std::string& enclave,
 
 struct EnclaveInfo {
   std::string path;                   // /fleet/robot1
-  std::string subject;                // of cert.pem: CN=/fleet/robot1
+  std::string subject;                // of cert.pem: OU=dds handshake 1234,CN=/fleet/robot1
   std::string not_after;              // of cert.pem, ISO 8601 UTC
+  std::string guid_prefix;            // its participants' GUID prefix, first 6 bytes (hex)
   std::string role;                   // from permissions.xml's comment, "" when not made by Zenith
   std::vector<std::string> problems;  // files missing, certificate or signature not valid
 };
@@ -68,8 +84,10 @@ EnclaveInfo CheckEnclave(const std::string& enclave_dir);
 
 // The permissions document of an enclave for a role (exposed for tests and `zenith
 // security`): DDS Security 1.1 permissions XML.
-std::string PermissionsXml(const std::string& enclave, const EnclaveOptions& options,
-                           const std::string& not_before, const std::string& not_after);
+// subject: the certificate's, RFC 2253 (the grant's subject_name).
+std::string PermissionsXml(const std::string& enclave, const std::string& subject,
+                           const EnclaveOptions& options, const std::string& not_before,
+                           const std::string& not_after);
 std::string GovernanceXml();
 
 }  // namespace zenith::security
