@@ -12,10 +12,13 @@ mkdir -p "$dest$libdir"
 
 mapfile -t objects < <(find "$prefix/bin" "$prefix/lib" -type f \( -perm -u+x -o -name '*.so*' \) \
   -exec sh -c 'head -c 4 "$1" | grep -q ELF' _ {} \; -print)
-# Cyclone loads its security plug-ins by name at run time (ldd cannot see them).
-for plugin in "$libdir"/libdds_security_*.so; do
-  [[ -e $plugin ]] && objects+=("$plugin")
-done
+# Cyclone loads its security plug-ins from its own folder at run time (ldd cannot see
+# them); they keep that folder, the one Zenith was built against.
+plugins=("$libdir"/libddsc0debian/libdds_security_*.so)
+[[ -e ${plugins[0]} ]] || { echo "runtime-closure: no DDS Security plug-ins in $libdir/libddsc0debian" >&2; exit 1; }
+mkdir -p "$dest$libdir/libddsc0debian"
+cp "${plugins[@]}" "$dest$libdir/libddsc0debian/"
+objects+=("${plugins[@]}")
 
 # Every library the objects load, as ldd resolves it (name => path), outside PREFIX.
 declare -A path_of=()
@@ -23,7 +26,8 @@ while read -r name _ path _; do
   [[ $path == /* && $path != "$prefix"/* ]] && path_of[$name]=$path
 done < <(ldd "${objects[@]}" 2>/dev/null | grep '=>')
 for object in "${objects[@]}"; do
-  [[ $object == "$libdir"/* ]] && path_of[$(basename "$object")]=$object
+  [[ $object == "$libdir"/* && $object != "$libdir"/libddsc0debian/* ]] &&
+    path_of[$(basename "$object")]=$object
 done
 
 # Their packages, in one dpkg query (a path may be known to dpkg as /lib/..., /usr/lib/...

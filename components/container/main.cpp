@@ -43,15 +43,17 @@ std::vector<std::string> LibraryDirs() {
 }
 
 int Usage() {
-  std::cerr << "usage: zenith_container LAUNCH.yaml\n"
-               "       zenith_container --list [LIBRARY...]   registered components and their "
-               "parameters\n"
-               "       zenith_container --check-health FILE [MAX_AGE_S]   exit 0 if the "
-               "container that writes FILE is healthy (default max age 10 s)\n"
-               "Runs the components the launch file lists until SIGINT or SIGTERM.\n"
-               "Component libraries are looked up in $ZENITH_COMPONENT_PATH, ../lib and the "
-               "build tree.\n"
-               "ZENITH_HEALTH_FILE: where to write the components' health with every status.\n";
+  std::cerr
+      << "usage: zenith_container LAUNCH.yaml\n"
+         "       zenith_container --list [LIBRARY...]   registered components and their "
+         "parameters\n"
+         "       zenith_container --check-health FILE [MAX_AGE_S]   exit 0 if the "
+         "container that writes FILE is healthy (default max age 10 s)\n"
+         "Runs the components the launch file lists until SIGINT or SIGTERM (exit 0), or\n"
+         "until a component's worker dies with `on_fault: exit` in the launch file (exit 3).\n"
+         "Component libraries are looked up in $ZENITH_COMPONENT_PATH, ../lib and the "
+         "build tree.\n"
+         "ZENITH_HEALTH_FILE: where to write the components' health with every status.\n";
   return 2;
 }
 
@@ -158,7 +160,7 @@ int main(int argc, char** argv) {
     container.Stop();
     if (health_file && *health_file) WriteHealth(health_file, container);
     std::cerr << "zenith_container " << container.launch().name << ": stopped\n";
-    return 0;
+    return container.faulted() ? 3 : 0;
   } catch (const std::exception& e) {
     std::cerr << "zenith_container: " << e.what() << "\n";
     return 1;

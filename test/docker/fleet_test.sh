@@ -9,7 +9,11 @@
 #   4. a robot cut off the network for 10 s keeps localizing on its cached map and, once
 #      reconnected, takes the newer map version published meanwhile (read from its health
 #      report: see the known limit at that check);
-#   5. a late-joining monitor gets the map and the poses.
+#   5. a late-joining monitor gets the map and the poses;
+#   6. the fleet again with DDS Security (docker/compose.secure.yaml, a keystore made by
+#      `zenith security` in the image): every robot localizes, read by a checker in the
+#      monitor enclave; a checker without credentials gets nothing, and one in robot2's
+#      enclave reads none of robot1's poses.
 # Starts a Docker daemon when none answers, and stops only the one it started, and only
 # the containers, networks and volumes of its own compose project. Figures and, when a
 # check fails, every container's log go to build/docker-test/.
@@ -72,6 +76,9 @@ fi
 "$root/docker/base-image.sh" || exit 1
 start=$(now_ns)
 revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
+# This test's images from an earlier run: removed once rebuilt (with the layers only they
+# used), or the storage driver's full copies of every layer (vfs) fill the disk run by run.
+previous_images=$(docker image inspect -f '{{.Id}}' "$image" "$image-build" 2>/dev/null)
 for target in build runtime; do
   tag=$image
   [ "$target" = build ] && tag=$image-build
@@ -81,6 +88,10 @@ for target in build runtime; do
     echo "docker-test: building the $target image failed:"; tail -n 30 "$out/logs/build-$target.log"
     fail=1; exit 1
   fi
+done
+current_images=$(docker image inspect -f '{{.Id}}' "$image" "$image-build" 2>/dev/null)
+for id in $previous_images; do
+  grep -qx "$id" <<<"$current_images" || docker rmi "$id" >/dev/null 2>&1
 done
 size_mb() { docker image inspect -f '{{.Size}}' "$1" | awk '{ printf "%.0f", $1 / 1e6 }'; }
 note "images: built in $(seconds_since "$start") s; runtime $(size_mb "$image") MB, build stage $(size_mb "$image-build") MB"
@@ -241,6 +252,52 @@ if "${compose[@]}" run --rm -T checker zenith monitor --namespace robot3 --durat
 else
   failed "late-joining monitor"; cat "$out/logs/check-monitor.log"
 fi
+
+# 6. The fleet secured.
+secure_start=$(now_ns)
+"${compose[@]}" --profile late --profile tools down -v --remove-orphans >/dev/null 2>&1
+keystore=$out/keystore
+rm -rf "$keystore" && mkdir -p "$keystore" && chmod 0777 "$keystore"
+# Made by the image's own user, so the keys are its to read (0600) in every container.
+if docker run --rm --network none -v "$keystore:/keystore" "$image" sh -c '
+  zenith security create-keystore /keystore >/dev/null &&
+  zenith security create-enclave /keystore /fleet/map_server --role map_server --namespace fleet >/dev/null &&
+  for r in robot1 robot2 robot3 robot4; do
+    zenith security create-enclave /keystore /fleet/$r --role robot >/dev/null || exit 1
+  done &&
+  zenith security create-enclave /keystore /site/monitor --role monitor >/dev/null &&
+  zenith security list /keystore >/dev/null' >"$out/logs/keystore.log" 2>&1; then
+  pass "keystore made in the image (map server, four robots, monitor), every enclave checked"
+else
+  failed "making the keystore"; cat "$out/logs/keystore.log"
+fi
+secure=(docker-compose -p "$project" -f "$root/docker/compose.fleet.yaml" -f "$root/docker/compose.secure.yaml")
+export ZENITH_KEYSTORE=$keystore
+"${secure[@]}" up -d map_server robot1 robot2 robot3 >"$out/logs/compose-up-secure.log" 2>&1 ||
+  { failed "secured compose up"; cat "$out/logs/compose-up-secure.log"; }
+if "${secure[@]}" run --rm -T checker zenith fleet check --robots robot1,robot2,robot3 \
+  --same-map-version --deadline-s 90 --max-error-mm 5 >"$out/logs/check-secure.log" 2>&1; then
+  pass "secured: every robot localizes within 5 mm, read by the monitor enclave"
+  sed 's/^/    /' "$out/logs/check-secure.log" | grep -v "^    fleet check: [0-9]"
+  note "secured fleet: up and checked $(seconds_since "$secure_start") s after the open fleet went down"
+else
+  failed "secured fleet"; cat "$out/logs/check-secure.log"
+fi
+"${compose[@]}" run --rm -T checker zenith fleet check --robots robot1 --deadline-s 10 \
+  >"$out/logs/check-open.log" 2>&1 && failed "a checker without credentials read the secured fleet" ||
+  pass "secured: a checker without credentials gets no pose ($(grep -o 'robot1: [^,]*' "$out/logs/check-open.log" | head -1))"
+ZENITH_CHECKER_ENCLAVE=/fleet/robot2 "${secure[@]}" run --rm -T checker zenith fleet check \
+  --robots robot1 --deadline-s 10 >"$out/logs/check-robot2.log" 2>&1 &&
+  failed "robot2's enclave read robot1's poses" ||
+  pass "secured: a checker in robot2's enclave reads none of robot1's poses"
+for service in map_server robot1; do
+  for _ in $(seq 40); do
+    health=$(docker inspect -f '{{.State.Health.Status}}' "$("${secure[@]}" ps -q "$service")")
+    [ "$health" = healthy ] && break; sleep 0.5
+  done
+  [ "$health" = healthy ] && pass "secured $service: Docker reports it healthy" || failed "secured $service health: $health"
+done
+unset ZENITH_KEYSTORE
 
 note "fleet test: $(seconds_since "$test_start") s"
 [ "$fail" -eq 0 ] && echo "docker-test: all passed" || echo "docker-test: some checks failed"

@@ -4,10 +4,20 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <functional>
 #include <map>
+#include <new>
+#include <string>
+#include <thread>
+#include <vector>
 
+#include "zenith/io/error.hpp"
+#include "zenith/runtime/container.hpp"
 #include "zenith/runtime/lifecycle_endpoint.hpp"
+#include "zenith/runtime/worker.hpp"
 
 namespace zenith::runtime {
 namespace {
@@ -44,7 +54,14 @@ class LifecycleOverDds : public ::testing::Test {
   dds::Participant component_side_{domain_, kConfig};
   dds::Participant controller_{domain_, kConfig};
   Camera camera_{"camera"};
-  LifecycleEndpoint endpoint_{component_side_, ns_, camera_};
+  Camera camera2_{"camera2"};
+  std::vector<std::string> log_;
+  const std::function<void(const std::string&)> to_log_ = [this](const std::string& line) {
+    log_.push_back(line);
+  };
+  LifecycleEndpoint endpoint_{component_side_, ns_, camera_, false, to_log_};
+  // A second component in a container whose launch file allows remote shutdown.
+  LifecycleEndpoint endpoint2_{component_side_, ns_, camera2_, true, to_log_};
   dds::Topic<zenith_msgs_msg_dds__LifecycleCommand_> command_topic_{
       controller_, LifecycleEndpoint::CommandTopic(ns_)};
   dds::Topic<zenith_msgs_msg_dds__ComponentState_> state_topic_{controller_,
@@ -70,6 +87,7 @@ class LifecycleOverDds : public ::testing::Test {
     std::map<std::uint64_t, Reply> replies;
     while (!replies.count(id) && std::chrono::steady_clock::now() < end) {
       endpoint_.Poll();
+      endpoint2_.Poll();
       states_.Wait(std::chrono::milliseconds(20));
       states_.TakeEach(
           [&](const zenith_msgs_msg_dds__ComponentState_& s, const dds_sample_info_t&) {
@@ -110,8 +128,149 @@ TEST_F(LifecycleOverDds, TransitionsRefusalsAndGarbage) {
     dds_sleepfor(DDS_MSECS(5));
   }
   EXPECT_EQ(camera_.state(), State::kActive);
+  // shutdown and cleanup from outside: refused, naming the launch file's key.
+  log_.clear();
   r = Send("camera", "shutdown");
+  EXPECT_EQ(r.result, "failure");
+  EXPECT_EQ(r.state, "active");
+  EXPECT_NE(r.message.find("allow_remote_shutdown: true"), std::string::npos) << r.message;
+  ASSERT_EQ(log_.size(), 1u);
+  // Logged with the sender's identity: the controller's participant.
+  const dds_guid_t controller = dds::GuidOf(controller_.get());
+  char prefix[12];
+  std::snprintf(prefix, sizeof prefix, "%02x%02x%02x%02x", controller.v[0], controller.v[1],
+                controller.v[2], controller.v[3]);
+  EXPECT_NE(log_[0].find("lifecycle: camera shutdown (request"), std::string::npos) << log_[0];
+  EXPECT_NE(log_[0].find(std::string("of participant ") + prefix), std::string::npos) << log_[0];
+  EXPECT_NE(log_[0].find("failure"), std::string::npos) << log_[0];
+  r = Send("camera", "deactivate");
+  EXPECT_EQ(r.state, "inactive");
+  r = Send("camera", "cleanup");
+  EXPECT_EQ(r.result, "failure");
+  EXPECT_EQ(r.state, "inactive");
+  EXPECT_EQ(camera_.state(), State::kInactive);
+  // Where the launch file allows it, shutdown from outside finalizes.
+  r = Send("camera2", "shutdown");
+  EXPECT_EQ(r.result, "success");
   EXPECT_EQ(r.state, "finalized");
+  EXPECT_EQ(camera2_.state(), State::kFinalized);
+}
+
+}  // namespace
+}  // namespace zenith::runtime
+
+// A component whose worker dies (std::bad_alloc, as a read without a bound ends) after a
+// few cycles: the container must not leave it "active".
+namespace zenith::test {
+class FaultyWorker : public runtime::Component {
+ public:
+  explicit FaultyWorker(std::string name) : Component(std::move(name)) {}
+  std::string Fault() const override { return worker_.error(); }
+  std::string Status() const override {
+    return worker_.error().empty() ? "working" : "stopped: " + worker_.error();
+  }
+
+ protected:
+  runtime::Result OnActivate(std::string*) override {
+    worker_.Start([](const std::atomic<bool>& stop) {
+      for (int i = 0; i < 5 && !stop; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (!stop) throw std::bad_alloc();
+    });
+    return runtime::Result::kSuccess;
+  }
+  runtime::Result OnDeactivate(std::string*) override {
+    worker_.Stop();
+    return runtime::Result::kSuccess;
+  }
+
+ private:
+  runtime::Worker worker_;
+};
+}  // namespace zenith::test
+ZENITH_REGISTER_COMPONENT(zenith::test::FaultyWorker, "zenith::test::FaultyWorker")
+
+namespace zenith::runtime {
+namespace {
+
+std::string FaultyLaunch(int domain, const std::string& ns, const std::string& on_fault) {
+  return "container: {name: faulty, domain_id: " + std::to_string(domain) +
+         ", dds_config: " ZENITH_SOURCE_DIR "/config/cyclonedds-loopback.xml, namespace: " + ns +
+         ", on_fault: " + on_fault +
+         "}\ncomponents:\n  - {type: zenith::test::FaultyWorker, name: worker}\n";
+}
+
+TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
+  const int domain = 150 + ::getpid() % 70;
+  const std::string ns = "faulty" + std::to_string(::getpid());
+  dds::Participant watcher{domain, kConfig};
+  dds::Subscriber<zenith_msgs_msg_dds__ComponentState_> states{
+      watcher, LifecycleEndpoint::StateTopic(ns), dds::QosProfile::kCommand};
+  Container container(ParseLaunchFile(FaultyLaunch(domain, ns, "deactivate"), "faulty.yaml", ""),
+                      {});
+  container.Load();
+  ASSERT_TRUE(container.Start().empty());
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (states.Matched() == 0 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::atomic<bool> stop{false};
+  std::thread spin([&] { container.Spin(stop, std::chrono::milliseconds(100)); });
+  std::string error_message, error_state;
+  while (error_message.empty() && std::chrono::steady_clock::now() < end) {
+    states.Wait(std::chrono::milliseconds(50));
+    states.TakeEach([&](const zenith_msgs_msg_dds__ComponentState_& s, const dds_sample_info_t&) {
+      if (std::string(s.result) == "error") {
+        error_message = s.message;
+        error_state = s.state;
+      }
+    });
+  }
+  stop = true;
+  spin.join();
+  EXPECT_EQ(error_state, "inactive");
+  EXPECT_NE(error_message.find("worker stopped: std::bad_alloc; deactivated"), std::string::npos)
+      << error_message;
+  EXPECT_FALSE(container.faulted());
+  std::string report;
+  EXPECT_FALSE(container.Healthy(&report));  // launched active, now inactive
+  EXPECT_NE(report.find("worker inactive (launched active): stopped: std::bad_alloc"),
+            std::string::npos)
+      << report;
+  // An operator may try again: the fault clears with a new activation.
+  std::string why;
+  EXPECT_EQ(container.components()[0]->Apply(Transition::kActivate, &why), Result::kSuccess);
+  EXPECT_TRUE(container.components()[0]->Fault().empty());
+  container.Stop();
+}
+
+TEST(ContainerFaults, OnFaultExitStopsTheContainer) {
+  const int domain = 150 + ::getpid() % 70;
+  Container container(
+      ParseLaunchFile(FaultyLaunch(domain, "faulty_exit", "exit"), "faulty.yaml", ""), {});
+  container.Load();
+  ASSERT_TRUE(container.Start().empty());
+  std::atomic<bool> stop{false};
+  std::atomic<bool> returned{false};
+  std::thread spin([&] {
+    container.Spin(stop, std::chrono::milliseconds(100));
+    returned = true;
+  });
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!returned && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const bool by_itself = returned;
+  stop = true;
+  spin.join();
+  EXPECT_TRUE(by_itself);
+  EXPECT_TRUE(container.faulted());
+  try {
+    ParseLaunchFile(FaultyLaunch(domain, "x", "restart"), "faulty.yaml", "");
+    ADD_FAILURE() << "on_fault: restart accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("on_fault: expected deactivate or exit, got 'restart'"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

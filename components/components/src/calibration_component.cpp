@@ -41,6 +41,7 @@ class CalibrationComponent final : public runtime::Component {
     p.Declare({"max_views", std::int64_t{100}, "views a session may collect", 3.0, 1000.0});
   }
 
+  std::string Fault() const override { return worker_.error(); }
   std::string Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::ostringstream s;

@@ -96,6 +96,7 @@ class CameraComponent final : public runtime::Component {
     p.Declare({"seed", std::int64_t{1}, "source sim: random seed", 0.0, 1e12});
   }
 
+  std::string Fault() const override { return worker_.error(); }
   std::string Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::ostringstream s;

@@ -71,6 +71,7 @@ class LocalizerComponent final : public runtime::Component {
                0.0, 30.0});
   }
 
+  std::string Fault() const override { return worker_.error(); }
   std::string Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::ostringstream s;

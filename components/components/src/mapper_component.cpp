@@ -60,6 +60,9 @@ class MapperComponent final : public runtime::Component {
                "second)"});
   }
 
+  std::string Fault() const override {
+    return worker_.error().empty() ? watcher_.error() : worker_.error();
+  }
   std::string Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::ostringstream s;

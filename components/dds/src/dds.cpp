@@ -2,6 +2,8 @@
 
 #include "zenith/dds/security.hpp"
 
+#include <cstdio>
+
 namespace zenith::dds {
 
 dds_return_t Check(dds_return_t rc, const char* what, const std::string& topic) {
@@ -100,6 +102,27 @@ dds_guid_t GuidOf(dds_entity_t entity) {
   dds_guid_t guid{};
   Check(dds_get_guid(entity, &guid), "get guid");
   return guid;
+}
+
+namespace {
+std::string GuidText(const dds_guid_t& guid) {
+  char text[40];
+  const unsigned char* v = guid.v;
+  std::snprintf(text, sizeof text,
+                "%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x:%02x%02x%02x%02x", v[0], v[1],
+                v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14],
+                v[15]);
+  return text;
+}
+}  // namespace
+
+std::string DescribeWriter(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* writer = dds_get_matched_publication_data(reader, publication);
+  if (!writer) return "an unknown writer";
+  const std::string text =
+      "writer " + GuidText(writer->key) + " of participant " + GuidText(writer->participant_key);
+  dds_builtintopic_free_endpoint(writer);
+  return text;
 }
 
 namespace {

@@ -106,8 +106,10 @@ LaunchFile ParseLaunchFile(const std::string& yaml_text, const std::string& sour
   launch.source = source;
   if (const YAML::Node c = root["container"]) {
     if (!c.IsMap()) throw InputError(Where(source, c) + "'container' must be a mapping");
-    CheckKeys(c, {"name", "domain_id", "dds_config", "namespace", "autostart"}, "container",
-              source);
+    CheckKeys(c,
+              {"name", "domain_id", "dds_config", "namespace", "autostart", "allow_remote_shutdown",
+               "on_fault"},
+              "container", source);
     launch.name = ScalarOr(c, "name", launch.name, source);
     const std::string domain = ScalarOr(c, "domain_id", "0", source);
     char* end = nullptr;
@@ -120,6 +122,15 @@ LaunchFile ParseLaunchFile(const std::string& yaml_text, const std::string& sour
     launch.ros_namespace = ScalarOr(c, "namespace", "", source);
     launch.autostart = ScalarOr(c, "autostart", launch.autostart, source);
     CheckAutostart(launch.autostart, Where(source, c));
+    const std::string remote = ScalarOr(c, "allow_remote_shutdown", "false", source);
+    if (remote != "true" && remote != "false")
+      throw InputError(Where(source, c["allow_remote_shutdown"]) +
+                       "allow_remote_shutdown: expected true or false, got '" + remote + "'");
+    launch.allow_remote_shutdown = remote == "true";
+    launch.on_fault = ScalarOr(c, "on_fault", launch.on_fault, source);
+    if (launch.on_fault != "deactivate" && launch.on_fault != "exit")
+      throw InputError(Where(source, c["on_fault"]) +
+                       "on_fault: expected deactivate or exit, got '" + launch.on_fault + "'");
   }
   if (const YAML::Node libs = root["libraries"]) {
     if (!libs.IsSequence())
@@ -216,8 +227,11 @@ void Container::Load() {
     graph_->AddNode(launch_.ros_namespace, entry.name);
     const dds::NodeScope scope(*graph_, launch_.ros_namespace, entry.name);
     Hosted hosted;
-    hosted.endpoint = std::make_unique<LifecycleEndpoint>(*context_.participant,
-                                                          launch_.ros_namespace, *component);
+    hosted.endpoint = std::make_unique<LifecycleEndpoint>(
+        *context_.participant, launch_.ros_namespace, *component, launch_.allow_remote_shutdown,
+        [name = launch_.name](const std::string& line) {
+          std::cerr << name << ": " << line << std::endl;
+        });
     hosted.autostart = entry.autostart.empty() ? launch_.autostart : entry.autostart;
     hosted.component = std::move(component);
     hosted_.push_back(std::move(hosted));
@@ -253,6 +267,10 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
       const dds::NodeScope scope(*graph_, launch_.ros_namespace, h.component->name());
       h.endpoint->Poll();  // lifecycle commands: transitions make and drop endpoints
     }
+    if (HandleFaults()) {
+      faulted_ = true;
+      return;
+    }
     if (std::chrono::steady_clock::now() >= next_status) {
       next_status += status_period;
       for (auto& h : hosted_) h.endpoint->PublishState(Result::kSuccess, h.component->Status());
@@ -260,6 +278,33 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+}
+
+bool Container::HandleFaults() {
+  bool stop = false;
+  for (auto& h : hosted_) {
+    Component& c = *h.component;
+    const std::string fault = c.Fault();
+    if (fault.empty() || fault == h.fault_reported) {
+      if (fault.empty()) h.fault_reported.clear();
+      continue;
+    }
+    h.fault_reported = fault;
+    const dds::NodeScope scope(*graph_, launch_.ros_namespace, c.name());
+    std::string message = "worker stopped: " + fault;
+    if (c.state() == State::kActive) {
+      std::string why;
+      c.Apply(Transition::kDeactivate, &why);
+      message += "; deactivated" + (why.empty() ? std::string() : " (" + why + ")");
+    }
+    if (launch_.on_fault == "exit") {
+      message += "; the container stops (on_fault: exit)";
+      stop = true;
+    }
+    h.endpoint->PublishState(Result::kError, message);
+    std::cerr << launch_.name << ": " << c.name() << ": " << message << std::endl;
+  }
+  return stop;
 }
 
 void Container::Stop() {

@@ -1,6 +1,7 @@
 #include "zenith/runtime/lifecycle_endpoint.hpp"
 
 #include <chrono>
+#include <utility>
 #include <vector>
 
 namespace zenith::runtime {
@@ -13,8 +14,11 @@ std::string LifecycleEndpoint::StateTopic(const std::string& ns) {
 }
 
 LifecycleEndpoint::LifecycleEndpoint(const dds::Participant& participant, const std::string& ns,
-                                     Component& component)
+                                     Component& component, bool allow_remote_shutdown,
+                                     std::function<void(const std::string&)> log)
     : component_(component),
+      allow_remote_shutdown_(allow_remote_shutdown),
+      log_(std::move(log)),
       command_topic_(participant, CommandTopic(ns)),
       state_topic_(participant, StateTopic(ns)),
       commands_(participant, command_topic_, dds::QosProfile::kCommand),
@@ -41,25 +45,36 @@ int LifecycleEndpoint::Poll() {
   struct Command {
     std::uint64_t request_id;
     std::string transition;
+    std::string writer;
   };
   std::vector<Command> mine;
   commands_.TakeEach(
-      [&](const zenith_msgs_msg_dds__LifecycleCommand_& c, const dds_sample_info_t&) {
+      [&](const zenith_msgs_msg_dds__LifecycleCommand_& c, const dds_sample_info_t& info) {
         // Strings from the wire may be null in a malformed sample.
         if (!c.component_name || component_.name() != c.component_name) return;
-        mine.push_back({c.request_id, c.transition ? c.transition : ""});
+        mine.push_back({c.request_id, c.transition ? c.transition : "", commands_.WriterOf(info)});
       });
   for (const auto& c : mine) {
     const auto transition = ParseTransition(c.transition);
-    if (!transition) {
-      PublishState(Result::kFailure,
-                   "unknown transition '" + c.transition +
-                       "' (configure, activate, deactivate, cleanup, shutdown)",
-                   c.request_id);
-      continue;
-    }
+    Result result = Result::kFailure;
     std::string message;
-    const Result result = component_.Apply(*transition, &message);
+    if (!transition) {
+      message = "unknown transition '" + c.transition.substr(0, 64) +
+                "' (configure, activate, deactivate, cleanup, shutdown)";
+    } else if (!allow_remote_shutdown_ &&
+               (*transition == Transition::kCleanup || *transition == Transition::kShutdown)) {
+      message = std::string(ToString(*transition)) +
+                " over DDS refused: the launch file does not allow it (container: "
+                "allow_remote_shutdown: true)";
+    } else {
+      result = component_.Apply(*transition, &message);
+    }
+    if (log_)
+      log_("lifecycle: " + component_.name() + " " +
+           (transition ? ToString(*transition) : "'" + c.transition.substr(0, 64) + "'") +
+           " (request " + std::to_string(c.request_id) + ") from " + c.writer + ": " +
+           ToString(result) + (message.empty() ? "" : ", " + message) + "; now " +
+           ToString(component_.state()));
     PublishState(result, message, c.request_id);
   }
   return static_cast<int>(mine.size());

@@ -122,6 +122,9 @@ class Participant {
 
 // A DDS entity's GUID (16 bytes): what ROS 2 calls its gid.
 dds_guid_t GuidOf(dds_entity_t entity);
+// Who wrote a sample a reader took: "writer <guid> of participant <guid>", from
+// discovery's data on the matched writer; "an unknown writer" when it is gone.
+std::string DescribeWriter(dds_entity_t reader, dds_instance_handle_t publication);
 
 // Who is told of the readers and writers made while a NodeScope is active on a thread:
 // the ROS 2 graph of a container (ros_graph.hpp), which lists them under their node.
@@ -267,6 +270,9 @@ class Reader {
   }
 
   dds_entity_t get() const { return reader_.get(); }
+  std::string WriterOf(const dds_sample_info_t& info) const {
+    return DescribeWriter(reader_.get(), info.publication_handle);
+  }
 
  private:
   Entity reader_;

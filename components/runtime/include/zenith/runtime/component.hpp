@@ -93,6 +93,10 @@ class Component {
   // A one-line account of what the component is doing (rates, counts, faults); the
   // container publishes it with the component's state.
   virtual std::string Status() const { return ""; }
+  // What stopped the component's work while it is active (its worker thread ended by an
+  // exception); empty while it works. The container deactivates a component with a fault
+  // and reports it (launch file: on_fault).
+  virtual std::string Fault() const { return ""; }
 
   // Runs the transition's callback by the rules above. An invalid transition for the
   // current state is a failure with a message; a callback that throws is an error.

@@ -10,6 +10,9 @@
 //     dds_config: $(dirname)/../cyclonedds-loopback.xml   # optional
 //     namespace: robot1          # the robot's: topics rt/robot1/...
 //     autostart: active          # active (default), inactive or unconfigured
+//     allow_remote_shutdown: false  # cleanup and shutdown over DDS (default refused)
+//     on_fault: deactivate       # a component whose worker died: deactivate (default)
+//                                # or exit (the container stops, exit status 3)
 //   libraries: [zenith_components]   # names (lib<name>.so on the search path) or paths
 //   components:
 //     - type: zenith::CameraComponent
@@ -47,6 +50,8 @@ struct LaunchFile {
   std::string dds_config;  // a path, or empty for Cyclone's defaults / CYCLONEDDS_URI
   std::string ros_namespace;
   std::string autostart = "active";
+  bool allow_remote_shutdown = false;
+  std::string on_fault = "deactivate";  // or "exit"
   std::vector<std::string> libraries;
   std::vector<LaunchComponent> components;
 };
@@ -77,6 +82,8 @@ class Container {
   std::vector<std::string> Start();
   // Serves lifecycle commands and publishes each component's status every
   // `status_period`, until `stop` is set; calls `on_status` (if set) at the same times.
+  // A component with a fault (its worker died) is deactivated and its state published
+  // with result "error" and the fault; with `on_fault: exit` Spin then returns.
   void Spin(const std::atomic<bool>& stop,
             std::chrono::milliseconds status_period = std::chrono::milliseconds(2000),
             const std::function<void()>& on_status = {});
@@ -84,6 +91,8 @@ class Container {
   // inactive > unconfigured) and none finalized. `report` gets a line per component:
   // "<name> <state> (launched <autostart>): <its status>".
   bool Healthy(std::string* report) const;
+  // Whether Spin returned because of a fault (on_fault: exit): the process exits 3.
+  bool faulted() const { return faulted_; }
   // Deactivates, cleans up and shuts down every component, last first. Idempotent.
   void Stop();
 
@@ -95,7 +104,12 @@ class Container {
     std::unique_ptr<Component> component;
     std::unique_ptr<LifecycleEndpoint> endpoint;
     std::string autostart;
+    std::string fault_reported;  // the fault last reported, until it clears
   };
+  // Reports (and deactivates) components whose work stopped with a fault; true when the
+  // container must stop for it (on_fault: exit).
+  bool HandleFaults();
+  bool faulted_ = false;
   LaunchFile launch_;
   std::vector<std::string> library_dirs_;
   ComponentContext context_;

@@ -4,9 +4,13 @@
 //   rt/<ns>/zenith/component_state  ComponentState     (state, result, message, request id)
 // A command for another component is ignored; a malformed one (unknown transition, empty
 // strings) is answered with result "failure" and a message, and the component carries on.
+// cleanup and shutdown are refused (result "failure", naming the launch file key) unless
+// the container allows them from outside: a finalized component cannot come back without
+// a restart. Every command is logged with the identity of the writer that sent it.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "zenith/dds/types.hpp"
@@ -16,8 +20,10 @@ namespace zenith::runtime {
 
 class LifecycleEndpoint {
  public:
+  // log: where each remote command and its outcome is written (one line each).
   LifecycleEndpoint(const dds::Participant& participant, const std::string& ros_namespace,
-                    Component& component);
+                    Component& component, bool allow_remote_shutdown,
+                    std::function<void(const std::string&)> log);
 
   // Handles the commands that arrived; returns how many were for this component.
   int Poll();
@@ -30,6 +36,8 @@ class LifecycleEndpoint {
 
  private:
   Component& component_;
+  bool allow_remote_shutdown_;
+  std::function<void(const std::string&)> log_;
   dds::Topic<zenith_msgs_msg_dds__LifecycleCommand_> command_topic_;
   dds::Topic<zenith_msgs_msg_dds__ComponentState_> state_topic_;
   dds::Reader<zenith_msgs_msg_dds__LifecycleCommand_> commands_;

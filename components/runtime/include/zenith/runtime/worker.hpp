@@ -23,12 +23,17 @@ class Worker {
   void Start(Body body) {
     Stop();
     stop_ = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error_.clear();
+    }
     thread_ = std::thread([this, body = std::move(body)] {
       try {
         body(stop_);
       } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        error_ = e.what();
+        Fail(e.what()[0] ? e.what() : "an exception without a message");
+      } catch (...) {
+        Fail("an exception that is not a std::exception");
       }
     });
   }
@@ -43,6 +48,10 @@ class Worker {
   }
 
  private:
+  void Fail(const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = what;
+  }
   std::atomic<bool> stop_{false};
   mutable std::mutex mutex_;
   std::string error_;
