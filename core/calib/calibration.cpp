@@ -24,11 +24,13 @@ bool Board::IsValid(std::string* why) const {
     return false;
   };
   if (rows < 2 || cols < 2) return fail("the board needs at least 2 rows and 2 columns");
+  // Printed boards have tens of corners a side; a search for thousands pins a core.
+  if (rows > 64 || cols > 64) return fail("the board may have at most 64 rows and 64 columns");
   if (pattern == Pattern::kChessboard && (rows < 3 || cols < 3)) {
     return fail("a chessboard needs at least 3 x 3 inner corners");
   }
-  if (!(square_m > 0.0) || !std::isfinite(square_m))
-    return fail("square size must be a positive number of metres");
+  if (!(square_m > 0.0) || !std::isfinite(square_m) || square_m > 1.0)
+    return fail("square size must be a positive number of metres, at most 1");
   return true;
 }
 

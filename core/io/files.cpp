@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <charconv>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -14,13 +15,33 @@
 
 namespace zenith {
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open for reading (" + std::strerror(errno) + ")");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": read failed");
-  return buffer.str();
+std::string ReadFile(const std::string& path, std::size_t max_bytes) {
+  // Opened first, then checked on the open descriptor: what is read is what was checked.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw InputError(path + ": cannot open for reading (" + std::strerror(errno) + ")");
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0)
+    throw InputError(path + ": cannot read its status (" + std::strerror(errno) + ")");
+  if (!S_ISREG(info.st_mode))
+    throw InputError(path + ": not a regular file (a device, pipe or folder is never read)");
+  if (static_cast<std::uint64_t>(info.st_size) > max_bytes)
+    throw InputError(path + ": " + std::to_string(info.st_size) + " bytes, more than the " +
+                     std::to_string(max_bytes) + " allowed");
+  std::string contents(static_cast<std::size_t>(info.st_size), '\0');
+  std::size_t got = 0;
+  while (got < contents.size()) {
+    const ssize_t n = ::read(fd, contents.data() + got, contents.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(path + ": read failed (" + std::strerror(errno) + ")");
+    if (n == 0) break;  // shrank while being read
+    got += static_cast<std::size_t>(n);
+  }
+  contents.resize(got);
+  return contents;
 }
 
 namespace {

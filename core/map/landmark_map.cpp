@@ -35,6 +35,12 @@ bool LandmarkMap::IsValid(std::string* why) const {
   };
   for (const auto& [name, type] : landmark_types) {
     std::string reason;
+    if (name.empty() || name.size() > 64 ||
+        name.find_first_not_of(
+            "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+            std::string::npos)
+      return fail("landmark type name '" + name.substr(0, 64) +
+                  "': expected 1 to 64 letters, digits, '_', '-' or '.'");
     if (!type.IsValid(&reason)) return fail("landmark type '" + name + "': " + reason);
   }
   std::set<int> seen;
@@ -46,6 +52,14 @@ bool LandmarkMap::IsValid(std::string* why) const {
     for (double v : {l.x_m, l.y_m, l.z_m, l.yaw_rad, l.roll_rad, l.pitch_rad}) {
       if (!std::isfinite(v)) return fail(which + ": non-finite pose value");
     }
+    // A site is at most 10 km across and 1 km high.
+    if (std::abs(l.x_m) > 1e4 || std::abs(l.y_m) > 1e4 || std::abs(l.z_m) > 1e3)
+      return fail(which + ": position beyond 10 km (x, y) or 1 km (z) of the origin");
+    if (l.std_xy_m && (!std::isfinite(*l.std_xy_m) || *l.std_xy_m < 0))
+      return fail(which + ": std_xy_m must be a finite number >= 0");
+    if (l.std_yaw_rad && (!std::isfinite(*l.std_yaw_rad) || *l.std_yaw_rad < 0))
+      return fail(which + ": std_yaw_rad must be a finite number >= 0");
+    if (l.observations && *l.observations < 0) return fail(which + ": observations must be >= 0");
   }
   if (reference_id && !Find(*reference_id)) {
     return fail("reference_id " + std::to_string(*reference_id) + " is not in the map");

@@ -6,11 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <thread>
 
+#include "zenith/calib/calibration.hpp"
 #include "zenith/camera/simulated_camera.hpp"
 #include "zenith/dds/ros_graph.hpp"
 #include "zenith/messages/messages.hpp"
@@ -615,6 +617,59 @@ TEST_F(ComponentsUnderGarbage, CameraTakesImagesFromARos2Driver) {
       peer_, dds::RosTopicName(ns_, topics::kRosImage), dds::QosProfile::kSensorData);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(ours.Matched(), 0);
+}
+
+// Map samples that pass the wire's types but not the map's limits: each refused with the
+// field named.
+TEST(MapSample, RefusesValuesOutsideTheStatedLimits) {
+  const LandmarkMap good = LoadLandmarkMap(kMap);
+  const auto refused = [&](const std::function<void(zenith_msgs_msg_dds__LandmarkMap_&)>& change,
+                           const std::string& words) {
+    messages::MapMessage message(good, 3, 0);
+    zenith_msgs_msg_dds__LandmarkMap_ sample = message.get();  // shares the message's buffers
+    change(sample);
+    try {
+      messages::ParseMap(sample);
+      ADD_FAILURE() << "accepted; expected: " << words;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  refused([](auto& m) { m.landmarks._buffer[0].std_xy_m = std::nan(""); },
+          "std_xy_m must be a finite number >= 0");
+  refused([](auto& m) { m.landmarks._buffer[0].std_yaw_rad = INFINITY; },
+          "std_yaw_rad must be a finite number >= 0");
+  refused([](auto& m) { m.landmarks._buffer[0].observations = -5; }, "observations must be >= 0");
+  refused([](auto& m) { m.landmark_types._buffer[0].pitch_m = 1e6; },
+          "pitch_m must be between 0.002 and 0.5 metres");
+  refused([](auto& m) { m.landmarks._buffer[0].x = 1e9; }, "position beyond 10 km");
+  static char empty[] = "";
+  refused(
+      [](auto& m) {
+        m.landmark_types._buffer[0].name = empty;
+        for (std::uint32_t i = 0; i < m.landmarks._length; ++i) m.landmarks._buffer[i].type = empty;
+      },
+      "landmark type name '': expected 1 to 64 letters");
+  // The wire's "unknown" (negative deviations, observations -1) stays unknown.
+  messages::MapMessage message(good, 3, 0);
+  zenith_msgs_msg_dds__LandmarkMap_ sample = message.get();
+  sample.landmarks._buffer[0].std_xy_m = -1.0;
+  sample.landmarks._buffer[0].observations = -1;
+  const LandmarkMap parsed = messages::ParseMap(sample);
+  EXPECT_FALSE(parsed.landmarks[0].std_xy_m.has_value());
+  EXPECT_FALSE(parsed.landmarks[0].observations.has_value());
+}
+
+TEST(CalibrationBoard, RefusesAbsurdSizes) {
+  calib::Board board;
+  board.rows = board.cols = 65535;
+  std::string why;
+  EXPECT_FALSE(board.IsValid(&why));
+  EXPECT_EQ(why, "the board may have at most 64 rows and 64 columns");
+  board.rows = 6, board.cols = 9, board.square_m = 1e6;
+  EXPECT_FALSE(board.IsValid(&why));
+  board.square_m = 0.025;
+  EXPECT_TRUE(board.IsValid(&why)) << why;
 }
 
 TEST(RosImageMessage, ParsesTheEncodingsOfRos2Drivers) {

@@ -1,5 +1,6 @@
 // Files: landmark map, camera_info and robot YAML round trips and rejections; atomic writes.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -126,6 +127,32 @@ TEST(AtomicWrite, ReplacesWholeFilesAndLeavesNoTemporaries) {
   std::remove(path.c_str());
   EXPECT_THROW(WriteFileAtomic("/nonexistent-folder/x.yaml", "x"), InputError);
   EXPECT_THROW(ReadFile("/nonexistent-folder/x.yaml"), InputError);
+}
+
+// Files named in messages or configuration are read with a bound, and only if regular:
+// /dev/zero once ran a localizer out of memory.
+TEST(BoundedRead, RefusesDevicesPipesFoldersAndLargeFiles) {
+  const auto refused = [](const std::string& path, std::size_t max, const std::string& words) {
+    try {
+      ReadFile(path, max);
+      ADD_FAILURE() << path << " was read";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  refused("/dev/zero", kMaxReadFileBytes, "/dev/zero: not a regular file");
+  refused("/tmp", kMaxReadFileBytes, "/tmp: not a regular file");
+  const std::string fifo = TempPath("fifo");
+  std::remove(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  refused(fifo, kMaxReadFileBytes, "not a regular file");  // and did not wait for a writer
+  std::remove(fifo.c_str());
+  const std::string big = TempPath("big.yaml");
+  WriteFileAtomic(big, std::string(11, 'x'));
+  refused(big, 10, "11 bytes, more than the 10 allowed");
+  EXPECT_EQ(ReadFile(big, 11), std::string(11, 'x'));
+  std::remove(big.c_str());
+  EXPECT_THROW(LoadCameraInfo("/dev/zero"), InputError);
 }
 
 TEST(CameraInfoFile, RoundTripsAndReadsRosFiles) {

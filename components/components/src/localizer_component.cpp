@@ -189,7 +189,9 @@ class LocalizerComponent final : public runtime::Component {
     map_landmarks_ = map_ ? static_cast<int>(map_->landmarks.size()) : 0;
   }
 
-  void Fault(const std::string& what) {
+  // An input refused (a sample, a map, a calibration, a frame): counted and kept for the
+  // status; the component carries on.
+  void Refused(const std::string& what) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++bad_samples_;
     last_error_ = what;
@@ -203,14 +205,14 @@ class LocalizerComponent final : public runtime::Component {
         try {
           newest.emplace(messages::ParseMap(m), m.version);
         } catch (const InputError& e) {
-          Fault(e.what());
+          Refused(e.what());
         }
       });
       if (newest) {
         try {
           UseMap(std::move(newest->first), newest->second);
         } catch (const InputError& e) {
-          Fault(std::string("map rejected: ") + e.what());
+          Refused(std::string("map rejected: ") + e.what());
         }
       }
     }
@@ -230,7 +232,7 @@ class LocalizerComponent final : public runtime::Component {
                                std::to_string(camera_.height_px));
             calibrated = camera;
           } catch (const InputError& e) {
-            Fault(std::string("calibration rejected: ") + e.what());
+            Refused(std::string("calibration rejected: ") + e.what());
           }
         });
     if (calibrated) {
@@ -245,7 +247,7 @@ class LocalizerComponent final : public runtime::Component {
     while (!stop) {
       TakeUpdates();
       const auto frame = frames_in_->Next(std::chrono::milliseconds(50),
-                                          [this](const std::string& e) { Fault(e); });
+                                          [this](const std::string& e) { Refused(e); });
       {
         std::lock_guard<std::mutex> lock(mutex_);
         frames_in_dropped_ = frames_in_->dropped();
@@ -260,7 +262,7 @@ class LocalizerComponent final : public runtime::Component {
     try {
       detections = detector_.Detect(frame.image);
     } catch (const InputError& e) {
-      Fault(std::string("frame ") + std::to_string(frame.sequence) + ": " + e.what());
+      Refused(std::string("frame ") + std::to_string(frame.sequence) + ": " + e.what());
       return;
     }
     const auto& p = parameters();

@@ -113,9 +113,11 @@ LandmarkMap ParseMap(const zenith_msgs_msg_dds__LandmarkMap_& msg) {
     l.type = Text(m.type);
     l.x_m = m.x, l.y_m = m.y, l.z_m = m.z;
     l.yaw_rad = m.yaw, l.roll_rad = m.roll, l.pitch_rad = m.pitch;
-    if (m.std_xy_m >= 0) l.std_xy_m = m.std_xy_m;
-    if (m.std_yaw_rad >= 0) l.std_yaw_rad = m.std_yaw_rad;
-    if (m.observations >= 0) l.observations = m.observations;
+    // Unknown on the wire: a negative standard deviation, observations -1. NaN, infinities
+    // and other negative counts are kept, for the map's validation to refuse.
+    if (!(m.std_xy_m < 0)) l.std_xy_m = m.std_xy_m;
+    if (!(m.std_yaw_rad < 0)) l.std_yaw_rad = m.std_yaw_rad;
+    if (m.observations != -1) l.observations = m.observations;
     map.landmarks.push_back(l);
   }
   std::string why;

@@ -1,13 +1,20 @@
 // Whole-file reads and crash-safe writes.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 
 namespace zenith {
 
-// Reads a whole file. Throws InputError naming the path when it cannot be read.
-std::string ReadFile(const std::string& path);
+// The most a configuration, map, calibration, launch or key file may hold: far above any
+// real one (a 2,000-landmark map is about 200 kB), far below what hurts a robot.
+inline constexpr std::size_t kMaxReadFileBytes = 64u << 20;
+
+// Reads a whole regular file of at most `max_bytes`. Throws InputError naming the path when
+// it cannot be read, is not a regular file (a device such as /dev/zero, a pipe, a folder)
+// or is larger.
+std::string ReadFile(const std::string& path, std::size_t max_bytes = kMaxReadFileBytes);
 
 // Replaces `path` with `contents` atomically: the data goes to a temporary file in the
 // same folder, is flushed to disk, then renamed over `path`, and the folder is synced.
