@@ -9,6 +9,7 @@ zenith_library(core SOURCES
   geometry/homography.cpp
   camera_model/camera_model.cpp
   map/landmark_map.cpp
+  map/map_update.cpp
   sim/scene.cpp
   sim/renderer.cpp
   sim/scenario.cpp

@@ -284,12 +284,21 @@ else
   failed "secured fleet"; cat "$out/logs/check-secure.log"
 fi
 "${compose[@]}" run --rm -T checker zenith fleet check --robots robot1 --deadline-s 10 \
-  >"$out/logs/check-open.log" 2>&1 && failed "a checker without credentials read the secured fleet" ||
-  pass "secured: a checker without credentials gets no pose ($(grep -o 'robot1: [^,]*' "$out/logs/check-open.log" | head -1))"
+  >"$out/logs/check-open.log" 2>&1
+if [ $? -ne 0 ] && grep -q "map: none received" "$out/logs/check-open.log" &&
+  grep -q "(0 poses seen" "$out/logs/check-open.log"; then
+  pass "secured: a checker without credentials receives no map and no pose"
+else
+  failed "a checker without credentials read the secured fleet"; cat "$out/logs/check-open.log"
+fi
 ZENITH_CHECKER_ENCLAVE=/fleet/robot2 "${secure[@]}" run --rm -T checker zenith fleet check \
-  --robots robot1 --deadline-s 10 >"$out/logs/check-robot2.log" 2>&1 &&
-  failed "robot2's enclave read robot1's poses" ||
-  pass "secured: a checker in robot2's enclave reads none of robot1's poses"
+  --robots robot1 --deadline-s 10 >"$out/logs/check-robot2.log" 2>&1
+if [ $? -ne 0 ] && grep -q "rt/robot1/zenith/pose (the enclave's permissions do not allow it)" \
+  "$out/logs/check-robot2.log"; then
+  pass "secured: robot2's enclave may not read robot1's poses (refused by its permissions)"
+else
+  failed "robot2's enclave and robot1's poses"; cat "$out/logs/check-robot2.log"
+fi
 for service in map_server robot1; do
   for _ in $(seq 40); do
     health=$(docker inspect -f '{{.State.Health.Status}}' "$("${secure[@]}" ps -q "$service")")

@@ -95,7 +95,7 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
   bad.landmarks = {MapLandmark{}, MapLandmark{}};
   bad.landmarks[0].id = bad.landmarks[1].id = 2;
   bad.landmarks[1].type = "no_such_type";
-  messages::MapMessage message(bad, 7, 0);
+  messages::MapMessage message(bad, "site", 7, 0);
   maps.Write(message.get());
   ASSERT_TRUE(WaitUntil([&] {
     return localizer->Status().find("1 bad samples") != std::string::npos;
@@ -124,10 +124,11 @@ TEST_F(ComponentsUnderGarbage, LocalizerSwitchesToANewMapBetweenFrames) {
   auto& poses = peer.poses;
   auto& maps = peer.maps;
   ASSERT_TRUE(peer.Matched());
-  // Version 9: the whole map 0.25 m further along x, so the robot is too.
+  // Version 9: the whole map 0.25 m further along x, so the robot is too. It moves the
+  // reference: taken only with the replace flag.
   LandmarkMap moved = LoadLandmarkMap(kMap);
   for (auto& l : moved.landmarks) l.x_m += 0.25;
-  messages::MapMessage message(moved, 9, 0);
+  messages::MapMessage message(moved, "site", 9, 0, true);
   maps.Write(message.get());
   auto frames = context_.channels->Get<camera::Frame>("frames");
   const auto frame = Frame();
@@ -145,8 +146,53 @@ TEST_F(ComponentsUnderGarbage, LocalizerSwitchesToANewMapBetweenFrames) {
     });
     return switched;
   })) << localizer->Status();
-  EXPECT_NE(localizer->Status().find("map version 9 (12 landmarks)"), std::string::npos)
+  EXPECT_NE(localizer->Status().find("map version 9 (12 landmarks) of 'site'"), std::string::npos)
       << localizer->Status();
+}
+
+// What a map server with a bug, an operator's typo or a stale file would publish: each
+// refused or held back with its reason, the map in use kept.
+TEST_F(ComponentsUnderGarbage, LocalizerTakesMapUpdatesByTheRules) {
+  auto localizer = MakeLocalizer();
+  MapAndPoses peer(peer_, ns_);
+  ASSERT_TRUE(peer.Matched());
+  const LandmarkMap file_map = LoadLandmarkMap(kMap);
+  const auto offer = [&](const LandmarkMap& map, const std::string& id, std::uint32_t version,
+                         bool replace, const std::string& expected) {
+    messages::MapMessage message(map, id, version, 0, replace);
+    peer.maps.Write(message.get());
+    EXPECT_TRUE(WaitUntil([&] {
+      // The localizer takes updates between frames.
+      context_.channels->Get<camera::Frame>("frames")->Publish(Frame());
+      return localizer->Status().find(expected) != std::string::npos;
+    })) << expected
+        << "\n  status: " << localizer->Status();
+  };
+  LandmarkMap shifted = file_map;  // a small survey correction: taken
+  for (auto& l : shifted.landmarks)
+    if (l.id != file_map.reference_id.value_or(-1)) l.y_m += 0.01;
+  offer(shifted, "site", 5, false, "map version 5 (12 landmarks) of 'site', maps offered: 1 taken");
+  offer(shifted, "site", 5, false, "1 republished");  // the server restarted
+  offer(LandmarkMap{}, "site", 1000, false, "removes 12 of the 12 landmarks; held back");
+  LandmarkMap moved = shifted;
+  for (auto& l : moved.landmarks) l.x_m += 1.0;
+  offer(moved, "site", 6, false, "moves the reference landmark");
+  LandmarkMap mirrored = shifted;
+  mirrored.landmark_types.begin()->second.mirrored =
+      !mirrored.landmark_types.begin()->second.mirrored;
+  offer(mirrored, "site", 7, false, "(pitch, dot size or handedness); held back");
+  offer(shifted, "site", 4, false, "older than the version in use, 5");
+  offer(moved, "site", 5, false, "the version in use, with other content");
+  offer(shifted, "another_site", 8, false, "not the map followed ('site')");
+  offer(shifted, "", 9, false, "no map_id");
+  EXPECT_NE(
+      localizer->Status().find("map version 5 (12 landmarks) of 'site', maps offered: 1 taken, "
+                               "1 republished, 4 refused, 3 held back"),
+      std::string::npos)
+      << localizer->Status();
+  EXPECT_NE(localizer->Status().find("(from writer "), std::string::npos) << localizer->Status();
+  // An explicit replacement is taken.
+  offer(moved, "site", 10, true, "map version 10 (12 landmarks) of 'site', maps offered: 2 taken");
 }
 
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
@@ -625,7 +671,7 @@ TEST(MapSample, RefusesValuesOutsideTheStatedLimits) {
   const LandmarkMap good = LoadLandmarkMap(kMap);
   const auto refused = [&](const std::function<void(zenith_msgs_msg_dds__LandmarkMap_&)>& change,
                            const std::string& words) {
-    messages::MapMessage message(good, 3, 0);
+    messages::MapMessage message(good, "site", 3, 0);
     zenith_msgs_msg_dds__LandmarkMap_ sample = message.get();  // shares the message's buffers
     change(sample);
     try {
@@ -651,7 +697,7 @@ TEST(MapSample, RefusesValuesOutsideTheStatedLimits) {
       },
       "landmark type name '': expected 1 to 64 letters");
   // The wire's "unknown" (negative deviations, observations -1) stays unknown.
-  messages::MapMessage message(good, 3, 0);
+  messages::MapMessage message(good, "site", 3, 0);
   zenith_msgs_msg_dds__LandmarkMap_ sample = message.get();
   sample.landmarks._buffer[0].std_xy_m = -1.0;
   sample.landmarks._buffer[0].observations = -1;

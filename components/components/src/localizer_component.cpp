@@ -10,6 +10,7 @@
 #include "frame_input.hpp"
 #include "zenith/detect/debug_overlay.hpp"
 #include "zenith/io/error.hpp"
+#include "zenith/map/map_update.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/component.hpp"
@@ -77,13 +78,17 @@ class LocalizerComponent final : public runtime::Component {
     std::ostringstream s;
     s.precision(3);
     s << frames_ << " frames, " << poses_ << " poses, map version " << map_version_ << " ("
-      << map_landmarks_ << " landmarks), latency p50 " << latency_ms_.Quantile(0.5) << " ms p99 "
-      << latency_ms_.Quantile(0.99) << " ms, " << frames_in_dropped_ << " frames dropped (busy), "
-      << bad_samples_ << " bad samples, " << calibrations_taken_ << " calibrations taken";
+      << map_landmarks_ << " landmarks) of " << (map_id_.empty() ? "the file" : "'" + map_id_ + "'")
+      << ", maps offered: " << maps_taken_ << " taken, " << maps_same_ << " republished, "
+      << maps_refused_ << " refused, " << maps_held_ << " held back, latency p50 "
+      << latency_ms_.Quantile(0.5) << " ms p99 " << latency_ms_.Quantile(0.99) << " ms, "
+      << frames_in_dropped_ << " frames dropped (busy), " << bad_samples_ << " bad samples, "
+      << calibrations_taken_ << " calibrations taken";
     if (truth_poses_ > 0) {
       s << ", error vs simulator truth p50 " << error_mm_.Quantile(0.5) << " mm max "
         << max_error_mm_ << " mm over " << truth_poses_ << " poses";
     }
+    if (!last_map_refusal_.empty()) s << ", last map not taken: " << last_map_refusal_;
     if (!last_error_.empty()) s << ", last error: " << last_error_;
     if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
     return s.str();
@@ -134,7 +139,7 @@ class LocalizerComponent final : public runtime::Component {
       camera_ = LoadCameraInfo(p.Get<std::string>("calibration"));
       robot_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
       const auto map = p.Get<std::string>("map");
-      if (!map.empty()) UseMap(LoadLandmarkMap(map), 0);
+      if (!map.empty()) UseMap(LoadLandmarkMap(map), "", 0);
     } catch (const InputError& e) {
       *why = e.what();
       return runtime::Result::kFailure;
@@ -173,7 +178,7 @@ class LocalizerComponent final : public runtime::Component {
 
  private:
   // Rebuilds the detector and localizer for a map and the current camera.
-  void UseMap(std::optional<LandmarkMap> map, std::uint32_t version) {
+  void UseMap(std::optional<LandmarkMap> map, const std::string& map_id, std::uint32_t version) {
     detect::Detector detector;
     detector.SetCamera(camera_);
     localize::LocalizerOptions options;
@@ -185,6 +190,7 @@ class LocalizerComponent final : public runtime::Component {
     detector_ = std::move(detector);
     localizer_ = std::move(localizer);
     std::lock_guard<std::mutex> lock(mutex_);
+    map_id_ = map_id;
     map_version_ = version;
     map_landmarks_ = map_ ? static_cast<int>(map_->landmarks.size()) : 0;
   }
@@ -200,21 +206,38 @@ class LocalizerComponent final : public runtime::Component {
   // Map and calibration updates: taken between frames.
   void TakeUpdates() {
     if (parameters().Get<bool>("follow_map_topic") || !map_) {
-      std::optional<std::pair<LandmarkMap, std::uint32_t>> newest;
-      maps_in_->TakeEach([&](const zenith_msgs_msg_dds__LandmarkMap_& m, const dds_sample_info_t&) {
-        try {
-          newest.emplace(messages::ParseMap(m), m.version);
-        } catch (const InputError& e) {
-          Refused(e.what());
-        }
-      });
-      if (newest) {
-        try {
-          UseMap(std::move(newest->first), newest->second);
-        } catch (const InputError& e) {
-          Refused(std::string("map rejected: ") + e.what());
-        }
-      }
+      // Each offered map in turn, by the rules of zenith/map/map_update.hpp.
+      maps_in_->TakeEach(
+          [&](const zenith_msgs_msg_dds__LandmarkMap_& m, const dds_sample_info_t& info) {
+            try {
+              LandmarkMap offered = messages::ParseMap(m);
+              std::string map_id, writer = maps_in_->reader().WriterOf(info);
+              std::uint32_t version;
+              {
+                std::lock_guard<std::mutex> lock(mutex_);
+                map_id = map_id_;
+                version = map_version_;
+              }
+              const MapOffer offer{&offered, m.map_id ? m.map_id : "", m.version, m.replace};
+              const MapDecision decision =
+                  DecideMapUpdate({map_ ? &*map_ : nullptr, map_id, version}, offer);
+              if (decision.verdict == MapVerdict::kTake) {
+                UseMap(std::move(offered), offer.map_id, offer.version);
+                std::lock_guard<std::mutex> lock(mutex_);
+                ++maps_taken_;
+                return;
+              }
+              std::lock_guard<std::mutex> lock(mutex_);
+              if (decision.verdict == MapVerdict::kSame) {
+                ++maps_same_;
+                return;
+              }
+              ++(decision.verdict == MapVerdict::kHold ? maps_held_ : maps_refused_);
+              last_map_refusal_ = decision.reason + " (from " + writer + ")";
+            } catch (const InputError& e) {
+              Refused(std::string("map rejected: ") + e.what());
+            }
+          });
     }
     // A new calibration, from the result's content: the file it names may be on another
     // host.
@@ -237,7 +260,7 @@ class LocalizerComponent final : public runtime::Component {
         });
     if (calibrated) {
       camera_ = *calibrated;
-      UseMap(map_, map_version_);
+      UseMap(map_, map_id_, map_version_);
       std::lock_guard<std::mutex> lock(mutex_);
       ++calibrations_taken_;
     }
@@ -343,8 +366,11 @@ class LocalizerComponent final : public runtime::Component {
   mutable std::mutex mutex_;
   std::atomic<std::uint64_t> frames_{0};
   std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0, calibrations_taken_ = 0;
+  std::string map_id_;  // empty: the map from the file
   std::uint32_t map_version_ = 0;
   int map_landmarks_ = 0;
+  std::uint64_t maps_taken_ = 0, maps_same_ = 0, maps_refused_ = 0, maps_held_ = 0;
+  std::string last_map_refusal_;
   RecentValues latency_ms_;
   RecentValues error_mm_;  // planar error vs the simulator's truth, where frames carry it
   double max_error_mm_ = 0.0;

@@ -55,6 +55,12 @@ class MapperComponent final : public runtime::Component {
     p.Declare({"min_observations", std::int64_t{3},
                "frames a new landmark needs to enter the map (misread IDs are seen rarely)", 1.0,
                1e6});
+    p.Declare({"map_id", std::string(""),
+               "the map's identity on the topic, which localizers follow (empty: the map file's "
+               "name without folder and extension)"});
+    p.Declare({"replace_maps", false,
+               "publish with the replace flag: localizers take the map even when it removes "
+               "most landmarks, moves the reference or is another map_id"});
     p.Declare({"watch_map_file", true,
                "while serving, publish a replaced map file with a new version (checked every "
                "second)"});
@@ -208,6 +214,12 @@ class MapperComponent final : public runtime::Component {
     std::uint64_t hash = 0;
   };
   static std::string VersionFile(const std::string& map_file) { return map_file + ".version"; }
+  std::string MapId() const {
+    const std::string id = parameters().Get<std::string>("map_id");
+    return id.empty()
+               ? std::filesystem::path(parameters().Get<std::string>("map_file")).stem().string()
+               : id;
+  }
   static StoredVersion ReadStoredVersion(const std::string& map_file) {
     StoredVersion stored;
     std::error_code error;
@@ -255,7 +267,8 @@ class MapperComponent final : public runtime::Component {
       std::lock_guard<std::mutex> lock(mutex_);
       last_error_ = e.what();
     }
-    messages::MapMessage message(map, version, messages::NowNs());
+    messages::MapMessage message(map, MapId(), version, messages::NowNs(),
+                                 parameters().Get<bool>("replace_maps"));
     maps_out_->Write(message.get());
   }
 

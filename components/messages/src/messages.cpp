@@ -61,11 +61,14 @@ std::int64_t NowNs() {
 
 // --- LandmarkMap ----------------------------------------------------------------------
 
-MapMessage::MapMessage(const LandmarkMap& map, std::uint32_t version, std::int64_t time_ns)
-    : map_(map) {
+MapMessage::MapMessage(const LandmarkMap& map, const std::string& map_id, std::uint32_t version,
+                       std::int64_t time_ns, bool replace)
+    : map_(map), map_id_(map_id) {
   msg_.header.stamp = ToStamp(time_ns);
   msg_.header.frame_id = Chars(map_.frame_id);
+  msg_.map_id = Chars(map_id_);
   msg_.version = version;
+  msg_.replace = replace;
   msg_.reference_id = map_.reference_id.value_or(0);
   for (const auto& [name, type] : map_.landmark_types) type_names_.push_back(name);
   std::size_t i = 0;

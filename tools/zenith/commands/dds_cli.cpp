@@ -127,7 +127,9 @@ std::string ToJson(const zenith_msgs_msg_dds__LandmarkMap_& m) {
   });
   return Object()
       .Field("header", Header(m.header))
+      .Str("map_id", m.map_id)
       .Int("version", m.version)
+      .Bool("replace", m.replace)
       .Int("reference_id", m.reference_id)
       .Field("landmark_types", types)
       .Field("landmarks", landmarks)

@@ -38,11 +38,13 @@ class NonCopyable {
 // --- LandmarkMap ----------------------------------------------------------------------
 class MapMessage : NonCopyable {
  public:
-  MapMessage(const LandmarkMap& map, std::uint32_t version, std::int64_t time_ns);
+  MapMessage(const LandmarkMap& map, const std::string& map_id, std::uint32_t version,
+             std::int64_t time_ns, bool replace = false);
   const zenith_msgs_msg_dds__LandmarkMap_& get() const { return msg_; }
 
  private:
   LandmarkMap map_;  // owns the strings
+  std::string map_id_;
   std::vector<std::string> type_names_;
   std::vector<zenith_msgs_msg_dds__LandmarkType_> types_;
   std::vector<zenith_msgs_msg_dds__Landmark_> landmarks_;
