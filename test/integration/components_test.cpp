@@ -398,6 +398,41 @@ TEST_F(ComponentsUnderGarbage, CalibrationAnswersGarbageRequestsWithReasons) {
   EXPECT_EQ(calibration->state(), runtime::State::kActive);
 }
 
+// A flood of requests: each one is answered, or counted as lost in the status; none goes
+// without a trace.
+TEST_F(ComponentsUnderGarbage, CalibrationAnswersOrCountsEveryRequestOfAFlood) {
+  auto calibration = Make("zenith::CalibrationComponent", "{output_file: /nonexistent/c.yaml}");
+  dds::Publisher<zenith_msgs_msg_dds__CalibrationRequest_> requests(
+      peer_, dds::RosTopicName(ns_, topics::kCalibrationRequest), dds::QosProfile::kCommand);
+  ASSERT_TRUE(WaitUntil([&] { return requests.Matched() > 0; }));
+  constexpr int kRequests = 5000;
+  for (int i = 0; i < kRequests; ++i) {
+    zenith_msgs_msg_dds__CalibrationRequest_ r{};
+    r.header.frame_id = const_cast<char*>("");
+    r.request_id = static_cast<std::uint64_t>(i + 1);
+    r.command = const_cast<char*>("capture");  // no session: answered with a refusal
+    r.pattern = const_cast<char*>("");
+    requests.Write(r);
+  }
+  // The status: "..., N requests rejected, L requests lost before they were read".
+  const auto counts = [&] {
+    const std::string status = calibration->Status();
+    long rejected = -1, lost = -1;
+    const auto at = status.find(" results, ");
+    if (at != std::string::npos)
+      std::sscanf(status.c_str() + at, " results, %ld requests rejected, %ld requests lost",
+                  &rejected, &lost);
+    return std::make_pair(rejected, lost);
+  };
+  EXPECT_TRUE(WaitUntil([&] {
+    const auto [rejected, lost] = counts();
+    return rejected + lost == kRequests;
+  })) << calibration->Status();
+  const auto [rejected, lost] = counts();
+  std::printf("figure: %d requests written at once: %ld answered, %ld counted lost\n", kRequests,
+              rejected, lost);
+}
+
 // On request the localizer publishes the commissioning overlay as a ROS 2 image (bgr8,
 // twice the frame's size), with the landmark found drawn in; without the request, nothing.
 TEST_F(ComponentsUnderGarbage, LocalizerPublishesTheDebugOverlayOnRequest) {

@@ -48,7 +48,8 @@ class CalibrationComponent final : public runtime::Component {
     s << (session_ ? "session " + std::to_string(session_->request_id) + ": " +
                          std::to_string(session_->views.size()) + " views"
                    : std::string("idle"))
-      << ", " << results_ << " results, " << rejected_ << " requests rejected";
+      << ", " << results_ << " results, " << rejected_ << " requests rejected, " << requests_lost_
+      << " requests lost before they were read";
     return s.str();
   }
 
@@ -293,7 +294,13 @@ class CalibrationComponent final : public runtime::Component {
       requests_in_->TakeEach(
           [&](const zenith_msgs_msg_dds__CalibrationRequest_& m, const dds_sample_info_t&) {
             Handle(messages::ParseCalibrationRequest(m));
-          });
+          },
+          1024);
+      const std::uint64_t lost = requests_in_->Lost();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        requests_lost_ = lost;
+      }
       if (const auto frame = frames_in_->Next(std::chrono::milliseconds(20), [](const auto&) {}))
         Offer(*frame);
     }
@@ -303,6 +310,7 @@ class CalibrationComponent final : public runtime::Component {
   std::optional<dds::Publisher<zenith_msgs_msg_dds__CalibrationResult_>> results_out_;
   std::optional<FrameInput> frames_in_;
   mutable std::mutex mutex_;
+  std::uint64_t requests_lost_ = 0;
   std::optional<Session> session_;
   std::uint64_t results_ = 0, rejected_ = 0;
   // Last, so that it is destroyed first: a component destroyed while active joins its

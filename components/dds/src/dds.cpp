@@ -43,7 +43,7 @@ std::string RosTopicName(const std::string& ros_namespace, const std::string& na
   return ns.empty() ? "rt/" + topic : "rt/" + ns + "/" + topic;
 }
 
-Qos::Qos(QosProfile profile) : qos_(dds_create_qos()) {
+Qos::Qos(QosProfile profile, bool for_reader) : qos_(dds_create_qos()) {
   switch (profile) {
     case QosProfile::kState:
       dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
@@ -60,7 +60,12 @@ Qos::Qos(QosProfile profile) : qos_(dds_create_qos()) {
       break;
     case QosProfile::kCommand:
       dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-      dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 32);
+      if (for_reader) {
+        dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, 0);
+        dds_qset_resource_limits(qos_, 1024, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+      } else {
+        dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 32);
+      }
       break;
     case QosProfile::kSensorData:
       dds_qset_reliability(qos_, DDS_RELIABILITY_BEST_EFFORT, 0);

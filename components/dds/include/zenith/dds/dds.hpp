@@ -77,10 +77,13 @@ class Entity {
 
 // QoS for each kind of data (ARCHITECTURE.md, "DDS conventions").
 enum class QosProfile {
-  kState,    // poses, observations, states: reliable, keep-last 10, volatile
-  kMap,      // the map: reliable, transient-local, keep-last 1 (late joiners get it)
-  kImage,    // frames: best effort, keep-last 1
-  kCommand,  // requests and results: reliable, keep-last 32, volatile
+  kState,  // poses, observations, states: reliable, keep-last 10, volatile
+  kMap,    // the map: reliable, transient-local, keep-last 1 (late joiners get it)
+  kImage,  // frames: best effort, keep-last 1
+  // requests and results: reliable, volatile; writers keep the last 32, readers keep all
+  // (up to 1024 waiting): a request is taken, or counted by Reader::Lost(), never
+  // overwritten unseen in the reader's history.
+  kCommand,
   // ROS 2's sensor-data profile (rmw_qos_profile_sensor_data): best effort, keep-last 5,
   // volatile; what rviz2 and image_transport subscribers ask for.
   kSensorData,
@@ -92,7 +95,8 @@ enum class QosProfile {
 
 class Qos {
  public:
-  explicit Qos(QosProfile profile);
+  // for_reader: the reader's side of the profile (history may differ from the writer's).
+  explicit Qos(QosProfile profile, bool for_reader = false);
   ~Qos() { dds_delete_qos(qos_); }
   Qos(const Qos&) = delete;
   Qos& operator=(const Qos&) = delete;
@@ -218,9 +222,9 @@ template <typename T>
 class Reader {
  public:
   Reader(const Participant& participant, const Topic<T>& topic, QosProfile profile)
-      : reader_(
-            Check(dds_create_reader(participant.get(), topic.get(), Qos(profile).get(), nullptr),
-                  "create reader", topic.name())),
+      : reader_(Check(
+            dds_create_reader(participant.get(), topic.get(), Qos(profile, true).get(), nullptr),
+            "create reader", topic.name())),
         waitset_(Check(dds_create_waitset(participant.get()), "create waitset")),
         condition_(
             Check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "create read condition")),
@@ -270,6 +274,14 @@ class Reader {
   }
 
   dds_entity_t get() const { return reader_.get(); }
+  // Samples this reader will never get: a reliable writer dropped them before this
+  // reader had them (the gap it announced). (Samples refused while the reader's history
+  // was full are sent again by a reliable writer: not lost.)
+  std::uint64_t Lost() const {
+    dds_sample_lost_status_t lost{};
+    Check(dds_get_sample_lost_status(reader_.get(), &lost), "sample lost status");
+    return lost.total_count;
+  }
   std::string WriterOf(const dds_sample_info_t& info) const {
     return DescribeWriter(reader_.get(), info.publication_handle);
   }
@@ -309,6 +321,7 @@ class Subscriber {
   }
   const std::string& topic_name() const { return topic_.name(); }
   const Reader<T>& reader() const { return reader_; }
+  std::uint64_t Lost() const { return reader_.Lost(); }
 
  private:
   Topic<T> topic_;
