@@ -95,6 +95,11 @@ add_test(NAME ros2_message_layout
     ${PROJECT_SOURCE_DIR}/idl ${CMAKE_CURRENT_SOURCE_DIR}/data/ros2_msgs)
 set_tests_properties(ros2_message_layout PROPERTIES LABELS unit TIMEOUT 60)
 
+# Components that misbehave on purpose, for container_test.sh.
+add_library(zenith_test_components MODULE integration/test_components.cpp)
+target_link_libraries(zenith_test_components PRIVATE zenith::runtime)
+zenith_target_defaults(zenith_test_components)
+
 # Components and container in separate processes on loopback, each test on its own DDS
 # domain (see integration/lib.sh).
 foreach(script container_test pipeline_test mapping_calibration_test security_test)

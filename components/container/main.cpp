@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "zenith/io/files.hpp"
 #include "zenith/runtime/container.hpp"
@@ -21,7 +22,25 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void OnSignal(int) { g_stop = true; }
+// The first SIGINT or SIGTERM asks the components to stop; a second one exits at once.
+extern "C" void OnSignal(int) {
+  if (g_stop.exchange(true)) _exit(130);
+}
+
+// Once a stop is asked for, waits for `stopped` at most `timeout_s`; then exits with status
+// 4, naming what had not stopped: a blocked component never keeps the process alive.
+void WatchStop(const std::atomic<bool>& stopped, double timeout_s, const std::string& name) {
+  while (!g_stop && !stopped) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!stopped && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (stopped) return;
+  const std::string message = "zenith_container " + name + ": the components did not stop within " +
+                              std::to_string(timeout_s) +
+                              " s of the signal (stop_timeout_s); exiting with status 4\n";
+  (void)!write(STDERR_FILENO, message.data(), message.size());
+  std::_Exit(4);
+}
 
 std::vector<std::string> LibraryDirs() {
   std::vector<std::string> dirs;
@@ -141,6 +160,17 @@ int main(int argc, char** argv) {
     sigaction(SIGTERM, &action, nullptr);
 
     Container container(LoadLaunchFile(argv[1]), LibraryDirs());
+    std::atomic<bool> stopped{false};
+    std::thread watchdog(WatchStop, std::cref(stopped), container.launch().stop_timeout_s,
+                         container.launch().name);
+    struct JoinWatchdog {
+      std::atomic<bool>& stopped;
+      std::thread& thread;
+      ~JoinWatchdog() {
+        stopped = true;
+        thread.join();
+      }
+    } join_watchdog{stopped, watchdog};
     container.Load();
     const auto failures = container.Start();
     for (const auto& f : failures) std::cerr << "zenith_container: " << f << "\n";

@@ -303,6 +303,20 @@ TEST_F(ComponentsUnderGarbage, MapperRefusesMalformedObservations) {
     return mapper->Status().find("1 bad samples") != std::string::npos;
   })) << mapper->Status();
   EXPECT_NE(mapper->Status().find("cell 99 > 15"), std::string::npos) << mapper->Status();
+  // 100,000 plausible observations in one message: refused by their count.
+  detect::Detection plausible;
+  plausible.id = 2;
+  plausible.type = "default";
+  for (int cell : {0, 3, 12}) plausible.dots.push_back({cell, {100.0 + cell, 100.0}});
+  messages::ObservationsMessage flood(std::vector<detect::Detection>(100000, plausible), 0, 2,
+                                      "camera");
+  observations.Write(flood.get());
+  ASSERT_TRUE(WaitUntil([&] {
+    return mapper->Status().find("2 bad samples") != std::string::npos;
+  })) << mapper->Status();
+  EXPECT_NE(mapper->Status().find("100000 landmarks, more than the 256 a frame may hold"),
+            std::string::npos)
+      << mapper->Status();
   EXPECT_EQ(mapper->state(), runtime::State::kActive);
 }
 

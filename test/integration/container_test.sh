@@ -121,4 +121,38 @@ components: [{type: a, name: b}]"
 bad "not YAML" "not valid YAML" "components: [ {"
 bad "unset variable" "ZENITH_UNSET_VARIABLE is not set" 'container: {namespace: $(env ZENITH_UNSET_VARIABLE)}
 components: [{type: a, name: b}]'
+bad "stop timeout" "stop_timeout_s: expected seconds in (0, 600], got '0'" "container: {stop_timeout_s: 0}
+components: [{type: a, name: b}]"
+
+# Components that misbehave: a worker that dies, a deactivation that never returns.
+misbehaving="$ZENITH_BIN/test/libzenith_test_components.so"
+cat >"$work/dying.yaml" <<YAML
+container: {name: dying, domain_id: $ZENITH_DOMAIN_ID, dds_config: $ZENITH_ROOT/config/cyclonedds-loopback.xml, on_fault: exit}
+libraries: [$misbehaving]
+components: [{type: zenith::test::DyingWorker, name: worker}]
+YAML
+timeout 20 "$container_bin" "$work/dying.yaml" >"$work/dying.log" 2>&1; status=$?
+[ "$status" -eq 3 ] && grep -q "worker: worker stopped: std::bad_alloc; deactivated; the container stops" "$work/dying.log" &&
+  pass "on_fault: exit: a dead worker stops the container with status 3, saying why" ||
+  { failed "on_fault: exit (status $status)"; cat "$work/dying.log"; }
+cat >"$work/stuck.yaml" <<YAML
+container: {name: stuck, domain_id: $ZENITH_DOMAIN_ID, dds_config: $ZENITH_ROOT/config/cyclonedds-loopback.xml, stop_timeout_s: 2}
+libraries: [$misbehaving]
+components: [{type: zenith::test::StuckOnDeactivate, name: stuck}]
+YAML
+start_container stuck "$work/stuck.yaml"
+wait_for 20 "a container with a component that cannot stop is up" grep -q "stuck (active)" "$work/stuck.log"
+signalled=$(date +%s%N)
+kill -TERM "$stuck_pid"
+wait "$stuck_pid"; status=$?
+took_ms=$(( ($(date +%s%N) - signalled) / 1000000 ))
+[ "$status" -eq 4 ] && [ "$took_ms" -lt 5000 ] && grep -q "did not stop within 2" "$work/stuck.log" &&
+  pass "SIGTERM with a blocked component: exit 4 after $took_ms ms (stop_timeout_s 2)" ||
+  { failed "blocked stop: status $status after $took_ms ms"; cat "$work/stuck.log"; }
+start_container stuck2 "$work/stuck.yaml"
+wait_for 20 "and again" grep -q "stuck (active)" "$work/stuck2.log"
+kill -TERM "$stuck2_pid"; sleep 0.3; kill -TERM "$stuck2_pid"
+wait "$stuck2_pid"; status=$?
+[ "$status" -eq 130 ] && pass "a second signal exits at once (status 130)" ||
+  failed "second signal: status $status"
 finish

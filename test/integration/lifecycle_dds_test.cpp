@@ -193,7 +193,7 @@ ZENITH_REGISTER_COMPONENT(zenith::test::FaultyWorker, "zenith::test::FaultyWorke
 namespace zenith::runtime {
 namespace {
 
-std::string FaultyLaunch(int domain, const std::string& ns, const std::string& on_fault) {
+std::string FaultyLaunch(dds_domainid_t domain, const std::string& ns, const std::string& on_fault) {
   return "container: {name: faulty, domain_id: " + std::to_string(domain) +
          ", dds_config: " ZENITH_SOURCE_DIR "/config/cyclonedds-loopback.xml, namespace: " + ns +
          ", on_fault: " + on_fault +
@@ -201,7 +201,7 @@ std::string FaultyLaunch(int domain, const std::string& ns, const std::string& o
 }
 
 TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
-  const int domain = 150 + ::getpid() % 70;
+  const dds_domainid_t domain = 150 + static_cast<dds_domainid_t>(::getpid() % 70);
   const std::string ns = "faulty" + std::to_string(::getpid());
   dds::Participant watcher{domain, kConfig};
   dds::Subscriber<zenith_msgs_msg_dds__ComponentState_> states{
@@ -244,7 +244,7 @@ TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
 }
 
 TEST(ContainerFaults, OnFaultExitStopsTheContainer) {
-  const int domain = 150 + ::getpid() % 70;
+  const dds_domainid_t domain = 150 + static_cast<dds_domainid_t>(::getpid() % 70);
   Container container(
       ParseLaunchFile(FaultyLaunch(domain, "faulty_exit", "exit"), "faulty.yaml", ""), {});
   container.Load();

@@ -243,6 +243,11 @@ map::FrameObservation ParseObservations(const zenith_msgs_msg_dds__LandmarkObser
   map::FrameObservation frame;
   frame.time_ns = FromStamp(msg.header.stamp);
   frame.source = "frame " + std::to_string(msg.frame_sequence);
+  // Checked before anything is read: one frame of a ceiling camera sees tens of landmarks.
+  if (msg.landmarks._length > kMaxObservationsPerFrame)
+    throw InputError("observations of frame " + std::to_string(msg.frame_sequence) + ": " +
+                     std::to_string(msg.landmarks._length) + " landmarks, more than the " +
+                     std::to_string(kMaxObservationsPerFrame) + " a frame may hold");
   for (std::uint32_t i = 0; i < msg.landmarks._length; ++i) {
     const auto& o = msg.landmarks._buffer[i];
     const std::string what = "observation of landmark " + std::to_string(o.id);

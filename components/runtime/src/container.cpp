@@ -108,7 +108,7 @@ LaunchFile ParseLaunchFile(const std::string& yaml_text, const std::string& sour
     if (!c.IsMap()) throw InputError(Where(source, c) + "'container' must be a mapping");
     CheckKeys(c,
               {"name", "domain_id", "dds_config", "namespace", "autostart", "allow_remote_shutdown",
-               "on_fault"},
+               "on_fault", "stop_timeout_s"},
               "container", source);
     launch.name = ScalarOr(c, "name", launch.name, source);
     const std::string domain = ScalarOr(c, "domain_id", "0", source);
@@ -127,6 +127,13 @@ LaunchFile ParseLaunchFile(const std::string& yaml_text, const std::string& sour
       throw InputError(Where(source, c["allow_remote_shutdown"]) +
                        "allow_remote_shutdown: expected true or false, got '" + remote + "'");
     launch.allow_remote_shutdown = remote == "true";
+    const std::string timeout = ScalarOr(c, "stop_timeout_s", "10", source);
+    char* timeout_end = nullptr;
+    launch.stop_timeout_s = std::strtod(timeout.c_str(), &timeout_end);
+    if (timeout.empty() || *timeout_end || !(launch.stop_timeout_s > 0) ||
+        launch.stop_timeout_s > 600)
+      throw InputError(Where(source, c["stop_timeout_s"]) +
+                       "stop_timeout_s: expected seconds in (0, 600], got '" + timeout + "'");
     launch.on_fault = ScalarOr(c, "on_fault", launch.on_fault, source);
     if (launch.on_fault != "deactivate" && launch.on_fault != "exit")
       throw InputError(Where(source, c["on_fault"]) +

@@ -121,7 +121,10 @@ class ObservationsMessage : NonCopyable {
   std::vector<zenith_msgs_msg_dds__LandmarkObservation_> landmarks_;
   zenith_msgs_msg_dds__LandmarkObservations_ msg_{};
 };
-// Throws InputError on a malformed sample (cell out of range, non-finite pixel, ...).
+// The most landmarks one frame's observations may hold (a ceiling camera sees tens).
+inline constexpr std::uint32_t kMaxObservationsPerFrame = 256;
+// Throws InputError on a malformed sample (more than kMaxObservationsPerFrame landmarks,
+// cell out of range, non-finite pixel, ...).
 map::FrameObservation ParseObservations(const zenith_msgs_msg_dds__LandmarkObservations_& msg);
 
 // --- Image ----------------------------------------------------------------------------

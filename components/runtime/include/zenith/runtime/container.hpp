@@ -13,6 +13,8 @@
 //     allow_remote_shutdown: false  # cleanup and shutdown over DDS (default refused)
 //     on_fault: deactivate       # a component whose worker died: deactivate (default)
 //                                # or exit (the container stops, exit status 3)
+//     stop_timeout_s: 10         # after SIGINT/SIGTERM, exit (status 4) if the components
+//                                # have not stopped by then
 //   libraries: [zenith_components]   # names (lib<name>.so on the search path) or paths
 //   components:
 //     - type: zenith::CameraComponent
@@ -52,6 +54,7 @@ struct LaunchFile {
   std::string autostart = "active";
   bool allow_remote_shutdown = false;
   std::string on_fault = "deactivate";  // or "exit"
+  double stop_timeout_s = 10.0;
   std::vector<std::string> libraries;
   std::vector<LaunchComponent> components;
 };

@@ -1,0 +1,50 @@
+// Components that misbehave on purpose, loaded by zenith_container in
+// test/integration/container_test.sh (libraries: [path of this module]):
+//   zenith::test::DyingWorker         its worker throws std::bad_alloc 100 ms after activation
+//   zenith::test::StuckOnDeactivate   deactivation never returns
+#include <chrono>
+#include <new>
+#include <thread>
+
+#include "zenith/runtime/component.hpp"
+#include "zenith/runtime/worker.hpp"
+
+namespace zenith::test {
+
+class DyingWorker final : public runtime::Component {
+ public:
+  explicit DyingWorker(std::string name) : Component(std::move(name)) {}
+  std::string Fault() const override { return worker_.error(); }
+
+ protected:
+  runtime::Result OnActivate(std::string*) override {
+    worker_.Start([](const std::atomic<bool>& stop) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (!stop) throw std::bad_alloc();
+    });
+    return runtime::Result::kSuccess;
+  }
+  runtime::Result OnDeactivate(std::string*) override {
+    worker_.Stop();
+    return runtime::Result::kSuccess;
+  }
+
+ private:
+  runtime::Worker worker_;
+};
+
+class StuckOnDeactivate final : public runtime::Component {
+ public:
+  explicit StuckOnDeactivate(std::string name) : Component(std::move(name)) {}
+
+ protected:
+  runtime::Result OnDeactivate(std::string*) override {
+    std::this_thread::sleep_for(std::chrono::hours(1));
+    return runtime::Result::kSuccess;
+  }
+};
+
+}  // namespace zenith::test
+
+ZENITH_REGISTER_COMPONENT(zenith::test::DyingWorker, "zenith::test::DyingWorker")
+ZENITH_REGISTER_COMPONENT(zenith::test::StuckOnDeactivate, "zenith::test::StuckOnDeactivate")
