@@ -5,6 +5,7 @@ project(zenith VERSION 0.1.0 DESCRIPTION "Indoor localization from ceiling landm
 option(ZENITH_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(ZENITH_BUILD_TESTS "Build the unit, integration and benchmark tests" ON)
 option(BUILD_SHARED_LIBS "Build the zenith libraries as shared libraries" ON)
+option(ZENITH_FUZZ "Build the libFuzzer targets (clang; the fuzz preset, make fuzz)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -41,6 +42,9 @@ add_subdirectory(tools)
 if(ZENITH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+endif()
+if(ZENITH_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()
 
 # Package export: find_package(zenith) after cmake --install ---------------------------

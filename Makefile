@@ -5,7 +5,7 @@
 PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 
-.PHONY: demo test setup build bench format format-check clean docker-test
+.PHONY: demo test setup build bench format format-check clean docker-test fuzz
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
@@ -28,6 +28,13 @@ bench: build
 	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
 	test/interop/image_rates.sh $(BUILD_DIR) . 10
 	test/integration/security_bench.sh $(BUILD_DIR) . 10
+
+# The libFuzzer targets (test/fuzz) under ASan and UBSan, FUZZ_SECONDS each (CI: 60).
+FUZZ_SECONDS ?= 600
+fuzz: setup
+	cmake --preset fuzz
+	cmake --build --preset fuzz
+	tools/fuzz.sh build/fuzz $(FUZZ_SECONDS)
 
 # The containerised fleet test (test/docker/fleet_test.sh): installs the container tools,
 # starts a Docker daemon if none runs, builds the images, runs the fleet with its faults.

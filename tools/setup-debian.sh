@@ -21,6 +21,8 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen rosidl-tools python3-catkin-pkg python3-empy
   # DDS Security keystores (zenith security) and the tests that check them
   libssl-dev openssl iproute2
+  # the libFuzzer targets (make fuzz): clang and its fuzzer runtime
+  clang libfuzzer-14-dev
 )
 if [ "${1:-}" = --docker ]; then
   packages+=(docker.io docker-compose debootstrap)

@@ -98,11 +98,14 @@ AravisOptions ParseAravisOptions(const std::string& text, const std::string& sou
     throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML (" + e.msg +
                      ")");
   }
-  if (root["aravis"]) root = root["aravis"];
+  if (root.IsMap() && root["aravis"]) root = root["aravis"];
   if (!root.IsMap()) throw InputError(source + ": expected a mapping (the 'aravis' section)");
   AravisOptions o;
   for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar())
+      throw InputError(source + ":" + std::to_string(entry.first.Mark().line + 1) +
+                       ": a key must be a name");
+    const std::string key = entry.first.Scalar();
     const YAML::Node& v = entry.second;
     const std::string where = source + ":" + std::to_string(v.Mark().line + 1) + ": " + key;
     try {

@@ -322,6 +322,10 @@ TEST(AravisOptionsYaml, ParsesEveryKeyAndNamesMistakes) {
   EXPECT_NE(error_of("region: [1, 2]").find("expected [x, y, width, height]"), std::string::npos);
   EXPECT_NE(error_of("gain: loud").find("gain: wrong type"), std::string::npos);
   EXPECT_NE(error_of("trigger_mode: On").find("trigger_source"), std::string::npos);
+  // Found by fuzz_yaml: documents that are not mappings, keys that are not names.
+  EXPECT_NE(error_of("- a list").find("cam.yaml: expected a mapping"), std::string::npos);
+  EXPECT_NE(error_of("just text").find("cam.yaml: expected a mapping"), std::string::npos);
+  EXPECT_NE(error_of("[a, b]: 1").find("a key must be a name"), std::string::npos);
 }
 
 }  // namespace
