@@ -84,9 +84,18 @@ zenith_test(dds_tests LABEL integration TIMEOUT 120
   SOURCES integration/dds_test.cpp
   LIBS zenith::dds)
 target_compile_definitions(dds_tests PRIVATE ZENITH_DDS_PEER="$<TARGET_FILE:dds_echo_peer>")
+# Components that misbehave on purpose (a worker that dies, a deactivation that never
+# returns), for the container's tests here and in container_test.sh.
+add_library(zenith_test_components MODULE integration/test_components.cpp)
+target_link_libraries(zenith_test_components PRIVATE zenith::runtime)
+zenith_target_defaults(zenith_test_components)
+
 zenith_test(lifecycle_dds_tests LABEL integration TIMEOUT 120
   SOURCES integration/lifecycle_dds_test.cpp
   LIBS zenith::runtime)
+target_compile_definitions(lifecycle_dds_tests PRIVATE
+  ZENITH_TEST_COMPONENTS="$<TARGET_FILE:zenith_test_components>")
+add_dependencies(lifecycle_dds_tests zenith_test_components)
 add_dependencies(dds_tests dds_echo_peer)
 
 # Type names and field layout of every IDL struct against its ROS 2 message definition.
@@ -94,11 +103,6 @@ add_test(NAME ros2_message_layout
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_ros2_layout.py
     ${PROJECT_SOURCE_DIR}/idl ${CMAKE_CURRENT_SOURCE_DIR}/data/ros2_msgs)
 set_tests_properties(ros2_message_layout PROPERTIES LABELS unit TIMEOUT 60)
-
-# Components that misbehave on purpose, for container_test.sh.
-add_library(zenith_test_components MODULE integration/test_components.cpp)
-target_link_libraries(zenith_test_components PRIVATE zenith::runtime)
-zenith_target_defaults(zenith_test_components)
 
 # Components and container in separate processes on loopback, each test on its own DDS
 # domain (see integration/lib.sh).

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <functional>
 #include <map>
-#include <new>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,7 +16,6 @@
 #include "zenith/io/error.hpp"
 #include "zenith/runtime/container.hpp"
 #include "zenith/runtime/lifecycle_endpoint.hpp"
-#include "zenith/runtime/worker.hpp"
 
 namespace zenith::runtime {
 namespace {
@@ -159,45 +157,18 @@ TEST_F(LifecycleOverDds, TransitionsRefusalsAndGarbage) {
 }  // namespace
 }  // namespace zenith::runtime
 
-// A component whose worker dies (std::bad_alloc, as a read without a bound ends) after a
-// few cycles: the container must not leave it "active".
-namespace zenith::test {
-class FaultyWorker : public runtime::Component {
- public:
-  explicit FaultyWorker(std::string name) : Component(std::move(name)) {}
-  std::string Fault() const override { return worker_.error(); }
-  std::string Status() const override {
-    return worker_.error().empty() ? "working" : "stopped: " + worker_.error();
-  }
-
- protected:
-  runtime::Result OnActivate(std::string*) override {
-    worker_.Start([](const std::atomic<bool>& stop) {
-      for (int i = 0; i < 5 && !stop; ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      if (!stop) throw std::bad_alloc();
-    });
-    return runtime::Result::kSuccess;
-  }
-  runtime::Result OnDeactivate(std::string*) override {
-    worker_.Stop();
-    return runtime::Result::kSuccess;
-  }
-
- private:
-  runtime::Worker worker_;
-};
-}  // namespace zenith::test
-ZENITH_REGISTER_COMPONENT(zenith::test::FaultyWorker, "zenith::test::FaultyWorker")
-
 namespace zenith::runtime {
 namespace {
 
-std::string FaultyLaunch(dds_domainid_t domain, const std::string& ns, const std::string& on_fault) {
+// A container of one component whose worker dies (std::bad_alloc, as a read without a
+// bound ends) 100 ms after activation: it must not stay "active".
+std::string FaultyLaunch(dds_domainid_t domain, const std::string& ns,
+                         const std::string& on_fault) {
   return "container: {name: faulty, domain_id: " + std::to_string(domain) +
          ", dds_config: " ZENITH_SOURCE_DIR "/config/cyclonedds-loopback.xml, namespace: " + ns +
          ", on_fault: " + on_fault +
-         "}\ncomponents:\n  - {type: zenith::test::FaultyWorker, name: worker}\n";
+         "}\nlibraries: [" ZENITH_TEST_COMPONENTS
+         "]\ncomponents:\n  - {type: zenith::test::DyingWorker, name: worker}\n";
 }
 
 TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {

@@ -1,5 +1,5 @@
-// Components that misbehave on purpose, loaded by zenith_container in
-// test/integration/container_test.sh (libraries: [path of this module]):
+// Components that misbehave on purpose, loaded by containers in
+// test/integration/container_test.sh and lifecycle_dds_test.cpp (libraries: [this module]):
 //   zenith::test::DyingWorker         its worker throws std::bad_alloc 100 ms after activation
 //   zenith::test::StuckOnDeactivate   deactivation never returns
 #include <chrono>
@@ -15,6 +15,9 @@ class DyingWorker final : public runtime::Component {
  public:
   explicit DyingWorker(std::string name) : Component(std::move(name)) {}
   std::string Fault() const override { return worker_.error(); }
+  std::string Status() const override {
+    return worker_.error().empty() ? "working" : "stopped: " + worker_.error();
+  }
 
  protected:
   runtime::Result OnActivate(std::string*) override {

@@ -76,7 +76,14 @@ create_enclave() {
   before=$(date -u -d "$(openssl x509 -in "$dir/cert.pem" -noout -startdate | cut -d= -f2)" +%Y-%m-%dT%H:%M:%S)
   after=$(date -u -d "$(openssl x509 -in "$dir/cert.pem" -noout -enddate | cut -d= -f2)" +%Y-%m-%dT%H:%M:%S)
   # sros2's default policy (every topic, service and action) through its permissions.xsl,
-  # with the graph topic its rmw implementations need.
+  # with the graph topic its rmw implementations need; published and subscribed alike.
+  local topics="" t
+  for t in 'rq/*/_action/cancel_goalRequest' 'rq/*/_action/get_resultRequest' \
+    'rq/*/_action/send_goalRequest' 'rq/*Request' 'rr/*/_action/cancel_goalReply' \
+    'rr/*/_action/get_resultReply' 'rr/*/_action/send_goalReply' 'rr/*Reply' 'rt/*' \
+    'rt/*/_action/feedback' 'rt/*/_action/status'; do
+    topics+="${topics:+$'\n'}            <topic>$t</topic>"
+  done
   cat >"$dir/permissions.xml" <<XML
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
   <permissions>
@@ -92,32 +99,12 @@ create_enclave() {
         </domains>
         <publish>
           <topics>
-            <topic>rq/*/_action/cancel_goalRequest</topic>
-            <topic>rq/*/_action/get_resultRequest</topic>
-            <topic>rq/*/_action/send_goalRequest</topic>
-            <topic>rq/*Request</topic>
-            <topic>rr/*/_action/cancel_goalReply</topic>
-            <topic>rr/*/_action/get_resultReply</topic>
-            <topic>rr/*/_action/send_goalReply</topic>
-            <topic>rr/*Reply</topic>
-            <topic>rt/*</topic>
-            <topic>rt/*/_action/feedback</topic>
-            <topic>rt/*/_action/status</topic>
+$topics
           </topics>
         </publish>
         <subscribe>
           <topics>
-            <topic>rq/*/_action/cancel_goalRequest</topic>
-            <topic>rq/*/_action/get_resultRequest</topic>
-            <topic>rq/*/_action/send_goalRequest</topic>
-            <topic>rq/*Request</topic>
-            <topic>rr/*/_action/cancel_goalReply</topic>
-            <topic>rr/*/_action/get_resultReply</topic>
-            <topic>rr/*/_action/send_goalReply</topic>
-            <topic>rr/*Reply</topic>
-            <topic>rt/*</topic>
-            <topic>rt/*/_action/feedback</topic>
-            <topic>rt/*/_action/status</topic>
+$topics
           </topics>
         </subscribe>
       </allow_rule>
