@@ -32,6 +32,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/map_file_crash_test.cpp
     unit/detect_input_test.cpp
     unit/homography_test.cpp
+    unit/stats_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
 # DDS Security keystores (SROS2 layout), checked with the openssl command line too.

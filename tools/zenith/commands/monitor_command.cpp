@@ -21,6 +21,7 @@
 #include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
+#include "zenith/stats/log_histogram.hpp"
 
 namespace zenith::cli {
 
@@ -34,19 +35,35 @@ struct PlanarPose {
   double x = 0, y = 0, yaw = 0;
 };
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return v[k];
-}
-
 double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+// A path for the figure in bounded memory: every `stride`-th point, the stride doubling
+// (and every other point kept) whenever 20,000 points are held.
+class DecimatedPath {
+ public:
+  void Add(const PlanarPose& p) {
+    if (seen_++ % stride_ != 0) return;
+    points_.push_back(p);
+    if (points_.size() < kMaxPoints) return;
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < points_.size(); i += 2) points_[kept++] = points_[i];
+    points_.resize(kept);
+    stride_ *= 2;
+  }
+  const std::vector<PlanarPose>& points() const { return points_; }
+
+ private:
+  static constexpr std::size_t kMaxPoints = 20000;
+  std::vector<PlanarPose> points_;
+  std::uint64_t seen_ = 0, stride_ = 1;
+};
+
+// What the monitor keeps of a run, in memory that does not grow with its length.
 struct Track {
-  std::vector<PlanarPose> truth, estimate;  // matched pairs, in time order
-  std::vector<PlanarPose> unmatched_estimates;
-  std::vector<double> error_m, error_yaw_rad, latency_ms;
+  DecimatedPath truth, estimate;  // matched pairs, in time order
+  DecimatedPath unmatched_estimates;
+  stats::LogHistogram error_m, error_yaw_rad, latency_ms;
+  double last_error_m = NAN;
   std::vector<MapLandmark> landmarks;
   std::uint64_t poses = 0, truths = 0;
 };
@@ -59,9 +76,9 @@ class Plot {
       x0_ = std::min(x0_, x), x1_ = std::max(x1_, x), y0_ = std::min(y0_, y),
       y1_ = std::max(y1_, y);
     };
-    for (const auto& p : t.truth) grow(p.x, p.y);
-    for (const auto& p : t.estimate) grow(p.x, p.y);
-    for (const auto& p : t.unmatched_estimates) grow(p.x, p.y);
+    for (const auto& p : t.truth.points()) grow(p.x, p.y);
+    for (const auto& p : t.estimate.points()) grow(p.x, p.y);
+    for (const auto& p : t.unmatched_estimates.points()) grow(p.x, p.y);
     for (const auto& l : t.landmarks) grow(l.x_m, l.y_m);
     if (x0_ > x1_) x0_ = y0_ = 0, x1_ = y1_ = 1;
     x0_ -= 0.5, y0_ -= 0.5, x1_ += 0.5, y1_ += 0.5;
@@ -94,8 +111,8 @@ class Plot {
       for (const auto& p : poses) s << U(p.x) << "," << V(p.y) << " ";
       s << "\"/>\n";
     };
-    polyline(track_.truth, "#222222", 3.0);
-    polyline(track_.estimate, "#d62728", 1.2);
+    polyline(track_.truth.points(), "#222222", 3.0);
+    polyline(track_.estimate.points(), "#d62728", 1.2);
     for (const auto& l : track_.landmarks) {
       s << "<rect x=\"" << U(l.x_m) - 5 << "\" y=\"" << V(l.y_m) - 5
         << "\" width=\"10\" height=\"10\" fill=\"#1f77b4\"/>\n<text x=\"" << U(l.x_m) + 8
@@ -138,8 +155,8 @@ class Plot {
       for (const auto& p : poses) points.push_back(pt(p.x, p.y));
       if (points.size() > 1) cv::polylines(image, points, false, colour, width, cv::LINE_AA);
     };
-    draw(track_.truth, cv::Scalar(34, 34, 34), 3);
-    draw(track_.estimate, cv::Scalar(40, 39, 214), 1);
+    draw(track_.truth.points(), cv::Scalar(34, 34, 34), 3);
+    draw(track_.estimate.points(), cv::Scalar(40, 39, 214), 1);
     for (const auto& l : track_.landmarks) {
       const cv::Point c = pt(l.x_m, l.y_m);
       cv::rectangle(image, c - cv::Point(5, 5), c + cv::Point(5, 5), cv::Scalar(180, 119, 31),
@@ -195,10 +212,11 @@ int RunMonitor(const ParsedArgs& args) {
   Track track;
   std::map<std::int64_t, PlanarPose> truth_by_stamp, pose_by_stamp;  // awaiting their partner
   const auto match = [&](const PlanarPose& truth, const PlanarPose& pose) {
-    track.truth.push_back(truth);
-    track.estimate.push_back(pose);
-    track.error_m.push_back(std::hypot(pose.x - truth.x, pose.y - truth.y));
-    track.error_yaw_rad.push_back(std::abs(WrapAngle(pose.yaw - truth.yaw)));
+    track.truth.Add(truth);
+    track.estimate.Add(pose);
+    track.last_error_m = std::hypot(pose.x - truth.x, pose.y - truth.y);
+    track.error_m.Add(track.last_error_m);
+    track.error_yaw_rad.Add(std::abs(WrapAngle(pose.yaw - truth.yaw)));
   };
   const auto start = Clock::now();
   auto last_pose = start;
@@ -237,7 +255,7 @@ int RunMonitor(const ParsedArgs& args) {
     poses.TakeEach(
         [&](const zenith_msgs_msg_dds__Pose_& m, const dds_sample_info_t&) {
           const std::int64_t stamp = messages::FromStamp(m.header.stamp);
-          track.latency_ms.push_back(static_cast<double>(messages::NowNs() - stamp) * 1e-6);
+          track.latency_ms.Add(static_cast<double>(messages::NowNs() - stamp) * 1e-6);
           ++track.poses;
           ++poses_in_second;
           seen_pose = true;
@@ -255,7 +273,7 @@ int RunMonitor(const ParsedArgs& args) {
     // Partners that never came (frames without a pose, poses before we joined).
     while (truth_by_stamp.size() > 2000) truth_by_stamp.erase(truth_by_stamp.begin());
     while (pose_by_stamp.size() > 2000) {
-      track.unmatched_estimates.push_back(pose_by_stamp.begin()->second);
+      track.unmatched_estimates.Add(pose_by_stamp.begin()->second);
       pose_by_stamp.erase(pose_by_stamp.begin());
     }
     if (Clock::now() >= next_report) {
@@ -267,8 +285,8 @@ int RunMonitor(const ParsedArgs& args) {
         if (seen_pose) {
           line << std::setprecision(3) << "x " << latest.x << " m  y " << latest.y << " m  yaw "
                << std::setprecision(1) << latest.yaw * 180 / M_PI << " deg  ";
-          if (!track.error_m.empty())
-            line << "error " << std::setprecision(2) << track.error_m.back() * 1000 << " mm  ";
+          if (track.error_m.count() > 0)
+            line << "error " << std::setprecision(2) << track.last_error_m * 1000 << " mm  ";
           line << poses_in_second << " Hz";
         } else {
           line << "waiting for poses on " << dds::RosTopicName(ns, topics::kPose);
@@ -278,45 +296,44 @@ int RunMonitor(const ParsedArgs& args) {
       poses_in_second = 0;
     }
   }
-  for (const auto& [stamp, pose] : pose_by_stamp) track.unmatched_estimates.push_back(pose);
+  for (const auto& [stamp, pose] : pose_by_stamp) track.unmatched_estimates.Add(pose);
 
   const double elapsed = std::chrono::duration<double>(last_pose - start).count();
   std::ostringstream summary;
   summary << std::fixed << std::setprecision(2);
-  summary << "poses " << track.poses << ", matched to ground truth " << track.error_m.size()
+  summary << "poses " << track.poses << ", matched to ground truth " << track.error_m.count()
           << ", map version " << map_version << " (" << track.landmarks.size() << " landmarks)";
-  if (!track.error_m.empty()) {
-    summary << "\nposition error: median " << Quantile(track.error_m, 0.5) * 1000 << " mm, p95 "
-            << Quantile(track.error_m, 0.95) * 1000 << " mm, max "
-            << *std::max_element(track.error_m.begin(), track.error_m.end()) * 1000 << " mm"
+  if (track.error_m.count() > 0) {
+    summary << "\nposition error: median " << track.error_m.Quantile(0.5) * 1000 << " mm, p95 "
+            << track.error_m.Quantile(0.95) * 1000 << " mm, max " << track.error_m.max() * 1000
+            << " mm"
             << "\nheading error: median " << std::setprecision(3)
-            << Quantile(track.error_yaw_rad, 0.5) * 180 / M_PI << " deg, p95 "
-            << Quantile(track.error_yaw_rad, 0.95) * 180 / M_PI << " deg";
+            << track.error_yaw_rad.Quantile(0.5) * 180 / M_PI << " deg, p95 "
+            << track.error_yaw_rad.Quantile(0.95) * 180 / M_PI << " deg";
   }
-  if (!track.latency_ms.empty())
+  if (track.latency_ms.count() > 0)
     summary << std::setprecision(2) << "\nlatency frame -> pose received: p50 "
-            << Quantile(track.latency_ms, 0.5) << " ms, p99 " << Quantile(track.latency_ms, 0.99)
+            << track.latency_ms.Quantile(0.5) << " ms, p99 " << track.latency_ms.Quantile(0.99)
             << " ms";
   std::cout << "summary\n" << summary.str() << "\n";
 
   if (const auto path = args.GetOptional("json")) {
     std::ostringstream j;
-    j << "{\"poses\": " << track.poses << ", \"matched\": " << track.error_m.size()
+    j << "{\"poses\": " << track.poses << ", \"matched\": " << track.error_m.count()
       << ", \"map_version\": " << map_version << ", \"landmarks\": " << track.landmarks.size()
       << ", \"rate_hz\": " << json::Number(elapsed > 0 ? track.poses / elapsed : 0)
-      << ", \"error_median_m\": " << json::Number(Quantile(track.error_m, 0.5))
-      << ", \"error_p95_m\": " << json::Number(Quantile(track.error_m, 0.95))
-      << ", \"yaw_error_median_rad\": " << json::Number(Quantile(track.error_yaw_rad, 0.5))
-      << ", \"latency_p50_ms\": " << json::Number(Quantile(track.latency_ms, 0.5))
-      << ", \"latency_p99_ms\": " << json::Number(Quantile(track.latency_ms, 0.99)) << "}\n";
+      << ", \"error_median_m\": " << json::Number(track.error_m.Quantile(0.5))
+      << ", \"error_p95_m\": " << json::Number(track.error_m.Quantile(0.95))
+      << ", \"yaw_error_median_rad\": " << json::Number(track.error_yaw_rad.Quantile(0.5))
+      << ", \"latency_p50_ms\": " << json::Number(track.latency_ms.Quantile(0.5))
+      << ", \"latency_p99_ms\": " << json::Number(track.latency_ms.Quantile(0.99)) << "}\n";
     WriteFileAtomic(*path, j.str());
   }
   if (const auto prefix = args.GetOptional("plot")) {
     const Plot plot(track);
     std::ostringstream title;
-    title << std::fixed << std::setprecision(2) << ns << ": " << track.error_m.size()
-          << " poses, median error "
-          << (track.error_m.empty() ? NAN : Quantile(track.error_m, 0.5) * 1000) << " mm";
+    title << std::fixed << std::setprecision(2) << ns << ": " << track.error_m.count()
+          << " poses, median error " << track.error_m.Quantile(0.5) * 1000 << " mm";
     WriteFileAtomic(*prefix + ".svg", plot.Svg(title.str()));
     std::vector<unsigned char> png;
     cv::imencode(".png", plot.Png(title.str()), png);
@@ -328,7 +345,7 @@ int RunMonitor(const ParsedArgs& args) {
     return 1;
   }
   if (const auto bound = args.GetOptional("max-error-mm")) {
-    const double p95_mm = Quantile(track.error_m, 0.95) * 1000;
+    const double p95_mm = track.error_m.Quantile(0.95) * 1000;
     if (!(p95_mm <= ParseDouble("--max-error-mm", *bound))) {
       std::cerr << "monitor: p95 position error " << p95_mm << " mm exceeds " << *bound << " mm\n";
       return 1;
