@@ -17,6 +17,7 @@ zenith_library(core SOURCES
   calib/calibration.cpp
   localize/localizer.cpp
   map/map_builder.cpp
+  map/observation_gate.cpp
   map/landmark_vetting.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.

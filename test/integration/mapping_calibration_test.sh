@@ -54,6 +54,9 @@ wait_for 90 "both robots' loops are done" \
 grep -q '2 robots (2 with camera_info, 2 with tf_static)' "$work/mapper_status" &&
   pass "the mapper has each robot's camera_info and tf_static" ||
   { failed "the mapper's robots"; cat "$work/mapper_status"; }
+# Honest robots: nothing they see disagrees with the map being built.
+! grep -q "observations gated" "$work/mapper_status" &&
+  pass "no honest observation gated" || { failed "honest observations gated"; cat "$work/mapper_status"; }
 "$zenith" lifecycle mapper inactive --namespace fleet >/dev/null && pass "mapping stopped" ||
   failed "mapping did not stop"
 "$zenith" map diff "$truth" "$work/built.yaml" >"$work/diff" 2>&1

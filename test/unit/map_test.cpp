@@ -10,6 +10,7 @@
 #include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/map/map_builder.hpp"
+#include "zenith/map/observation_gate.hpp"
 #include "zenith/sim/renderer.hpp"
 #include "zenith/sim/trajectory.hpp"
 
@@ -475,6 +476,99 @@ TEST(MapBuild, AFrameOfAnUnknownRigIsRefused) {
               std::string::npos)
         << e.what();
   }
+}
+
+}  // namespace
+}  // namespace zenith::map
+
+namespace zenith::map {
+namespace {
+
+// A replayed stream with one well-established landmark moved 30 px: the gate removes those
+// observations (and no honest one), so the map built from the stream keeps the landmark
+// where it is; without the gate, the stream drags it.
+TEST(ObservationGate, RemovesObservationsThatDisagreeWithAnEstablishedLandmark) {
+  sim::GridSceneOptions o;
+  o.size_x_m = 6;
+  o.size_y_m = 4;
+  o.spacing_m = 1.0;
+  o.z_min_m = o.z_max_m = 2.8;
+  o.lamps = false;
+  o.seed = 3;
+  sim::Scene scene = sim::MakeGridScene(o);
+  scene.map.reference_id = scene.map.landmarks.front().id;
+  const CameraModel camera = MakeIdealCamera(640, 480, 400.0);
+  RobotConfig robot;
+  robot.T_base_camera.translation().z() = 0.3;
+  sim::LawnmowerOptions path;
+  path.x1_m = 6;
+  path.y1_m = 4;
+  path.lane_spacing_m = 1.0;
+  path.speed_mps = 1.0;
+  path.frame_rate_hz = 3;
+  const auto poses = sim::LawnmowerTrajectory(path);
+  detect::Detector detector;
+  detector.SetCamera(camera);
+  std::vector<FrameObservation> honest;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const auto frame = sim::Render(
+        scene, camera,
+        MakeBasePose(poses[i].x_m, poses[i].y_m, poses[i].yaw_rad) * robot.T_base_camera, {});
+    honest.push_back({static_cast<std::int64_t>(i), "", detector.Detect(frame.image).landmarks});
+  }
+  // The victim: a landmark in the middle, seen in many frames.
+  const int victim = scene.map.landmarks[scene.map.landmarks.size() / 2].id;
+  std::vector<FrameObservation> tampered;
+  for (const auto& f : honest) {
+    FrameObservation t = f;
+    for (auto& d : t.landmarks) {
+      if (d.id != victim) continue;
+      d.center_px.x() += 30;
+      for (auto& dot : d.dots) dot.center_px.x() += 30;
+    }
+    tampered.push_back(t);
+  }
+  LandmarkMap established = scene.map;  // the map as the mapper has it: well observed
+  for (auto& l : established.landmarks) l.observations = 50;
+  const std::vector<CameraRig> rigs = {{camera, robot}};
+  const ObservationGate gate(established, rigs);
+  int honest_gated = 0, victim_frames = 0, victim_gated = 0;
+  std::vector<FrameObservation> replay = honest;
+  for (std::size_t i = 0; i < honest.size(); ++i) {
+    honest_gated += static_cast<int>(gate.Apply(honest[i]).gated.size());
+    const GatedFrame g = gate.Apply(tampered[i]);
+    const bool sees_victim =
+        std::any_of(tampered[i].landmarks.begin(), tampered[i].landmarks.end(),
+                    [&](const detect::Detection& d) { return d.id == victim; });
+    victim_frames += sees_victim;
+    victim_gated += std::count(g.gated.begin(), g.gated.end(), victim) > 0;
+    replay.push_back(g.frame);
+  }
+  std::printf(
+      "figure: gate: %d of %d frames with the moved landmark gated, %d honest observations gated\n",
+      victim_gated, victim_frames, honest_gated);
+  EXPECT_EQ(honest_gated, 0);
+  EXPECT_GE(victim_gated, victim_frames * 9 / 10);
+  // Built as the mapper builds, on its map, from the frames it keeps: a flood of replayed
+  // frames has pushed the honest ones out. Gated and not.
+  const std::vector<FrameObservation> ungated = tampered;
+  const std::vector<FrameObservation> gated(replay.begin() + static_cast<long>(honest.size()),
+                                            replay.end());
+  MapBuildOptions options;
+  options.reference_id = *scene.map.reference_id;
+  const auto moved_by = [&](const std::vector<FrameObservation>& frames) {
+    const LandmarkMap built =
+        BuildMap(frames, rigs, scene.map.landmark_types, options, &established).optimized;
+    // On an existing map, the map's own frame stays the world.
+    const MapLandmark* got = built.Find(victim);
+    const MapLandmark* truth = scene.map.Find(victim);
+    return std::hypot(got->x_m - truth->x_m, got->y_m - truth->y_m);
+  };
+  const double gated_error_m = moved_by(gated), ungated_error_m = moved_by(ungated);
+  std::printf("figure: gate: the moved landmark's map error %.4f m gated, %.4f m ungated\n",
+              gated_error_m, ungated_error_m);
+  EXPECT_LT(gated_error_m, 0.005);
+  EXPECT_GT(ungated_error_m, 0.05);
 }
 
 }  // namespace

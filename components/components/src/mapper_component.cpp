@@ -24,6 +24,7 @@
 
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
+#include "zenith/map/observation_gate.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/component.hpp"
@@ -55,6 +56,10 @@ class MapperComponent final : public runtime::Component {
     p.Declare({"min_observations", std::int64_t{3},
                "frames a new landmark needs to enter the map (misread IDs are seen rarely)", 1.0,
                1e6});
+    p.Declare({"gate_min_observations", std::int64_t{10},
+               "observations that disagree with a mapped landmark seen in at least this many "
+               "frames are gated, not mapped (0: no gate)",
+               0.0, 1e6});
     p.Declare({"map_id", std::string(""),
                "the map's identity on the topic, which localizers follow (empty: the map file's "
                "name without folder and extension)"});
@@ -82,6 +87,9 @@ class MapperComponent final : public runtime::Component {
       s << ", " << robots_.size() << " robots (" << own_camera << " with camera_info, " << own_mount
         << " with tf_static)";
     }
+    if (gated_ > 0)
+      s << ", " << gated_
+        << " observations gated (they disagree with the map; last: " << last_gated_ << ")";
     if (frames_without_camera_ > 0)
       s << ", " << frames_without_camera_ << " frames dropped: no camera model for the robot";
     if (!last_report_.empty()) s << ", last build: " << last_report_;
@@ -256,6 +264,8 @@ class MapperComponent final : public runtime::Component {
       version = ++version_;
       landmarks_ = static_cast<int>(map.landmarks.size());
       published_hash_ = file_hash;
+      gate_map_ = map;
+      gate_.reset();
     }
     if (map.landmarks.empty()) return;  // nothing to serve yet
     const std::string path = parameters().Get<std::string>("map_file");
@@ -310,6 +320,7 @@ class MapperComponent final : public runtime::Component {
   void Run(const std::atomic<bool>& stop) {
     const auto rebuild_every = parameters().Get<std::int64_t>("rebuild_every");
     const auto max_frames = static_cast<std::size_t>(parameters().Get<std::int64_t>("max_frames"));
+    const auto gate_min_observations = parameters().Get<std::int64_t>("gate_min_observations");
     const auto wait = std::chrono::milliseconds(robots_.size() > 1 ? 10 : 50);
     while (!stop) {
       for (auto& robot : robots_) {
@@ -327,6 +338,14 @@ class MapperComponent final : public runtime::Component {
                 }
                 frame.rig = *robot->rig;
                 frame.source = robot->ros_namespace + " " + frame.source;
+                if (gate_min_observations > 0) {
+                  map::GatedFrame gated = Gate(frame, static_cast<int>(gate_min_observations));
+                  for (int id : gated.gated)
+                    ++gated_,
+                        last_gated_ = "landmark " + std::to_string(id) + " in " + frame.source;
+                  frame = std::move(gated.frame);
+                  if (frame.landmarks.empty()) return;
+                }
                 frames_.push_back(std::move(frame));
                 if (frames_.size() > max_frames) frames_.erase(frames_.begin());
                 ++pending_;
@@ -430,8 +449,26 @@ class MapperComponent final : public runtime::Component {
     }
   }
 
+  // The frame without the observations that disagree with the map served (the gate is
+  // made again when that map or the rigs change). Called with mutex_ held.
+  map::GatedFrame Gate(const map::FrameObservation& frame, int min_observations) {
+    if (gate_map_.landmarks.empty()) return {frame, {}};  // a new map: nothing to agree with
+    if (!gate_ || gate_rigs_ != rigs_.size()) {
+      map::GateOptions options;
+      options.min_observations = min_observations;
+      gate_.emplace(gate_map_, rigs_, options);
+      gate_rigs_ = rigs_.size();
+    }
+    return gate_->Apply(frame);
+  }
+
   std::optional<dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_>> maps_out_;
   LandmarkMap initial_map_;
+  LandmarkMap gate_map_;                      // the map served: what observations must agree with
+  std::optional<map::ObservationGate> gate_;  // for gate_map_ and the first gate_rigs_ rigs
+  std::size_t gate_rigs_ = 0;
+  std::uint64_t gated_ = 0;
+  std::string last_gated_;
   std::optional<CameraModel> fallback_camera_;  // the `calibration` file, if given
   RobotConfig fallback_robot_;                  // the `robot` file
   mutable std::mutex mutex_;
