@@ -5,7 +5,7 @@
 PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 
-.PHONY: demo test setup build bench format format-check clean docker-test fuzz
+.PHONY: demo test setup build bench format format-check clean docker-test fuzz soak
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
@@ -35,6 +35,12 @@ fuzz: setup
 	cmake --preset fuzz
 	cmake --build --preset fuzz
 	tools/fuzz.sh build/fuzz $(FUZZ_SECONDS)
+
+# The soak: the pipeline at 100 frames/s for SOAK_MINUTES (default 30) with a monitor, the
+# map republished every minute, a calibration session every five; fails on RSS growth.
+SOAK_MINUTES ?= 30
+soak: build
+	test/soak/soak.sh $(BUILD_DIR) . $(SOAK_MINUTES)
 
 # The containerised fleet test (test/docker/fleet_test.sh): installs the container tools,
 # starts a Docker daemon if none runs, builds the images, runs the fleet with its faults.

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The soak (make soak): the whole pipeline in one container at 100 frames a second for
+# MINUTES (default 30), with `zenith monitor` attached all along, the map file republished
+# every minute (a new version each time) and a calibration session started and cancelled
+# every five. Every 5 minutes: the container's and the monitor's RSS, the pose rate and
+# the latency p99 (from a 20 s monitor window). At the end: the RSS slope of each after a
+# 2-minute warm-up (least squares over samples every 10 s); fails when either grows by more
+# than MAX_KB_PER_MIN (default 16) or the pose rate falls below 95 Hz.
+#   usage: test/soak/soak.sh BUILD_DIR SOURCE_DIR [MINUTES] [MAX_KB_PER_MIN]
+ZENITH_BIN=$1 ZENITH_ROOT=$2 minutes=${3:-30} max_kb_per_min=${4:-16} DOMAIN_BASE=90
+. "$ZENITH_ROOT/test/integration/lib.sh"
+config="$ZENITH_ROOT/config"
+cp "$config/maps/demo_warehouse.yaml" "$work/map.yaml"
+cat >"$work/soak.yaml" <<YAML
+container: {name: soak, domain_id: $ZENITH_DOMAIN_ID, dds_config: $config/cyclonedds-loopback.xml, namespace: soak}
+libraries: [zenith_components]
+components:
+  - type: zenith::MapperComponent
+    name: mapper
+    autostart: inactive
+    parameters: {map_file: $work/map.yaml, calibration: $config/calibration/sim_640x480.yaml, robot: $config/robots/default.yaml}
+  - type: zenith::CameraComponent
+    name: camera
+    parameters: {source: sim, map: $config/maps/demo_warehouse.yaml, calibration: $config/calibration/sim_640x480.yaml,
+                 robot: $config/robots/default.yaml, trajectory: loop, speed_mps: 0.5, frame_rate_hz: 100,
+                 repeat: true, publish_images: true, image_rate_hz: 2}
+  - type: zenith::LocalizerComponent
+    name: localizer
+    parameters: {calibration: $config/calibration/sim_640x480.yaml, robot: $config/robots/default.yaml}
+  - type: zenith::CalibrationComponent
+    name: calibration
+    parameters: {output_file: $work/calibration.yaml}
+YAML
+start_container soak "$work/soak.yaml"
+wait_for 30 "pipeline localizing" "$zenith" echo /soak/zenith/pose --count 1 --timeout-s 1
+seconds=$((minutes * 60))
+"$zenith" monitor --namespace soak --duration-s "$seconds" --quiet --json "$work/monitor.json" \
+  >"$work/monitor.out" 2>&1 &
+monitor_pid=$!
+pids+=("$monitor_pid")
+rss_kb() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null; }
+start=$(date +%s)
+: >"$work/rss"
+echo "soak: $minutes min at 100 frames/s; t_min container_rss_kb monitor_rss_kb rate_hz latency_p99_ms"
+next_map=60 next_calibration=300 next_report=0
+while (( $(date +%s) - start < seconds )); do
+  t=$(( $(date +%s) - start ))
+  echo "$t $(rss_kb "$soak_pid") $(rss_kb "$monitor_pid")" >>"$work/rss"
+  if (( t >= next_map )); then  # the map republished: a new version, same landmarks
+    cp "$work/map.yaml" "$work/map.next" && echo "# republished at $t s" >>"$work/map.next" &&
+      mv "$work/map.next" "$work/map.yaml"
+    next_map=$((next_map + 60))
+  fi
+  if (( t >= next_calibration )); then
+    "$zenith" calibration start --namespace soak --pattern chessboard --rows 6 --cols 9 \
+      --square-m 0.025 --views 0 >/dev/null 2>&1
+    "$zenith" calibration cancel --namespace soak >/dev/null 2>&1
+    next_calibration=$((next_calibration + 300))
+  fi
+  if (( t >= next_report )); then
+    "$zenith" monitor --namespace soak --duration-s 20 --quiet --json "$work/window.json" >/dev/null 2>&1
+    rate=$(grep -o '"rate_hz": [0-9.]*' "$work/window.json" | grep -o '[0-9.]*$')
+    p99=$(grep -o '"latency_p99_ms": [0-9.]*' "$work/window.json" | grep -o '[0-9.]*$')
+    echo "figure: soak t $((t / 60)) min: container $(rss_kb "$soak_pid") kB, monitor $(rss_kb "$monitor_pid") kB, pose rate ${rate:-?} Hz, latency p99 ${p99:-?} ms" | tee -a "$work/windows"
+    awk -v r="${rate:-0}" 'BEGIN { exit !(r >= 95) }' || failed "pose rate ${rate:-?} Hz below 95 Hz"
+    next_report=$((next_report + 300))
+  fi
+  sleep 10
+done
+wait "$monitor_pid"
+slope() {  # slope COLUMN: kB a minute after the warm-up, least squares
+  awk -v c="$1" '$1 >= 120 && $c != "" { n++; sx += $1; sy += $c; sxx += $1 * $1; sxy += $1 * $c }
+    END { if (n < 3) { print "nan"; exit } printf "%.1f", 60 * (n * sxy - sx * sy) / (n * sxx - sx * sx) }' "$work/rss"
+}
+container_slope=$(slope 2) monitor_slope=$(slope 3)
+first=$(awk '$1 >= 120 {print $2; exit}' "$work/rss") last=$(tail -1 "$work/rss" | awk '{print $2}')
+echo "figure: soak: container RSS $first kB after warm-up, $last kB at the end, slope $container_slope kB/min; monitor slope $monitor_slope kB/min"
+grep -h "^poses\|^latency" "$work/monitor.out" | sed 's/^/figure: soak monitor (whole run): /'
+for which in container monitor; do
+  s=${which}_slope
+  awk -v s="${!s}" -v m="$max_kb_per_min" 'BEGIN { exit !(s == s + 0 && s <= m) }' &&
+    pass "$which RSS slope ${!s} kB/min <= $max_kb_per_min" ||
+    failed "$which RSS grows ${!s} kB/min (bound $max_kb_per_min)"
+done
+stop_container "$soak_pid" TERM soak
+finish
