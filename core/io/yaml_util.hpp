@@ -31,6 +31,12 @@ inline YAML::Node Required(const std::string& source, const YAML::Node& parent,
   return child;
 }
 
+// The name of a mapping's key; throws InputError for a key that is a list or a mapping.
+inline std::string KeyName(const std::string& source, const YAML::Node& key) {
+  if (!key.IsScalar()) throw InputError(Where(source, key) + ": a key must be a name");
+  return key.Scalar();
+}
+
 inline double ToDouble(const std::string& source, const YAML::Node& node, const std::string& key) {
   double value = 0.0;
   if (!node.IsScalar() || !YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {

@@ -125,7 +125,7 @@ LandmarkMap ParseLandmarkMap(const std::string& text, const std::string& src) {
     if (!types.IsMap()) yaml::Fail(src, types, "landmark_types", "a mapping of type names");
     map.landmark_types.clear();
     for (const auto& entry : types) {
-      const std::string name = entry.first.as<std::string>();
+      const std::string name = yaml::KeyName(src, entry.first);
       map.landmark_types[name] = ParseType(src, entry.second, name);
     }
   }

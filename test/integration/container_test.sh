@@ -116,6 +116,9 @@ components: [{type: zenith::Nope, name: x}]"
 bad "bad parameter" "parameter 'frame_rate_hz'" "libraries: [zenith_components]
 components: [{type: zenith::CameraComponent, name: c, parameters: {frame_rate_hz: fast}}]"
 bad "unknown key" "unknown key 'componets'" "componets: []"
+bad "a key that is not a name" "a key must be a name" "? [a, b]
+: 1
+components: [{type: a, name: b}]"
 bad "missing library" "cannot load component library 'nothere'" "libraries: [nothere]
 components: [{type: a, name: b}]"
 bad "not YAML" "not valid YAML" "components: [ {"

@@ -112,6 +112,10 @@ TEST(LandmarkMapFile, RejectsMalformedMapsWithFileLineAndKey) {
       "0.02}\nlandmarks: []\n",
       "smaller than pitch_m");
   ExpectRejected("format: [unclosed\n", "not valid YAML");
+  ExpectRejected(
+      "format: zenith-landmark-map/1\nlandmark_types:\n  [a]: {pitch_m: 0.05, dot_diameter_m: "
+      "0.02}\nlandmarks: []\n",
+      "a key must be a name");
   ExpectRejected("- just\n- a list\n", "expected a landmark map");
 }
 

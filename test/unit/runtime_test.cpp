@@ -108,6 +108,7 @@ TEST(Parameters, TypesRangesAndYamlErrorsNameTheParameter) {
   rejected("publish_images: maybe\n", "parameter 'publish_images': expected a bool");
   rejected("rate_hz: [1, 2]\n", "parameter 'rate_hz': expected a single value");
   rejected("- not a mapping\n", "must be a mapping");
+  rejected("[a, b]: 1\n", "a parameter's name must be a name");  // found by fuzz_yaml
   EXPECT_EQ(params.Get<double>("rate_hz"), 25.0);  // nothing changed by the rejected files
   EXPECT_NE(
       params.Describe().find("rate_hz (number, default 30, range [1, 200]): frames per second"),

@@ -135,7 +135,10 @@ void Parameters::LoadYaml(const std::string& text, const std::string& source) {
   if (root.IsNull()) return;
   if (!root.IsMap()) throw InputError(source + ": parameters must be a mapping of name: value");
   for (const auto& entry : root) {
-    const std::string name = entry.first.as<std::string>();
+    if (!entry.first.IsScalar())
+      throw InputError(source + ":" + std::to_string(entry.first.Mark().line + 1) +
+                       ": a parameter's name must be a name, not a list or mapping");
+    const std::string name = entry.first.Scalar();
     const YAML::Node& node = entry.second;
     const std::string where = source + ":" + std::to_string(node.Mark().line + 1) + ": ";
     if (!node.IsScalar())

@@ -78,7 +78,9 @@ void CheckAutostart(const std::string& value, const std::string& where) {
 void CheckKeys(const YAML::Node& map, const std::set<std::string>& known, const std::string& what,
                const std::string& source) {
   for (const auto& entry : map) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar())
+      throw InputError(Where(source, entry.first) + "a key must be a name, in " + what);
+    const std::string key = entry.first.Scalar();
     if (!known.count(key)) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
