@@ -839,8 +839,9 @@ int RunSecure(int domain, const std::string& read_ns, const std::string& write_n
                                         "rt/" + write_ns + "/zenith/pose", R::kReliable, 10);
   dds::DataWriter* map_out = peer.Writer<zenith_msgs::msg::LandmarkMapPubSubType>(
       "rt/zenith/landmark_map", R::kReliable, 1);
-  std::printf("pose writer on rt/%s/zenith/pose: %s\n", write_ns.c_str(),
-              pose_out ? "created" : "refused");
+  if (write_ns != "-")
+    std::printf("pose writer on rt/%s/zenith/pose: %s\n", write_ns.c_str(),
+                pose_out ? "created" : "refused");
   std::printf("map writer on rt/zenith/landmark_map: %s\n", map_out ? "created" : "refused");
   std::uint32_t sequence = 0;
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);

@@ -211,22 +211,17 @@ class LocalizerComponent final : public runtime::Component {
           [&](const zenith_msgs_msg_dds__LandmarkMap_& m, const dds_sample_info_t& info) {
             try {
               LandmarkMap offered = messages::ParseMap(m);
-              std::string map_id, writer = maps_in_->reader().WriterOf(info);
-              std::uint32_t version;
-              {
-                std::lock_guard<std::mutex> lock(mutex_);
-                map_id = map_id_;
-                version = map_version_;
-              }
+              // map_id_ and map_version_ are written by this thread only (UseMap).
               const MapOffer offer{&offered, m.map_id ? m.map_id : "", m.version, m.replace};
               const MapDecision decision =
-                  DecideMapUpdate({map_ ? &*map_ : nullptr, map_id, version}, offer);
+                  DecideMapUpdate({map_ ? &*map_ : nullptr, map_id_, map_version_}, offer);
               if (decision.verdict == MapVerdict::kTake) {
                 UseMap(std::move(offered), offer.map_id, offer.version);
                 std::lock_guard<std::mutex> lock(mutex_);
                 ++maps_taken_;
                 return;
               }
+              const std::string writer = maps_in_->reader().WriterOf(info);
               std::lock_guard<std::mutex> lock(mutex_);
               if (decision.verdict == MapVerdict::kSame) {
                 ++maps_same_;
@@ -366,6 +361,7 @@ class LocalizerComponent final : public runtime::Component {
   mutable std::mutex mutex_;
   std::atomic<std::uint64_t> frames_{0};
   std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0, calibrations_taken_ = 0;
+  // Written by the worker (UseMap) under mutex_; the worker reads them without it.
   std::string map_id_;  // empty: the map from the file
   std::uint32_t map_version_ = 0;
   int map_landmarks_ = 0;
