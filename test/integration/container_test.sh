@@ -135,7 +135,8 @@ libraries: [$misbehaving]
 components: [{type: zenith::test::DyingWorker, name: worker}]
 YAML
 timeout 20 "$container_bin" "$work/dying.yaml" >"$work/dying.log" 2>&1; status=$?
-[ "$status" -eq 3 ] && grep -q "worker: worker stopped: std::bad_alloc; deactivated; the container stops" "$work/dying.log" &&
+[ "$status" -eq 3 ] && grep -q "worker: worker stopped: std::bad_alloc; the container stops (on_fault: exit)" "$work/dying.log" &&
+  grep -q "dying: stopped" "$work/dying.log" &&
   pass "on_fault: exit: a dead worker stops the container with status 3, saying why" ||
   { failed "on_fault: exit (status $status)"; cat "$work/dying.log"; }
 cat >"$work/stuck.yaml" <<YAML

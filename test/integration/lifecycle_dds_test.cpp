@@ -209,7 +209,7 @@ TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
       << report;
   // An operator may try again: the fault clears with a new activation.
   std::string why;
-  EXPECT_EQ(container.components()[0]->Apply(Transition::kActivate, &why), Result::kSuccess);
+  EXPECT_EQ(container.Apply("worker", Transition::kActivate, &why), Result::kSuccess);
   EXPECT_TRUE(container.components()[0]->Fault().empty());
   container.Stop();
 }
@@ -242,6 +242,124 @@ TEST(ContainerFaults, OnFaultExitStopsTheContainer) {
               std::string::npos)
         << e.what();
   }
+}
+
+}  // namespace
+}  // namespace zenith::runtime
+
+namespace zenith::runtime {
+namespace {
+
+// Two components whose deactivation takes 3 s and no time: while the first is stuck in
+// it, the container still answers for it (busy), reports it, and serves the other.
+TEST(ContainerThreads, ABlockedTransitionHoldsUpOnlyItsComponent) {
+  const dds_domainid_t domain = 150 + static_cast<dds_domainid_t>(::getpid() % 70);
+  const std::string ns = "blocked" + std::to_string(::getpid());
+  const std::string launch =
+      "container: {name: blocked, domain_id: " + std::to_string(domain) +
+      ", dds_config: " ZENITH_SOURCE_DIR "/config/cyclonedds-loopback.xml, namespace: " + ns +
+      "}\nlibraries: [" ZENITH_TEST_COMPONENTS
+      "]\ncomponents:\n"
+      "  - {type: zenith::test::StuckOnDeactivate, name: slow, parameters: {block_s: 3}}\n"
+      "  - {type: zenith::test::StuckOnDeactivate, name: quick, parameters: {block_s: 0}}\n";
+  Container container(ParseLaunchFile(launch, "blocked.yaml", ""), {});
+  container.Load();
+  ASSERT_TRUE(container.Start().empty());
+  dds::Participant operator_side{domain, kConfig};
+  dds::Topic<zenith_msgs_msg_dds__LifecycleCommand_> command_topic{
+      operator_side, LifecycleEndpoint::CommandTopic(ns)};
+  dds::Writer<zenith_msgs_msg_dds__LifecycleCommand_> commands{operator_side, command_topic,
+                                                               dds::QosProfile::kCommand};
+  dds::Subscriber<zenith_msgs_msg_dds__ComponentState_> states{
+      operator_side, LifecycleEndpoint::StateTopic(ns), dds::QosProfile::kCommand};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while ((commands.Matched() == 0 || states.Matched() == 0) &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::atomic<bool> stop{false};
+  std::thread spin([&] { container.Spin(stop, std::chrono::milliseconds(100)); });
+
+  struct Seen {
+    std::string component, state, result, message;
+    std::uint64_t request_id;
+    std::chrono::steady_clock::time_point at;
+  };
+  std::vector<Seen> seen;
+  const auto send = [&](std::uint64_t id, const char* component, const char* transition) {
+    zenith_msgs_msg_dds__LifecycleCommand_ c{};
+    c.header.frame_id = const_cast<char*>("");
+    c.request_id = id;
+    c.component_name = const_cast<char*>(component);
+    c.transition = const_cast<char*>(transition);
+    commands.Write(c);
+    return std::chrono::steady_clock::now();
+  };
+  // Reads states until `until` holds for one or the time is up.
+  const auto read_until = [&](double seconds, const std::function<bool(const Seen&)>& until) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      states.Wait(std::chrono::milliseconds(20));
+      bool found = false;
+      states.TakeEach([&](const zenith_msgs_msg_dds__ComponentState_& s, const dds_sample_info_t&) {
+        seen.push_back({s.component_name, s.state, s.result, s.message, s.request_id,
+                        std::chrono::steady_clock::now()});
+        found = found || until(seen.back());
+      });
+      if (found) return true;
+    }
+    return false;
+  };
+  const auto seconds_since = [](std::chrono::steady_clock::time_point t0,
+                                std::chrono::steady_clock::time_point t1) {
+    return std::chrono::duration<double>(t1 - t0).count();
+  };
+
+  const auto slow_sent = send(1, "slow", "deactivate");
+  // The slow one is reported busy in its periodic state while its deactivation runs.
+  EXPECT_TRUE(read_until(2.5, [](const Seen& s) {
+    return s.component == "slow" && s.request_id == 0 &&
+           s.message.find("busy: deactivate for") != std::string::npos;
+  })) << "no busy state for the blocked component";
+  // A second command for it is answered at once: busy.
+  const auto again_sent = send(2, "slow", "deactivate");
+  Seen busy_answer{};
+  EXPECT_TRUE(read_until(2.0, [&](const Seen& s) {
+    if (s.request_id != 2) return false;
+    busy_answer = s;
+    return true;
+  }));
+  EXPECT_EQ(busy_answer.result, "failure");
+  EXPECT_NE(busy_answer.message.find("busy: deactivate under way for"), std::string::npos)
+      << busy_answer.message;
+  EXPECT_LT(seconds_since(again_sent, busy_answer.at), 1.0);
+  // The other component is served meanwhile.
+  const auto quick_sent = send(3, "quick", "deactivate");
+  Seen quick_answer{};
+  EXPECT_TRUE(read_until(2.0, [&](const Seen& s) {
+    if (s.request_id != 3) return false;
+    quick_answer = s;
+    return true;
+  }));
+  EXPECT_EQ(quick_answer.result, "success");
+  EXPECT_EQ(quick_answer.state, "inactive");
+  EXPECT_LT(seconds_since(quick_sent, quick_answer.at), 1.0);
+  std::string report;
+  container.Healthy(&report);
+  EXPECT_NE(report.find("slow active (launched active): busy: deactivate for"), std::string::npos)
+      << report;
+  // And the slow one answers its own command when it returns, after its 3 s.
+  Seen slow_answer{};
+  EXPECT_TRUE(read_until(10.0, [&](const Seen& s) {
+    if (s.request_id != 1) return false;
+    slow_answer = s;
+    return true;
+  }));
+  EXPECT_EQ(slow_answer.result, "success");
+  EXPECT_EQ(slow_answer.state, "inactive");
+  EXPECT_GE(seconds_since(slow_sent, slow_answer.at), 2.9);
+  stop = true;
+  spin.join();
+  container.Stop();
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // Components that misbehave on purpose, loaded by containers in
 // test/integration/container_test.sh and lifecycle_dds_test.cpp (libraries: [this module]):
 //   zenith::test::DyingWorker         its worker throws std::bad_alloc 100 ms after activation
-//   zenith::test::StuckOnDeactivate   deactivation never returns
+//   zenith::test::StuckOnDeactivate   deactivation returns after block_s (default an hour)
 #include <chrono>
 #include <new>
 #include <thread>
@@ -38,11 +38,14 @@ class DyingWorker final : public runtime::Component {
 
 class StuckOnDeactivate final : public runtime::Component {
  public:
-  explicit StuckOnDeactivate(std::string name) : Component(std::move(name)) {}
+  explicit StuckOnDeactivate(std::string name) : Component(std::move(name)) {
+    parameters().Declare({"block_s", 3600.0, "how long deactivation takes", 0.0, 86400.0});
+  }
+  std::string Status() const override { return "ready to block"; }
 
  protected:
   runtime::Result OnDeactivate(std::string*) override {
-    std::this_thread::sleep_for(std::chrono::hours(1));
+    std::this_thread::sleep_for(std::chrono::duration<double>(parameters().Get<double>("block_s")));
     return runtime::Result::kSuccess;
   }
 };

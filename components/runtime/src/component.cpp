@@ -209,11 +209,11 @@ Result Component::Apply(Transition t, std::string* message) {
       rule = {State::kInactive, State::kUnconfigured, &Component::OnCleanup};
       break;
     case Transition::kShutdown:
-      rule = {state_, State::kFinalized, &Component::OnShutdown};
+      rule = {state_.load(), State::kFinalized, &Component::OnShutdown};
       break;
   }
   if (state_ == State::kFinalized || state_ != rule.from) {
-    why = std::string("cannot ") + ToString(t) + " from " + ToString(state_);
+    why = std::string("cannot ") + ToString(t) + " from " + ToString(state_.load());
     return Result::kFailure;
   }
   if (t == Transition::kActivate && !ValidateParameters(&why)) return Result::kFailure;

@@ -57,6 +57,9 @@ std::string Substitute(const std::string& text, const std::string& source,
   return out;
 }
 
+// A transition running longer than this makes the container unhealthy.
+constexpr double kStuckTransitionS = 10.0;
+
 std::string Where(const std::string& source, const YAML::Node& node) {
   return source + ":" + std::to_string(node.Mark().line + 1) + ": ";
 }
@@ -236,10 +239,16 @@ void Container::Load() {
     graph_->AddNode(launch_.ros_namespace, entry.name);
     const dds::NodeScope scope(*graph_, launch_.ros_namespace, entry.name);
     Hosted hosted;
+    hosted.runner =
+        std::make_unique<ComponentRunner>(*component, graph_.get(), launch_.ros_namespace);
     hosted.endpoint = std::make_unique<LifecycleEndpoint>(
         *context_.participant, launch_.ros_namespace, *component, launch_.allow_remote_shutdown,
         [name = launch_.name](const std::string& line) {
           std::cerr << name << ": " << line << std::endl;
+        },
+        [runner = hosted.runner.get()](Transition t, const LifecycleEndpoint::Done& done) {
+          std::string busy;
+          if (!runner->Submit(t, done, &busy)) done(Result::kFailure, busy, runner->Read().state);
         });
     hosted.autostart = entry.autostart.empty() ? launch_.autostart : entry.autostart;
     hosted.component = std::move(component);
@@ -253,11 +262,10 @@ std::vector<std::string> Container::Start() {
     std::vector<Transition> steps;
     if (h.autostart != "unconfigured") steps.push_back(Transition::kConfigure);
     if (h.autostart == "active") steps.push_back(Transition::kActivate);
-    const dds::NodeScope scope(*graph_, launch_.ros_namespace, h.component->name());
     for (const Transition t : steps) {
       std::string message;
-      const Result result = h.component->Apply(t, &message);
-      h.endpoint->PublishState(result, message);
+      const Result result = h.runner->Run(t, &message);
+      h.endpoint->PublishState(h.component->state(), result, message);
       if (result != Result::kSuccess) {
         failures.push_back(h.component->name() + ": " + ToString(t) + " " + ToString(result) +
                            (message.empty() ? "" : ": " + message));
@@ -272,17 +280,18 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
                      const std::function<void()>& on_status) {
   auto next_status = std::chrono::steady_clock::now();
   while (!stop) {
-    for (auto& h : hosted_) {
-      const dds::NodeScope scope(*graph_, launch_.ros_namespace, h.component->name());
-      h.endpoint->Poll();  // lifecycle commands: transitions make and drop endpoints
-    }
+    // Lifecycle commands go to each component's own thread: nothing here waits for one.
+    for (auto& h : hosted_) h.endpoint->Poll();
     if (HandleFaults()) {
       faulted_ = true;
       return;
     }
     if (std::chrono::steady_clock::now() >= next_status) {
       next_status += status_period;
-      for (auto& h : hosted_) h.endpoint->PublishState(Result::kSuccess, h.component->Status());
+      for (auto& h : hosted_) {
+        const ComponentRunner::Snapshot s = h.runner->Read();
+        h.endpoint->PublishState(s.state, Result::kSuccess, s.Describe());
+      }
       if (on_status) on_status();
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -292,34 +301,54 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
 bool Container::HandleFaults() {
   bool stop = false;
   for (auto& h : hosted_) {
-    Component& c = *h.component;
-    const std::string fault = c.Fault();
-    if (fault.empty() || fault == h.fault_reported) {
-      if (fault.empty()) h.fault_reported.clear();
+    const ComponentRunner::Snapshot s = h.runner->Read();
+    if (s.fault.empty() || s.fault == h.fault_reported) {
+      if (s.fault.empty()) h.fault_reported.clear();
       continue;
     }
-    h.fault_reported = fault;
-    const dds::NodeScope scope(*graph_, launch_.ros_namespace, c.name());
-    std::string message = "worker stopped: " + fault;
-    if (c.state() == State::kActive) {
-      std::string why;
-      c.Apply(Transition::kDeactivate, &why);
-      message += "; deactivated" + (why.empty() ? std::string() : " (" + why + ")");
-    }
+    const std::string name = h.component->name();
+    const std::string fault = "worker stopped: " + s.fault;
+    const auto report = [this, endpoint = h.endpoint.get(), name](
+                            Result result, const std::string& message, State now) {
+      endpoint->PublishState(now, result, message);
+      std::cerr << launch_.name << ": " << name << ": " << message << std::endl;
+    };
     if (launch_.on_fault == "exit") {
-      message += "; the container stops (on_fault: exit)";
+      report(Result::kError, fault + "; the container stops (on_fault: exit)", s.state);
       stop = true;
+    } else if (s.state != State::kActive) {
+      report(Result::kError, fault, s.state);
+    } else if (!h.runner->Submit(
+                   Transition::kDeactivate,
+                   [report, fault](Result result, const std::string& why, State now) {
+                     report(Result::kError,
+                            fault + "; " +
+                                (result == Result::kSuccess ? "deactivated" : "deactivate failed") +
+                                (why.empty() ? std::string() : " (" + why + ")"),
+                            now);
+                   },
+                   nullptr)) {
+      continue;  // a transition is under way: looked at again once it has ended
     }
-    h.endpoint->PublishState(Result::kError, message);
-    std::cerr << launch_.name << ": " << c.name() << ": " << message << std::endl;
+    h.fault_reported = s.fault;
   }
   return stop;
+}
+
+Result Container::Apply(const std::string& component, Transition transition, std::string* message) {
+  for (auto& h : hosted_) {
+    if (h.component->name() != component) continue;
+    const Result result = h.runner->Run(transition, message);
+    h.endpoint->PublishState(h.component->state(), result, message ? *message : "");
+    return result;
+  }
+  if (message) *message = "no component named '" + component + "'";
+  return Result::kFailure;
 }
 
 void Container::Stop() {
   for (auto it = hosted_.rbegin(); it != hosted_.rend(); ++it) {
     Component& c = *it->component;
-    const dds::NodeScope scope(*graph_, launch_.ros_namespace, c.name());
     for (const Transition t :
          {Transition::kDeactivate, Transition::kCleanup, Transition::kShutdown}) {
       const bool applies = (t == Transition::kDeactivate && c.state() == State::kActive) ||
@@ -327,8 +356,8 @@ void Container::Stop() {
                            (t == Transition::kShutdown && c.state() != State::kFinalized);
       if (!applies) continue;
       std::string message;
-      const Result result = c.Apply(t, &message);
-      it->endpoint->PublishState(result, message);
+      const Result result = it->runner->Run(t, &message);
+      it->endpoint->PublishState(c.state(), result, message);
     }
   }
 }
@@ -353,10 +382,12 @@ bool Container::Healthy(std::string* report) const {
   bool healthy = !hosted_.empty();
   std::string lines;
   for (const auto& h : hosted_) {
-    const State state = h.component->state();
-    healthy = healthy && rank(state) >= launched_rank(h.autostart);
-    lines += h.component->name() + " " + ToString(state) + " (launched " + h.autostart +
-             "): " + h.component->Status() + "\n";
+    const ComponentRunner::Snapshot s = h.runner->Read();
+    // A transition that has not returned for long is as bad as a wrong state.
+    const bool stuck = s.running && s.running_s > kStuckTransitionS;
+    healthy = healthy && !stuck && rank(s.state) >= launched_rank(h.autostart);
+    lines += h.component->name() + " " + ToString(s.state) + " (launched " + h.autostart +
+             "): " + s.Describe() + "\n";
   }
   if (report) *report = lines;
   return healthy;

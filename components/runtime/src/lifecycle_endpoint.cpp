@@ -15,30 +15,39 @@ std::string LifecycleEndpoint::StateTopic(const std::string& ns) {
 
 LifecycleEndpoint::LifecycleEndpoint(const dds::Participant& participant, const std::string& ns,
                                      Component& component, bool allow_remote_shutdown,
-                                     std::function<void(const std::string&)> log)
+                                     std::function<void(const std::string&)> log, Executor executor)
     : component_(component),
       allow_remote_shutdown_(allow_remote_shutdown),
       log_(std::move(log)),
+      executor_(std::move(executor)),
       command_topic_(participant, CommandTopic(ns)),
       state_topic_(participant, StateTopic(ns)),
       commands_(participant, command_topic_, dds::QosProfile::kCommand),
-      states_(participant, state_topic_, dds::QosProfile::kCommand) {}
+      states_(participant, state_topic_, dds::QosProfile::kCommand) {
+  if (!executor_) {
+    executor_ = [&component](Transition t, const Done& done) {
+      std::string message;
+      const Result result = component.Apply(t, &message);
+      done(result, message, component.state());
+    };
+  }
+}
 
-void LifecycleEndpoint::PublishState(Result result, const std::string& message,
+void LifecycleEndpoint::PublishState(State state, Result result, const std::string& message,
                                      std::uint64_t request_id) {
-  zenith_msgs_msg_dds__ComponentState_ state{};
+  zenith_msgs_msg_dds__ComponentState_ sample{};
   const auto now = std::chrono::system_clock::now().time_since_epoch();
-  state.header.stamp.sec =
+  sample.header.stamp.sec =
       static_cast<int32_t>(std::chrono::duration_cast<std::chrono::seconds>(now).count());
-  state.header.stamp.nanosec = static_cast<uint32_t>(
+  sample.header.stamp.nanosec = static_cast<uint32_t>(
       std::chrono::duration_cast<std::chrono::nanoseconds>(now).count() % 1000000000);
-  state.header.frame_id = const_cast<char*>("");
-  state.component_name = const_cast<char*>(component_.name().c_str());
-  state.state = const_cast<char*>(ToString(component_.state()));
-  state.request_id = request_id;
-  state.result = const_cast<char*>(ToString(result));
-  state.message = const_cast<char*>(message.c_str());
-  states_.Write(state);
+  sample.header.frame_id = const_cast<char*>("");
+  sample.component_name = const_cast<char*>(component_.name().c_str());
+  sample.state = const_cast<char*>(ToString(state));
+  sample.request_id = request_id;
+  sample.result = const_cast<char*>(ToString(result));
+  sample.message = const_cast<char*>(message.c_str());
+  states_.Write(sample);
 }
 
 int LifecycleEndpoint::Poll() {
@@ -56,26 +65,30 @@ int LifecycleEndpoint::Poll() {
       });
   for (const auto& c : mine) {
     const auto transition = ParseTransition(c.transition);
-    Result result = Result::kFailure;
-    std::string message;
+    const std::string what =
+        transition ? ToString(*transition) : "'" + c.transition.substr(0, 64) + "'";
+    // Answers the command and logs it, when its transition has ended or been refused.
+    const Done answer = [this, c, what](Result result, const std::string& message, State now) {
+      if (log_)
+        log_("lifecycle: " + component_.name() + " " + what + " (request " +
+             std::to_string(c.request_id) + ") from " + c.writer + ": " + ToString(result) +
+             (message.empty() ? "" : ", " + message) + "; now " + ToString(now));
+      PublishState(now, result, message, c.request_id);
+    };
     if (!transition) {
-      message = "unknown transition '" + c.transition.substr(0, 64) +
-                "' (configure, activate, deactivate, cleanup, shutdown)";
+      answer(Result::kFailure,
+             "unknown transition " + what + " (configure, activate, deactivate, cleanup, shutdown)",
+             component_.state());
     } else if (!allow_remote_shutdown_ &&
                (*transition == Transition::kCleanup || *transition == Transition::kShutdown)) {
-      message = std::string(ToString(*transition)) +
-                " over DDS refused: the launch file does not allow it (container: "
-                "allow_remote_shutdown: true)";
+      answer(Result::kFailure,
+             what +
+                 " over DDS refused: the launch file does not allow it (container: "
+                 "allow_remote_shutdown: true)",
+             component_.state());
     } else {
-      result = component_.Apply(*transition, &message);
+      executor_(*transition, answer);
     }
-    if (log_)
-      log_("lifecycle: " + component_.name() + " " +
-           (transition ? ToString(*transition) : "'" + c.transition.substr(0, 64) + "'") +
-           " (request " + std::to_string(c.request_id) + ") from " + c.writer + ": " +
-           ToString(result) + (message.empty() ? "" : ", " + message) + "; now " +
-           ToString(component_.state()));
-    PublishState(result, message, c.request_id);
   }
   return static_cast<int>(mine.size());
 }

@@ -9,6 +9,7 @@
 // refuses the activation with a message naming the parameter.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -81,6 +82,7 @@ class Component {
   Component& operator=(const Component&) = delete;
 
   const std::string& name() const { return name_; }
+  // Safe to read from any thread; it changes only in Apply.
   State state() const { return state_; }
   Parameters& parameters() { return parameters_; }
   const Parameters& parameters() const { return parameters_; }
@@ -114,7 +116,7 @@ class Component {
 
  private:
   std::string name_;
-  State state_ = State::kUnconfigured;
+  std::atomic<State> state_{State::kUnconfigured};
   Parameters parameters_;
   ComponentContext context_;
 };

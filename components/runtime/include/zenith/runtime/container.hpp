@@ -34,6 +34,7 @@
 
 #include "zenith/dds/ros_graph.hpp"
 #include "zenith/runtime/component.hpp"
+#include "zenith/runtime/component_runner.hpp"
 #include "zenith/runtime/lifecycle_endpoint.hpp"
 
 namespace zenith::runtime {
@@ -87,13 +88,19 @@ class Container {
   // `status_period`, until `stop` is set; calls `on_status` (if set) at the same times.
   // A component with a fault (its worker died) is deactivated and its state published
   // with result "error" and the fault; with `on_fault: exit` Spin then returns.
+  // Every component's transitions and status run on its own thread (ComponentRunner):
+  // one that blocks is reported busy, and the others, lifecycle and health carry on.
   void Spin(const std::atomic<bool>& stop,
             std::chrono::milliseconds status_period = std::chrono::milliseconds(2000),
             const std::function<void()>& on_status = {});
   // Healthy: every component at least in the state it was launched to (active >
-  // inactive > unconfigured) and none finalized. `report` gets a line per component:
-  // "<name> <state> (launched <autostart>): <its status>".
+  // inactive > unconfigured), none finalized and none in a transition for over 10 s.
+  // `report` gets a line per component: "<name> <state> (launched <autostart>): <its
+  // status>" (or how long its transition has been running).
   bool Healthy(std::string* report) const;
+  // Runs a transition of the named component and waits for it (after the one under way);
+  // a failure naming the component when there is none of that name.
+  Result Apply(const std::string& component, Transition transition, std::string* message);
   // Whether Spin returned because of a fault (on_fault: exit): the process exits 3.
   bool faulted() const { return faulted_; }
   // Deactivates, cleans up and shuts down every component, last first. Idempotent.
@@ -106,6 +113,7 @@ class Container {
   struct Hosted {
     std::unique_ptr<Component> component;
     std::unique_ptr<LifecycleEndpoint> endpoint;
+    std::unique_ptr<ComponentRunner> runner;  // after the component: its thread ends first
     std::string autostart;
     std::string fault_reported;  // the fault last reported, until it clears
   };
