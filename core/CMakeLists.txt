@@ -19,6 +19,9 @@ zenith_library(core SOURCES
   map/map_builder.cpp
   map/observation_gate.cpp
   map/landmark_vetting.cpp
+  stargazer/protocol.cpp
+  stargazer/records.cpp
+  stargazer/emulator.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

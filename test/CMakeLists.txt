@@ -33,6 +33,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/detect_input_test.cpp
     unit/homography_test.cpp
     unit/stats_test.cpp
+    unit/stargazer_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
 
 # DDS Security keystores (SROS2 layout), checked with the openssl command line too.
