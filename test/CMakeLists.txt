@@ -114,6 +114,11 @@ foreach(script container_test pipeline_test mapping_calibration_test security_te
   set_tests_properties(${script} PROPERTIES LABELS integration TIMEOUT 240)
 endforeach()
 
+# The StarGazer drop-in, driven by a serial client written from STARGAZER_SERIAL.md.
+add_test(NAME stargazer_test COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/integration/stargazer_test.py
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(stargazer_test PROPERTIES LABELS integration TIMEOUT 300)
+
 zenith_test(components_tests LABEL integration TIMEOUT 120
   SOURCES integration/components_test.cpp
   LIBS zenith::runtime zenith::messages zenith::camera opencv_imgproc)

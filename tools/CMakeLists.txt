@@ -16,6 +16,7 @@ add_executable(zenith
   zenith/commands/fleet_check_command.cpp
   zenith/commands/calibration_request_command.cpp
   zenith/commands/security_commands.cpp
+  zenith/commands/stargazer_command.cpp
 )
 target_include_directories(zenith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/zenith)
 target_link_libraries(zenith PRIVATE zenith::core zenith::camera zenith::messages zenith::runtime

@@ -8,11 +8,11 @@ set -uo pipefail
 build=$1 seconds=$2
 shift 2
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(detector yaml messages)
+[ ${#targets[@]} -gt 0 ] || targets=(detector yaml messages stargazer)
 root=$(cd "$(dirname "$0")/.." && pwd)
 status=0
 # Input size: the detector's seeds are 240 x 180 images, the others small documents.
-declare -A max_len=([detector]=131072 [yaml]=16384 [messages]=65536)
+declare -A max_len=([detector]=131072 [yaml]=16384 [messages]=65536 [stargazer]=4096)
 for target in "${targets[@]}"; do
   binary=$build/test/fuzz/fuzz_$target
   [ -x "$binary" ] || { echo "fuzz: $binary is not built (cmake --build --preset fuzz)"; exit 1; }

@@ -1,7 +1,5 @@
 # zenith_container LAUNCH.yaml: hosts components listed in a launch file.
 add_executable(zenith_container main.cpp)
 target_link_libraries(zenith_container PRIVATE zenith::runtime)
-target_compile_definitions(zenith_container PRIVATE
-  ZENITH_COMPONENT_BUILD_DIR="$<TARGET_FILE_DIR:zenith_components>")
 zenith_target_defaults(zenith_container)
 install(TARGETS zenith_container RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

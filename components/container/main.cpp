@@ -42,25 +42,6 @@ void WatchStop(const std::atomic<bool>& stopped, double timeout_s, const std::st
   std::_Exit(4);
 }
 
-std::vector<std::string> LibraryDirs() {
-  std::vector<std::string> dirs;
-  if (const char* path = std::getenv("ZENITH_COMPONENT_PATH")) {
-    std::stringstream in(path);
-    std::string dir;
-    while (std::getline(in, dir, ':'))
-      if (!dir.empty()) dirs.push_back(dir);
-  }
-  char exe[4096];
-  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n > 0) {
-    std::string self(exe, static_cast<std::size_t>(n));
-    const std::string dir = self.substr(0, self.find_last_of('/'));
-    dirs.push_back(dir + "/../lib");  // installed: bin/ next to lib/
-  }
-  dirs.push_back(ZENITH_COMPONENT_BUILD_DIR);  // the build tree
-  return dirs;
-}
-
 int Usage() {
   std::cerr
       << "usage: zenith_container LAUNCH.yaml\n"
@@ -132,7 +113,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[1], "--list")) {
       std::vector<std::string> libraries(argv + 2, argv + argc);
       if (libraries.empty()) libraries.push_back("zenith_components");
-      for (const auto& l : libraries) LoadComponentLibrary(l, LibraryDirs());
+      for (const auto& l : libraries) LoadComponentLibrary(l, ComponentLibraryDirs());
       for (const auto& type : Registry::Instance().TypeNames()) {
         const auto component = Registry::Instance().Create(type, "example");
         std::cout << type << "\n";
@@ -159,7 +140,7 @@ int main(int argc, char** argv) {
     sigaction(SIGINT, &action, nullptr);
     sigaction(SIGTERM, &action, nullptr);
 
-    Container container(LoadLaunchFile(argv[1]), LibraryDirs());
+    Container container(LoadLaunchFile(argv[1]), ComponentLibraryDirs());
     std::atomic<bool> stopped{false};
     std::thread watchdog(WatchStop, std::cref(stopped), container.launch().stop_timeout_s,
                          container.launch().name);

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "zenith/io/error.hpp"
 
@@ -117,6 +118,43 @@ LawnmowerOptions LawnmowerOverMap(const LandmarkMap& map) {
   mower.x0_m = b.x0, mower.y0_m = b.y0;
   mower.x1_m = std::max(b.x1, b.x0 + 0.5), mower.y1_m = std::max(b.y1, b.y0 + 0.5);
   return mower;
+}
+
+std::vector<TrajectoryPose> WaypointTrajectory(const std::vector<TrajectoryPose>& waypoints,
+                                               double dwell_s, double frame_rate_hz) {
+  if (waypoints.empty()) throw InputError("waypoint trajectory: no waypoints");
+  if (!(frame_rate_hz > 0) || !(dwell_s * frame_rate_hz >= 1.0))
+    throw InputError("waypoint trajectory: the dwell must last at least one frame");
+  const int frames_each = static_cast<int>(std::lround(dwell_s * frame_rate_hz));
+  std::vector<TrajectoryPose> poses;
+  for (const auto& w : waypoints) {
+    for (int i = 0; i < frames_each; ++i) {
+      TrajectoryPose p = w;
+      p.time_s = static_cast<double>(poses.size()) / frame_rate_hz;
+      poses.push_back(p);
+    }
+  }
+  return poses;
+}
+
+std::vector<TrajectoryPose> ParseWaypoints(const std::string& text) {
+  std::vector<TrajectoryPose> waypoints;
+  std::stringstream entries(text);
+  for (std::string entry; std::getline(entries, entry, ';');) {
+    if (entry.find_first_not_of(" \t") == std::string::npos) continue;
+    std::istringstream fields(entry);
+    TrajectoryPose p;
+    double yaw_deg = 0;
+    std::string extra;
+    if (!(fields >> p.x_m >> p.y_m >> yaw_deg) || (fields >> extra) || !std::isfinite(p.x_m) ||
+        !std::isfinite(p.y_m) || !std::isfinite(yaw_deg))
+      throw InputError("waypoint '" + entry + "': expected x y yaw_deg (metres, degrees)");
+    p.yaw_rad = yaw_deg * M_PI / 180.0;
+    waypoints.push_back(p);
+  }
+  if (waypoints.empty())
+    throw InputError("waypoints: expected 'x y yaw_deg; ...', got '" + text + "'");
+  return waypoints;
 }
 
 }  // namespace zenith::sim

@@ -33,7 +33,7 @@ std::vector<Frame> FrameReader::Feed(std::string_view bytes, Clock::time_point n
       continue;
     }
     ++length_;
-    if (byte < 0x20 || byte > 0x7e) {
+    if (byte <= 0x20 || byte > 0x7e) {  // bodies are printable ASCII without spaces
       ++counters_.bad_bytes;
       phase_ = Phase::kSkipping;
       continue;

@@ -72,6 +72,11 @@ TEST(StarGazerFrames, ReaderCutsFramesByTheRules) {
   ASSERT_EQ(frames.size(), 1u);
   EXPECT_EQ(frames[0].body, "Reset");
   EXPECT_EQ(reader.counters().bad_bytes, 2u);
+  // A space too: bodies are printable ASCII without spaces (found by fuzz_stargazer: the
+  // acknowledgement echoed it).
+  frames = reader.Feed("~#IDNum|2 `~#SetEnd`", t);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(frames[0].body, "SetEnd");
   // Idle for more than 2 s before its ETX: discarded; a fresh frame after it is read.
   EXPECT_TRUE(reader.Feed("~#CalcSt", t).empty());
   EXPECT_TRUE(reader.Feed("op`", t + milliseconds(2100)).empty());

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "zenith/geometry/pose.hpp"
+#include "zenith/io/error.hpp"
 
 namespace zenith::sim {
 namespace {
@@ -49,3 +50,19 @@ TEST(Trajectory, LawnmowerCoversEveryLane) {
 
 }  // namespace
 }  // namespace zenith::sim
+
+TEST(WaypointTrajectory, DwellsAtEachWaypointAndParsesItsText) {
+  const auto waypoints = zenith::sim::ParseWaypoints("0.5 1 90; 2 -1 -45;");
+  ASSERT_EQ(waypoints.size(), 2u);
+  EXPECT_DOUBLE_EQ(waypoints[1].x_m, 2.0);
+  EXPECT_NEAR(waypoints[0].yaw_rad, M_PI / 2, 1e-12);
+  const auto poses = zenith::sim::WaypointTrajectory(waypoints, 0.5, 30.0);
+  ASSERT_EQ(poses.size(), 30u);  // 15 frames at each
+  EXPECT_DOUBLE_EQ(poses[14].x_m, 0.5);
+  EXPECT_DOUBLE_EQ(poses[15].x_m, 2.0);
+  EXPECT_NEAR(poses[29].time_s, 29.0 / 30.0, 1e-12);
+  EXPECT_THROW(zenith::sim::ParseWaypoints("1 2"), zenith::InputError);
+  EXPECT_THROW(zenith::sim::ParseWaypoints("1 2 3 4"), zenith::InputError);
+  EXPECT_THROW(zenith::sim::ParseWaypoints(" ; "), zenith::InputError);
+  EXPECT_THROW(zenith::sim::WaypointTrajectory(waypoints, 0.01, 30.0), zenith::InputError);
+}

@@ -88,7 +88,11 @@ class CameraComponent final : public runtime::Component {
                "camera_info YAML: what camera/camera_info publishes, and the simulated camera "
                "(empty: uncalibrated; sim: 640x480, f = 400 px)"});
     p.Declare({"robot", std::string(""), "source sim: robot file with the camera mount"});
-    p.Declare({"trajectory", std::string("loop"), "source sim: loop or lawnmower over the map"});
+    p.Declare({"trajectory", std::string("loop"),
+               "source sim: loop or lawnmower over the map, or waypoints"});
+    p.Declare({"waypoints", std::string(""),
+               "source sim, trajectory waypoints: 'x y yaw_deg; ...' (metres, degrees)"});
+    p.Declare({"dwell_s", 3.0, "source sim, trajectory waypoints: seconds at each", 0.01, 3600.0});
     p.Declare({"laps", std::int64_t{1}, "source sim: laps of the loop", 1.0, 1000.0});
     p.Declare({"speed_mps", 0.5, "source sim: robot speed", 0.01, 5.0});
     p.Declare({"noise_dn", 2.0, "source sim: read noise (8-bit DN)", 0.0, 50.0});
@@ -139,8 +143,9 @@ class CameraComponent final : public runtime::Component {
       return false;
     }
     const auto trajectory = parameters().Get<std::string>("trajectory");
-    if (trajectory != "loop" && trajectory != "lawnmower") {
-      *why = "parameter 'trajectory': expected loop or lawnmower, got '" + trajectory + "'";
+    if (trajectory != "loop" && trajectory != "lawnmower" && trajectory != "waypoints") {
+      *why =
+          "parameter 'trajectory': expected loop, lawnmower or waypoints, got '" + trajectory + "'";
       return false;
     }
     return true;
@@ -283,6 +288,9 @@ class CameraComponent final : public runtime::Component {
       loop.frame_rate_hz = rate > 0 ? rate : 30.0;
       loop.laps = static_cast<int>(p.Get<std::int64_t>("laps"));
       sim.trajectory = sim::LoopTrajectory(loop);
+    } else if (p.Get<std::string>("trajectory") == "waypoints") {
+      sim.trajectory = sim::WaypointTrajectory(sim::ParseWaypoints(p.Get<std::string>("waypoints")),
+                                               p.Get<double>("dwell_s"), rate > 0 ? rate : 30.0);
     } else {
       sim::LawnmowerOptions mower = sim::LawnmowerOverMap(sim.scene.map);
       mower.speed_mps = p.Get<double>("speed_mps");

@@ -1,6 +1,7 @@
 // LocalizerComponent: detection and localization on every frame. Publishes our Pose, the
 // ROS 2 PoseWithCovarianceStamped and tf (map -> base_link), and the frame's landmark
-// observations (the mapper's input). Takes a new LandmarkMap from DDS, or a new
+// observations (the mapper's input), and hands every frame's outcome to components in its
+// container (results_channel: the StarGazer emulator). Takes a new LandmarkMap from DDS, or a new
 // calibration, between two frames: no frame is dropped for it.
 #include <algorithm>
 #include <chrono>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "frame_input.hpp"
+#include "localization_output.hpp"
 #include "zenith/detect/debug_overlay.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/map/map_update.hpp"
@@ -60,6 +62,9 @@ class LocalizerComponent final : public runtime::Component {
     p.Declare({"frames", std::string("channel"),
                "channel (in-process from a CameraComponent) or dds (rt/<ns>/zenith/image)"});
     p.Declare({"channel", std::string("frames"), "in-process channel to read frames from"});
+    p.Declare({"results_channel", std::string("localization"),
+               "in-process channel for each frame's pose and map (the StarGazer emulator's "
+               "input); empty: none"});
     p.Declare({"map_frame", std::string("map"), "frame_id of poses"});
     p.Declare({"base_frame", std::string("base_link"), "child_frame_id of poses and tf"});
     p.Declare({"camera_frame", std::string("camera"), "frame_id of observations"});
@@ -124,6 +129,8 @@ class LocalizerComponent final : public runtime::Component {
     if (p.Get<double>("debug_image_rate_hz") > 0.0)
       debug_images_out_.emplace(dp, dds::RosTopicName(ns, topics::kDebugImage),
                                 dds::QosProfile::kImage);
+    if (const auto results = p.Get<std::string>("results_channel"); !results.empty())
+      results_out_ = context().channels->Get<LocalizationOutput>(results);
     try {
       frames_in_.emplace(*this, p.Get<std::string>("frames"), p.Get<std::string>("channel"), 2);
     } catch (const InputError& e) {
@@ -160,6 +167,7 @@ class LocalizerComponent final : public runtime::Component {
 
   runtime::Result OnCleanup(std::string*) override {
     frames_in_.reset();
+    results_out_.reset();
     poses_out_.reset();
     ros_poses_out_.reset();
     tf_out_.reset();
@@ -186,6 +194,7 @@ class LocalizerComponent final : public runtime::Component {
     std::unique_ptr<localize::Localizer> localizer;
     if (map) localizer = std::make_unique<localize::Localizer>(*map, camera_, robot_, options);
     detector.SetMap(map);
+    map_shared_ = map ? std::make_shared<const LandmarkMap>(*map) : nullptr;
     map_ = std::move(map);
     detector_ = std::move(detector);
     localizer_ = std::move(localizer);
@@ -293,8 +302,10 @@ class LocalizerComponent final : public runtime::Component {
                                                  p.Get<std::string>("camera_frame"));
       observations_out_->Write(observations.get());
     }
-    if (!localizer_) return;
-    const auto pose = localizer_->Locate(detections.landmarks, stamp);
+    const auto pose = localizer_ ? localizer_->Locate(detections.landmarks, stamp) : std::nullopt;
+    if (results_out_)
+      results_out_->Publish(
+          std::make_shared<const LocalizationOutput>(LocalizationOutput{stamp, pose, map_shared_}));
     if (!pose) return;
     const messages::PoseFrames frames{p.Get<std::string>("map_frame"),
                                       p.Get<std::string>("base_frame")};
@@ -342,6 +353,7 @@ class LocalizerComponent final : public runtime::Component {
 
   // Set up in configure.
   std::optional<FrameInput> frames_in_;
+  std::shared_ptr<runtime::Channel<LocalizationOutput>> results_out_;  // results_channel
   std::optional<dds::Publisher<zenith_msgs_msg_dds__Pose_>> poses_out_;
   std::optional<dds::Publisher<geometry_msgs_msg_dds__PoseWithCovarianceStamped_>> ros_poses_out_;
   std::optional<dds::Publisher<tf2_msgs_msg_dds__TFMessage_>> tf_out_;
@@ -355,6 +367,7 @@ class LocalizerComponent final : public runtime::Component {
   CameraModel camera_;
   RobotConfig robot_;
   std::optional<LandmarkMap> map_;
+  std::shared_ptr<const LandmarkMap> map_shared_;  // the same, for results_channel
   detect::Detector detector_;
   std::unique_ptr<localize::Localizer> localizer_;
   // Shared with Status().

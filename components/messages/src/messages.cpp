@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/landmark/codec.hpp"
 
@@ -130,6 +131,22 @@ LandmarkMap ParseMap(const zenith_msgs_msg_dds__LandmarkMap_& msg) {
 }
 
 // --- Pose -----------------------------------------------------------------------------
+
+localize::RobotPose ParsePose(const zenith_msgs_msg_dds__Pose_& msg,
+                              const Eigen::Isometry3d& T_base_camera) {
+  for (const double v : {msg.x, msg.y, msg.yaw, msg.roll, msg.pitch}) CheckFinite(v, "pose sample");
+  localize::RobotPose pose;
+  pose.time_ns = FromStamp(msg.header.stamp);
+  pose.x_m = msg.x, pose.y_m = msg.y, pose.yaw_rad = msg.yaw;
+  pose.roll_rad = msg.roll, pose.pitch_rad = msg.pitch;
+  pose.tilt_estimated = msg.tilt_estimated;
+  pose.T_world_base = MakeTransform(msg.x, msg.y, 0.0, msg.roll, msg.pitch, msg.yaw);
+  pose.T_world_camera = pose.T_world_base * T_base_camera;
+  for (std::uint32_t i = 0; i < msg.landmarks_used._length; ++i)
+    pose.landmarks_used.push_back(msg.landmarks_used._buffer[i]);
+  pose.rms_px = msg.rms_px;
+  return pose;
+}
 
 PoseMessage::PoseMessage(const localize::RobotPose& pose, const PoseFrames& frames,
                          std::uint32_t map_version)

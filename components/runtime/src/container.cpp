@@ -1,6 +1,7 @@
 #include "zenith/runtime/container.hpp"
 
 #include <dlfcn.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
@@ -205,6 +206,24 @@ void LoadComponentLibrary(const std::string& library, const std::vector<std::str
   }
   throw InputError("cannot load component library '" + library + "'" +
                    (candidates.empty() ? std::string(" (no folders to search)") : reasons));
+}
+
+std::vector<std::string> ComponentLibraryDirs() {
+  std::vector<std::string> dirs;
+  if (const char* path = std::getenv("ZENITH_COMPONENT_PATH")) {
+    std::stringstream in(path);
+    std::string dir;
+    while (std::getline(in, dir, ':'))
+      if (!dir.empty()) dirs.push_back(dir);
+  }
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    std::string self(exe, static_cast<std::size_t>(n));
+    dirs.push_back(self.substr(0, self.find_last_of('/')) + "/../lib");  // bin/ next to lib/
+  }
+  dirs.push_back(ZENITH_COMPONENT_BUILD_DIR);
+  return dirs;
 }
 
 Container::Container(LaunchFile launch, std::vector<std::string> library_dirs)

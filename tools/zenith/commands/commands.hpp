@@ -21,6 +21,7 @@ std::vector<CommandSpec> MonitorCommands();
 std::vector<CommandSpec> FleetCommands();
 std::vector<CommandSpec> CalibrationRequestCommands();
 std::vector<CommandSpec> SecurityCommands();
+std::vector<CommandSpec> StarGazerCommands();
 
 // The landmark type named by --type (default "default"): from `map` when given, else a
 // built-in type. Throws InputError / UsageError naming the type.

@@ -2,6 +2,7 @@
 // frame rate, heading along the direction of travel.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "zenith/map/landmark_map.hpp"
@@ -34,6 +35,14 @@ struct LawnmowerOptions {
 };
 // Lanes along x, from (x0, y0) upwards in y, turning at the ends.
 std::vector<TrajectoryPose> LawnmowerTrajectory(const LawnmowerOptions& options);
+
+// The robot standing at each waypoint (x, y, yaw; time ignored) for `dwell_s`, then at the
+// next: poses whose truth stays put long enough to check a sensor's output against it.
+// Throws InputError for no waypoints or a dwell under one frame.
+std::vector<TrajectoryPose> WaypointTrajectory(const std::vector<TrajectoryPose>& waypoints,
+                                               double dwell_s, double frame_rate_hz);
+// "x y yaw_deg; x y yaw_deg; ..." (metres, degrees). Throws InputError naming the entry.
+std::vector<TrajectoryPose> ParseWaypoints(const std::string& text);
 
 // A loop around, and a lawnmower over, the landmarks of a map (its bounding box, at
 // least 0.5 m a side). Throws InputError when the map has no landmarks.

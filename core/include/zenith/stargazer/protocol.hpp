@@ -31,8 +31,9 @@ struct Frame {
 
 // Cuts a byte stream from a host into frames by the rules of "Unknown and malformed input":
 // bytes outside a frame are ignored; a '~' inside an unfinished frame restarts it; a frame
-// longer than kMaxFrameBytes, holding a control or non-ASCII byte, or idle for more than
-// kFrameIdleLimit before its ETX is discarded. Bytes may come one at a time or many frames
+// longer than kMaxFrameBytes, holding a control or non-ASCII byte or a space (bodies are
+// printable ASCII without spaces), or idle for more than kFrameIdleLimit before its ETX
+// is discarded. Bytes may come one at a time or many frames
 // at once.
 class FrameReader {
  public:
@@ -42,7 +43,7 @@ class FrameReader {
     std::uint64_t ignored_bytes = 0;  // outside any frame
     std::uint64_t restarted = 0;      // a '~' inside a frame
     std::uint64_t too_long = 0;       // over kMaxFrameBytes
-    std::uint64_t bad_bytes = 0;      // a control or non-ASCII byte inside a frame
+    std::uint64_t bad_bytes = 0;      // a control, non-ASCII or space byte in a frame
     std::uint64_t idle = 0;           // unfinished for longer than kFrameIdleLimit
     std::uint64_t Discarded() const { return restarted + too_long + bad_bytes + idle; }
   };

@@ -59,6 +59,12 @@ struct PoseFrames {
   std::string base_frame = "base_link";
 };
 
+// A Pose sample read back: the base's pose, tilt, covariance and landmarks;
+// T_world_camera follows from the mount (`T_base_camera`). Throws InputError for
+// non-finite values.
+localize::RobotPose ParsePose(const zenith_msgs_msg_dds__Pose_& msg,
+                              const Eigen::Isometry3d& T_base_camera);
+
 class PoseMessage : NonCopyable {
  public:
   PoseMessage(const localize::RobotPose& pose, const PoseFrames& frames, std::uint32_t map_version);

@@ -69,6 +69,9 @@ LaunchFile LoadLaunchFile(const std::string& path);
 // path (it contains '/') or a name found as lib<name>.so in `search_dirs`. Throws
 // InputError with the loader's reason and the folders searched.
 void LoadComponentLibrary(const std::string& library, const std::vector<std::string>& search_dirs);
+// Where component libraries are looked up by name: $ZENITH_COMPONENT_PATH (colon-separated),
+// ../lib beside the running executable (an installed tree), and the build tree.
+std::vector<std::string> ComponentLibraryDirs();
 
 class Container {
  public:

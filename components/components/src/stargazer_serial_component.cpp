@@ -1,0 +1,289 @@
+// StarGazerSerialComponent: Zenith as a Hagisonic StarGazer on a serial line
+// (STARGAZER_SERIAL.md), so robot software written for that sensor runs unchanged. A shell
+// around zenith/stargazer/emulator.hpp: fixes come from the LocalizerComponent in the same
+// container (input: channel) or from a robot's pose topic (input: dds, for `zenith
+// stargazer` next to a running robot); bytes go to a serial device or a pseudo-terminal
+// (zenith/serial/serial_port.hpp). Its thread never blocks on the line, so it never holds
+// up the localizer, and it never writes half a frame.
+#include <chrono>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+
+#include "localization_output.hpp"
+#include "zenith/geometry/robot_config.hpp"
+#include "zenith/io/error.hpp"
+#include "zenith/map/map_update.hpp"
+#include "zenith/messages/messages.hpp"
+#include "zenith/messages/topics.hpp"
+#include "zenith/runtime/component.hpp"
+#include "zenith/runtime/worker.hpp"
+#include "zenith/serial/serial_port.hpp"
+#include "zenith/stargazer/emulator.hpp"
+#include "zenith/stats/log_histogram.hpp"
+
+namespace zenith::components {
+
+class StarGazerSerialComponent final : public runtime::Component {
+ public:
+  explicit StarGazerSerialComponent(std::string name) : Component(std::move(name)) {
+    auto& p = parameters();
+    const stargazer::EmulatorOptions defaults;
+    p.Declare({"device", std::string("pty:/tmp/zenith-stargazer"),
+               "serial device (/dev/ttyUSB0), or pty:PATH for a pseudo-terminal linked at PATH"});
+    p.Declare({"baud_rate", std::int64_t{115200},
+               "line rate at start: 14400, 19200, 38400, 57600 or 115200 (BaudRate may change "
+               "it)"});
+    p.Declare({"dialect", std::string("two_id"),
+               "result frames: two_id (firmware 03.x, ~^1/~^2) or single_id (2.09, ~^I)"});
+    p.Declare({"angle_sign", std::int64_t{-1},
+               "ANGLE = angle_sign * yaw: -1 clockwise as the real sensor, +1 for "
+               "maru-n/pyStargazer",
+               -1.0, 1.0});
+    p.Declare({"rate_hz", defaults.rate_hz, "measurement cycles per second", 1.0, 100.0});
+    p.Declare({"version", std::string(""),
+               "what a read of Version answers (empty: the dialect's firmware)"});
+    p.Declare({"flash_delay_s", defaults.flash_delay_s,
+               "SetEnd and Reset: seconds until ParameterUpdate", 0.0, 1.5});
+    p.Declare(
+        {"height_calc_s", defaults.height_calc_s, "HeightCalc: seconds of Z frames", 0.1, 60.0});
+    p.Declare({"input", std::string("channel"),
+               "channel (the LocalizerComponent of this container) or dds (the robot's pose "
+               "topic and the map topic)"});
+    p.Declare({"channel", std::string("localization"), "input channel: its name"});
+    p.Declare({"robot", std::string(""),
+               "input dds: robot file with the camera mount (empty: at the base origin)"});
+    p.Declare({"map", std::string(""),
+               "input dds: landmark map file; empty: the map on rt/zenith/landmark_map"});
+  }
+
+  std::string Fault() const override { return worker_.error(); }
+  std::string Status() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::ostringstream s;
+    s.precision(3);
+    s << port_description_ << ", " << parameters().Get<std::string>("dialect") << " at "
+      << parameters().Get<double>("rate_hz") << " Hz, "
+      << (calculating_ ? "calculating" : "stopped") << ": " << counters_.results << " results, "
+      << counters_.dead_zones << " dead zones, commands " << counters_.accepted << " accepted "
+      << counters_.ignored << " ignored " << counters_.invalid_values << " invalid values, "
+      << frames_discarded_ << " malformed frames, dropped " << port_counters_.dropped_unread
+      << " (no reader) " << port_counters_.dropped_full << " (line full), " << fixes_ << " fixes ("
+      << bad_samples_ << " bad samples), latency frame to wire p50 " << latency_ms_.Quantile(0.5)
+      << " ms p99 " << latency_ms_.Quantile(0.99) << " ms";
+    if (!last_log_.empty()) s << ", last: " << last_log_;
+    if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
+    return s.str();
+  }
+
+ protected:
+  bool ValidateParameters(std::string* why) const override {
+    const auto& p = parameters();
+    const auto baud = p.Get<std::int64_t>("baud_rate");
+    if (baud != 14400 && baud != 19200 && baud != 38400 && baud != 57600 && baud != 115200) {
+      *why = "parameter 'baud_rate': expected 14400, 19200, 38400, 57600 or 115200, got " +
+             std::to_string(baud);
+      return false;
+    }
+    if (!stargazer::ParseDialect(p.Get<std::string>("dialect"))) {
+      *why = "parameter 'dialect': expected two_id or single_id, got '" +
+             p.Get<std::string>("dialect") + "'";
+      return false;
+    }
+    if (p.Get<std::int64_t>("angle_sign") == 0) {
+      *why = "parameter 'angle_sign': expected -1 or +1, got 0";
+      return false;
+    }
+    const auto input = p.Get<std::string>("input");
+    if (input != "channel" && input != "dds") {
+      *why = "parameter 'input': expected channel or dds, got '" + input + "'";
+      return false;
+    }
+    std::string options_why;
+    if (!Options().IsValid(&options_why)) {
+      *why = "StarGazer emulator: " + options_why;
+      return false;
+    }
+    return true;
+  }
+
+  runtime::Result OnActivate(std::string* why) override {
+    const auto& p = parameters();
+    try {
+      port_ = serial::SerialPort::Open(p.Get<std::string>("device"),
+                                       static_cast<int>(p.Get<std::int64_t>("baud_rate")));
+      emulator_.emplace(Options(), stargazer::Clock::now());
+      if (p.Get<std::string>("input") == "channel") {
+        fixes_in_ = context()
+                        .channels->Get<LocalizationOutput>(p.Get<std::string>("channel"))
+                        ->Subscribe(4);
+      } else {
+        const std::string& ns = context().ros_namespace;
+        T_base_camera_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot")).T_base_camera;
+        poses_in_.emplace(participant(), dds::RosTopicName(ns, topics::kPose),
+                          dds::QosProfile::kState);
+        if (const auto file = p.Get<std::string>("map"); !file.empty()) {
+          dds_map_ = std::make_shared<const LandmarkMap>(LoadLandmarkMap(file));
+        } else {
+          maps_in_.emplace(participant(), dds::RosTopicName("", topics::kMap),
+                           dds::QosProfile::kMap);
+        }
+        emulator_->SetMap(dds_map_);
+      }
+    } catch (const InputError& e) {
+      *why = e.what();
+      Release();
+      return runtime::Result::kFailure;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      port_description_ = port_->Describe();
+    }
+    std::cerr << name() << ": StarGazer (" << p.Get<std::string>("dialect") << ") on "
+              << port_->Describe() << std::endl;
+    worker_.Start([this](const auto& stop) { Run(stop); });
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnDeactivate(std::string*) override {
+    worker_.Stop();
+    Release();
+    return runtime::Result::kSuccess;
+  }
+
+  runtime::Result OnShutdown(std::string* why) override { return OnDeactivate(why); }
+
+ private:
+  stargazer::EmulatorOptions Options() const {
+    const auto& p = parameters();
+    stargazer::EmulatorOptions o;
+    o.dialect =
+        stargazer::ParseDialect(p.Get<std::string>("dialect")).value_or(stargazer::Dialect::kTwoId);
+    o.angle_sign = p.Get<std::int64_t>("angle_sign") < 0 ? -1.0 : 1.0;
+    o.rate_hz = p.Get<double>("rate_hz");
+    o.version = p.Get<std::string>("version");
+    o.flash_delay_s = p.Get<double>("flash_delay_s");
+    o.height_calc_s = p.Get<double>("height_calc_s");
+    return o;
+  }
+
+  void Release() {
+    fixes_in_.reset();
+    poses_in_.reset();
+    maps_in_.reset();
+    dds_map_.reset();
+    emulator_.reset();
+    port_.reset();  // removes the pty's link
+  }
+
+  void Run(const std::atomic<bool>& stop) {
+    while (!stop) {
+      // Wait for a fix (at most 2 ms: host bytes are answered within 20 ms of their ETX).
+      TakeFixes(std::chrono::milliseconds(2));
+      const std::string bytes = port_->Read(std::chrono::milliseconds(0));
+      const auto now = stargazer::Clock::now();
+      if (!bytes.empty()) emulator_->Receive(bytes, now);
+      for (const stargazer::Outgoing& out : emulator_->Poll(now)) {
+        const bool written = port_->WriteFrame(out.bytes, out.measurement);
+        if (written && out.frame_time_ns > 0) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          latency_ms_.Add(static_cast<double>(messages::NowNs() - out.frame_time_ns) * 1e-6);
+        }
+        if (out.baud_after) port_->SetBaudRate(out.baud_after);
+      }
+      port_->Flush();
+      std::vector<std::string> log = emulator_->TakeLog();
+      for (const auto& line : log) std::cerr << name() << ": " << line << std::endl;
+      std::lock_guard<std::mutex> lock(mutex_);
+      counters_ = emulator_->counters();
+      frames_discarded_ = emulator_->framing().Discarded();
+      port_counters_ = port_->counters();
+      calculating_ = emulator_->calculating();
+      if (!log.empty()) last_log_ = log.back();
+    }
+  }
+
+  void Offer(const localize::RobotPose* pose, std::int64_t frame_time_ns) {
+    stargazer::SensorFix fix;
+    fix.received = stargazer::Clock::now();
+    fix.frame_time_ns = frame_time_ns;
+    if (pose) {
+      fix.located = true;
+      fix.T_world_camera = pose->T_world_camera;
+      fix.landmark_ids = pose->landmarks_used;
+    }
+    emulator_->Offer(std::move(fix));
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++fixes_;
+  }
+
+  void TakeFixes(std::chrono::milliseconds wait) {
+    if (fixes_in_) {
+      for (auto next = fixes_in_->Pop(wait); next; next = fixes_in_->Pop({})) {
+        const LocalizationOutput& out = **next;
+        emulator_->SetMap(out.map);
+        Offer(out.pose ? &*out.pose : nullptr, out.frame_time_ns);
+      }
+      return;
+    }
+    if (maps_in_) {
+      maps_in_->TakeEach([&](const zenith_msgs_msg_dds__LandmarkMap_& m, const dds_sample_info_t&) {
+        try {
+          LandmarkMap offered = messages::ParseMap(m);
+          const MapOffer offer{&offered, m.map_id ? m.map_id : "", m.version, m.replace};
+          const MapDecision decision =
+              DecideMapUpdate({dds_map_.get(), dds_map_id_, dds_map_version_}, offer);
+          if (decision.verdict != MapVerdict::kTake) return;
+          dds_map_ = std::make_shared<const LandmarkMap>(std::move(offered));
+          dds_map_id_ = offer.map_id;
+          dds_map_version_ = offer.version;
+          emulator_->SetMap(dds_map_);
+        } catch (const InputError& e) {
+          BadSample(std::string("map rejected: ") + e.what());
+        }
+      });
+    }
+    if (!poses_in_->Wait(wait)) return;
+    poses_in_->TakeEach([&](const zenith_msgs_msg_dds__Pose_& m, const dds_sample_info_t&) {
+      try {
+        const localize::RobotPose pose = messages::ParsePose(m, T_base_camera_);
+        Offer(&pose, pose.time_ns);
+      } catch (const InputError& e) {
+        BadSample(std::string("pose rejected: ") + e.what());
+      }
+    });
+  }
+
+  void BadSample(const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++bad_samples_;
+    last_log_ = what;
+  }
+
+  // Set up in activate, used by the worker only.
+  std::unique_ptr<serial::SerialPort> port_;
+  std::optional<stargazer::Emulator> emulator_;
+  std::shared_ptr<runtime::Channel<LocalizationOutput>::Subscription> fixes_in_;
+  std::optional<dds::Subscriber<zenith_msgs_msg_dds__Pose_>> poses_in_;
+  std::optional<dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_>> maps_in_;
+  std::shared_ptr<const LandmarkMap> dds_map_;
+  std::string dds_map_id_;
+  std::uint32_t dds_map_version_ = 0;
+  Eigen::Isometry3d T_base_camera_ = Eigen::Isometry3d::Identity();
+  // Shared with Status().
+  mutable std::mutex mutex_;
+  std::string port_description_ = "not open";
+  stargazer::EmulatorCounters counters_;
+  serial::PortCounters port_counters_;
+  std::uint64_t frames_discarded_ = 0, fixes_ = 0, bad_samples_ = 0;
+  bool calculating_ = true;
+  std::string last_log_;
+  stats::LogHistogram latency_ms_{0.01, 10000.0};
+  // Last, so that it is destroyed first.
+  runtime::Worker worker_;
+};
+
+}  // namespace zenith::components
+
+ZENITH_REGISTER_COMPONENT(zenith::components::StarGazerSerialComponent,
+                          "zenith::StarGazerSerialComponent")
