@@ -22,6 +22,7 @@ zenith_library(core SOURCES
   stargazer/protocol.cpp
   stargazer/records.cpp
   stargazer/emulator.cpp
+  stargazer/parameters_file.cpp
 )
 # Private headers (io/yaml_util.hpp, detect stage headers) live next to the sources.
 target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -111,6 +111,28 @@ std::string Emulator::Committed(const std::string& name) const {
   return it == committed_.end() ? "" : it->second;
 }
 
+std::map<std::string, std::string> Emulator::Stored() const {
+  std::map<std::string, std::string> stored = committed_;
+  stored.erase("Version");
+  stored.erase("MapMode");
+  return stored;
+}
+
+std::vector<std::string> Emulator::Restore(const std::map<std::string, std::string>& stored) {
+  std::vector<std::string> refused;
+  for (const auto& [name, value] : stored) {
+    const auto check = Validators().find(name);
+    if (check == Validators().end()) {
+      refused.push_back("'" + name + "' is not a stored parameter");
+    } else if (!check->second(value)) {
+      refused.push_back(name + ": '" + value + "' is not a valid value; the default stays");
+    } else {
+      committed_[name] = value;
+    }
+  }
+  return refused;
+}
+
 int Emulator::baud_rate() const { return std::stoi(committed_.at("BaudRate")); }
 
 std::vector<std::string> Emulator::TakeLog() { return std::exchange(log_, {}); }
@@ -193,6 +215,7 @@ void Emulator::RunCommand(const std::string& name, const Frame& frame, Clock::ti
     const int baud_before = baud_rate();
     for (const auto& [key, value] : pending_) committed_[key] = value;
     pending_.clear();
+    ++commits_;
     const int baud = baud_rate();
     // A new baud rate applies right after the acknowledgement (ParameterUpdate at the new
     // rate, as the vendor documents).
@@ -202,6 +225,7 @@ void Emulator::RunCommand(const std::string& name, const Frame& frame, Clock::ti
     const int baud_before = baud_rate();
     committed_ = Defaults();
     pending_.clear();
+    ++commits_;
     const int baud = baud_rate();
     Acknowledge(frame, baud != baud_before ? baud : 0);
     if (mode_ == Mode::kMapBuilding || mode_ == Mode::kHeightCalc) mode_ = Mode::kNormal;
@@ -279,6 +303,7 @@ std::vector<Outgoing> Emulator::Poll(Clock::time_point now) {
       const std::string mm = std::to_string(static_cast<long>(std::lround(10.0 * mean_cm)));
       if (Validators().at("MarkHeight")(mm)) {
         committed_["MarkHeight"] = mm;
+        ++commits_;
       } else {
         log_.push_back("HeightCalc: measured " + mm + " mm, outside 500-20000; not stored");
       }
@@ -294,6 +319,7 @@ std::vector<Outgoing> Emulator::Poll(Clock::time_point now) {
       out_.push_back({kParameterUpdateFrame, false, 0, 0});
       committed_["MarkMode"] = "Map";
       committed_["MapMode"] = "Stop";
+      ++commits_;
       mode_ = Mode::kNormal;
     }
   }

@@ -586,7 +586,9 @@ def test_single_id_device():
     slave_path = os.ttyname(slave)
     tty.setraw(master)
     waypoints = [(0.7, 0.2, 20.0), (2.2, 1.4, -100.0)]
-    params = "{device: \"%s\", dialect: single_id, baud_rate: 19200}" % slave_path
+    flash = os.path.join(WORK, "flash.yaml")
+    params = "{device: \"%s\", dialect: single_id, baud_rate: 19200, parameters_file: %s}" % (
+        slave_path, flash)
     container = start("single_id", [CONTAINER, launch_file("single_id", ns, waypoints, params)])
     client = Client.__new__(Client)
     client.path, client.fd, client.pending, client.frames, client.stray = (
@@ -651,6 +653,20 @@ def test_single_id_device():
           "BaudRate|57600 applies at SetEnd: %r" % (termios2_speeds(slave),))
     container.send_signal(signal.SIGTERM)
     check(container.wait(timeout=20) == 0, "the single_id container stops cleanly")
+    # A power cycle: what was committed (IDNum, MarkMode from map building, BaudRate) comes
+    # back from the parameters file; the line opens at the stored rate.
+    container = start("single_id_again",
+                      [CONTAINER, launch_file("single_id_again", ns, waypoints, params)])
+    client.frames = []
+    first = client.wait_for(lambda f: f.startswith(b"~^I"), 20.0)
+    _, mark_mode, _ = client.request(b"~@MarkMode`", [1, 2])
+    _, id_num, _ = client.request(b"~@IDNum`", [1, 2])
+    check(first is not None and termios2_speeds(slave) == (57600, 57600) and
+          mark_mode[1:] == [b"~$MarkMode|Map`"] and id_num[1:] == [b"~$IDNum|3`"],
+          "restarted on its parameters file: 57600 baud, MarkMode Map, IDNum 3 (%r, %r, %r)"
+          % (termios2_speeds(slave), mark_mode, id_num))
+    container.send_signal(signal.SIGTERM)
+    container.wait(timeout=20)
     os.close(master)
     os.close(slave)
 

@@ -6,7 +6,9 @@
 #include <cmath>
 
 #include "zenith/io/error.hpp"
+#include "zenith/io/files.hpp"
 #include "zenith/stargazer/emulator.hpp"
+#include "zenith/stargazer/parameters_file.hpp"
 #include "zenith/stargazer/protocol.hpp"
 #include "zenith/stargazer/records.hpp"
 
@@ -341,6 +343,30 @@ TEST_F(EmulatorTest, MapBuildingInTheSingleIdDialect) {
   // Then I frames, still relative to RefID.
   EXPECT_GE(Count(Run(*e, milliseconds(300), milliseconds(33)), "~^I530|-90.00|+100.00|+100.00|"),
             2);
+}
+
+TEST_F(EmulatorTest, StoredParametersSurviveARestart) {
+  auto e = Make();
+  const auto commits = e->commits();
+  Send(*e, "~#MarkHeight|2750`");
+  EXPECT_EQ(e->commits(), commits);  // pending: nothing to store yet
+  Send(*e, "~#SetEnd`");
+  EXPECT_EQ(e->commits(), commits + 1);
+  const std::string path = ::testing::TempDir() + "/stargazer_parameters.yaml";
+  SaveParameters(path, e->Stored());
+  auto restarted = Make();
+  const auto loaded = LoadParameters(path);
+  EXPECT_EQ(loaded.count("Version"), 0u);  // read only: never stored
+  EXPECT_TRUE(restarted->Restore(loaded).empty());
+  EXPECT_EQ(restarted->Committed("MarkHeight"), "2750");
+  // Invalid or unknown entries keep their defaults, each named.
+  const auto refused = restarted->Restore({{"MarkHeight", "12"}, {"Colour", "red"}});
+  EXPECT_EQ(refused.size(), 2u);
+  EXPECT_EQ(restarted->Committed("MarkHeight"), "2750");
+  WriteFileAtomic(path, "format: zenith-stargazer-parameters/1\nparameters: [1, 2]\n");
+  EXPECT_THROW(LoadParameters(path), InputError);
+  WriteFileAtomic(path, "format: something-else\nparameters: {}\n");
+  EXPECT_THROW(LoadParameters(path), InputError);
 }
 
 TEST_F(EmulatorTest, OptionsAreChecked) {

@@ -5,6 +5,8 @@
 // stargazer` next to a running robot); bytes go to a serial device or a pseudo-terminal
 // (zenith/serial/serial_port.hpp). Its thread never blocks on the line, so it never holds
 // up the localizer, and it never writes half a frame.
+#include <unistd.h>
+
 #include <chrono>
 #include <iostream>
 #include <mutex>
@@ -20,6 +22,7 @@
 #include "zenith/runtime/worker.hpp"
 #include "zenith/serial/serial_port.hpp"
 #include "zenith/stargazer/emulator.hpp"
+#include "zenith/stargazer/parameters_file.hpp"
 #include "zenith/stats/log_histogram.hpp"
 
 namespace zenith::components {
@@ -32,8 +35,11 @@ class StarGazerSerialComponent final : public runtime::Component {
     p.Declare({"device", std::string("pty:/tmp/zenith-stargazer"),
                "serial device (/dev/ttyUSB0), or pty:PATH for a pseudo-terminal linked at PATH"});
     p.Declare({"baud_rate", std::int64_t{115200},
-               "line rate at start: 14400, 19200, 38400, 57600 or 115200 (BaudRate may change "
-               "it)"});
+               "line rate at start, unless parameters_file holds a BaudRate: 14400, 19200, "
+               "38400, 57600 or 115200"});
+    p.Declare({"parameters_file", std::string(""),
+               "the sensor's flash: committed parameters kept here (written atomically) and "
+               "taken back at start; empty: they last as long as the process"});
     p.Declare({"dialect", std::string("two_id"),
                "result frames: two_id (firmware 03.x, ~^1/~^2) or single_id (2.09, ~^I)"});
     p.Declare({"angle_sign", std::int64_t{-1},
@@ -110,9 +116,17 @@ class StarGazerSerialComponent final : public runtime::Component {
   runtime::Result OnActivate(std::string* why) override {
     const auto& p = parameters();
     try {
-      port_ = serial::SerialPort::Open(p.Get<std::string>("device"),
-                                       static_cast<int>(p.Get<std::int64_t>("baud_rate")));
       emulator_.emplace(Options(), stargazer::Clock::now());
+      int baud = static_cast<int>(p.Get<std::int64_t>("baud_rate"));
+      parameters_file_ = p.Get<std::string>("parameters_file");
+      if (!parameters_file_.empty() && access(parameters_file_.c_str(), F_OK) == 0) {
+        // As a sensor powers on: its stored parameters, its stored line rate.
+        for (const auto& refused : emulator_->Restore(stargazer::LoadParameters(parameters_file_)))
+          std::cerr << name() << ": " << parameters_file_ << ": " << refused << std::endl;
+        baud = emulator_->baud_rate();
+      }
+      saved_commits_ = emulator_->commits();
+      port_ = serial::SerialPort::Open(p.Get<std::string>("device"), baud);
       if (p.Get<std::string>("input") == "channel") {
         fixes_in_ = context()
                         .channels->Get<LocalizationOutput>(p.Get<std::string>("channel"))
@@ -193,6 +207,14 @@ class StarGazerSerialComponent final : public runtime::Component {
       }
       port_->Flush();
       std::vector<std::string> log = emulator_->TakeLog();
+      if (!parameters_file_.empty() && emulator_->commits() != saved_commits_) {
+        saved_commits_ = emulator_->commits();
+        try {
+          stargazer::SaveParameters(parameters_file_, emulator_->Stored());
+        } catch (const InputError& e) {
+          log.push_back(std::string("parameters not saved: ") + e.what());
+        }
+      }
       for (const auto& line : log) std::cerr << name() << ": " << line << std::endl;
       std::lock_guard<std::mutex> lock(mutex_);
       counters_ = emulator_->counters();
@@ -263,6 +285,8 @@ class StarGazerSerialComponent final : public runtime::Component {
   // Set up in activate, used by the worker only.
   std::unique_ptr<serial::SerialPort> port_;
   std::optional<stargazer::Emulator> emulator_;
+  std::string parameters_file_;
+  std::uint64_t saved_commits_ = 0;
   std::shared_ptr<runtime::Channel<LocalizationOutput>::Subscription> fixes_in_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__Pose_>> poses_in_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_>> maps_in_;

@@ -97,6 +97,14 @@ class Emulator {
   bool calculating() const { return calculating_; }
   // A parameter's committed value ("" for an unknown name).
   std::string Committed(const std::string& name) const;
+  // The committed parameters a sensor keeps in its flash (all but Version and MapMode), and
+  // how many times they have changed (SetEnd, Reset, HeightCalc, map building): save them
+  // when this moves.
+  std::map<std::string, std::string> Stored() const;
+  std::uint64_t commits() const { return commits_; }
+  // Takes stored parameters back (after a restart); returns one message per name or value
+  // that is not valid, which keeps its default.
+  std::vector<std::string> Restore(const std::map<std::string, std::string>& stored);
   int baud_rate() const;
 
  private:
@@ -130,6 +138,7 @@ class Emulator {
   std::vector<Outgoing> out_;
   std::vector<std::string> log_;
   EmulatorCounters counters_;
+  std::uint64_t commits_ = 0;
 };
 
 }  // namespace zenith::stargazer
