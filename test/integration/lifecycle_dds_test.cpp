@@ -320,26 +320,25 @@ TEST(ContainerThreads, ABlockedTransitionHoldsUpOnlyItsComponent) {
     return s.component == "slow" && s.request_id == 0 &&
            s.message.find("busy: deactivate for") != std::string::npos;
   })) << "no busy state for the blocked component";
+  // The answer to request `id`, read within `seconds` (an empty result when none came).
+  const auto answer_to = [&](std::uint64_t id, double seconds) {
+    Seen answer{};
+    read_until(seconds, [&](const Seen& s) {
+      if (s.request_id == id) answer = s;
+      return s.request_id == id;
+    });
+    return answer;
+  };
   // A second command for it is answered at once: busy.
   const auto again_sent = send(2, "slow", "deactivate");
-  Seen busy_answer{};
-  EXPECT_TRUE(read_until(2.0, [&](const Seen& s) {
-    if (s.request_id != 2) return false;
-    busy_answer = s;
-    return true;
-  }));
+  const Seen busy_answer = answer_to(2, 2.0);
   EXPECT_EQ(busy_answer.result, "failure");
   EXPECT_NE(busy_answer.message.find("busy: deactivate under way for"), std::string::npos)
       << busy_answer.message;
   EXPECT_LT(seconds_since(again_sent, busy_answer.at), 1.0);
   // The other component is served meanwhile.
   const auto quick_sent = send(3, "quick", "deactivate");
-  Seen quick_answer{};
-  EXPECT_TRUE(read_until(2.0, [&](const Seen& s) {
-    if (s.request_id != 3) return false;
-    quick_answer = s;
-    return true;
-  }));
+  const Seen quick_answer = answer_to(3, 2.0);
   EXPECT_EQ(quick_answer.result, "success");
   EXPECT_EQ(quick_answer.state, "inactive");
   EXPECT_LT(seconds_since(quick_sent, quick_answer.at), 1.0);
@@ -348,12 +347,7 @@ TEST(ContainerThreads, ABlockedTransitionHoldsUpOnlyItsComponent) {
   EXPECT_NE(report.find("slow active (launched active): busy: deactivate for"), std::string::npos)
       << report;
   // And the slow one answers its own command when it returns, after its 3 s.
-  Seen slow_answer{};
-  EXPECT_TRUE(read_until(10.0, [&](const Seen& s) {
-    if (s.request_id != 1) return false;
-    slow_answer = s;
-    return true;
-  }));
+  const Seen slow_answer = answer_to(1, 10.0);
   EXPECT_EQ(slow_answer.result, "success");
   EXPECT_EQ(slow_answer.state, "inactive");
   EXPECT_GE(seconds_since(slow_sent, slow_answer.at), 2.9);

@@ -587,8 +587,11 @@ def test_single_id_device():
     tty.setraw(master)
     waypoints = [(0.7, 0.2, 20.0), (2.2, 1.4, -100.0)]
     flash = os.path.join(WORK, "flash.yaml")
+    # The device by a stable name, as udev gives a USB adapter one.
+    device = os.path.join(WORK, "ttyUSB0")
+    os.symlink(slave_path, device)
     params = "{device: \"%s\", dialect: single_id, baud_rate: 19200, parameters_file: %s}" % (
-        slave_path, flash)
+        device, flash)
     container = start("single_id", [CONTAINER, launch_file("single_id", ns, waypoints, params)])
     client = Client.__new__(Client)
     client.path, client.fd, client.pending, client.frames, client.stray = (
@@ -665,6 +668,20 @@ def test_single_id_device():
           mark_mode[1:] == [b"~$MarkMode|Map`"] and id_num[1:] == [b"~$IDNum|3`"],
           "restarted on its parameters file: 57600 baud, MarkMode Map, IDNum 3 (%r, %r, %r)"
           % (termios2_speeds(slave), mark_mode, id_num))
+    # The adapter unplugged (its pty hung up), then plugged in again under the same name:
+    # the emulator reopens it by itself and carries on, its state kept.
+    os.close(master)
+    os.close(slave)
+    time.sleep(1.5)
+    master, slave = os.openpty()
+    tty.setraw(master)
+    os.symlink(os.ttyname(slave), device + ".new")
+    os.rename(device + ".new", device)
+    client.fd, client.frames, client.pending = master, [], b""
+    back = client.wait_for(lambda f: f.startswith(b"~^I"), 10.0)
+    _, mark_mode, _ = client.request(b"~@MarkMode`", [1, 2])
+    check(back is not None and mark_mode[1:] == [b"~$MarkMode|Map`"] and container.poll() is None,
+          "a device unplugged and back: reopened by the emulator, output and state as before")
     container.send_signal(signal.SIGTERM)
     container.wait(timeout=20)
     os.close(master)

@@ -75,7 +75,8 @@ class StarGazerSerialComponent final : public runtime::Component {
       << counters_.ignored << " ignored " << counters_.invalid_values << " invalid values, "
       << frames_discarded_ << " malformed frames, dropped " << port_counters_.dropped_unread
       << " (no reader) " << port_counters_.dropped_full << " (line full), " << fixes_ << " fixes ("
-      << bad_samples_ << " bad samples), latency frame to wire p50 " << latency_ms_.Quantile(0.5)
+      << bad_samples_ << " bad samples), " << lines_lost_
+      << " times the line was lost, latency frame to wire p50 " << latency_ms_.Quantile(0.5)
       << " ms p99 " << latency_ms_.Quantile(0.99) << " ms";
     if (!last_log_.empty()) s << ", last: " << last_log_;
     if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
@@ -127,6 +128,7 @@ class StarGazerSerialComponent final : public runtime::Component {
       }
       saved_commits_ = emulator_->commits();
       port_ = serial::SerialPort::Open(p.Get<std::string>("device"), baud);
+      device_ = p.Get<std::string>("device");
       if (p.Get<std::string>("input") == "channel") {
         fixes_in_ = context()
                         .channels->Get<LocalizationOutput>(p.Get<std::string>("channel"))
@@ -194,7 +196,14 @@ class StarGazerSerialComponent final : public runtime::Component {
     while (!stop) {
       // Wait for a fix (at most 2 ms: host bytes are answered within 20 ms of their ETX).
       TakeFixes(std::chrono::milliseconds(2));
-      const std::string bytes = port_->Read(std::chrono::milliseconds(0));
+      if (!port_ && !Reopen()) continue;
+      std::string bytes;
+      try {
+        bytes = port_->Read(std::chrono::milliseconds(0));
+      } catch (const InputError& e) {
+        LineLost(e.what());
+        continue;
+      }
       const auto now = stargazer::Clock::now();
       if (!bytes.empty()) emulator_->Receive(bytes, now);
       for (const stargazer::Outgoing& out : emulator_->Poll(now)) {
@@ -203,7 +212,14 @@ class StarGazerSerialComponent final : public runtime::Component {
           std::lock_guard<std::mutex> lock(mutex_);
           latency_ms_.Add(static_cast<double>(messages::NowNs() - out.frame_time_ns) * 1e-6);
         }
-        if (out.baud_after) port_->SetBaudRate(out.baud_after);
+        if (out.baud_after) {
+          try {
+            port_->SetBaudRate(out.baud_after);
+          } catch (const InputError& e) {
+            BadSample(e.what());  // the device refuses the rate: it stays at the old one
+            std::cerr << name() << ": " << e.what() << std::endl;
+          }
+        }
       }
       port_->Flush();
       std::vector<std::string> log = emulator_->TakeLog();
@@ -223,6 +239,32 @@ class StarGazerSerialComponent final : public runtime::Component {
       calculating_ = emulator_->calculating();
       if (!log.empty()) last_log_ = log.back();
     }
+  }
+
+  // The device went away (a USB adapter unplugged): the emulator keeps its state and keeps
+  // taking fixes, and the device is opened again every second until it is back.
+  void LineLost(const std::string& why) {
+    port_.reset();
+    next_reopen_ = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    std::cerr << name() << ": " << why << "; reopening every second" << std::endl;
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++lines_lost_;
+    port_description_ = device_ + " (gone, reopening)";
+    last_log_ = why;
+  }
+
+  bool Reopen() {
+    if (std::chrono::steady_clock::now() < next_reopen_) return false;
+    next_reopen_ = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    try {
+      port_ = serial::SerialPort::Open(device_, emulator_->baud_rate());
+    } catch (const InputError&) {
+      return false;
+    }
+    std::cerr << name() << ": " << port_->Describe() << " is back" << std::endl;
+    std::lock_guard<std::mutex> lock(mutex_);
+    port_description_ = port_->Describe();
+    return true;
   }
 
   void Offer(const localize::RobotPose* pose, std::int64_t frame_time_ns) {
@@ -276,6 +318,7 @@ class StarGazerSerialComponent final : public runtime::Component {
     });
   }
 
+  // A bad input (a sample, a rate the device refuses): counted and kept for the status.
   void BadSample(const std::string& what) {
     std::lock_guard<std::mutex> lock(mutex_);
     ++bad_samples_;
@@ -287,6 +330,8 @@ class StarGazerSerialComponent final : public runtime::Component {
   std::optional<stargazer::Emulator> emulator_;
   std::string parameters_file_;
   std::uint64_t saved_commits_ = 0;
+  std::string device_;
+  std::chrono::steady_clock::time_point next_reopen_{};
   std::shared_ptr<runtime::Channel<LocalizationOutput>::Subscription> fixes_in_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__Pose_>> poses_in_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_>> maps_in_;
@@ -299,7 +344,7 @@ class StarGazerSerialComponent final : public runtime::Component {
   std::string port_description_ = "not open";
   stargazer::EmulatorCounters counters_;
   serial::PortCounters port_counters_;
-  std::uint64_t frames_discarded_ = 0, fixes_ = 0, bad_samples_ = 0;
+  std::uint64_t frames_discarded_ = 0, fixes_ = 0, bad_samples_ = 0, lines_lost_ = 0;
   bool calculating_ = true;
   std::string last_log_;
   stats::LogHistogram latency_ms_{0.01, 10000.0};

@@ -13,6 +13,7 @@
 
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
+#include "zenith/runtime/memory.hpp"
 
 namespace zenith::runtime {
 
@@ -313,6 +314,7 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
       }
       if (on_status) on_status();
     }
+    ReleaseFreedMemory();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }

@@ -86,12 +86,19 @@ SerialPort::~SerialPort() {
 
 std::string SerialPort::Read(std::chrono::milliseconds timeout) {
   pollfd p{fd_, POLLIN, 0};
-  if (poll(&p, 1, static_cast<int>(timeout.count())) <= 0 || !(p.revents & POLLIN)) return "";
+  if (poll(&p, 1, static_cast<int>(timeout.count())) <= 0) return "";
+  // A device that went away (a USB adapter unplugged) hangs up; a pty cannot, as its
+  // slave side is held open here.
+  if (p.revents & (POLLHUP | POLLERR | POLLNVAL))
+    throw InputError(path_ + ": the line hung up (device unplugged or gone)");
+  if (!(p.revents & POLLIN)) return "";
   std::string bytes;
   char buffer[512];
   for (;;) {
     const ssize_t n = read(fd_, buffer, sizeof buffer);
-    if (n <= 0) break;  // EAGAIN: all read; EIO: no slave open (cannot happen: ours is)
+    if (n < 0 && errno != EAGAIN && errno != EINTR)
+      throw InputError(path_ + ": cannot read (" + Why() + ")");
+    if (n <= 0) break;  // EAGAIN: all read
     bytes.append(buffer, static_cast<std::size_t>(n));
     if (bytes.size() >= 4096) break;
   }

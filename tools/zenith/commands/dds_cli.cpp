@@ -66,12 +66,17 @@ std::vector<OptionSpec> DdsOptions() {
           {"dds-config", "FILE", "Cyclone DDS XML (default $CYCLONEDDS_URI, else Cyclone's)"}};
 }
 
-std::unique_ptr<dds::Participant> ParticipantFromArgs(const ParsedArgs& args) {
+int DomainFromArgs(const ParsedArgs& args) {
   const char* env = std::getenv("ZENITH_DOMAIN_ID");
   const long long domain = args.Has("domain") ? ParseInt("--domain", args.Get("domain"))
                            : env              ? ParseInt("$ZENITH_DOMAIN_ID", env)
                                               : 0;
   if (domain < 0 || domain > 229) throw UsageError("--domain: expected 0 to 229");
+  return static_cast<int>(domain);
+}
+
+std::unique_ptr<dds::Participant> ParticipantFromArgs(const ParsedArgs& args) {
+  const int domain = DomainFromArgs(args);
   const std::string config = args.Has("dds-config") ? "file://" + args.Get("dds-config") : "";
   return std::make_unique<dds::Participant>(static_cast<dds_domainid_t>(domain), config);
 }

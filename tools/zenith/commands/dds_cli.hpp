@@ -13,6 +13,8 @@ namespace zenith::cli {
 
 // --domain (default $ZENITH_DOMAIN_ID or 0) and --dds-config (default $CYCLONEDDS_URI).
 std::vector<OptionSpec> DdsOptions();
+// The domain --domain or $ZENITH_DOMAIN_ID names (0 when neither); UsageError beyond 229.
+int DomainFromArgs(const ParsedArgs& args);
 std::unique_ptr<dds::Participant> ParticipantFromArgs(const ParsedArgs& args);
 
 // "/robot1/zenith/pose" or "robot1/zenith/pose" (ROS 2 names) or "rt/robot1/zenith/pose"

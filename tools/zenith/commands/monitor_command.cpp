@@ -21,6 +21,7 @@
 #include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
+#include "zenith/runtime/memory.hpp"
 #include "zenith/stats/log_histogram.hpp"
 
 namespace zenith::cli {
@@ -38,7 +39,8 @@ struct PlanarPose {
 double WrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 // A path for the figure in bounded memory: every `stride`-th point, the stride doubling
-// (and every other point kept) whenever 20,000 points are held.
+// (and every other point kept) whenever 4,096 points are held: plenty for a figure, and
+// full (96 kB) within 41 s at 100 poses/s, so that its filling is not mistaken for growth.
 class DecimatedPath {
  public:
   void Add(const PlanarPose& p) {
@@ -53,7 +55,7 @@ class DecimatedPath {
   const std::vector<PlanarPose>& points() const { return points_; }
 
  private:
-  static constexpr std::size_t kMaxPoints = 20000;
+  static constexpr std::size_t kMaxPoints = 4096;
   std::vector<PlanarPose> points_;
   std::uint64_t seen_ = 0, stride_ = 1;
 };
@@ -278,6 +280,7 @@ int RunMonitor(const ParsedArgs& args) {
     }
     if (Clock::now() >= next_report) {
       next_report += std::chrono::seconds(1);
+      runtime::ReleaseFreedMemory();
       if (!quiet) {
         std::ostringstream line;
         line << std::fixed << std::setprecision(3) << "t " << std::setw(5) << std::setprecision(1)

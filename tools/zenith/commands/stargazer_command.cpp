@@ -5,7 +5,6 @@
 // pseudo-terminal, until SIGINT or SIGTERM.
 #include <atomic>
 #include <csignal>
-#include <cstdlib>
 #include <iostream>
 
 #include "commands.hpp"
@@ -34,12 +33,7 @@ int RunStarGazer(const ParsedArgs& args) {
   runtime::LaunchFile launch;
   launch.source = "zenith stargazer";
   launch.name = "stargazer";
-  const char* env = std::getenv("ZENITH_DOMAIN_ID");
-  const long long domain = args.Has("domain") ? ParseInt("--domain", args.Get("domain"))
-                           : env              ? ParseInt("$ZENITH_DOMAIN_ID", env)
-                                              : 0;
-  if (domain < 0 || domain > 229) throw UsageError("--domain: expected 0 to 229");
-  launch.domain_id = static_cast<int>(domain);
+  launch.domain_id = DomainFromArgs(args);
   if (args.Has("dds-config")) launch.dds_config = args.Get("dds-config");
   launch.ros_namespace = args.Get("namespace");
   launch.libraries = {"zenith_components"};

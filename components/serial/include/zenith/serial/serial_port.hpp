@@ -35,6 +35,7 @@ class SerialPort {
   SerialPort& operator=(const SerialPort&) = delete;
 
   // What the host sent, waiting at most `timeout` for the first byte; empty when nothing.
+  // Throws InputError when the line is gone (a device unplugged): reopen it.
   std::string Read(std::chrono::milliseconds timeout);
   // Writes one whole frame. A droppable frame is dropped (false) when more than
   // kMaxUnreadBytes are waiting for the reader, or the rest of an earlier frame is still
