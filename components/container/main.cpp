@@ -17,6 +17,7 @@
 
 #include "zenith/io/files.hpp"
 #include "zenith/runtime/container.hpp"
+#include "zenith/runtime/memory.hpp"
 
 namespace {
 
@@ -140,6 +141,7 @@ int main(int argc, char** argv) {
     sigaction(SIGINT, &action, nullptr);
     sigaction(SIGTERM, &action, nullptr);
 
+    TuneHeapForFrames();
     Container container(LoadLaunchFile(argv[1]), ComponentLibraryDirs());
     std::atomic<bool> stopped{false};
     std::thread watchdog(WatchStop, std::cref(stopped), container.launch().stop_timeout_s,

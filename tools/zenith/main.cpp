@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "zenith/runtime/memory.hpp"
 #include "zenith/version.hpp"
 
 namespace {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   using namespace zenith::cli;
   // Errors reach the user as one line each from zenith itself, not as OpenCV's log.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  zenith::runtime::TuneHeapForFrames();  // frames churn the heap (zenith/runtime/memory.hpp)
   const std::vector<CommandSpec> commands = AllCommands();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {

@@ -8,6 +8,14 @@
 
 namespace zenith::runtime {
 
+void TuneHeapForFrames() {
+#if defined(__GLIBC__)
+  // Fixed values also turn off glibc's dynamic thresholds, which move with every free.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
 void ReleaseFreedMemory(std::chrono::seconds period) {
   using Clock = std::chrono::steady_clock;
   static std::atomic<Clock::rep> next{0};
