@@ -656,6 +656,7 @@ def test_single_id_device():
           "BaudRate|57600 applies at SetEnd: %r" % (termios2_speeds(slave),))
     container.send_signal(signal.SIGTERM)
     check(container.wait(timeout=20) == 0, "the single_id container stops cleanly")
+    client.pump(0.3)  # what it wrote last: the line is the same pty pair
     # A power cycle: what was committed (IDNum, MarkMode from map building, BaudRate) comes
     # back from the parameters file; the line opens at the stored rate.
     container = start("single_id_again",
