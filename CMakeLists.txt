@@ -6,6 +6,8 @@ option(ZENITH_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(ZENITH_BUILD_TESTS "Build the unit, integration and benchmark tests" ON)
 option(BUILD_SHARED_LIBS "Build the zenith libraries as shared libraries" ON)
 option(ZENITH_FUZZ "Build the libFuzzer targets (clang; the fuzz preset, make fuzz)" OFF)
+option(ZENITH_PORTABLE_KERNELS
+  "Compile the detector's portable loops instead of its SSE2 / NEON kernels (make test-portable)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -5,7 +5,7 @@
 PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 
-.PHONY: demo test setup build bench format format-check clean docker-test fuzz soak
+.PHONY: demo test setup build bench format format-check clean docker-test fuzz soak test-portable
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
@@ -28,6 +28,18 @@ bench: build
 	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
 	test/interop/image_rates.sh $(BUILD_DIR) . 10
 	test/integration/security_bench.sh $(BUILD_DIR) . 10
+
+# The detector's portable loops (what CPUs without SSE2 or NEON run), built here too
+# (preset portable): the detection tests pass, and every scenario's detections are the
+# same, to the last bit, as the SIMD kernels' of $(BUILD_DIR).
+test-portable: build
+	cmake --preset portable
+	cmake --build --preset portable
+	ctest --test-dir build/portable -j 2 --output-on-failure -R "Detect|ScenarioMatrix|Localize"
+	$(BUILD_DIR)/test/detect_digest 4 > build/portable/digest_simd.txt
+	build/portable/test/detect_digest 4 > build/portable/digest_portable.txt
+	cmp build/portable/digest_simd.txt build/portable/digest_portable.txt
+	@echo "test-portable: $$(wc -l < build/portable/digest_portable.txt) lines of detections identical"
 
 # The libFuzzer targets (test/fuzz) under ASan and UBSan, FUZZ_SECONDS each (CI: 60).
 FUZZ_SECONDS ?= 600

@@ -4,6 +4,7 @@ pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)
 zenith_library(camera SOURCES
   src/image_file_source.cpp
   src/simulated_camera.cpp
+  src/aravis_options.cpp
   src/aravis_source.cpp
 )
 target_link_libraries(zenith_camera

@@ -8,12 +8,13 @@ zenith_library(core SOURCES
   geometry/robot_config.cpp
   geometry/homography.cpp
   camera_model/camera_model.cpp
-  map/landmark_map.cpp
+  landmark/landmark_map.cpp
   map/map_update.cpp
   sim/scene.cpp
   sim/renderer.cpp
   sim/scenario.cpp
   sim/trajectory.cpp
+  calib/board.cpp
   calib/calibration.cpp
   localize/localizer.cpp
   map/map_builder.cpp
@@ -29,10 +30,12 @@ target_include_directories(zenith_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Nothing here reads errno after a math function, so sqrt and the like may compile to
 # their instructions: no library fallback, no branch, loops free to vectorise.
 target_compile_options(zenith_core PRIVATE -fno-math-errno)
+if(ZENITH_PORTABLE_KERNELS)
+  target_compile_definitions(zenith_core PRIVATE ZENITH_PORTABLE_KERNELS)
+endif()
 target_link_libraries(zenith_core
-  # Ceres is public: zenith/calib/reprojection_residual.hpp is a Ceres cost functor.
-  PUBLIC Eigen3::Eigen opencv_core Ceres::ceres
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp)
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE Ceres::ceres opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp @ONLY)
 target_include_directories(zenith_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/zenith)

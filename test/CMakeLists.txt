@@ -34,7 +34,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/homography_test.cpp
     unit/stats_test.cpp
     unit/stargazer_test.cpp
-  LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d)
+  LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d Ceres::ceres)
 
 # DDS Security keystores (SROS2 layout), checked with the openssl command line too.
 find_package(OpenSSL 3 REQUIRED)
@@ -46,6 +46,12 @@ zenith_test(security_tests LABEL unit TIMEOUT 120
 zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300
   SOURCES unit/detect_scenario_test.cpp
   LIBS zenith::core)
+
+# Every scenario's detections at full precision: make test-portable compares the SIMD
+# build's with the portable loops'.
+add_executable(detect_digest unit/detect_digest.cpp)
+target_link_libraries(detect_digest PRIVATE zenith::core)
+zenith_target_defaults(detect_digest)
 
 # Install into a temporary prefix, then build a consumer that find_package(zenith).
 add_test(NAME install_and_find_package
@@ -130,6 +136,7 @@ add_dependencies(components_tests zenith_components)
 # DDS latency and image throughput between processes, next to ddsperf (`make bench`).
 add_executable(zenith_dds_bench bench/dds_bench.cpp)
 target_link_libraries(zenith_dds_bench PRIVATE zenith::messages)
+target_include_directories(zenith_dds_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(zenith_dds_bench PRIVATE ZENITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 zenith_target_defaults(zenith_dds_bench)
 add_test(NAME dds_bench_smoke COMMAND zenith_dds_bench --seconds 1)

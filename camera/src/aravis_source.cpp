@@ -1,7 +1,6 @@
 #include "zenith/camera/aravis_source.hpp"
 
 #include <arv.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
@@ -57,129 +56,6 @@ struct AravisSource::Device {
     if (camera) g_object_unref(camera);
   }
 };
-
-bool AravisOptions::IsValid(std::string* why) const {
-  const auto fail = [&](const std::string& text) {
-    *why = text;
-    return false;
-  };
-  static const char* kFormats[] = {"Mono8", "Mono10", "Mono12", "Mono14", "Mono16"};
-  if (std::find(std::begin(kFormats), std::end(kFormats), pixel_format) == std::end(kFormats))
-    return fail("pixel_format: expected Mono8, Mono10, Mono12, Mono14 or Mono16, got '" +
-                pixel_format + "'");
-  if (region && ((*region)[2] <= 0 || (*region)[3] <= 0 || (*region)[0] < 0 || (*region)[1] < 0))
-    return fail("region: expected x, y >= 0 and width, height > 0");
-  if (binning && (*binning < 1 || *binning > 16)) return fail("binning: expected 1 to 16");
-  if (exposure_us && !(*exposure_us > 0)) return fail("exposure_us: expected a positive time");
-  if (frame_rate_hz && !(*frame_rate_hz > 0))
-    return fail("frame_rate_hz: expected a positive rate");
-  if (!trigger_mode.empty() && trigger_mode != "On" && trigger_mode != "Off")
-    return fail("trigger_mode: expected On or Off, got '" + trigger_mode + "'");
-  if (trigger_mode == "On" && trigger_source.empty())
-    return fail("trigger_source: needed with trigger_mode On (Software, Line0, ...)");
-  if (strobe && strobe->line.empty()) return fail("strobe.line: expected a line name (Line1, ...)");
-  if (buffers < 2 || buffers > 256) return fail("buffers: expected 2 to 256");
-  if (packet_size < 0 || packet_size > 65000) return fail("packet_size: expected 0 to 65000");
-  if (socket_buffer_bytes < 0) return fail("socket_buffer_bytes: expected 0 or more");
-  if (packet_timeout_ms < 1 || frame_retention_ms < 1)
-    return fail("packet_timeout_ms and frame_retention_ms: expected 1 or more");
-  if (packet_socket != "auto" && packet_socket != "on" && packet_socket != "off")
-    return fail("packet_socket: expected auto, on or off");
-  if (!(frame_timeout_s > 0) || !(reconnect_min_s > 0) || reconnect_max_s < reconnect_min_s)
-    return fail("frame_timeout_s, reconnect_min_s > 0 and reconnect_max_s >= reconnect_min_s");
-  return true;
-}
-
-AravisOptions ParseAravisOptions(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML (" + e.msg +
-                     ")");
-  }
-  if (root.IsMap() && root["aravis"]) root = root["aravis"];
-  if (!root.IsMap()) throw InputError(source + ": expected a mapping (the 'aravis' section)");
-  AravisOptions o;
-  for (const auto& entry : root) {
-    if (!entry.first.IsScalar())
-      throw InputError(source + ":" + std::to_string(entry.first.Mark().line + 1) +
-                       ": a key must be a name");
-    const std::string key = entry.first.Scalar();
-    const YAML::Node& v = entry.second;
-    const std::string where = source + ":" + std::to_string(v.Mark().line + 1) + ": " + key;
-    try {
-      if (key == "camera")
-        o.camera = v.as<std::string>();
-      else if (key == "pixel_format")
-        o.pixel_format = v.as<std::string>();
-      else if (key == "region") {
-        const auto r = v.as<std::vector<int>>();
-        if (r.size() != 4) throw InputError(where + ": expected [x, y, width, height]");
-        o.region = std::array<int, 4>{r[0], r[1], r[2], r[3]};
-      } else if (key == "binning")
-        o.binning = v.as<int>();
-      else if (key == "exposure_us")
-        o.exposure_us = v.as<double>();
-      else if (key == "gain")
-        o.gain = v.as<double>();
-      else if (key == "frame_rate_hz")
-        o.frame_rate_hz = v.as<double>();
-      else if (key == "trigger_mode")
-        o.trigger_mode = v.as<std::string>();
-      else if (key == "trigger_source")
-        o.trigger_source = v.as<std::string>();
-      else if (key == "strobe") {
-        AravisOptions::Strobe s;
-        if (!v.IsMap()) throw InputError(where + ": expected {line, mode, source}");
-        s.line = v["line"] ? v["line"].as<std::string>() : "";
-        if (v["mode"]) s.mode = v["mode"].as<std::string>();
-        if (v["source"]) s.source = v["source"].as<std::string>();
-        o.strobe = s;
-      } else if (key == "features") {
-        if (!v.IsSequence())
-          throw InputError(where + ": expected a list of {name: value}, applied in order");
-        for (const auto& f : v) {
-          if (!f.IsMap() || f.size() != 1)
-            throw InputError(where + ": each entry is one {FeatureName: value}");
-          o.features.emplace_back(f.begin()->first.as<std::string>(),
-                                  f.begin()->second.as<std::string>());
-        }
-      } else if (key == "buffers")
-        o.buffers = v.as<int>();
-      else if (key == "packet_size")
-        o.packet_size = v.as<int>();
-      else if (key == "socket_buffer_bytes")
-        o.socket_buffer_bytes = v.as<int>();
-      else if (key == "packet_resend")
-        o.packet_resend = v.as<bool>();
-      else if (key == "packet_timeout_ms")
-        o.packet_timeout_ms = v.as<int>();
-      else if (key == "frame_retention_ms")
-        o.frame_retention_ms = v.as<int>();
-      else if (key == "packet_socket")
-        o.packet_socket = v.as<std::string>();
-      else if (key == "frame_timeout_s")
-        o.frame_timeout_s = v.as<double>();
-      else if (key == "reconnect_min_s")
-        o.reconnect_min_s = v.as<double>();
-      else if (key == "reconnect_max_s")
-        o.reconnect_max_s = v.as<double>();
-      else
-        throw InputError(where +
-                         ": unknown key (camera, pixel_format, region, binning, "
-                         "exposure_us, gain, frame_rate_hz, trigger_mode, trigger_source, "
-                         "strobe, features, buffers, packet_size, socket_buffer_bytes, "
-                         "packet_resend, packet_timeout_ms, frame_retention_ms, "
-                         "packet_socket, frame_timeout_s, reconnect_min_s, reconnect_max_s)");
-    } catch (const YAML::Exception& e) {
-      throw InputError(where + ": wrong type of value (" + e.msg + ")");
-    }
-  }
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(source + ": " + why);
-  return o;
-}
 
 std::vector<std::string> ListAravisCameras() {
   arv_update_device_list();

@@ -1,9 +1,10 @@
+#include "zenith/camera/image_file_source.hpp"
+
 #include <chrono>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "zenith/camera/frame_source.hpp"
 #include "zenith/io/error.hpp"
 
 namespace zenith::camera {

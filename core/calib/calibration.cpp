@@ -7,72 +7,15 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "zenith/calib/reprojection_residual.hpp"
+#include "calib/reprojection_residual.hpp"
 #include "zenith/geometry/homography.hpp"
+#include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
 
 namespace zenith::calib {
-
-bool Board::IsValid(std::string* why) const {
-  auto fail = [why](const char* reason) {
-    if (why) *why = reason;
-    return false;
-  };
-  if (rows < 2 || cols < 2) return fail("the board needs at least 2 rows and 2 columns");
-  // Printed boards have tens of corners a side; a search for thousands pins a core.
-  if (rows > 64 || cols > 64) return fail("the board may have at most 64 rows and 64 columns");
-  if (pattern == Pattern::kChessboard && (rows < 3 || cols < 3)) {
-    return fail("a chessboard needs at least 3 x 3 inner corners");
-  }
-  if (!(square_m > 0.0) || !std::isfinite(square_m) || square_m > 1.0)
-    return fail("square size must be a positive number of metres, at most 1");
-  return true;
-}
-
-std::vector<Eigen::Vector3d> Board::ObjectPoints() const {
-  std::vector<Eigen::Vector3d> points;
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      // OpenCV's asymmetric grid: every other row shifted by one spacing.
-      const double x =
-          pattern == Pattern::kAsymmetricCircles ? (2 * c + r % 2) * square_m : c * square_m;
-      points.emplace_back(x, r * square_m, 0.0);
-    }
-  }
-  return points;
-}
-
-std::optional<std::vector<Eigen::Vector2d>> DetectPattern(const cv::Mat& grey, const Board& board) {
-  if (grey.empty() || grey.type() != CV_8UC1) return std::nullopt;
-  const cv::Size size(board.cols, board.rows);
-  std::vector<cv::Point2f> found;
-  bool ok = false;
-  if (board.pattern == Pattern::kChessboard) {
-    // FAST_CHECK: a frame without a board (most of a live session's) returns at once
-    // instead of after the full search.
-    ok = cv::findChessboardCorners(
-        grey, size, found,
-        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK);
-    if (ok) {
-      cv::cornerSubPix(grey, found, cv::Size(11, 11), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
-    }
-  } else {
-    ok = cv::findCirclesGrid(grey, size, found,
-                             board.pattern == Pattern::kSymmetricCircles
-                                 ? cv::CALIB_CB_SYMMETRIC_GRID
-                                 : cv::CALIB_CB_ASYMMETRIC_GRID);
-  }
-  if (!ok || found.size() != static_cast<std::size_t>(board.rows * board.cols)) return std::nullopt;
-  std::vector<Eigen::Vector2d> points;
-  for (const auto& p : found) points.emplace_back(p.x, p.y);
-  return points;
-}
 
 bool CalibrationOptions::IsValid(std::string* why) const {
   auto fail = [why](const char* reason) {
@@ -256,7 +199,7 @@ namespace {
 struct Problem {
   std::array<double, kIntrinsicCount> intrinsics{};
   std::array<double, kDistortionCount> distortion{};
-  std::vector<std::array<double, 6>> poses;  // angle-axis, translation; T_camera_board
+  std::vector<std::array<double, kPoseBlockSize>> poses;  // T_camera_board
 };
 
 std::vector<int> ConstantIntrinsics(const CalibrationOptions& o) {
@@ -291,7 +234,7 @@ SolveOutcome Solve(Problem& p, const std::vector<Eigen::Vector3d>& object,
       ceres::LossFunction* loss = o.huber_px > 0 ? new ceres::HuberLoss(o.huber_px) : nullptr;
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kIntrinsicCount,
-                                          kDistortionCount, 6>(
+                                          kDistortionCount, kPoseBlockSize>(
               new ReprojectionResidual(object[i], views[v].image_px[i], o.fix_aspect_ratio)),
           loss, p.intrinsics.data(), p.distortion.data(), p.poses[v].data());
       residuals += 2;
@@ -370,35 +313,42 @@ std::vector<std::vector<double>> Residuals(const Problem& p,
   return out;
 }
 
-}  // namespace
+using Keep = std::vector<std::vector<char>>;  // [view][point]: used in the solve
 
-CalibrationResult Calibrate(const Board& board, const std::vector<View>& all_views, int width_px,
-                            int height_px, const CalibrationOptions& options) {
-  std::string why;
-  if (!board.IsValid(&why)) throw InputError("calibration board: " + why);
-  if (!options.IsValid(&why)) throw InputError("calibration options: " + why);
-  if (width_px <= 0 || height_px <= 0) throw InputError("calibration: image size must be positive");
-  const auto start = std::chrono::steady_clock::now();
-  const std::vector<Eigen::Vector3d> object = board.ObjectPoints();
-  std::vector<View> views;
-  std::vector<Eigen::Matrix3d> homographies;
+double SumOfSquares(const std::vector<std::vector<double>>& residuals) {
+  double sq = 0.0;
+  for (const auto& v : residuals) {
+    for (double e : v) sq += e * e;
+  }
+  return sq;
+}
+
+// The views whose homography can be estimated (the others are degenerate: points
+// collinear), with those homographies. Throws when fewer than three are left.
+void UsableViews(const std::vector<Eigen::Vector3d>& object, const std::vector<View>& all_views,
+                 std::vector<View>* views, std::vector<Eigen::Matrix3d>* homographies) {
   for (const auto& view : all_views) {
     if (view.image_px.size() != object.size()) {
       throw InputError(view.name + ": " + std::to_string(view.image_px.size()) +
                        " points, the board has " + std::to_string(object.size()));
     }
     const auto H = EstimateViewHomography(object, view.image_px);
-    if (!H) continue;  // degenerate view (points collinear)
-    views.push_back(view);
-    homographies.push_back(*H);
+    if (!H) continue;
+    views->push_back(view);
+    homographies->push_back(*H);
   }
-  if (views.size() < 3) {
+  if (views->size() < 3) {
     throw InputError("calibration needs at least 3 usable views of the board, got " +
-                     std::to_string(views.size()));
+                     std::to_string(views->size()));
   }
+}
+
+// Zhang's closed form: the intrinsics from the homographies (or, when the views leave
+// the principal point poorly determined, the focal lengths with it at the image centre),
+// then each view's pose; no distortion yet.
+Problem ClosedFormStart(const std::vector<Eigen::Matrix3d>& homographies, int width_px,
+                        int height_px, const CalibrationOptions& options) {
   auto A = IntrinsicsFromHomographies(homographies, !options.estimate_skew);
-  // Views that leave the principal point poorly determined: start from the image centre
-  // and let the refinement move it.
   if (!A || (*A)(0, 0) <= 0 || (*A)(1, 1) <= 0)
     A = FocalLengthsFromHomographies(homographies, width_px, height_px, options.fix_aspect_ratio);
   if (!A || (*A)(0, 0) <= 0 || (*A)(1, 1) <= 0) {
@@ -418,47 +368,38 @@ CalibrationResult Calibrate(const Board& board, const std::vector<View>& all_vie
   Eigen::Matrix3d A0;
   A0 << p.intrinsics[kFx], p.intrinsics[kSkew], p.intrinsics[kCx], 0, p.intrinsics[kFy],
       p.intrinsics[kCy], 0, 0, 1;
-  for (const auto& H : homographies) {
-    const Eigen::Isometry3d T = PoseFromHomography(A0, H);
-    const Eigen::AngleAxisd aa(T.linear());
-    const Eigen::Vector3d r = aa.angle() * aa.axis();
-    p.poses.push_back(
-        {r.x(), r.y(), r.z(), T.translation().x(), T.translation().y(), T.translation().z()});
-  }
-  std::vector<std::vector<char>> keep(views.size(), std::vector<char>(object.size(), 1));
-  const auto initial = Residuals(p, object, views, options.fix_aspect_ratio);
-  double initial_sq = 0.0;
-  for (const auto& v : initial) {
-    for (double e : v) initial_sq += e * e;
-  }
+  for (const auto& H : homographies) p.poses.push_back(ToPoseBlock(PoseFromHomography(A0, H)));
+  return p;
+}
 
-  CalibrationResult result;
-  SolveOutcome outcome = Solve(p, object, views, keep, options,
-                               options.compute_covariance && options.outlier_rms_factor == 0);
-  result.summary.initial_cost = outcome.summary.initial_cost;
-  int iterations = static_cast<int>(outcome.summary.iterations.size());
-  if (options.outlier_rms_factor > 0) {
-    const auto residuals = Residuals(p, object, views, options.fix_aspect_ratio);
-    double sq = 0.0;
-    int n = 0;
-    for (const auto& v : residuals) {
-      for (double e : v) sq += e * e, ++n;
-    }
-    const double limit = options.outlier_rms_factor * std::sqrt(sq / std::max(1, n));
-    for (std::size_t v = 0; v < views.size(); ++v) {
-      int kept = 0;
-      for (std::size_t i = 0; i < object.size(); ++i) {
-        keep[v][i] = residuals[v][i] <= limit;
-        kept += keep[v][i];
-        result.summary.outliers_removed += !keep[v][i];
-      }
-      if (2 * kept < static_cast<int>(object.size())) std::fill(keep[v].begin(), keep[v].end(), 0);
-    }
-    outcome = Solve(p, object, views, keep, options, options.compute_covariance);
-    iterations += static_cast<int>(outcome.summary.iterations.size());
-  }
-
+// Drops the points whose residual exceeds outlier_rms_factor times the RMS, and whole
+// views left with fewer than half their points. Returns the points dropped.
+int DropOutliers(const Problem& p, const std::vector<Eigen::Vector3d>& object,
+                 const std::vector<View>& views, const CalibrationOptions& options, Keep* keep) {
   const auto residuals = Residuals(p, object, views, options.fix_aspect_ratio);
+  const double limit =
+      options.outlier_rms_factor *
+      std::sqrt(SumOfSquares(residuals) / std::max<std::size_t>(1, views.size() * object.size()));
+  int dropped = 0;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    int kept = 0;
+    for (std::size_t i = 0; i < object.size(); ++i) {
+      (*keep)[v][i] = residuals[v][i] <= limit;
+      kept += (*keep)[v][i];
+      dropped += !(*keep)[v][i];
+    }
+    if (2 * kept < static_cast<int>(object.size()))
+      std::fill((*keep)[v].begin(), (*keep)[v].end(), 0);
+  }
+  return dropped;
+}
+
+// Each view's pose and residual over the points kept; the totals into the summary.
+// Returns the sum of squared residuals.
+double ReportViews(const Problem& p, const std::vector<Eigen::Vector3d>& object,
+                   const std::vector<View>& views, const Keep& keep, bool fix_aspect,
+                   CalibrationResult* result) {
+  const auto residuals = Residuals(p, object, views, fix_aspect);
   double sq = 0.0;
   for (std::size_t v = 0; v < views.size(); ++v) {
     ViewReport report;
@@ -471,21 +412,18 @@ CalibrationResult Calibrate(const Board& board, const std::vector<View>& all_vie
     }
     report.used = report.points > 0;
     report.rms_px = report.points ? std::sqrt(view_sq / report.points) : 0.0;
-    const Eigen::Vector3d r(p.poses[v][0], p.poses[v][1], p.poses[v][2]);
-    report.T_camera_board.linear() =
-        r.norm() > 0 ? Eigen::AngleAxisd(r.norm(), r / r.norm()).toRotationMatrix()
-                     : Eigen::Matrix3d::Identity();
-    report.T_camera_board.translation() =
-        Eigen::Vector3d(p.poses[v][3], p.poses[v][4], p.poses[v][5]);
+    report.T_camera_board = FromPoseBlock(p.poses[v]);
     sq += view_sq;
-    result.summary.points_used += report.points;
-    result.summary.views_used += report.used;
-    result.views.push_back(report);
+    result->summary.points_used += report.points;
+    result->summary.views_used += report.used;
+    result->views.push_back(report);
   }
-  if (result.summary.views_used < 3)
-    throw InputError("calibration: fewer than 3 views left after outlier rejection");
+  return sq;
+}
 
-  CameraModel& c = result.camera;
+CameraModel CameraOf(const Problem& p, int width_px, int height_px,
+                     const CalibrationOptions& options) {
+  CameraModel c;
   c.width_px = width_px;
   c.height_px = height_px;
   c.fx_px = p.intrinsics[kFx];
@@ -496,6 +434,44 @@ CalibrationResult Calibrate(const Board& board, const std::vector<View>& all_vie
   c.distortion_model =
       options.rational ? DistortionModel::kRationalPolynomial : DistortionModel::kPlumbBob;
   for (int i = 0; i < kDistortionCount; ++i) c.distortion[i] = p.distortion[i];
+  return c;
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const Board& board, const std::vector<View>& all_views, int width_px,
+                            int height_px, const CalibrationOptions& options) {
+  std::string why;
+  if (!board.IsValid(&why)) throw InputError("calibration board: " + why);
+  if (!options.IsValid(&why)) throw InputError("calibration options: " + why);
+  if (width_px <= 0 || height_px <= 0) throw InputError("calibration: image size must be positive");
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<Eigen::Vector3d> object = board.ObjectPoints();
+  std::vector<View> views;
+  std::vector<Eigen::Matrix3d> homographies;
+  UsableViews(object, all_views, &views, &homographies);
+  Problem p = ClosedFormStart(homographies, width_px, height_px, options);
+  const double initial_sq = SumOfSquares(Residuals(p, object, views, options.fix_aspect_ratio));
+
+  // Levenberg-Marquardt over everything; with outlier rejection, once more without them
+  // (the covariance from the last solve only).
+  CalibrationResult result;
+  Keep keep(views.size(), std::vector<char>(object.size(), 1));
+  const bool reject = options.outlier_rms_factor > 0;
+  SolveOutcome outcome =
+      Solve(p, object, views, keep, options, options.compute_covariance && !reject);
+  result.summary.initial_cost = outcome.summary.initial_cost;
+  int iterations = static_cast<int>(outcome.summary.iterations.size());
+  if (reject) {
+    result.summary.outliers_removed = DropOutliers(p, object, views, options, &keep);
+    outcome = Solve(p, object, views, keep, options, options.compute_covariance);
+    iterations += static_cast<int>(outcome.summary.iterations.size());
+  }
+
+  const double sq = ReportViews(p, object, views, keep, options.fix_aspect_ratio, &result);
+  if (result.summary.views_used < 3)
+    throw InputError("calibration: fewer than 3 views left after outlier rejection");
+  result.camera = CameraOf(p, width_px, height_px, options);
   result.std_dev = outcome.std_dev;
   CalibrationSummary& s = result.summary;
   s.iterations = iterations;

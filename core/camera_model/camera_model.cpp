@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "io/yaml_util.hpp"
+#include "zenith/camera_model/projection.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
 
@@ -48,16 +49,11 @@ bool CameraModel::HasDistortion() const {
 
 Eigen::Vector2d CameraModel::Distort(const Eigen::Vector2d& p) const {
   if (distortion_model == DistortionModel::kNone) return p;
-  const auto& d = distortion;
-  const double x = p.x(), y = p.y();
-  const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-  double radial = 1.0 + d[0] * r2 + d[1] * r4 + d[4] * r6;
-  if (distortion_model == DistortionModel::kRationalPolynomial) {
-    radial /= 1.0 + d[5] * r2 + d[6] * r4 + d[7] * r6;
-  }
-  const double p1 = d[2], p2 = d[3];
-  return {x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
-          y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y};
+  std::array<double, kDistortionCount> d = distortion;
+  if (distortion_model == DistortionModel::kPlumbBob) d[5] = d[6] = d[7] = 0.0;  // k1..k3 only
+  Eigen::Vector2d distorted;
+  DistortNormalized(d.data(), p.x(), p.y(), &distorted.x(), &distorted.y());
+  return distorted;
 }
 
 Eigen::Vector2d CameraModel::NormalizedToPixel(const Eigen::Vector2d& p) const {

@@ -10,9 +10,10 @@
 #include <limits>
 #include <numeric>
 
-#if defined(__SSE2__)
+#include "simd.hpp"
+#if defined(ZENITH_SSE2)
 #include <emmintrin.h>
-#elif defined(__ARM_NEON)
+#elif defined(ZENITH_NEON)
 #include <arm_neon.h>
 #endif
 
@@ -56,9 +57,9 @@ struct Run {
 // (< level) otherwise; `end` when there is none. SIMD takes 16 (8-bit) or 8 (16-bit)
 // pixels a step, reading ahead up to the row's `cols` pixels, past `end` (runs and dark
 // stretches end anywhere inside a tile, and tiles are 16 pixels).
-inline int FindEdge(const std::uint8_t* row, int u, int end, int cols, int level,
+inline int FindEdge(const std::uint8_t* row, int u, int end, [[maybe_unused]] int cols, int level,
                     bool want_bright) {
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   const __m128i lv = _mm_set1_epi8(static_cast<char>(level)), zero = _mm_setzero_si128();
   for (; u < end && u + 16 <= cols; u += 16) {
     const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
@@ -70,7 +71,7 @@ inline int FindEdge(const std::uint8_t* row, int u, int end, int cols, int level
     if (hits) return u + __builtin_ctz(hits);
   }
   u = std::min(u, end);
-#elif defined(__ARM_NEON) && defined(__aarch64__)
+#elif defined(ZENITH_NEON) && defined(__aarch64__)
   const uint8x16_t lv = vdupq_n_u8(static_cast<std::uint8_t>(level));
   for (; u + 16 <= end; u += 16) {
     const uint8x16_t bright = vcgeq_u8(vld1q_u8(row + u), lv);
@@ -81,9 +82,9 @@ inline int FindEdge(const std::uint8_t* row, int u, int end, int cols, int level
   return u;
 }
 
-inline int FindEdge(const std::uint16_t* row, int u, int end, int cols, int level,
+inline int FindEdge(const std::uint16_t* row, int u, int end, [[maybe_unused]] int cols, int level,
                     bool want_bright) {
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   const __m128i lv = _mm_set1_epi16(static_cast<short>(level)), zero = _mm_setzero_si128();
   for (; u < end && u + 8 <= cols; u += 8) {
     const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
@@ -95,7 +96,7 @@ inline int FindEdge(const std::uint16_t* row, int u, int end, int cols, int leve
     if (hits) return u + __builtin_ctz(hits) / 2;
   }
   u = std::min(u, end);
-#elif defined(__ARM_NEON) && defined(__aarch64__)
+#elif defined(ZENITH_NEON) && defined(__aarch64__)
   const uint16x8_t lv = vdupq_n_u16(static_cast<std::uint16_t>(level));
   for (; u + 8 <= end; u += 8) {
     const uint16x8_t bright = vcgeq_u16(vld1q_u16(row + u), lv);
@@ -241,7 +242,7 @@ struct Moments {
 // first column not done (`end`, unless the row's end is near).
 inline int ValueSums8(const std::uint8_t* row, int u, int end, int cols, long long& sum,
                       long long& sum_u, int& max_dn) {
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   if (u >= end || u + 16 > cols) return u;
   const __m128i zero = _mm_setzero_si128();
   const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7);
@@ -389,7 +390,7 @@ inline long long CountBelow(const std::uint8_t* row, int u0, int u1, int limit) 
   if (limit > 255) return u1 - u0;
   long long count = 0;
   int u = u0;
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   const __m128i lv = _mm_set1_epi8(static_cast<char>(limit)), zero = _mm_setzero_si128();
   const __m128i one = _mm_set1_epi8(1);
   for (; u + 16 <= u1; u += 16) {

@@ -11,7 +11,8 @@
 #include <stdexcept>
 #include <utility>
 
-#if defined(__SSE2__)
+#include "simd.hpp"
+#if defined(ZENITH_SSE2)
 #include <emmintrin.h>
 #endif
 

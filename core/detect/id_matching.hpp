@@ -7,7 +7,7 @@
 #include <string>
 
 #include "candidate.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
 namespace zenith::detect {
 

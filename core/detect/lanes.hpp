@@ -1,7 +1,8 @@
 // SSE2 helpers shared by the detection stages (private to core/detect).
 #pragma once
 
-#if defined(__SSE2__)
+#include "simd.hpp"
+#if defined(ZENITH_SSE2)
 #include <emmintrin.h>
 
 #include <cstdint>

@@ -14,7 +14,8 @@
 #include <cstddef>
 #include <utility>
 
-#if defined(__SSE2__)
+#include "simd.hpp"
+#if defined(ZENITH_SSE2)
 #include <emmintrin.h>
 #endif
 
@@ -114,7 +115,7 @@ inline void ApplyMedianNetwork(Compare compare) {
                                        std::make_index_sequence<kMedianNetwork<Inputs>.size>());
 }
 
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
 // The network on unsigned byte lanes: r[i] holds input i of sixteen medians, a lane each;
 // afterwards r[kMedianNetwork<Inputs>.median] holds the sixteen medians.
 template <int Inputs>

@@ -14,7 +14,7 @@ namespace {
 // position). Branch-free counting beats std::nth_element threefold at this size.
 int SmallMedian(const std::array<int, kRingSamples>& a, int n) {
   const int k = n / 2;
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   // Eight comparisons a step on 16-bit lanes (values shifted into the signed range);
   // padding lanes hold the largest value and sit after every real one, so they are
   // never counted below a real value. A true comparison is -1 in its lane: the lanes'
@@ -93,7 +93,7 @@ void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Win
         background[i] = RingBackground<T>(image, u[i], v[i], w);
       }
     }
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     if constexpr (sizeof(T) == 1) {
       if (lanes == 0) continue;
       alignas(16) std::uint8_t samples[kRingSamples][16] = {};
@@ -178,7 +178,7 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
     const int v0 = std::max(0, CeilToInt(c.y() - radius));
     const int v1 = std::min(image.rows - 1, FloorToInt(c.y() + radius));
     long long w = 0, wu = 0, wv = 0, signed_flux = 0;
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     std::optional<ExcessSums> sums;
     const int u_first = std::max(0, CeilToInt(c.x() - radius));
     if constexpr (sizeof(T) == 1) sums.emplace(background, u_first);
@@ -194,7 +194,7 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
       return std::pair(std::max(0, CeilToInt(c.x() - half)),
                        std::min(image.cols - 1, FloorToInt(c.x() + half)));
     };
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     if (one_load_a_row) {
       // The rows' half-widths two at a time, then one masked load a row.
       alignas(16) double half[16];
@@ -216,7 +216,7 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
       const auto [u0, u1] = row_span(std::sqrt(std::max(0.0, r2 - dv * dv)));
       const T* row = image.ptr<T>(v);
       int u = u0;
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
       if constexpr (sizeof(T) == 1) u = sums->AddRow(row, u, u1 + 1, image.cols, v);
 #endif
       long long w_row = 0, wu_row = 0;
@@ -231,7 +231,7 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
       wu += wu_row;
       wv += w_row * v;
     }
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     if (sums) {
       signed_flux += sums->values() - sums->count() * background;
       w += sums->w();
@@ -275,7 +275,7 @@ namespace {
 // Adds row[u, end) to `sum` sixteen bytes a step, the last step masked; reads stay
 // within the row's `cols` bytes. Returns the first column not added.
 inline int SumBytes(const std::uint8_t* row, int u, int end, int cols, int& sum) {
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   const __m128i zero = _mm_setzero_si128();
   __m128i total = zero;
   for (; u < end && u + 16 <= cols; u += 16) {
@@ -295,7 +295,7 @@ inline int SumBytes(const std::uint8_t* row, int u, int end, int cols, int& sum)
 template <typename T>
 double DiscFlux(const cv::Mat& image, int u0, int v0, const DiscWindow& window, int background) {
   const int r = FloorToInt(window.radius);
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   // A masked disc wholly inside the image, with 16 readable bytes from its left edge: one
   // masked load a row.
   if (sizeof(T) == 1 && window.Masked() && u0 >= r && v0 >= r && v0 + r < image.rows &&

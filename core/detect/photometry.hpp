@@ -13,7 +13,8 @@
 #include <optional>
 #include <stdexcept>
 
-#if defined(__SSE2__)
+#include "simd.hpp"
+#if defined(ZENITH_SSE2)
 #include <emmintrin.h>
 #endif
 
@@ -64,13 +65,13 @@ struct Window {
 
   explicit Window(double r) : radius(r) {
     const auto& directions = RingDirections();
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     const __m128d sign = _mm_set1_pd(-0.0), half = _mm_set1_pd(0.5);
     __m128d farthest = _mm_setzero_pd();  // of |offset| before truncation, which keeps order
 #endif
     for (int k = 0; k < kRingSamples; ++k) {
       const double rk = r + (k % 2 ? 1.5 : 0.75);
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
       // Both coordinates at once, rounded as RoundToInt: truncation after adding 0.5
       // with the value's sign.
       const __m128d p = _mm_mul_pd(_mm_set1_pd(rk), _mm_load_pd(directions[k].data()));
@@ -83,7 +84,7 @@ struct Window {
       reach = std::max({reach, std::abs(ring[k].du), std::abs(ring[k].dv)});
 #endif
     }
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     reach = _mm_cvttsd_si32(_mm_max_sd(farthest, _mm_unpackhi_pd(farthest, farthest)));
 #endif
   }
@@ -98,7 +99,7 @@ class DiscWindow : public Window {
   explicit DiscWindow(double r) : Window(r) {
     const int rows = std::min(kTableRows, FloorToInt(r) + 1);
     for (int dv = 0; dv < rows; ++dv) half_width_[dv] = ComputeHalfWidth(dv);
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     const int reach = FloorToInt(r);
     if (reach < kMaskedReach) {
       for (int dv = 0; dv <= reach; ++dv) {
@@ -115,7 +116,7 @@ class DiscWindow : public Window {
     dv = std::abs(dv);
     return dv < kTableRows ? half_width_[dv] : ComputeHalfWidth(dv);
   }
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   // Discs reaching fewer than this many pixels from their centre are masked.
   static constexpr int kMaskedReach = 8;
   bool Masked() const { return pixel_count_ > 0; }
@@ -127,7 +128,7 @@ class DiscWindow : public Window {
  private:
   static constexpr int kTableRows = 64;
   std::array<int, kTableRows> half_width_;  // rows 0 .. radius, set by the constructor
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   __m128i row_mask_[kMaskedReach];  // rows 0 .. reach when Masked(), set by the constructor
   int pixel_count_ = 0;
 #endif

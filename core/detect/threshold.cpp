@@ -9,7 +9,8 @@
 #include <limits>
 #include <vector>
 
-#if defined(__SSE2__) || defined(__x86_64__)
+#include "simd.hpp"
+#if defined(ZENITH_SSE2)
 #include <immintrin.h>
 #endif
 
@@ -55,7 +56,7 @@ void MarkColumns(const T* row0, std::size_t step_bytes, int rows, int u_begin, i
   }
 }
 
-#if defined(__SSE2__) || defined(__x86_64__)
+#if defined(ZENITH_SSE2)
 // 8-bit, 64 columns a block in four SSE2 registers, from column u. Returns the first
 // column not done.
 int MarkTiles8Sse2(const std::uint8_t* row0, std::size_t step_bytes, int rows, int u, int cols,
@@ -149,7 +150,7 @@ void MarkActiveTiles(const cv::Mat& image, int level, int tile, int tiles_x,
     const T* row0 = image.ptr<T>(v0);
     std::uint8_t* tile_row = active.data() + (v0 / tile) * tiles_x;
     int done = 0;
-#if defined(__SSE2__) || defined(__x86_64__)
+#if defined(ZENITH_SSE2)
     if constexpr (sizeof(T) == 1) {
       static const bool avx2 = __builtin_cpu_supports("avx2");
       if (avx2) done = MarkTiles8Avx2(row0, image.step, rows, image.cols, level, tile, tile_row);
@@ -178,7 +179,7 @@ double TileMedian(const cv::Mat& image, int tx, int ty, int tile, int stride) {
   return samples[n / 2];
 }
 
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
 // TileMedian of up to 16 whole 16 x 16 tiles of an 8-bit image with 4-pixel sample steps
 // (the defaults): each tile's 16 samples (rows and columns 2, 6, 10, 14) are gathered
 // into a register, the registers transposed so that each tile has a byte lane, and the
@@ -380,7 +381,7 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   NonZeroIndices(needed, measure);
   std::vector<float> median(n, static_cast<float>(result.background_dn));
   // Whole tiles at the default size and steps sixteen at a time, the others one by one.
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   const bool batched = !is16 && tile == 16 && std::max(options.sample_stride, tile / 8) == 4;
 #else
   const bool batched = false;
@@ -395,14 +396,14 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
       continue;
     }
     batch[batch_size++] = i;
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
     if (batch_size == 16) {
       WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
       batch_size = 0;
     }
 #endif
   }
-#if defined(__SSE2__)
+#if defined(ZENITH_SSE2)
   if (batch_size > 0)
     WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
 #endif

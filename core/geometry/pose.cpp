@@ -33,4 +33,18 @@ double WrapAngle(double angle_rad) {
   return a;
 }
 
+std::array<double, kPoseBlockSize> ToPoseBlock(const Eigen::Isometry3d& T) {
+  const Eigen::AngleAxisd aa(T.linear());
+  const Eigen::Vector3d r = aa.angle() * aa.axis(), t = T.translation();
+  return {r.x(), r.y(), r.z(), t.x(), t.y(), t.z()};
+}
+
+Eigen::Isometry3d FromPoseBlock(const std::array<double, kPoseBlockSize>& b) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d r(b[0], b[1], b[2]);
+  if (r.norm() > 0) T.linear() = Eigen::AngleAxisd(r.norm(), r / r.norm()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(b[3], b[4], b[5]);
+  return T;
+}
+
 }  // namespace zenith

@@ -89,9 +89,176 @@ std::optional<RobotPose> Localizer::LocatePlanar(const detect::Detection& d,
   return pose;
 }
 
-std::optional<RobotPose> Localizer::Locate(
-    const std::vector<detect::Detection>& detections, std::int64_t time_ns,
-    const std::optional<Eigen::Vector3d>& gravity_base) const {
+namespace {
+
+// One joint fit: the dots of the landmarks in use, the base pose fitted to them by
+// Gauss-Newton, and what the fit says about itself.
+class JointFit {
+ public:
+  JointFit(const LandmarkMap& map, const CameraModel& camera,
+           const Eigen::Isometry3d& T_base_camera, const LocalizerOptions& options,
+           std::vector<const detect::Detection*> used)
+      : map_(map),
+        camera_(camera),
+        T_base_camera_(T_base_camera),
+        options_(options),
+        used_(std::move(used)),
+        active_(used_.size(), 1) {}
+
+  // Fits the free parameters of p (x, y, yaw; and roll, pitch when estimate_tilt) over the
+  // active landmarks' dots. False when a dot leaves the image or the step is singular.
+  bool Solve(Params* p, bool estimate_tilt, LocateSummary* summary) {
+    estimate_tilt_ = estimate_tilt;
+    free_ = estimate_tilt ? 5 : 3;
+    summary->converged = false;
+    CollectDots();
+    for (int it = 0; it < options_.max_iterations; ++it) {
+      if (!Jacobian(*p)) return false;
+      const Eigen::MatrixXd H = J_.transpose() * J_;
+      const Eigen::VectorXd delta = H.ldlt().solve(-J_.transpose() * r_);
+      if (!delta.allFinite()) return false;
+      p->head(free_) += delta;
+      ++summary->iterations;
+      if (delta.norm() < 1e-10) {
+        summary->converged = true;
+        break;
+      }
+    }
+    return Residuals(*p, &r_);
+  }
+
+  // Whether the landmarks in view fix the tilt: its standard deviation from the fit.
+  bool TiltIsObservable() const {
+    const Eigen::MatrixXd tilt_covariance =
+        (J_.transpose() * J_).ldlt().solve(Eigen::MatrixXd::Identity(free_, free_)) *
+        (options_.dot_sigma_px * options_.dot_sigma_px);
+    return std::sqrt(std::max(tilt_covariance(3, 3), tilt_covariance(4, 4))) <=
+           options_.tilt_max_std_rad;
+  }
+
+  // The active landmark whose dots fit worst, when it fits worse than outlier_sigma and
+  // at least two are active; with exactly two, the one that is not `keep`.
+  std::optional<std::size_t> Disagreeing(const detect::Detection* keep) const {
+    const double limit = options_.outlier_sigma * options_.dot_sigma_px * std::sqrt(2.0);
+    std::vector<double> sq(used_.size(), 0.0);
+    std::vector<int> count(used_.size(), 0);
+    for (std::size_t k = 0; k < dots_.size(); ++k) {
+      sq[dots_[k].landmark] += r_.segment<2>(2 * k).squaredNorm();
+      ++count[dots_[k].landmark];
+    }
+    std::optional<std::size_t> worst;
+    int remaining = 0;
+    double worst_rms = 0.0;
+    for (std::size_t i = 0; i < used_.size(); ++i) {
+      if (!active_[i]) continue;
+      ++remaining;
+      const double rms = std::sqrt(sq[i] / std::max(1, count[i]));
+      if (rms > worst_rms) worst_rms = rms, worst = i;
+    }
+    if (remaining < 2 || worst_rms <= limit) return std::nullopt;
+    if (remaining == 2) {  // two that disagree: keep `keep` (the closer, larger image)
+      for (std::size_t i = 0; i < used_.size(); ++i) {
+        if (active_[i] && used_[i] != keep) worst = i;
+      }
+    }
+    return worst;
+  }
+  void Drop(std::size_t landmark) { active_[landmark] = 0; }
+  int ActiveCount() const {
+    return static_cast<int>(std::count(active_.begin(), active_.end(), 1));
+  }
+
+  // Over the free parameters, from the last Jacobian and the pixel noise.
+  Eigen::MatrixXd Covariance() const {
+    const Eigen::MatrixXd information =
+        J_.transpose() * J_ / (options_.dot_sigma_px * options_.dot_sigma_px);
+    return information.ldlt().solve(Eigen::MatrixXd::Identity(free_, free_));
+  }
+  double DotRms_px() const {
+    return std::sqrt(r_.head(2 * dots_.size()).squaredNorm() /
+                     std::max<std::size_t>(1, dots_.size()));
+  }
+  std::vector<int> ActiveIds() const {
+    std::vector<int> ids;
+    for (std::size_t i = 0; i < used_.size(); ++i)
+      if (active_[i]) ids.push_back(used_[i]->id);
+    return ids;
+  }
+  int IdOf(std::size_t landmark) const { return used_[landmark]->id; }
+
+ private:
+  void CollectDots() {
+    dots_.clear();
+    for (std::size_t i = 0; i < used_.size(); ++i) {
+      if (!active_[i]) continue;
+      const MapLandmark* entry = map_.Find(used_[i]->id);
+      const LandmarkType* type = map_.FindType(entry->type);
+      const Eigen::Isometry3d T_world_landmark = entry->T_world_landmark();
+      for (const auto& dot : used_[i]->dots) {
+        dots_.push_back({static_cast<int>(i),
+                         T_world_landmark * type->CellCenter_L(CellOfBit(dot.cell)),
+                         dot.center_px});
+      }
+    }
+  }
+
+  // Reprojection residuals of the dots, then (estimating tilt) the level-floor prior in
+  // the units of a dot residual.
+  bool Residuals(const Params& q, Eigen::VectorXd* r) const {
+    const Eigen::Isometry3d T_camera_world = (BasePose(q) * T_base_camera_).inverse();
+    r->resize(2 * dots_.size() + (estimate_tilt_ ? 2 : 0));
+    if (estimate_tilt_) {
+      const double w = options_.dot_sigma_px / options_.tilt_prior_sigma_rad;
+      (*r)(2 * dots_.size()) = w * q(3);
+      (*r)(2 * dots_.size() + 1) = w * q(4);
+    }
+    for (std::size_t k = 0; k < dots_.size(); ++k) {
+      const auto px = camera_.Project(T_camera_world * dots_[k].point_world);
+      if (!px) return false;
+      r->segment<2>(2 * k) = *px - dots_[k].pixel;
+    }
+    return true;
+  }
+
+  // The residuals at q and their Jacobian over the free parameters, by central
+  // differences (checked against the exact derivatives in localize_test).
+  bool Jacobian(const Params& q) {
+    if (!Residuals(q, &r_)) return false;
+    J_.resize(r_.size(), free_);
+    Eigen::VectorXd plus_r, minus_r;
+    for (int j = 0; j < free_; ++j) {
+      const double step = j < 2 ? 1e-6 : 1e-7;  // metres, radians
+      Params plus = q, minus = q;
+      plus(j) += step;
+      minus(j) -= step;
+      if (!Residuals(plus, &plus_r) || !Residuals(minus, &minus_r)) return false;
+      J_.col(j) = (plus_r - minus_r) / (2 * step);
+    }
+    return true;
+  }
+
+  const LandmarkMap& map_;
+  const CameraModel& camera_;
+  const Eigen::Isometry3d T_base_camera_;
+  const LocalizerOptions& options_;
+  std::vector<const detect::Detection*> used_;
+  std::vector<char> active_;
+  std::vector<Observation> dots_;
+  bool estimate_tilt_ = false;
+  int free_ = 3;
+  Eigen::VectorXd r_;
+  Eigen::MatrixXd J_;
+};
+
+}  // namespace
+
+std::optional<RobotPose> Localizer::Locate(const std::vector<detect::Detection>& detections,
+                                           std::int64_t time_ns,
+                                           const std::optional<Eigen::Vector3d>& gravity_base,
+                                           LocateSummary* summary_out) const {
+  LocateSummary local;
+  LocateSummary& summary = summary_out ? *summary_out : local;
+  summary = {};
   // The known landmarks, and the closest one (largest pitch) for the planar guess.
   std::vector<const detect::Detection*> used;
   const detect::Detection* closest = nullptr;
@@ -104,6 +271,7 @@ std::optional<RobotPose> Localizer::Locate(
   const auto planar = LocatePlanar(*closest, time_ns);
   if (!planar) return std::nullopt;
 
+  // The tilt: from the IMU, estimated when the geometry may fix it, or level.
   Params p;
   p << planar->x_m, planar->y_m, planar->yaw_rad, 0.0, 0.0;
   bool estimate_tilt = false;
@@ -111,115 +279,30 @@ std::optional<RobotPose> Localizer::Locate(
     const Eigen::Vector3d g = gravity_base->normalized();  // points down, in the base frame
     p(4) = std::asin(std::clamp(g.x(), -1.0, 1.0));
     p(3) = std::atan2(-g.y(), -g.z());
+    summary.tilt = LocateSummary::Tilt::kFromImu;
   } else {
     estimate_tilt = static_cast<int>(used.size()) >= options_.tilt_min_landmarks ||
                     closest->pitch_px >= options_.tilt_min_pitch_px;
   }
-
-  std::vector<char> active(used.size(), 1);
-  std::vector<int> rejected;
-  const Eigen::Isometry3d T_base_camera = robot_.T_base_camera;
-  const auto build = [&] {
-    std::vector<Observation> obs;
-    for (std::size_t i = 0; i < used.size(); ++i) {
-      if (!active[i]) continue;
-      const MapLandmark* entry = map_.Find(used[i]->id);
-      const LandmarkType* type = map_.FindType(entry->type);
-      const Eigen::Isometry3d T_world_landmark = entry->T_world_landmark();
-      for (const auto& dot : used[i]->dots) {
-        obs.push_back({static_cast<int>(i),
-                       T_world_landmark * type->CellCenter_L(CellOfBit(dot.cell)), dot.center_px});
-      }
-    }
-    return obs;
-  };
-  int free = estimate_tilt ? 5 : 3;
-  const auto residuals = [&](const Params& q, const std::vector<Observation>& obs,
-                             Eigen::VectorXd& r) {
-    const Eigen::Isometry3d T_camera_world = (BasePose(q) * T_base_camera).inverse();
-    r.resize(2 * obs.size() + (estimate_tilt ? 2 : 0));
-    if (estimate_tilt) {  // the level-floor prior, in the units of a dot residual
-      const double w = options_.dot_sigma_px / options_.tilt_prior_sigma_rad;
-      r(2 * obs.size()) = w * q(3);
-      r(2 * obs.size() + 1) = w * q(4);
-    }
-    for (std::size_t k = 0; k < obs.size(); ++k) {
-      const auto px = camera_.Project(T_camera_world * obs[k].point_world);
-      if (!px) return false;
-      r.segment<2>(2 * k) = *px - obs[k].pixel;
-    }
-    return true;
-  };
-  std::vector<Observation> obs;
-  Eigen::VectorXd r;
-  Eigen::MatrixXd J;
-  const auto solve = [&] {
-    obs = build();
-    for (int it = 0; it < options_.max_iterations; ++it) {
-      if (!residuals(p, obs, r)) return false;
-      J.resize(r.size(), free);
-      Eigen::VectorXd rp, rm;
-      for (int j = 0; j < free; ++j) {
-        const double step = j < 2 ? 1e-6 : 1e-7;
-        Params plus = p, minus = p;
-        plus(j) += step;
-        minus(j) -= step;
-        if (!residuals(plus, obs, rp) || !residuals(minus, obs, rm)) return false;
-        J.col(j) = (rp - rm) / (2 * step);
-      }
-      const Eigen::MatrixXd H = J.transpose() * J;
-      const Eigen::VectorXd delta = H.ldlt().solve(-J.transpose() * r);
-      if (!delta.allFinite()) return false;
-      p.head(free) += delta;
-      if (delta.norm() < 1e-10) break;
-    }
-    return residuals(p, obs, r);
-  };
-  if (!solve()) return std::nullopt;
-  if (estimate_tilt) {
-    const Eigen::MatrixXd tilt_covariance =
-        (J.transpose() * J).ldlt().solve(Eigen::MatrixXd::Identity(free, free)) *
-        (options_.dot_sigma_px * options_.dot_sigma_px);
-    if (std::sqrt(std::max(tilt_covariance(3, 3), tilt_covariance(4, 4))) >
-        options_.tilt_max_std_rad) {
-      estimate_tilt = false;  // the landmarks in view do not fix the tilt: level
-      free = 3;
-      p(3) = p(4) = 0.0;
-      if (!solve()) return std::nullopt;
-    }
+  JointFit fit(map_, camera_, robot_.T_base_camera, options_, used);
+  if (!fit.Solve(&p, estimate_tilt, &summary)) return std::nullopt;
+  if (estimate_tilt && !fit.TiltIsObservable()) {
+    estimate_tilt = false;  // the landmarks in view do not fix the tilt: level
+    summary.tilt = LocateSummary::Tilt::kNotObservable;
+    p(3) = p(4) = 0.0;
+    if (!fit.Solve(&p, false, &summary)) return std::nullopt;
   }
+  if (estimate_tilt) summary.tilt = LocateSummary::Tilt::kEstimated;
 
   // Drop a landmark whose dots disagree with the others, then solve again.
-  const double limit = options_.outlier_sigma * options_.dot_sigma_px * std::sqrt(2.0);
-  while (true) {
-    std::vector<double> sq(used.size(), 0.0);
-    std::vector<int> count(used.size(), 0);
-    for (std::size_t k = 0; k < obs.size(); ++k) {
-      sq[obs[k].landmark] += r.segment<2>(2 * k).squaredNorm();
-      ++count[obs[k].landmark];
-    }
-    int worst = -1, remaining = 0;
-    double worst_rms = 0.0;
-    for (std::size_t i = 0; i < used.size(); ++i) {
-      if (!active[i]) continue;
-      ++remaining;
-      const double rms = std::sqrt(sq[i] / std::max(1, count[i]));
-      if (rms > worst_rms) worst_rms = rms, worst = static_cast<int>(i);
-    }
-    if (remaining < 2 || worst_rms <= limit) break;
-    if (remaining == 2) {
-      // Two that disagree: keep the closer (larger image), which the guess came from.
-      for (std::size_t i = 0; i < used.size(); ++i) {
-        if (active[i] && used[i] != closest) worst = static_cast<int>(i);
-      }
-    }
-    active[worst] = 0;
-    rejected.push_back(used[worst]->id);
-    if (remaining - 1 < options_.tilt_min_landmarks && !gravity_base &&
+  while (const auto worst = fit.Disagreeing(closest)) {
+    fit.Drop(*worst);
+    summary.landmarks_rejected.push_back(fit.IdOf(*worst));
+    if (fit.ActiveCount() < options_.tilt_min_landmarks && !gravity_base &&
         closest->pitch_px < options_.tilt_min_pitch_px && estimate_tilt) {
       return std::nullopt;  // tilt no longer observable; not worth a guess here
     }
-    if (!solve()) return std::nullopt;
+    if (!fit.Solve(&p, estimate_tilt, &summary)) return std::nullopt;
   }
 
   RobotPose pose;
@@ -231,18 +314,11 @@ std::optional<RobotPose> Localizer::Locate(
   pose.pitch_rad = p(4);
   pose.tilt_estimated = estimate_tilt;
   pose.T_world_base = BasePose(p);
-  pose.T_world_camera = pose.T_world_base * T_base_camera;
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    if (active[i]) pose.landmarks_used.push_back(used[i]->id);
-  }
-  pose.landmarks_rejected = rejected;
-  pose.rms_px =
-      std::sqrt(r.head(2 * obs.size()).squaredNorm() / std::max<std::size_t>(1, obs.size()));
-  const Eigen::MatrixXd information =
-      J.transpose() * J / (options_.dot_sigma_px * options_.dot_sigma_px);
-  const Eigen::MatrixXd covariance =
-      information.ldlt().solve(Eigen::MatrixXd::Identity(free, free));
-  pose.covariance = covariance.topLeftCorner<3, 3>();
+  pose.T_world_camera = pose.T_world_base * robot_.T_base_camera;
+  pose.landmarks_used = fit.ActiveIds();
+  pose.landmarks_rejected = summary.landmarks_rejected;
+  pose.rms_px = fit.DotRms_px();
+  pose.covariance = fit.Covariance().topLeftCorner<3, 3>();
   return pose;
 }
 

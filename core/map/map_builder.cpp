@@ -10,7 +10,7 @@
 #include <set>
 #include <sstream>
 
-#include "zenith/calib/reprojection_residual.hpp"
+#include "zenith/camera_model/projection.hpp"
 #include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/localize/localizer.hpp"
@@ -74,7 +74,7 @@ struct DotResidual {
     p[1] += camera[4];
     p[2] += camera[5];
     T pixel[2];
-    calib::ProjectToPixel(intrinsics, distortion, p, false, pixel);
+    ProjectToPixel(intrinsics, distortion, p, false, pixel);
     r[0] = pixel[0] - measured.x();
     r[1] = pixel[1] - measured.y();
     return true;
@@ -86,21 +86,21 @@ struct DotResidual {
 // ... or fixed, which is cheaper to differentiate.
 struct FixedCameraDotResidual {
   FixedCameraDotResidual(const Eigen::Vector2d& cell_L, const Eigen::Vector2d& pixel,
-                         const std::array<double, calib::kIntrinsicCount>& k,
-                         const std::array<double, calib::kDistortionCount>& d)
+                         const std::array<double, kIntrinsicCount>& k,
+                         const std::array<double, kDistortionCount>& d)
       : dot(cell_L, pixel), intrinsics(k), distortion(d) {}
 
   template <typename T>
   bool operator()(const T* landmark, const T* camera, T* r) const {
-    T k[calib::kIntrinsicCount], d[calib::kDistortionCount];
-    for (int i = 0; i < calib::kIntrinsicCount; ++i) k[i] = T(intrinsics[i]);
-    for (int i = 0; i < calib::kDistortionCount; ++i) d[i] = T(distortion[i]);
+    T k[kIntrinsicCount], d[kDistortionCount];
+    for (int i = 0; i < kIntrinsicCount; ++i) k[i] = T(intrinsics[i]);
+    for (int i = 0; i < kDistortionCount; ++i) d[i] = T(distortion[i]);
     return dot(landmark, camera, k, d, r);
   }
 
   DotResidual dot;
-  std::array<double, calib::kIntrinsicCount> intrinsics;
-  std::array<double, calib::kDistortionCount> distortion;
+  std::array<double, kIntrinsicCount> intrinsics;
+  std::array<double, kDistortionCount> distortion;
 };
 
 // The previous estimate of a landmark of an existing map, with its standard deviations,
@@ -121,20 +121,6 @@ struct PriorResidual {
   }
   double x, y, z, yaw, w_xy, w_yaw;
 };
-
-std::array<double, 6> ToBlock(const Eigen::Isometry3d& T_camera_world) {
-  const Eigen::AngleAxisd aa(T_camera_world.linear());
-  const Eigen::Vector3d r = aa.angle() * aa.axis(), t = T_camera_world.translation();
-  return {r.x(), r.y(), r.z(), t.x(), t.y(), t.z()};
-}
-
-Eigen::Isometry3d FromBlock(const std::array<double, 6>& b) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const Eigen::Vector3d r(b[0], b[1], b[2]);
-  if (r.norm() > 0) T.linear() = Eigen::AngleAxisd(r.norm(), r / r.norm()).toRotationMatrix();
-  T.translation() = Eigen::Vector3d(b[3], b[4], b[5]);
-  return T;
-}
 
 // A new landmark's pose from the camera pose: its height along the optical axis from its
 // apparent size, its position along the ray through its centre, its yaw from its +X axis.
@@ -168,11 +154,9 @@ std::optional<MapLandmark> LandmarkFromCamera(const detect::Detection& d, const 
   return l;
 }
 
-// Steps 1-3 and 5 over the frames as given.
-MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
-                         const std::vector<CameraRig>& rigs,
-                         const std::map<std::string, LandmarkType>& types,
-                         const MapBuildOptions& options, const LandmarkMap* existing) {
+// Every frame names a rig that exists and landmark types that are known.
+void CheckFrames(const std::vector<FrameObservation>& frames, const std::vector<CameraRig>& rigs,
+                 const std::map<std::string, LandmarkType>& types) {
   for (const auto& f : frames) {
     if (f.rig >= rigs.size())
       throw InputError(f.source + ": camera rig " + std::to_string(f.rig) + " (expected below " +
@@ -183,54 +167,59 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
                          d.type + "'");
     }
   }
-  const auto start = std::chrono::steady_clock::now();
+}
+
+// Step 1: the map to grow. An existing map as it is; otherwise the reference landmark
+// alone, which fixes the world frame: at the origin, yaw 0, at its height above the floor
+// (the camera pose from that landmark alone).
+LandmarkMap StartMap(const std::vector<FrameObservation>& frames,
+                     const std::vector<CameraRig>& rigs,
+                     const std::map<std::string, LandmarkType>& types,
+                     const MapBuildOptions& options, const LandmarkMap* existing) {
   LandmarkMap known;
   known.landmark_types = types;
   if (existing) {
     known = *existing;
     for (const auto& [name, type] : types) known.landmark_types.emplace(name, type);
+    if (!known.landmarks.empty() && !known.reference_id)
+      known.reference_id = known.landmarks.front().id;
+    if (!known.landmarks.empty()) return known;
   }
-
-  // 1. The reference landmark fixes the world frame.
-  if (known.landmarks.empty()) {
-    for (const auto& f : frames) {
-      for (const auto& d : f.landmarks) {
-        if (options.reference_id != 0 && d.id != options.reference_id) continue;
-        // In its own frame: camera pose from the landmark alone, then the landmark at the
-        // origin with yaw 0 and its height above the floor.
-        const LandmarkType& type = types.at(d.type);
-        const auto l = LandmarkFromCamera(d, type, rigs[f.rig].camera,
-                                          rigs[f.rig].robot.T_base_camera);  // base = world here
-        if (!l) continue;
-        MapLandmark reference;
-        reference.id = d.id;
-        reference.type = d.type;
-        reference.z_m = l->z_m;
-        known.landmarks.push_back(reference);
-        known.reference_id = d.id;
-        break;
-      }
-      if (!known.landmarks.empty()) break;
+  for (const auto& f : frames) {
+    for (const auto& d : f.landmarks) {
+      if (options.reference_id != 0 && d.id != options.reference_id) continue;
+      const auto l = LandmarkFromCamera(d, types.at(d.type), rigs[f.rig].camera,
+                                        rigs[f.rig].robot.T_base_camera);  // base = world here
+      if (!l) continue;
+      MapLandmark reference;
+      reference.id = d.id;
+      reference.type = d.type;
+      reference.z_m = l->z_m;
+      known.landmarks.push_back(reference);
+      known.reference_id = d.id;
+      return known;
     }
-    if (known.landmarks.empty()) {
-      throw InputError(options.reference_id ? "no frame shows the reference landmark " +
-                                                  std::to_string(options.reference_id)
-                                            : "no frame shows any landmark");
-    }
-  } else if (!known.reference_id) {
-    known.reference_id = known.landmarks.front().id;
   }
+  throw InputError(options.reference_id ? "no frame shows the reference landmark " +
+                                              std::to_string(options.reference_id)
+                                        : "no frame shows any landmark");
+}
 
-  // 2. Chaining, pass after pass, until no frame adds a landmark.
-  MapBuildResult result;
+// Step 2: chaining, pass after pass until no frame adds a landmark: each frame located on
+// the map as it is, the landmarks it sees that are not mapped yet placed from that pose.
+// Returns the camera pose of every frame that sees a mapped landmark.
+std::map<int, Eigen::Isometry3d> Chain(const std::vector<FrameObservation>& frames,
+                                       const std::vector<CameraRig>& rigs,
+                                       const std::map<std::string, LandmarkType>& types,
+                                       LandmarkMap* known) {
   std::map<int, Eigen::Isometry3d> T_world_camera;
   // A localizer per rig over the map as it is; rebuilt only when the map grew.
   std::vector<std::optional<localize::Localizer>> localizers(rigs.size());
   std::vector<std::size_t> localizer_sizes(rigs.size(), 0);
   const auto localizer_of = [&](std::size_t rig) -> localize::Localizer& {
-    if (!localizers[rig] || localizer_sizes[rig] != known.landmarks.size()) {
-      localizers[rig].emplace(known, rigs[rig].camera, rigs[rig].robot);
-      localizer_sizes[rig] = known.landmarks.size();
+    if (!localizers[rig] || localizer_sizes[rig] != known->landmarks.size()) {
+      localizers[rig].emplace(*known, rigs[rig].camera, rigs[rig].robot);
+      localizer_sizes[rig] = known->landmarks.size();
     }
     return *localizers[rig];
   };
@@ -241,7 +230,7 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
       std::vector<detect::Detection> seen_known;
       bool has_unknown = false;
       for (const auto& d : frames[f].landmarks) {
-        if (known.Find(d.id))
+        if (known->Find(d.id))
           seen_known.push_back(d);
         else
           has_unknown = true;
@@ -252,10 +241,10 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
       if (!pose) continue;
       T_world_camera[f] = pose->T_world_camera;
       for (const auto& d : frames[f].landmarks) {
-        if (known.Find(d.id)) continue;
+        if (known->Find(d.id)) continue;
         if (auto l =
                 LandmarkFromCamera(d, types.at(d.type), rigs[rig].camera, pose->T_world_camera)) {
-          known.landmarks.push_back(*l);
+          known->landmarks.push_back(*l);
           added = true;
         }
       }
@@ -265,203 +254,262 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
   for (std::size_t f = 0; f < frames.size(); ++f) {
     std::vector<detect::Detection> seen;
     for (const auto& d : frames[f].landmarks) {
-      if (known.Find(d.id)) seen.push_back(d);
+      if (known->Find(d.id)) seen.push_back(d);
     }
     if (seen.empty()) continue;
     if (const auto pose = localizer_of(frames[f].rig).Locate(seen, frames[f].time_ns))
       T_world_camera[f] = pose->T_world_camera;
   }
-  result.chained = known;
+  return T_world_camera;
+}
 
-  // 3. Global optimisation over every dot.
-  std::map<int, std::array<double, 4>> landmark_blocks;
-  for (const auto& l : known.landmarks) landmark_blocks[l.id] = {l.x_m, l.y_m, l.z_m, l.yaw_rad};
-  std::map<int, std::array<double, 6>> camera_blocks;
-  for (const auto& [f, T] : T_world_camera) camera_blocks[f] = ToBlock(T.inverse());
-  // Intrinsics and distortion per rig (parameter blocks when refined).
-  std::vector<std::array<double, calib::kIntrinsicCount>> intrinsics(rigs.size());
-  std::vector<std::array<double, calib::kDistortionCount>> distortion(rigs.size());
-  for (std::size_t r = 0; r < rigs.size(); ++r) {
-    const CameraModel& camera = rigs[r].camera;
-    intrinsics[r] = {};
-    intrinsics[r][calib::kFx] = camera.fx_px;
-    intrinsics[r][calib::kFy] = camera.fy_px;
-    intrinsics[r][calib::kCx] = camera.cx_px;
-    intrinsics[r][calib::kCy] = camera.cy_px;
-    intrinsics[r][calib::kSkew] = camera.skew_px;
-    distortion[r] = {};
-    if (camera.distortion_model != DistortionModel::kNone)
-      std::copy(camera.distortion.begin(), camera.distortion.end(), distortion[r].begin());
-  }
-  ceres::Problem problem;
-  std::map<int, int> observations;
-  std::map<int, int> last_seen;
-  std::map<int, std::set<int>> frames_of_landmark;
-  int dots = 0;
-  std::vector<ceres::ResidualBlockId> dot_blocks;
-  for (auto& [f, block] : camera_blocks) {
-    const std::size_t rig = frames[f].rig;
-    for (const auto& d : frames[f].landmarks) {
-      auto it = landmark_blocks.find(d.id);
-      if (it == landmark_blocks.end()) continue;
-      const LandmarkType& type = *known.FindType(known.Find(d.id)->type);
-      for (const auto& dot : d.dots) {
-        const Eigen::Vector2d cell_L = type.CellCenter_L(CellOfBit(dot.cell)).head<2>();
-        ceres::LossFunction* loss = new ceres::HuberLoss(options.huber_px);
-        if (options.refine_intrinsics) {
-          dot_blocks.push_back(problem.AddResidualBlock(
-              new ceres::AutoDiffCostFunction<DotResidual, 2, 4, 6, calib::kIntrinsicCount,
-                                              calib::kDistortionCount>(
-                  new DotResidual(cell_L, dot.center_px)),
-              loss, it->second.data(), block.data(), intrinsics[rig].data(),
-              distortion[rig].data()));
-        } else {
-          dot_blocks.push_back(problem.AddResidualBlock(
-              new ceres::AutoDiffCostFunction<FixedCameraDotResidual, 2, 4, 6>(
-                  new FixedCameraDotResidual(cell_L, dot.center_px, intrinsics[rig],
-                                             distortion[rig])),
-              loss, it->second.data(), block.data()));
-        }
-        ++dots;
-      }
-      ++observations[d.id];
-      ++result.summary.observations;
-      frames_of_landmark[d.id].insert(f);
-      if (last_seen.count(d.id) && f - last_seen[d.id] >= options.loop_gap_frames)
-        ++result.summary.loop_closures;
-      last_seen[d.id] = f;
+// Step 3: the global optimisation over every dot of every frame with a pose, as a Ceres
+// problem over landmark (x, y, z, yaw), camera and (refined) intrinsics blocks.
+class BundleAdjustment {
+ public:
+  BundleAdjustment(const std::vector<FrameObservation>& frames, const std::vector<CameraRig>& rigs,
+                   const LandmarkMap& known, const std::map<int, Eigen::Isometry3d>& T_world_camera,
+                   const MapBuildOptions& options)
+      : frames_(frames), rigs_(rigs), known_(known), options_(options) {
+    for (const auto& l : known.landmarks) landmarks_[l.id] = {l.x_m, l.y_m, l.z_m, l.yaw_rad};
+    for (const auto& [f, T] : T_world_camera) cameras_[f] = ToPoseBlock(T.inverse());
+    intrinsics_.resize(rigs.size());
+    distortion_.resize(rigs.size());
+    for (std::size_t r = 0; r < rigs.size(); ++r) {
+      const CameraModel& camera = rigs[r].camera;
+      intrinsics_[r] = {};
+      intrinsics_[r][kFx] = camera.fx_px;
+      intrinsics_[r][kFy] = camera.fy_px;
+      intrinsics_[r][kCx] = camera.cx_px;
+      intrinsics_[r][kCy] = camera.cy_px;
+      intrinsics_[r][kSkew] = camera.skew_px;
+      distortion_[r] = {};
+      if (camera.distortion_model != DistortionModel::kNone)
+        std::copy(camera.distortion.begin(), camera.distortion.end(), distortion_[r].begin());
     }
   }
+
+  // A robust residual per dot; counts observations and loop closures.
+  void AddDots(MapBuildSummary* summary) {
+    for (auto& [f, block] : cameras_) {
+      const std::size_t rig = frames_[f].rig;
+      for (const auto& d : frames_[f].landmarks) {
+        auto it = landmarks_.find(d.id);
+        if (it == landmarks_.end()) continue;
+        const LandmarkType& type = *known_.FindType(known_.Find(d.id)->type);
+        for (const auto& dot : d.dots) {
+          const Eigen::Vector2d cell_L = type.CellCenter_L(CellOfBit(dot.cell)).head<2>();
+          ceres::LossFunction* loss = new ceres::HuberLoss(options_.huber_px);
+          if (options_.refine_intrinsics) {
+            dot_blocks_.push_back(problem_.AddResidualBlock(
+                new ceres::AutoDiffCostFunction<DotResidual, 2, 4, kPoseBlockSize, kIntrinsicCount,
+                                                kDistortionCount>(
+                    new DotResidual(cell_L, dot.center_px)),
+                loss, it->second.data(), block.data(), intrinsics_[rig].data(),
+                distortion_[rig].data()));
+          } else {
+            dot_blocks_.push_back(problem_.AddResidualBlock(
+                new ceres::AutoDiffCostFunction<FixedCameraDotResidual, 2, 4, kPoseBlockSize>(
+                    new FixedCameraDotResidual(cell_L, dot.center_px, intrinsics_[rig],
+                                               distortion_[rig])),
+                loss, it->second.data(), block.data()));
+          }
+        }
+        ++observations_[d.id];
+        ++summary->observations;
+        frames_of_landmark_[d.id].insert(f);
+        if (last_seen_.count(d.id) && f - last_seen_[d.id] >= options_.loop_gap_frames)
+          ++summary->loop_closures;
+        last_seen_[d.id] = f;
+      }
+    }
+  }
+
   // An existing map's landmarks keep what was known of them.
-  if (existing) {
-    for (const auto& l : existing->landmarks) {
-      auto it = landmark_blocks.find(l.id);
-      if (!l.std_xy_m || it == landmark_blocks.end() ||
-          !problem.HasParameterBlock(it->second.data()))
+  void AddPriors(const LandmarkMap& existing) {
+    for (const auto& l : existing.landmarks) {
+      auto it = landmarks_.find(l.id);
+      if (!l.std_xy_m || it == landmarks_.end() || !problem_.HasParameterBlock(it->second.data()))
         continue;
-      problem.AddResidualBlock(
+      problem_.AddResidualBlock(
           new ceres::AutoDiffCostFunction<PriorResidual, 4, 4>(new PriorResidual(l)), nullptr,
           it->second.data());
     }
   }
-  for (std::size_t r = 0; r < rigs.size(); ++r) {
-    if (!options.refine_intrinsics || !problem.HasParameterBlock(intrinsics[r].data())) continue;
-    // Principal point, k1 and k2. The focal length stays: seen from below a ceiling, a
-    // longer focal length and higher landmarks give the same images (the ambiguity of a
-    // fronto-parallel plane), so the map cannot fix it; skew and higher terms stay too.
-    problem.SetManifold(
-        intrinsics[r].data(),
-        new ceres::SubsetManifold(calib::kIntrinsicCount, {calib::kFx, calib::kFy, calib::kSkew}));
-    problem.SetManifold(distortion[r].data(),
-                        new ceres::SubsetManifold(calib::kDistortionCount, {2, 3, 4, 5, 6, 7}));
-  }
-  const int reference = *known.reference_id;
-  if (problem.HasParameterBlock(landmark_blocks[reference].data())) {
-    problem.SetParameterBlockConstant(landmark_blocks[reference].data());
-  }
-  if (!options.estimate_height) {
-    for (auto& [id, block] : landmark_blocks) {
-      if (id != reference && problem.HasParameterBlock(block.data())) {
-        problem.SetManifold(block.data(), new ceres::SubsetManifold(4, {2}));
+
+  // What stays fixed: the reference landmark (the gauge), the heights unless estimated,
+  // and of refined cameras all but the principal point, k1 and k2.
+  void FixUnobservable() {
+    for (std::size_t r = 0; r < rigs_.size(); ++r) {
+      if (!options_.refine_intrinsics || !problem_.HasParameterBlock(intrinsics_[r].data()))
+        continue;
+      // The focal length stays: seen from below a ceiling, a longer focal length and
+      // higher landmarks give the same images (the ambiguity of a fronto-parallel plane),
+      // so the map cannot fix it; skew and higher terms stay too.
+      problem_.SetManifold(intrinsics_[r].data(),
+                           new ceres::SubsetManifold(kIntrinsicCount, {kFx, kFy, kSkew}));
+      problem_.SetManifold(distortion_[r].data(),
+                           new ceres::SubsetManifold(kDistortionCount, {2, 3, 4, 5, 6, 7}));
+    }
+    reference_ = *known_.reference_id;
+    if (problem_.HasParameterBlock(landmarks_[reference_].data()))
+      problem_.SetParameterBlockConstant(landmarks_[reference_].data());
+    if (!options_.estimate_height) {
+      for (auto& [id, block] : landmarks_) {
+        if (id != reference_ && problem_.HasParameterBlock(block.data()))
+          problem_.SetManifold(block.data(), new ceres::SubsetManifold(4, {2}));
       }
     }
   }
-  const auto rms = [&] {
+
+  // The dots' reprojection RMS (the priors left out), in pixels.
+  double DotRms_px() {
+    const int dots = static_cast<int>(dot_blocks_.size());
     double cost = 0.0;
     ceres::Problem::EvaluateOptions evaluate;
     evaluate.apply_loss_function = false;
-    evaluate.residual_blocks = dot_blocks;  // the dots only, not the priors
-    problem.Evaluate(evaluate, &cost, nullptr, nullptr, nullptr);
+    evaluate.residual_blocks = dot_blocks_;
+    problem_.Evaluate(evaluate, &cost, nullptr, nullptr, nullptr);
     return dots ? std::sqrt(2.0 * cost / dots) : 0.0;
-  };
-  result.summary.initial_rms_px = rms();
-  const double chain_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::map<int, std::pair<double, double>> std_xy_yaw;
-  if (options.optimize && dots > 0) {
+  }
+  bool Empty() const { return dot_blocks_.empty(); }
+
+  // Levenberg-Marquardt with the camera poses eliminated first (Schur).
+  void Solve(MapBuildSummary* summary) {
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::DENSE_SCHUR;
-    solver.max_num_iterations = options.max_iterations;
+    solver.max_num_iterations = options_.max_iterations;
     solver.num_threads = 1;
     auto* ordering = new ceres::ParameterBlockOrdering;
-    for (auto& [f, block] : camera_blocks) ordering->AddElementToGroup(block.data(), 0);
-    for (auto& [id, block] : landmark_blocks) {
-      if (problem.HasParameterBlock(block.data())) ordering->AddElementToGroup(block.data(), 1);
+    for (auto& [f, block] : cameras_) ordering->AddElementToGroup(block.data(), 0);
+    for (auto& [id, block] : landmarks_) {
+      if (problem_.HasParameterBlock(block.data())) ordering->AddElementToGroup(block.data(), 1);
     }
-    for (std::size_t r = 0; r < rigs.size(); ++r) {
-      if (!options.refine_intrinsics || !problem.HasParameterBlock(intrinsics[r].data())) continue;
-      ordering->AddElementToGroup(intrinsics[r].data(), 1);
-      ordering->AddElementToGroup(distortion[r].data(), 1);
+    for (std::size_t r = 0; r < rigs_.size(); ++r) {
+      if (!options_.refine_intrinsics || !problem_.HasParameterBlock(intrinsics_[r].data()))
+        continue;
+      ordering->AddElementToGroup(intrinsics_[r].data(), 1);
+      ordering->AddElementToGroup(distortion_[r].data(), 1);
     }
     solver.linear_solver_ordering.reset(ordering);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem, &summary);
-    result.summary.optimisation_seconds = summary.total_time_in_seconds;
-    result.summary.iterations = static_cast<int>(summary.iterations.size());
-    result.summary.termination = summary.message;
-    if (options.compute_covariance) {
-      ceres::Covariance::Options cov_options;
-      cov_options.algorithm_type = ceres::SPARSE_QR;
-      ceres::Covariance covariance(cov_options);
-      std::vector<std::pair<const double*, const double*>> blocks;
-      for (auto& [id, block] : landmark_blocks) {
-        if (id != reference && problem.HasParameterBlock(block.data()))
-          blocks.emplace_back(block.data(), block.data());
-      }
-      const auto covariance_start = std::chrono::steady_clock::now();
-      const bool computed = covariance.Compute(blocks, &problem);
-      result.summary.covariance_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - covariance_start)
-              .count();
-      if (computed) {
-        // Scale by the residual variance per axis (Ceres assumes unit variance).
-        const double sigma2 = std::max(1e-12, 2.0 * summary.final_cost / std::max(1, 2 * dots));
-        for (auto& [id, block] : landmark_blocks) {
-          if (id == reference || !problem.HasParameterBlock(block.data())) continue;
-          double c[16];
-          covariance.GetCovarianceBlock(block.data(), block.data(), c);
-          std_xy_yaw[id] = {std::sqrt(std::max(0.0, (c[0] + c[5]) * sigma2)),
-                            std::sqrt(std::max(0.0, c[15] * sigma2))};
-        }
-      }
-    }
+    ceres::Solve(solver, &problem_, &solved_);
+    summary->optimisation_seconds = solved_.total_time_in_seconds;
+    summary->iterations = static_cast<int>(solved_.iterations.size());
+    summary->termination = solved_.message;
   }
-  result.summary.final_rms_px = rms();
 
-  // 4. The maps and the quality report.
-  result.optimized = known;
-  for (auto& l : result.optimized.landmarks) {
-    const auto& b = landmark_blocks[l.id];
-    if (options.optimize) {
-      l.x_m = b[0], l.y_m = b[1], l.z_m = b[2], l.yaw_rad = WrapAngle(b[3]);
+  // Each landmark's position (x and y together) and yaw standard deviations, scaled by
+  // the residual variance per axis (Ceres assumes unit variance). Empty when Ceres cannot
+  // compute them.
+  std::map<int, std::pair<double, double>> LandmarkStd(MapBuildSummary* summary) {
+    ceres::Covariance::Options cov_options;
+    cov_options.algorithm_type = ceres::SPARSE_QR;
+    ceres::Covariance covariance(cov_options);
+    std::vector<std::pair<const double*, const double*>> blocks;
+    for (auto& [id, block] : landmarks_) {
+      if (id != reference_ && problem_.HasParameterBlock(block.data()))
+        blocks.emplace_back(block.data(), block.data());
     }
-    l.observations = observations.count(l.id) ? observations[l.id] : 0;
-    if (std_xy_yaw.count(l.id)) {
-      l.std_xy_m = std_xy_yaw[l.id].first;
-      l.std_yaw_rad = std_xy_yaw[l.id].second;
+    const auto start = std::chrono::steady_clock::now();
+    const bool computed = covariance.Compute(blocks, &problem_);
+    summary->covariance_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::map<int, std::pair<double, double>> std_xy_yaw;
+    if (!computed) return std_xy_yaw;
+    const int dots = static_cast<int>(dot_blocks_.size());
+    const double sigma2 = std::max(1e-12, 2.0 * solved_.final_cost / std::max(1, 2 * dots));
+    for (auto& [id, block] : landmarks_) {
+      if (id == reference_ || !problem_.HasParameterBlock(block.data())) continue;
+      double c[16];
+      covariance.GetCovarianceBlock(block.data(), block.data(), c);
+      std_xy_yaw[id] = {std::sqrt(std::max(0.0, (c[0] + c[5]) * sigma2)),
+                        std::sqrt(std::max(0.0, c[15] * sigma2))};
     }
-    if (frames_of_landmark[l.id].size() == 1) result.summary.seen_once.push_back(l.id);
+    return std_xy_yaw;
   }
-  for (const auto& [f, block] : camera_blocks) {
-    result.T_world_camera[f] = options.optimize ? FromBlock(block).inverse() : T_world_camera[f];
-  }
-  for (std::size_t r = 0; r < rigs.size(); ++r) {
-    CameraModel camera = rigs[r].camera;
-    if (options.refine_intrinsics) {
-      camera.fx_px = intrinsics[r][calib::kFx];
-      camera.fy_px = intrinsics[r][calib::kFy];
-      camera.cx_px = intrinsics[r][calib::kCx];
-      camera.cy_px = intrinsics[r][calib::kCy];
-      std::copy(distortion[r].begin(), distortion[r].end(), camera.distortion.begin());
+
+  // Step 4: the optimised map (with each landmark's count and quality), camera poses and
+  // cameras into the result.
+  void Report(const std::map<int, Eigen::Isometry3d>& T_world_camera,
+              const std::map<int, std::pair<double, double>>& std_xy_yaw, MapBuildResult* result) {
+    result->optimized = known_;
+    for (auto& l : result->optimized.landmarks) {
+      const auto& b = landmarks_[l.id];
+      if (options_.optimize) {
+        l.x_m = b[0], l.y_m = b[1], l.z_m = b[2], l.yaw_rad = WrapAngle(b[3]);
+      }
+      l.observations = observations_.count(l.id) ? observations_[l.id] : 0;
+      if (const auto it = std_xy_yaw.find(l.id); it != std_xy_yaw.end()) {
+        l.std_xy_m = it->second.first;
+        l.std_yaw_rad = it->second.second;
+      }
+      if (frames_of_landmark_[l.id].size() == 1) result->summary.seen_once.push_back(l.id);
     }
-    result.cameras.push_back(camera);
+    for (const auto& [f, block] : cameras_) {
+      result->T_world_camera[f] =
+          options_.optimize ? FromPoseBlock(block).inverse() : T_world_camera.at(f);
+    }
+    for (std::size_t r = 0; r < rigs_.size(); ++r) {
+      CameraModel camera = rigs_[r].camera;
+      if (options_.refine_intrinsics) {
+        camera.fx_px = intrinsics_[r][kFx];
+        camera.fy_px = intrinsics_[r][kFy];
+        camera.cx_px = intrinsics_[r][kCx];
+        camera.cy_px = intrinsics_[r][kCy];
+        std::copy(distortion_[r].begin(), distortion_[r].end(), camera.distortion.begin());
+      }
+      result->cameras.push_back(camera);
+    }
+    result->summary.frames_used = static_cast<int>(cameras_.size());
   }
+
+ private:
+  const std::vector<FrameObservation>& frames_;
+  const std::vector<CameraRig>& rigs_;
+  const LandmarkMap& known_;
+  const MapBuildOptions& options_;
+  std::map<int, std::array<double, 4>> landmarks_;
+  std::map<int, std::array<double, kPoseBlockSize>> cameras_;
+  std::vector<std::array<double, kIntrinsicCount>> intrinsics_;
+  std::vector<std::array<double, kDistortionCount>> distortion_;
+  ceres::Problem problem_;
+  std::vector<ceres::ResidualBlockId> dot_blocks_;
+  ceres::Solver::Summary solved_;
+  int reference_ = 0;
+  std::map<int, int> observations_, last_seen_;
+  std::map<int, std::set<int>> frames_of_landmark_;
+};
+
+// Steps 1-4 over the frames as given.
+MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
+                         const std::vector<CameraRig>& rigs,
+                         const std::map<std::string, LandmarkType>& types,
+                         const MapBuildOptions& options, const LandmarkMap* existing) {
+  CheckFrames(frames, rigs, types);
+  const auto start = std::chrono::steady_clock::now();
+  MapBuildResult result;
+  LandmarkMap known = StartMap(frames, rigs, types, options, existing);
+  const std::map<int, Eigen::Isometry3d> T_world_camera = Chain(frames, rigs, types, &known);
+  result.chained = known;
+
+  BundleAdjustment bundle(frames, rigs, known, T_world_camera, options);
+  bundle.AddDots(&result.summary);
+  if (existing) bundle.AddPriors(*existing);
+  bundle.FixUnobservable();
+  result.summary.initial_rms_px = bundle.DotRms_px();
+  result.summary.chaining_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::map<int, std::pair<double, double>> std_xy_yaw;
+  if (options.optimize && !bundle.Empty()) {
+    bundle.Solve(&result.summary);
+    if (options.compute_covariance) std_xy_yaw = bundle.LandmarkStd(&result.summary);
+  }
+  result.summary.final_rms_px = bundle.DotRms_px();
+  bundle.Report(T_world_camera, std_xy_yaw, &result);
   result.summary.frames = static_cast<int>(frames.size());
-  result.summary.frames_used = static_cast<int>(camera_blocks.size());
   result.summary.landmarks = static_cast<int>(result.optimized.landmarks.size());
   result.summary.solve_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.summary.chaining_seconds = chain_s;
   return result;
 }
 

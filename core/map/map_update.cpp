@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <set>
 
-namespace zenith {
+namespace zenith::map {
 
 namespace {
 
@@ -114,4 +114,4 @@ MapDecision DecideMapUpdate(const CurrentMap& current, const MapOffer& offer,
   return {MapVerdict::kTake, ""};
 }
 
-}  // namespace zenith
+}  // namespace zenith::map

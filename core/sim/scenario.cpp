@@ -127,7 +127,7 @@ const Spec& FindSpec(const std::string& name) {
 CameraModel MakeLens(Lens lens) {
   switch (lens) {
     case Lens::kIdeal:
-      return MakeIdealCamera(640, 480, 400.0);
+      return MakeDefaultSimCamera();
     case Lens::kWide: {
       CameraModel c = MakeIdealCamera(640, 480, 410.0);
       c.distortion = {-0.28, 0.09, 0, 0, 0, 0, 0, 0};
@@ -145,7 +145,7 @@ CameraModel MakeLens(Lens lens) {
       return c;
     }
   }
-  return MakeIdealCamera(640, 480, 400.0);
+  return MakeDefaultSimCamera();
 }
 
 // 9 x 7 landmarks 1 m apart at 2.7-2.9 m, random yaw, random distinct valid IDs.

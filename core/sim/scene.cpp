@@ -45,4 +45,17 @@ Scene MakeGridScene(const GridSceneOptions& o) {
   return scene;
 }
 
+CameraModel MakeDefaultSimCamera() { return MakeIdealCamera(640, 480, 400.0); }
+
+void AddLampsBesideLandmarks(Scene* scene) {
+  for (const auto& l : scene->map.landmarks) {
+    CeilingLamp lamp;
+    lamp.shape = CeilingLamp::Shape::kTube;
+    lamp.center_world_m = {l.x_m + 0.5, l.y_m + 0.45, l.z_m + 0.01};
+    lamp.yaw_rad = 0.0;
+    lamp.length_m = 0.6;
+    scene->lamps.push_back(lamp);
+  }
+}
+
 }  // namespace zenith::sim

@@ -328,11 +328,11 @@ std::vector<Outgoing> Emulator::Poll(Clock::time_point now) {
     if (fresh_ && newest_->received >= next_cycle_ - period_ / 4 &&
         now - newest_->received <= period_ * 3 / 2) {
       fresh_ = false;
-      Cycle(&*newest_, now);
+      Cycle(&*newest_);
       AdvanceCycle(now);
     } else if (now >= next_cycle_ + period_ / 2) {
       const bool recent = newest_ && now - newest_->received <= period_ * 3 / 2;
-      Cycle(recent ? &*newest_ : nullptr, now);
+      Cycle(recent ? &*newest_ : nullptr);
       fresh_ = false;
       AdvanceCycle(now);
     }
@@ -345,7 +345,7 @@ void Emulator::AdvanceCycle(Clock::time_point now) {
   if (next_cycle_ + period_ < now) next_cycle_ = now + period_;  // after a long gap
 }
 
-void Emulator::Cycle(const SensorFix* fix, Clock::time_point) {
+void Emulator::Cycle(const SensorFix* fix) {
   RecordOptions records;
   records.angle_sign = options_.angle_sign;
   char lead = 'I';

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/test_domain.hpp"
 #include "zenith/messages/messages.hpp"
 
 namespace {
@@ -162,7 +163,7 @@ int main(int argc, char** argv) {
     return Images(std::atoi(argv[2]), std::atof(argv[3]));
   double seconds = 5;
   if (argc == 3 && !std::strcmp(argv[1], "--seconds")) seconds = std::atof(argv[2]);
-  const dds_domainid_t domain = 200 + static_cast<dds_domainid_t>(getpid() % 25);
+  const dds_domainid_t domain = test::LeaseTestDomain();
 
   const Latency ours = PoseRoundTrip(domain, seconds);
   const Latency waitset = DdsperfRoundTrip(domain, seconds, "waitset");

@@ -1,6 +1,7 @@
 // Pose from detections (no image work): the joint estimate for 1 and 10 landmarks.
 #include <benchmark/benchmark.h>
 
+#include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/localize/localizer.hpp"
 #include "zenith/sim/renderer.hpp"

@@ -9,7 +9,7 @@
 #include "zenith/camera_model/camera_model.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/io/error.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 #include "zenith/runtime/container.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

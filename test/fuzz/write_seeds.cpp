@@ -12,7 +12,7 @@
 
 #include "zenith/camera_model/camera_model.hpp"
 #include "zenith/dds/types.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 #include "zenith/messages/messages.hpp"
 
 namespace {

@@ -2,7 +2,7 @@
 # The real acquisition path end to end: a GigE Vision camera on 127.0.0.1 (Aravis's fake
 # camera rendering the simulated ceiling) -> GVSP -> CameraComponent (source aravis) ->
 # LocalizerComponent -> poses in another process; the camera killed and restarted.
-ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=160
+ZENITH_BIN=$1 ZENITH_ROOT=$2
 . "$(dirname "$0")/lib.sh"
 map="$ZENITH_ROOT/config/maps/demo_warehouse.yaml"
 fake="$ZENITH_BIN/test/fake_ceiling_camera"

@@ -39,8 +39,26 @@ grep -q "rms_reprojection_error_px" "$work/cal.yaml" || { echo "FAIL: calibratio
 check 1 "calibrate too few views" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 --square-m 0.025 \
   --out "$work/cal2.yaml" "$samples"/left01.jpg "$samples"/left02.jpg
 grep -q "at least 3 usable views" "$work/err" || { echo "FAIL: too-few-views error unclear"; cat "$work/err"; fail=1; }
-check 1 "calibrate mixed image sizes" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 --square-m 0.025 \
-  --out "$work/cal3.yaml" "$samples"/left01.jpg "$work/label.png"
+check 0 "calibrate skips a stray image of another size" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 \
+  --square-m 0.025 --out "$work/cal4.yaml" "$work/label.png" "$samples"/left0[1-6].jpg "$samples"/left02.jpg
+grep -q "label.png: pattern not found, skipped" "$work/err" || { echo "FAIL: stray image not skipped"; cat "$work/err"; fail=1; }
+grep -q "left02.jpg: the board has not moved since .*left02.jpg, skipped" "$work/err" ||
+  { echo "FAIL: a repeated view not skipped"; cat "$work/err"; fail=1; }
+grep -q '"views_used": 6' "$work/out" || { echo "FAIL: expected the 6 views"; cat "$work/out"; fail=1; }
+# A chessboard of another size: 9 x 6 inner corners, 50 px squares, on an 800 x 600 PGM.
+python3 - "$work/board.pgm" <<'PY'
+import sys
+width, height, square, x0, y0 = 800, 600, 50, 150, 125
+rows = bytearray()
+for y in range(height):
+    for x in range(width):
+        i, j = (x - x0) // square, (y - y0) // square
+        inside = 0 <= i < 10 and 0 <= j < 7
+        rows.append(30 if inside and (i + j) % 2 == 0 else 225)
+open(sys.argv[1], "wb").write(b"P5 %d %d 255\n" % (width, height) + bytes(rows))
+PY
+check 1 "calibrate views of two sizes" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 --square-m 0.025 \
+  --out "$work/cal3.yaml" "$samples"/left0[1-3].jpg "$work/board.pgm"
 grep -q "one camera mode" "$work/err" || { echo "FAIL: mixed-size error unclear"; cat "$work/err"; fail=1; }
 [ ! -e "$work/cal2.yaml" ] && [ ! -e "$work/cal3.yaml" ] || { echo "FAIL: a failed calibration wrote a file"; fail=1; }
 check 2 "calibrate bad pattern" "$zenith" calibrate --pattern stars --rows 6 --cols 9 --square-m 0.025 --out x.yaml a.png

@@ -12,6 +12,7 @@
 #include <set>
 #include <thread>
 
+#include "support/test_domain.hpp"
 #include "zenith/calib/calibration.hpp"
 #include "zenith/camera/simulated_camera.hpp"
 #include "zenith/dds/ros_graph.hpp"
@@ -40,8 +41,8 @@ bool WaitUntil(Predicate done, std::chrono::seconds timeout = std::chrono::secon
 // The other side of a localizer: its poses and the fleet's map topic.
 struct MapAndPoses {
   MapAndPoses(const dds::Participant& p, const std::string& ns)
-      : poses(p, dds::RosTopicName(ns, topics::kPose), dds::QosProfile::kState),
-        maps(p, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap) {}
+      : poses(p, dds::RosTopicName(ns, messages::topics::kPose), dds::QosProfile::kState),
+        maps(p, dds::RosTopicName("", messages::topics::kMap), dds::QosProfile::kMap) {}
   // True once the localizer under test is matched in both directions.
   bool Matched() {
     return WaitUntil([&] { return maps.Matched() > 0 && poses.Matched() > 0; });
@@ -53,7 +54,7 @@ struct MapAndPoses {
 class ComponentsUnderGarbage : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { runtime::LoadComponentLibrary(ZENITH_COMPONENTS_LIBRARY, {}); }
-  const dds_domainid_t domain_ = 30 + static_cast<dds_domainid_t>(::getpid() % 60);
+  const dds_domainid_t domain_ = test::LeaseTestDomain();
   const std::string ns_ = "garbage" + std::to_string(::getpid());
   runtime::ComponentContext context_{std::make_shared<dds::Participant>(domain_, kConfig), ns_};
   dds::Participant peer_{domain_, kConfig};
@@ -198,7 +199,8 @@ TEST_F(ComponentsUnderGarbage, LocalizerTakesMapUpdatesByTheRules) {
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
   auto localizer = MakeLocalizer();
   dds::Publisher<zenith_msgs_msg_dds__CalibrationResult_> results(
-      peer_, dds::RosTopicName(ns_, topics::kCalibrationResult), dds::QosProfile::kCommand);
+      peer_, dds::RosTopicName(ns_, messages::topics::kCalibrationResult),
+      dds::QosProfile::kCommand);
   ASSERT_TRUE(WaitUntil([&] { return results.Matched() > 0; }));
   messages::CalibrationOutcome outcome;
   outcome.ok = true;
@@ -218,7 +220,7 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
 TEST_F(ComponentsUnderGarbage, LocalizerTakesACalibrationFromTheResultAndPublishesItsMount) {
   auto localizer = MakeLocalizer(", robot: " ZENITH_SOURCE_DIR "/config/robots/offset_mount.yaml");
   dds::Subscriber<tf2_msgs_msg_dds__TFMessage_> mounts(
-      peer_, dds::RosTopicName(ns_, topics::kTfStatic), dds::QosProfile::kLatched);
+      peer_, dds::RosTopicName(ns_, messages::topics::kTfStatic), dds::QosProfile::kLatched);
   bool mounted = false;
   ASSERT_TRUE(WaitUntil([&] {
     mounts.Wait(std::chrono::milliseconds(50));
@@ -238,7 +240,8 @@ TEST_F(ComponentsUnderGarbage, LocalizerTakesACalibrationFromTheResultAndPublish
     return mounted;
   }));
   dds::Publisher<zenith_msgs_msg_dds__CalibrationResult_> results(
-      peer_, dds::RosTopicName(ns_, topics::kCalibrationResult), dds::QosProfile::kCommand);
+      peer_, dds::RosTopicName(ns_, messages::topics::kCalibrationResult),
+      dds::QosProfile::kCommand);
   ASSERT_TRUE(WaitUntil([&] { return results.Matched() > 0; }));
   messages::CalibrationOutcome outcome;
   outcome.ok = true;
@@ -267,8 +270,8 @@ TEST_F(ComponentsUnderGarbage, LocalizerTakesACalibrationFromTheResultAndPublish
 
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesMalformedImages) {
   auto localizer = MakeLocalizer(", frames: dds");
-  dds::Publisher<zenith_msgs_msg_dds__Image_> images(peer_, dds::RosTopicName(ns_, topics::kImage),
-                                                     dds::QosProfile::kImage);
+  dds::Publisher<zenith_msgs_msg_dds__Image_> images(
+      peer_, dds::RosTopicName(ns_, messages::topics::kImage), dds::QosProfile::kImage);
   ASSERT_TRUE(WaitUntil([&] { return images.Matched() > 0; }));
   std::vector<std::uint8_t> pixels(100, 0);
   zenith_msgs_msg_dds__Image_ image{};
@@ -291,7 +294,7 @@ TEST_F(ComponentsUnderGarbage, MapperRefusesMalformedObservations) {
   auto mapper = Make("zenith::MapperComponent",
                      "{map_file: " + map_file + ", calibration: " + kCalibration + "}");
   dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_> observations(
-      peer_, dds::RosTopicName(ns_, topics::kObservations), dds::QosProfile::kState);
+      peer_, dds::RosTopicName(ns_, messages::topics::kObservations), dds::QosProfile::kState);
   ASSERT_TRUE(WaitUntil([&] { return observations.Matched() > 0; }));
   detect::Detection d;
   d.id = 2;
@@ -327,7 +330,7 @@ TEST_F(ComponentsUnderGarbage, MapperTakesEachRobotsCameraAndMount) {
   const std::string map_file = ::testing::TempDir() + "/rig_map_" + std::to_string(::getpid());
   auto mapper = Make("zenith::MapperComponent", "{map_file: " + map_file + "}");
   dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_> observations(
-      peer_, dds::RosTopicName(ns_, topics::kObservations), dds::QosProfile::kState);
+      peer_, dds::RosTopicName(ns_, messages::topics::kObservations), dds::QosProfile::kState);
   ASSERT_TRUE(WaitUntil([&] { return observations.Matched() > 0; }));
   detect::Detection d;
   d.id = 2;
@@ -340,9 +343,9 @@ TEST_F(ComponentsUnderGarbage, MapperTakesEachRobotsCameraAndMount) {
   })) << mapper->Status();
 
   dds::Publisher<sensor_msgs_msg_dds__CameraInfo_> infos(
-      peer_, dds::RosTopicName(ns_, topics::kCameraInfo), dds::QosProfile::kLatched);
+      peer_, dds::RosTopicName(ns_, messages::topics::kCameraInfo), dds::QosProfile::kLatched);
   dds::Publisher<tf2_msgs_msg_dds__TFMessage_> mounts(
-      peer_, dds::RosTopicName(ns_, topics::kTfStatic), dds::QosProfile::kLatched);
+      peer_, dds::RosTopicName(ns_, messages::topics::kTfStatic), dds::QosProfile::kLatched);
   messages::CameraInfoMessage info(MakeIdealCamera(800, 600, 420.0), 800, 600, 0, "camera");
   infos.Write(info.get());
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
@@ -369,9 +372,11 @@ TEST_F(ComponentsUnderGarbage, MapperTakesEachRobotsCameraAndMount) {
 TEST_F(ComponentsUnderGarbage, CalibrationAnswersGarbageRequestsWithReasons) {
   auto calibration = Make("zenith::CalibrationComponent", "{output_file: /nonexistent/c.yaml}");
   dds::Publisher<zenith_msgs_msg_dds__CalibrationRequest_> requests(
-      peer_, dds::RosTopicName(ns_, topics::kCalibrationRequest), dds::QosProfile::kCommand);
+      peer_, dds::RosTopicName(ns_, messages::topics::kCalibrationRequest),
+      dds::QosProfile::kCommand);
   dds::Subscriber<zenith_msgs_msg_dds__CalibrationResult_> results(
-      peer_, dds::RosTopicName(ns_, topics::kCalibrationResult), dds::QosProfile::kCommand);
+      peer_, dds::RosTopicName(ns_, messages::topics::kCalibrationResult),
+      dds::QosProfile::kCommand);
   ASSERT_TRUE(WaitUntil([&] { return requests.Matched() > 0 && results.Matched() > 0; }));
   const auto ask = [&](std::uint64_t id, const char* command, const char* pattern, int rows,
                        double square_m, int views) {
@@ -417,7 +422,8 @@ TEST_F(ComponentsUnderGarbage, CalibrationAnswersGarbageRequestsWithReasons) {
 TEST_F(ComponentsUnderGarbage, CalibrationAnswersOrCountsEveryRequestOfAFlood) {
   auto calibration = Make("zenith::CalibrationComponent", "{output_file: /nonexistent/c.yaml}");
   dds::Publisher<zenith_msgs_msg_dds__CalibrationRequest_> requests(
-      peer_, dds::RosTopicName(ns_, topics::kCalibrationRequest), dds::QosProfile::kCommand);
+      peer_, dds::RosTopicName(ns_, messages::topics::kCalibrationRequest),
+      dds::QosProfile::kCommand);
   ASSERT_TRUE(WaitUntil([&] { return requests.Matched() > 0; }));
   constexpr int kRequests = 5000;
   for (int i = 0; i < kRequests; ++i) {
@@ -451,7 +457,7 @@ TEST_F(ComponentsUnderGarbage, CalibrationAnswersOrCountsEveryRequestOfAFlood) {
 // twice the frame's size), with the landmark found drawn in; without the request, nothing.
 TEST_F(ComponentsUnderGarbage, LocalizerPublishesTheDebugOverlayOnRequest) {
   dds::Subscriber<sensor_msgs_msg_dds__Image_> overlays(
-      peer_, dds::RosTopicName(ns_, topics::kDebugImage), dds::QosProfile::kImage);
+      peer_, dds::RosTopicName(ns_, messages::topics::kDebugImage), dds::QosProfile::kImage);
   auto frames = context_.channels->Get<camera::Frame>("frames");
   const auto frame = Frame();
   {
@@ -494,9 +500,10 @@ TEST_F(ComponentsUnderGarbage, CameraPublishesRosImagesWithCameraInfo) {
   const std::string params = "{source: sim, map: " + kMap + ", calibration: " + wide +
                              ", frame_rate_hz: 20.0, repeat: true, ros_image_rate_hz: 10.0";
   dds::Subscriber<sensor_msgs_msg_dds__Image_> images(
-      peer_, dds::RosTopicName(ns_, topics::kRosImage), dds::QosProfile::kSensorData);
+      peer_, dds::RosTopicName(ns_, messages::topics::kRosImage), dds::QosProfile::kSensorData);
   dds::Subscriber<sensor_msgs_msg_dds__Image_> reliable_images(
-      peer_, dds::RosTopicName(ns_, topics::kRosImage), dds::QosProfile::kSensorDataReliable);
+      peer_, dds::RosTopicName(ns_, messages::topics::kRosImage),
+      dds::QosProfile::kSensorDataReliable);
   {
     auto off = Make("zenith::CameraComponent", params + ", ros_image_rate_hz: 0.0}");
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -508,7 +515,7 @@ TEST_F(ComponentsUnderGarbage, CameraPublishesRosImagesWithCameraInfo) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   // Joined late: the latest camera_info all the same (transient-local).
   dds::Subscriber<sensor_msgs_msg_dds__CameraInfo_> infos(
-      peer_, dds::RosTopicName(ns_, topics::kCameraInfo), dds::QosProfile::kLatched);
+      peer_, dds::RosTopicName(ns_, messages::topics::kCameraInfo), dds::QosProfile::kLatched);
   std::set<std::int64_t> image_stamps, info_stamps;
   ASSERT_TRUE(WaitUntil([&] {
     images.Wait(std::chrono::milliseconds(50));
@@ -573,8 +580,8 @@ TEST_F(ComponentsUnderGarbage, ContainerListsItsComponentsAsRosNodes) {
   container.Load();
   ASSERT_TRUE(container.Start().empty());
   // The localizer's pose writer, as a reader on the other side sees it.
-  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
-                                                    dds::QosProfile::kState);
+  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(
+      peer_, dds::RosTopicName(ns_, messages::topics::kPose), dds::QosProfile::kState);
   dds::Subscriber<rmw_dds_common_msg_dds__ParticipantEntitiesInfo_> graph(
       peer_, dds::kRosDiscoveryTopic, dds::QosProfile::kLatched);
   ASSERT_TRUE(WaitUntil([&] { return poses.Matched() > 0; }));
@@ -655,8 +662,8 @@ TEST_F(ComponentsUnderGarbage, ContainerListsItsComponentsAsRosNodes) {
 TEST_F(ComponentsUnderGarbage, CameraTakesImagesFromARos2Driver) {
   dds::Publisher<sensor_msgs_msg_dds__Image_> driver(
       peer_, dds::RosTopicName(ns_, "driver/image_raw"), dds::QosProfile::kSensorData);
-  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(peer_, dds::RosTopicName(ns_, topics::kPose),
-                                                    dds::QosProfile::kState);
+  dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(
+      peer_, dds::RosTopicName(ns_, messages::topics::kPose), dds::QosProfile::kState);
   auto camera = Make("zenith::CameraComponent",
                      "{source: ros2, ros_input_topic: driver/image_raw, ros_image_rate_hz: 5.0}");
   auto localizer = MakeLocalizer();
@@ -709,7 +716,7 @@ TEST_F(ComponentsUnderGarbage, CameraTakesImagesFromARos2Driver) {
   EXPECT_EQ(camera->state(), runtime::State::kActive);
   // Nothing of ours on the driver's topics (no loop back into ourselves).
   dds::Subscriber<sensor_msgs_msg_dds__Image_> ours(
-      peer_, dds::RosTopicName(ns_, topics::kRosImage), dds::QosProfile::kSensorData);
+      peer_, dds::RosTopicName(ns_, messages::topics::kRosImage), dds::QosProfile::kSensorData);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(ours.Matched(), 0);
 }

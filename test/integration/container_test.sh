@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # zenith_container: starts the components of a launch file, serves lifecycle commands,
 # stops cleanly on SIGINT and SIGTERM; bad launch files are one-line errors.
-ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=20
+ZENITH_BIN=$1 ZENITH_ROOT=$2
 . "$(dirname "$0")/lib.sh"
 
 cat >"$work/launch.yaml" <<YAML

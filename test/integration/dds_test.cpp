@@ -10,14 +10,14 @@
 #include <functional>
 #include <string>
 
+#include "support/test_domain.hpp"
 #include "zenith/dds/types.hpp"
 
 namespace zenith::dds {
 namespace {
 
 const std::string kConfig = ZENITH_SOURCE_DIR "/config/cyclonedds-loopback.xml";
-// Cyclone maps domain d to ports 7400 + 250 d: domains stay below 230.
-const int kDomain = 10 + static_cast<int>(::getpid() % 90);
+const int kDomain = test::LeaseTestDomain();
 constexpr auto kDeadline =
     std::chrono::seconds(30);  // a deadline, not a wait: slow machines, sanitizers
 
@@ -308,7 +308,7 @@ TEST_F(Dds, EveryTypeRoundTripsThroughAnotherProcess) {
 // The map is transient-local: a reader created after the map was written still gets it,
 // and only the latest one (depth 1).
 TEST(DdsMap, LateJoinerReceivesTheCurrentMap) {
-  const int domain = kDomain + 90;
+  const int domain = test::LeaseTestDomain();
   const Participant publisher(domain, "file://" + kConfig);
   const std::string name = RosTopicName("", "zenith/map_" + std::to_string(::getpid()));
   const Topic<zenith_msgs_msg_dds__LandmarkMap_> topic(publisher, name);
@@ -344,7 +344,7 @@ TEST(DdsNames, RosTopicNamesAndErrors) {
   EXPECT_THROW(Check(DDS_RETCODE_TIMEOUT, "test"), TimeoutError);
   EXPECT_EQ(Check(3, "test"), 3);
   EXPECT_THROW(
-      Participant(kDomain + 45,
+      Participant(test::LeaseTestDomain(),
                   "<CycloneDDS><Domain><General><Interfaces><NetworkInterface "
                   "address=\"not-an-address\"/></Interfaces></General></Domain></CycloneDDS>"),
       Error);

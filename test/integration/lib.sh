@@ -9,8 +9,22 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-# Cyclone maps domain d to ports 7400 + 250 d: keep below 230; spread tests by PID.
-export ZENITH_DOMAIN_ID=$(( ${DOMAIN_BASE:-10} + $$ % 40 ))
+# A DDS domain no other running test holds (test/support/test_domain.hpp): an exclusive
+# lock on /tmp/zenith-test-domains/<d>.lock, held by this shell (and the processes it
+# starts) until they end. Cyclone maps domain d to ports 7400 + 250 d: 1 to 229.
+lease_domain() {
+  mkdir -p /tmp/zenith-test-domains
+  local i d
+  for ((i = 0; i < 229; i++)); do
+    d=$(( 1 + ($$ + i) % 229 ))
+    exec {domain_lock_fd}<>"/tmp/zenith-test-domains/$d.lock" || continue
+    if flock -n "$domain_lock_fd"; then echo "$d" >&"$domain_lock_fd"; ZENITH_DOMAIN_ID=$d; return 0; fi
+    exec {domain_lock_fd}>&-
+  done
+  echo "no free test domain in /tmp/zenith-test-domains" >&2; exit 1
+}
+lease_domain
+export ZENITH_DOMAIN_ID
 export CYCLONEDDS_URI="file://$ZENITH_ROOT/config/cyclonedds-loopback.xml"
 zenith="$ZENITH_BIN/tools/zenith"
 container_bin="$ZENITH_BIN/components/container/zenith_container"

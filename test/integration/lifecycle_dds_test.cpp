@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/test_domain.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/runtime/container.hpp"
 #include "zenith/runtime/lifecycle_endpoint.hpp"
@@ -47,7 +48,7 @@ struct Reply {
 class LifecycleOverDds : public ::testing::Test {
  protected:
   // Cyclone maps domain d to ports 7400 + 250 d: stay below 230.
-  const dds_domainid_t domain_ = 150 + static_cast<dds_domainid_t>(::getpid() % 70);
+  const dds_domainid_t domain_ = test::LeaseTestDomain();
   const std::string ns_ = "robot" + std::to_string(::getpid());
   dds::Participant component_side_{domain_, kConfig};
   dds::Participant controller_{domain_, kConfig};
@@ -172,7 +173,7 @@ std::string FaultyLaunch(dds_domainid_t domain, const std::string& ns,
 }
 
 TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
-  const dds_domainid_t domain = 150 + static_cast<dds_domainid_t>(::getpid() % 70);
+  const dds_domainid_t domain = test::LeaseTestDomain();
   const std::string ns = "faulty" + std::to_string(::getpid());
   dds::Participant watcher{domain, kConfig};
   dds::Subscriber<zenith_msgs_msg_dds__ComponentState_> states{
@@ -215,7 +216,7 @@ TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
 }
 
 TEST(ContainerFaults, OnFaultExitStopsTheContainer) {
-  const dds_domainid_t domain = 150 + static_cast<dds_domainid_t>(::getpid() % 70);
+  const dds_domainid_t domain = test::LeaseTestDomain();
   Container container(
       ParseLaunchFile(FaultyLaunch(domain, "faulty_exit", "exit"), "faulty.yaml", ""), {});
   container.Load();
@@ -253,7 +254,7 @@ namespace {
 // Two components whose deactivation takes 3 s and no time: while the first is stuck in
 // it, the container still answers for it (busy), reports it, and serves the other.
 TEST(ContainerThreads, ABlockedTransitionHoldsUpOnlyItsComponent) {
-  const dds_domainid_t domain = 150 + static_cast<dds_domainid_t>(::getpid() % 70);
+  const dds_domainid_t domain = test::LeaseTestDomain();
   const std::string ns = "blocked" + std::to_string(::getpid());
   const std::string launch =
       "container: {name: blocked, domain_id: " + std::to_string(domain) +

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Mapping from scratch and calibration on request, in separate processes on loopback.
-ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=110
+ZENITH_BIN=$1 ZENITH_ROOT=$2
 . "$(dirname "$0")/lib.sh"
 launch="$ZENITH_ROOT/config/launch"
 truth="$ZENITH_ROOT/config/maps/demo_warehouse.yaml"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The pipeline end to end in separate processes on loopback: a map server process, a
 # robot process (simulated camera -> localizer), and subscribers (zenith monitor, echo).
-ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=60
+ZENITH_BIN=$1 ZENITH_ROOT=$2
 . "$(dirname "$0")/lib.sh"
 launch="$ZENITH_ROOT/config/launch"
 cp "$ZENITH_ROOT/config/maps/demo_warehouse.yaml" "$work/map.yaml"

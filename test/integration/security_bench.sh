@@ -6,7 +6,7 @@
 #     operator): from start until the monitor has both robots' poses and the operator an
 #     answer from a robot.
 # usage: security_bench.sh BUILD_DIR SOURCE_DIR [SECONDS]
-ZENITH_BIN=$1 ZENITH_ROOT=$2 seconds=${3:-10} DOMAIN_BASE=200
+ZENITH_BIN=$1 ZENITH_ROOT=$2 seconds=${3:-10}
 . "$ZENITH_ROOT/test/integration/lib.sh"
 launch="$ZENITH_ROOT/config/launch"
 cp "$ZENITH_ROOT/config/maps/demo_warehouse.yaml" "$work/map.yaml"

@@ -2,7 +2,7 @@
 # DDS Security with real processes on loopback: a keystore made by `zenith security`, a
 # secured map server and robot, and participants that must not get in (no credentials,
 # another CA) or must not be obeyed (a monitor's commands, a robot serving a map).
-ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=170
+ZENITH_BIN=$1 ZENITH_ROOT=$2
 . "$(dirname "$0")/lib.sh"
 launch="$ZENITH_ROOT/config/launch"
 cp "$ZENITH_ROOT/config/maps/demo_warehouse.yaml" "$work/map.yaml"

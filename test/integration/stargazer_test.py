@@ -40,7 +40,26 @@ CONFIG = os.path.join(SOURCE, "config")
 MAP = os.path.join(CONFIG, "maps/demo_warehouse.yaml")
 CALIBRATION = os.path.join(CONFIG, "calibration/sim_640x480.yaml")
 ROBOT = os.path.join(CONFIG, "robots/default.yaml")
-DOMAIN = 60 + os.getpid() % 40
+
+
+def lease_domain():
+    """A DDS domain no other running test holds (test/support/test_domain.hpp)."""
+    folder = "/tmp/zenith-test-domains"
+    os.makedirs(folder, exist_ok=True)
+    for i in range(229):
+        domain = 1 + (os.getpid() + i) % 229
+        f = open(os.path.join(folder, "%d.lock" % domain), "a+")
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        lease_domain.held = f  # the lease lasts as long as this process
+        return domain
+    sys.exit("no free test domain in " + folder)
+
+
+DOMAIN = lease_domain()
 os.environ["ZENITH_DOMAIN_ID"] = str(DOMAIN)
 os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(CONFIG, "cyclonedds-loopback.xml")
 WORK = tempfile.mkdtemp(prefix="stargazer_test.")
@@ -410,8 +429,9 @@ def test_two_id_pty():
         round_trips.sort()
         figure("command round trip (write to acknowledgement) p50 %.2f ms p99 %.2f ms max "
                "%.2f ms" % (1e3 * round_trips[25], 1e3 * round_trips[49], 1e3 * round_trips[-1]))
-        check(round_trips[25] <= 0.020, "acknowledged within 20 ms (p50 %.1f ms)"
-              % (1e3 * round_trips[25]))
+        # The contract (STARGAZER_SERIAL.md): every acknowledgement within 20 ms of the ETX.
+        check(round_trips[-1] <= 0.020, "all 50 acknowledged within 20 ms (max %.1f ms)"
+              % (1e3 * round_trips[-1]))
 
     # --- writes, SetEnd, ParameterUpdate, and nothing measured in between ---
     _, replies, _ = client.request(b"~#MarkHeight|2750`", [b"~!MarkHeight|2750`"])

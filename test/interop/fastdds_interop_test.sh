@@ -8,7 +8,7 @@
 #   2. a second robot fed by the Fast DDS peer as a ROS 2 camera driver (source: ros2),
 #      in five encodings and with bad samples: its poses against the first robot's truth.
 # usage: fastdds_interop_test.sh BUILD_DIR SOURCE_DIR
-ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=150
+ZENITH_BIN=$1 ZENITH_ROOT=$2
 . "$ZENITH_ROOT/test/integration/lib.sh"
 peer="$ZENITH_BIN/test/interop/fastdds_peer"
 started=$(date +%s%N)

@@ -12,7 +12,7 @@
 #      then the robot in an enclave `zenith security` adds to that keystore (it begins
 #      every handshake): all four read it.
 # usage: fastdds_security_test.sh BUILD_DIR SOURCE_DIR
-ZENITH_BIN=$1 ZENITH_ROOT=$2 DOMAIN_BASE=180
+ZENITH_BIN=$1 ZENITH_ROOT=$2
 . "$ZENITH_ROOT/test/integration/lib.sh"
 peer="$ZENITH_BIN/test/interop/fastdds_peer"
 sros2="$ZENITH_ROOT/test/interop/sros2_keystore.sh"

@@ -3,7 +3,7 @@
 # buffers and 4 MB), and what publishing them costs the camera (its thread's CPU time per
 # image_raw + camera_info, from the camera's status). Part of `make bench`.
 # usage: image_rates.sh BUILD_DIR SOURCE_DIR [SECONDS]
-ZENITH_BIN=$1 ZENITH_ROOT=$2 seconds=${3:-10} DOMAIN_BASE=190
+ZENITH_BIN=$1 ZENITH_ROOT=$2 seconds=${3:-10}
 . "$ZENITH_ROOT/test/integration/lib.sh"
 config="$ZENITH_ROOT/config"
 for rate in 2 5 10 30; do

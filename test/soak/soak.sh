@@ -7,7 +7,7 @@
 # 2-minute warm-up (least squares over samples every 10 s); fails when either grows by more
 # than MAX_KB_PER_MIN (default 16) or the pose rate falls below 95 Hz.
 #   usage: test/soak/soak.sh BUILD_DIR SOURCE_DIR [MINUTES] [MAX_KB_PER_MIN]
-ZENITH_BIN=$1 ZENITH_ROOT=$2 minutes=${3:-30} max_kb_per_min=${4:-16} DOMAIN_BASE=90
+ZENITH_BIN=$1 ZENITH_ROOT=$2 minutes=${3:-30} max_kb_per_min=${4:-16}
 . "$ZENITH_ROOT/test/integration/lib.sh"
 config="$ZENITH_ROOT/config"
 cp "$config/maps/demo_warehouse.yaml" "$work/map.yaml"

@@ -246,36 +246,100 @@ TEST(Calibration, OpenCvSampleChessboardsAgreeWithCalibrateCamera) {
 }  // namespace zenith::calib
 
 #include <ceres/autodiff_cost_function.h>
-#include <ceres/gradient_checker.h>
+#include <ceres/rotation.h>
 
-#include "zenith/calib/reprojection_residual.hpp"
+#include <opencv2/calib3d.hpp>
 
-namespace zenith::calib {
+#include "zenith/camera_model/projection.hpp"
+
+namespace zenith {
 namespace {
 
-// The automatic derivatives of the reprojection residual against central differences,
-// over points across the image, with strong distortion, for both aspect modes.
-TEST(Calibration, ReprojectionJacobiansMatchFiniteDifferences) {
-  for (bool fix_aspect : {false, true}) {
-    for (double x : {-0.1, 0.0, 0.13}) {
-      for (double y : {-0.07, 0.05}) {
-        ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kIntrinsicCount, kDistortionCount,
-                                    kPoseCount>
-            cost(new ReprojectionResidual(Eigen::Vector3d(x, y, 0), Eigen::Vector2d(300, 200),
-                                          fix_aspect));
-        double intrinsics[kIntrinsicCount] = {520, 515, 327, 236, 0.3};
-        double distortion[kDistortionCount] = {-0.3, 0.1, 0.002, -0.001, 0.02, 0.01, 0.003, 0.001};
-        double pose[kPoseCount] = {0.2, -0.3, 0.1, 0.02, -0.01, 0.5};
-        std::vector<const ceres::Manifold*> manifolds(3, nullptr);
-        ceres::NumericDiffOptions numeric;
-        ceres::GradientChecker checker(&cost, &manifolds, numeric);
-        ceres::GradientChecker::ProbeResults results;
-        const double* parameters[] = {intrinsics, distortion, pose};
-        EXPECT_TRUE(checker.Probe(parameters, 1e-6, &results)) << results.error_log;
+// A board point through a pose block (angle-axis, translation) and the shared projection.
+struct ProjectBoardPoint {
+  explicit ProjectBoardPoint(const Eigen::Vector3d& point) : X(point) {}
+  template <typename T>
+  bool operator()(const T* pose, const T* intrinsics, const T* d, T* pixel) const {
+    const T board[3] = {T(X.x()), T(X.y()), T(X.z())};
+    T p[3];
+    ceres::AngleAxisRotatePoint(pose, board, p);
+    for (int i = 0; i < 3; ++i) p[i] += pose[3 + i];
+    ProjectToPixel(intrinsics, d, p, false, pixel);
+    return true;
+  }
+  Eigen::Vector3d X;
+};
+
+// The one projection that calibration, mapping and localization share, and its automatic
+// derivatives, against OpenCV's own (cv::projectPoints, analytic Jacobian): a separate
+// implementation of the same model, over points across the image, with strong rational
+// distortion.
+TEST(Projection, ValuesAndDerivativesMatchOpenCv) {
+  const double pose[6] = {0.2, -0.3, 0.1, 0.02, -0.01, 0.5};
+  const double intrinsics[kIntrinsicCount] = {520, 515, 327, 236, 0.0};  // OpenCV has no skew
+  const double d[kDistortionCount] = {-0.3, 0.1, 0.002, -0.001, 0.02, 0.01, 0.003, 0.001};
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics[kFx], 0, intrinsics[kCx], 0,
+                     intrinsics[kFy], intrinsics[kCy], 0, 0, 1);
+  const cv::Mat D(1, kDistortionCount, CV_64F, const_cast<double*>(d));
+  const cv::Mat rvec = (cv::Mat_<double>(3, 1) << pose[0], pose[1], pose[2]);
+  const cv::Mat tvec = (cv::Mat_<double>(3, 1) << pose[3], pose[4], pose[5]);
+  int points = 0;
+  for (double x : {-0.1, 0.0, 0.13}) {
+    for (double y : {-0.07, 0.05}) {
+      const std::vector<cv::Point3d> object = {{x, y, 0.0}};
+      std::vector<cv::Point2d> image;
+      cv::Mat J_cv;  // 2 x (rvec 3, tvec 3, fx fy, cx cy, k1..k6)
+      cv::projectPoints(object, rvec, tvec, K, D, image, J_cv);
+      ASSERT_EQ(J_cv.cols, 10 + kDistortionCount);
+
+      ceres::AutoDiffCostFunction<ProjectBoardPoint, 2, 6, kIntrinsicCount, kDistortionCount> cost(
+          new ProjectBoardPoint(Eigen::Vector3d(x, y, 0.0)));
+      double pixel[2];
+      double J_pose[2 * 6], J_intrinsics[2 * kIntrinsicCount], J_d[2 * kDistortionCount];
+      const double* parameters[] = {pose, intrinsics, d};
+      double* jacobians[] = {J_pose, J_intrinsics, J_d};
+      ASSERT_TRUE(cost.Evaluate(parameters, pixel, jacobians));
+      EXPECT_NEAR(pixel[0], image[0].x, 1e-9);
+      EXPECT_NEAR(pixel[1], image[0].y, 1e-9);
+      // Column by column in OpenCV's order; every derivative to 1e-6 of its size.
+      for (int row = 0; row < 2; ++row) {
+        const auto expect = [&](double ours, int cv_col, const char* what) {
+          const double theirs = J_cv.at<double>(row, cv_col);
+          EXPECT_NEAR(ours, theirs, 1e-6 * std::max(1.0, std::abs(theirs)))
+              << what << " row " << row << " at (" << x << ", " << y << ")";
+        };
+        for (int i = 0; i < 6; ++i) expect(J_pose[row * 6 + i], i, "pose");
+        expect(J_intrinsics[row * kIntrinsicCount + kFx], 6, "fx");
+        expect(J_intrinsics[row * kIntrinsicCount + kFy], 7, "fy");
+        expect(J_intrinsics[row * kIntrinsicCount + kCx], 8, "cx");
+        expect(J_intrinsics[row * kIntrinsicCount + kCy], 9, "cy");
+        for (int i = 0; i < kDistortionCount; ++i)
+          expect(J_d[row * kDistortionCount + i], 10 + i, "distortion");
       }
+      ++points;
     }
+  }
+  EXPECT_EQ(points, 6);
+}
+
+// CameraModel::Project is the same projection.
+TEST(Projection, CameraModelProjectsAsTheTemplate) {
+  CameraModel camera = MakeIdealCamera(640, 480, 410.0);
+  camera.distortion_model = DistortionModel::kRationalPolynomial;
+  camera.distortion = {-0.28, 0.09, 0.001, -0.002, 0.01, 0.2, 0.01, 0.001};
+  camera.skew_px = 0.4;
+  const double intrinsics[kIntrinsicCount] = {camera.fx_px, camera.fy_px, camera.cx_px,
+                                              camera.cy_px, camera.skew_px};
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.3, -0.2, 2.5), Eigen::Vector3d(-1, 0.8, 2.0)}) {
+    double pixel[2];
+    ProjectToPixel(intrinsics, camera.distortion.data(), p.data(), false, pixel);
+    const auto projected = camera.Project(p);
+    ASSERT_TRUE(projected);
+    EXPECT_DOUBLE_EQ(projected->x(), pixel[0]);
+    EXPECT_DOUBLE_EQ(projected->y(), pixel[1]);
   }
 }
 
 }  // namespace
-}  // namespace zenith::calib
+}  // namespace zenith

@@ -12,7 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "zenith/camera/frame_source.hpp"
+#include "zenith/camera/image_file_source.hpp"
 #include "zenith/detect/blobs.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/detect/reference_search.hpp"

@@ -207,6 +207,10 @@ TEST(DetectSweep, DotCentroidErrorAtTwoDnNoise) {
     t.seed = 9000 + i;
     sweep.Add(RunTrial(t));
   }
+  // Over the dots of the landmarks found, which must be (nearly) all of them: an error
+  // over nothing found would pass.
+  EXPECT_GE(sweep.recall(), kCleanRecall) << sweep.found << " of " << sweep.visible;
+  EXPECT_GE(sweep.dot_count, 3 * sweep.found);  // at least the reference dots of each
   EXPECT_LE(sweep.dot_rms_px(), kDotRmsPx);
   std::printf("dot centroid RMS error %.4f px over %d dots\n", sweep.dot_rms_px(), sweep.dot_count);
 }

@@ -11,7 +11,7 @@
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
 namespace zenith {
 namespace {

@@ -6,13 +6,38 @@
 #include <cmath>
 #include <random>
 
+#include <ceres/autodiff_cost_function.h>
+
+#include "zenith/camera_model/projection.hpp"
+#include "zenith/detect/detector.hpp"
 #include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
+#include "zenith/landmark/codec.hpp"
 #include "zenith/localize/localizer.hpp"
 #include "zenith/sim/renderer.hpp"
 
 namespace zenith::localize {
 namespace {
+
+// Tolerances, each from what it bounds. At 2.5 m above the camera and f = 400 px one pixel
+// is 6.25 mm on the ceiling; the detector's dot error is 0.031 px per axis at 2 DN noise
+// (LocalizerOptions::dot_sigma_px), 0.2 mm per dot.
+// The hand computation is written to six digits (0.529767 m): its rounding.
+constexpr double kHandComputed_m = 1e-5;
+constexpr double kHandComputedYaw_rad = 1e-6;  // the joint fit stops at steps below 1e-10
+// Level frames: a landmark's 6 to 13 dots average the dot error to about 0.1 mm; the
+// bounds are that with room for the weakest geometry in view (one landmark at the edge).
+constexpr double kLevelMedian_m = 0.002, kLevelP95_m = 0.005;
+constexpr double kLevelYawMedian_deg = 0.1, kLevelYawP95_deg = 0.3;
+// Fresh noise on one pose: the spread the covariance predicts there is about 0.1 mm.
+constexpr double kRepeatability_m = 0.001;
+// Tilted 3 degrees: assumed level, the camera 2.5 m below looks 2.5 * tan(3 deg) = 131 mm
+// off; the joint fit must remove all but a few millimetres of that, the planar model
+// keeps it.
+constexpr double kTiltedWorst_m = 0.010, kPlanarTiltedAtLeast_m = 0.05;
+// One landmark and an IMU: the gravity vector gives roll and pitch exactly (the fit
+// keeps them), the position as good as level frames'.
+constexpr double kImuTilt_rad = 1e-9, kImuPosition_m = 0.003;
 
 RobotConfig Robot() {
   RobotConfig robot;
@@ -51,17 +76,96 @@ TEST(PlanarModel, HandComputedPose) {
   }
   const auto pose = localizer.LocatePlanar(d, 42);
   ASSERT_TRUE(pose.has_value());
-  EXPECT_NEAR(pose->x_m, 1.5, 1e-5);
-  EXPECT_NEAR(pose->y_m, 0.8, 1e-5);
-  EXPECT_NEAR(pose->yaw_rad, 0.2, 1e-9);
+  EXPECT_NEAR(pose->x_m, 1.5, kHandComputed_m);
+  EXPECT_NEAR(pose->y_m, 0.8, kHandComputed_m);
+  EXPECT_NEAR(pose->yaw_rad, 0.2, 1e-9);  // the planar model's yaw is the in-image yaw
   EXPECT_EQ(pose->time_ns, 42);
   // The joint estimate reduces to it for one level landmark.
   const auto joint = localizer.Locate({d}, 42);
   ASSERT_TRUE(joint.has_value());
-  EXPECT_NEAR(joint->x_m, 1.5, 1e-5);
-  EXPECT_NEAR(joint->y_m, 0.8, 1e-5);
-  EXPECT_NEAR(joint->yaw_rad, 0.2, 1e-6);
+  EXPECT_NEAR(joint->x_m, 1.5, kHandComputed_m);
+  EXPECT_NEAR(joint->y_m, 0.8, kHandComputed_m);
+  EXPECT_NEAR(joint->yaw_rad, 0.2, kHandComputedYaw_rad);
   EXPECT_FALSE(joint->tilt_estimated);
+}
+
+// The localizer's Gauss-Newton Jacobian (central differences inside Locate) against the
+// exact derivatives of the same model (automatic differentiation of the shared
+// projection): the covariance it reports must be dot_sigma^2 (J^T J)^-1 of the exact J.
+// A distorted lens, so that the distortion's derivatives count too.
+struct DotPixel {
+  Eigen::Vector3d point_world;
+  const CameraModel* camera;
+  Eigen::Isometry3d T_camera_base;
+  template <typename T>
+  bool operator()(const T* base, T* pixel) const {  // base: x, y, yaw of a level robot
+    const T c = cos(base[2]), s = sin(base[2]);
+    const T dx = T(point_world.x()) - base[0], dy = T(point_world.y()) - base[1];
+    const T p_base[3] = {c * dx + s * dy, -s * dx + c * dy, T(point_world.z())};
+    T p_camera[3];
+    for (int i = 0; i < 3; ++i) {
+      p_camera[i] = T(T_camera_base.translation()(i));
+      for (int j = 0; j < 3; ++j) p_camera[i] += T(T_camera_base.linear()(i, j)) * p_base[j];
+    }
+    const T intrinsics[kIntrinsicCount] = {T(camera->fx_px), T(camera->fy_px), T(camera->cx_px),
+                                           T(camera->cy_px), T(camera->skew_px)};
+    T d[kDistortionCount];
+    for (int i = 0; i < kDistortionCount; ++i) d[i] = T(camera->distortion[i]);
+    ProjectToPixel(intrinsics, d, p_camera, false, pixel);
+    return true;
+  }
+};
+
+TEST(Localize, CovarianceComesFromTheExactJacobian) {
+  LandmarkMap map;
+  MapLandmark l;
+  l.id = 530;
+  l.x_m = 2.0, l.y_m = 1.0, l.z_m = 2.8, l.yaw_rad = 0.5;
+  map.landmarks.push_back(l);
+  CameraModel camera = MakeIdealCamera(640, 480, 400.0);
+  camera.distortion = {-0.25, 0.08, 0.001, -0.0015, 0, 0, 0, 0};
+  const Localizer localizer(map, camera, Robot());
+  // Dots where a robot at (1.5, 0.8, yaw 0.2) sees them.
+  const Eigen::Isometry3d T_camera_world =
+      (MakeBasePose(1.5, 0.8, 0.2) * Robot().T_base_camera).inverse();
+  const LandmarkType& type = *map.FindType(l.type);
+  detect::Detection d;
+  d.id = 530;
+  d.pitch_px = 8.0;
+  std::vector<Eigen::Vector3d> dots_world;
+  for (int cell : {0, 3, 15, 6, 9}) {
+    dots_world.push_back(l.T_world_landmark() * type.CellCenter_L(CellOfBit(cell)));
+    const auto px = camera.Project(T_camera_world * dots_world.back());
+    ASSERT_TRUE(px);
+    d.dots.push_back({cell, *px + Eigen::Vector2d(0.03 * (cell % 3) - 0.02, 0.02 * (cell % 2))});
+  }
+  d.center_px = *camera.Project(T_camera_world * Eigen::Vector3d(l.x_m, l.y_m, l.z_m));
+  const auto pose = localizer.Locate({d}, 0);
+  ASSERT_TRUE(pose.has_value());
+  ASSERT_FALSE(pose->tilt_estimated);  // one small landmark: x, y, yaw
+
+  Eigen::MatrixXd J(2 * dots_world.size(), 3);
+  const double base[3] = {pose->x_m, pose->y_m, pose->yaw_rad};
+  for (std::size_t k = 0; k < dots_world.size(); ++k) {
+    ceres::AutoDiffCostFunction<DotPixel, 2, 3> cost(
+        new DotPixel{dots_world[k], &camera, Robot().T_base_camera.inverse()});
+    double pixel[2], jacobian[6];
+    const double* parameters[] = {base};
+    double* jacobians[] = {jacobian};
+    ASSERT_TRUE(cost.Evaluate(parameters, pixel, jacobians));
+    J.row(2 * k) << jacobian[0], jacobian[1], jacobian[2];
+    J.row(2 * k + 1) << jacobian[3], jacobian[4], jacobian[5];
+  }
+  const double sigma = LocalizerOptions{}.dot_sigma_px;
+  const Eigen::Matrix3d expected = (J.transpose() * J).inverse() * sigma * sigma;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      // Central differences with the localizer's steps agree to about 1e-8 relative; a
+      // wrong derivative (a sign, a missing term) is off by far more than 1e-5.
+      const double scale = std::sqrt(expected(i, i) * expected(j, j));
+      EXPECT_NEAR(pose->covariance(i, j), expected(i, j), 1e-5 * scale) << i << ", " << j;
+    }
+  }
 }
 
 struct Stats {
@@ -126,10 +230,10 @@ TEST(Localize, LevelCameraAccuracy) {
       "level: position median %.2f mm, p95 %.2f mm; yaw median %.3f deg, p95 %.3f deg (%zu "
       "poses)\n",
       p50 * 1e3, p95 * 1e3, y50, y95, s.position_m.size());
-  EXPECT_LE(p50, 0.002);
-  EXPECT_LE(p95, 0.005);
-  EXPECT_LE(y50, 0.1);
-  EXPECT_LE(y95, 0.3);
+  EXPECT_LE(p50, kLevelMedian_m);
+  EXPECT_LE(p95, kLevelP95_m);
+  EXPECT_LE(y50, kLevelYawMedian_deg);
+  EXPECT_LE(y95, kLevelYawP95_deg);
 }
 
 TEST(Localize, RepeatabilityOverFreshNoise) {
@@ -151,7 +255,7 @@ TEST(Localize, RepeatabilityOverFreshNoise) {
   };
   const double sigma = std::hypot(stddev(xs), stddev(ys));
   std::printf("repeatability: %.3f mm (100 frames)\n", sigma * 1e3);
-  EXPECT_LE(sigma, 0.001);
+  EXPECT_LE(sigma, kRepeatability_m);
 }
 
 TEST(Localize, TiltedThreeDegreesWithTwoOrMoreLandmarks) {
@@ -190,8 +294,9 @@ TEST(Localize, TiltedThreeDegreesWithTwoOrMoreLandmarks) {
       "tilt 3 deg: joint median %.2f mm, worst %.2f mm; planar median %.1f mm (%zu poses)\n",
       Stats::Percentile(joint, 0.5) * 1e3, worst * 1e3, Stats::Percentile(planar, 0.5) * 1e3,
       joint.size());
-  EXPECT_LE(worst, 0.010);
-  EXPECT_GT(Stats::Percentile(planar, 0.5), 0.05);  // the paper's error source, for contrast
+  EXPECT_LE(worst, kTiltedWorst_m);
+  // The paper's error source, for contrast.
+  EXPECT_GT(Stats::Percentile(planar, 0.5), kPlanarTiltedAtLeast_m);
 }
 
 // One landmark cannot fix the tilt; an IMU's gravity vector can.
@@ -211,17 +316,22 @@ TEST(Localize, GravityFromAnImuCorrectsTiltWithOneLandmark) {
   ASSERT_EQ(detections.size(), 1u);
   const Eigen::Vector3d gravity_base =
       T_world_base.linear().transpose() * Eigen::Vector3d(0, 0, -1);
-  const auto with_imu = localizer.Locate(detections, 0, gravity_base);
-  const auto without = localizer.Locate(detections, 0);
+  LocateSummary imu_summary, level_summary;
+  const auto with_imu = localizer.Locate(detections, 0, gravity_base, &imu_summary);
+  const auto without = localizer.Locate(detections, 0, std::nullopt, &level_summary);
   ASSERT_TRUE(with_imu && without);
-  EXPECT_NEAR(with_imu->roll_rad, roll, 1e-9);
-  EXPECT_NEAR(with_imu->pitch_rad, pitch, 1e-9);
+  EXPECT_EQ(imu_summary.tilt, LocateSummary::Tilt::kFromImu);
+  EXPECT_EQ(level_summary.tilt, LocateSummary::Tilt::kLevel);  // one small landmark
+  EXPECT_TRUE(imu_summary.converged && level_summary.converged);
+  EXPECT_GT(imu_summary.iterations, 0);
+  EXPECT_NEAR(with_imu->roll_rad, roll, kImuTilt_rad);
+  EXPECT_NEAR(with_imu->pitch_rad, pitch, kImuTilt_rad);
   const double error_imu = std::hypot(with_imu->x_m - x, with_imu->y_m - y);
   const double error_level = std::hypot(without->x_m - x, without->y_m - y);
   std::printf("one landmark, tilt 2.9 deg: with IMU %.2f mm, assumed level %.1f mm\n",
               error_imu * 1e3, error_level * 1e3);
-  EXPECT_LT(error_imu, 0.003);
-  EXPECT_GT(error_level, 0.05);
+  EXPECT_LT(error_imu, kImuPosition_m);
+  EXPECT_GT(error_level, kPlanarTiltedAtLeast_m);
 }
 
 TEST(Localize, CovarianceIsConsistent) {

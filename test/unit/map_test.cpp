@@ -7,6 +7,7 @@
 #include <map>
 #include <random>
 
+#include "zenith/detect/detector.hpp"
 #include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/map/map_builder.hpp"
@@ -16,6 +17,21 @@
 
 namespace zenith::map {
 namespace {
+
+// Tolerances, each from what it bounds. At 2.5 m and f = 400 px one pixel is 6.25 mm; the
+// map optimiser's dot residual is about 0.05 px (kDotSigma_px in map_builder.cpp), 0.3 mm
+// per dot, averaged over hundreds of dots per landmark.
+// A 100-landmark warehouse: 3 mm RMS holds the worst-connected corner of the chain; the
+// yaw of a 0.15 m landmark to 0.1 degree is 0.26 mm at its edge, the same order.
+constexpr double kMapPosition_m = 0.003, kMapYaw_rad = 0.1 * M_PI / 180;
+// Heights are observed only through the landmarks' apparent size (pitch): 1 cm.
+constexpr double kMapHeight_m = 0.01;
+// Intrinsics refined from a ceiling: the principal point to half a pixel, k1 to 0.005
+// (at the image corner, r^2 ~ 0.4: 0.8 px).
+constexpr double kPrincipalPoint_px = 0.5, kRefinedK1 = 0.005;
+// A landmark moved 30 px (19 cm at 2.5 m) in replayed frames: gated, the map keeps it
+// within the warehouse tolerance's order; ungated, it moves by a good part of the 19 cm.
+constexpr double kGatedMove_m = 0.005, kUngatedMoveAtLeast_m = 0.05;
 
 struct Errors {
   double position_rms_m = 0, yaw_rms_rad = 0, height_rms_m = 0;
@@ -123,8 +139,8 @@ TEST(MapBuild, WarehouseLawnmowerOptimisedBeatsChained) {
   print("optimised (shape):", optimised);
   print("optimised (reference frame):", absolute);
   EXPECT_EQ(optimised.compared, 100);
-  EXPECT_LE(optimised.position_rms_m, 0.003);
-  EXPECT_LE(optimised.yaw_rms_rad, 0.1 * M_PI / 180);
+  EXPECT_LE(optimised.position_rms_m, kMapPosition_m);
+  EXPECT_LE(optimised.yaw_rms_rad, kMapYaw_rad);
   EXPECT_LT(optimised.position_rms_m, chained.position_rms_m);
   EXPECT_GT(r.summary.loop_closures, 0);
   // Every mapped landmark carries its quality.
@@ -188,9 +204,9 @@ TEST(MapBuild, RefinesAWrongCalibration) {
       refined.cameras[0].fx_px, refined.cameras[0].fy_px, refined.cameras[0].cx_px,
       refined.cameras[0].cy_px, fixed.summary.final_rms_px, refined.summary.final_rms_px);
   EXPECT_EQ(refined.cameras[0].fx_px, 400.0);  // not refined: unobservable from a ceiling
-  EXPECT_NEAR(refined.cameras[0].cx_px, 319.5, 0.5);
-  EXPECT_NEAR(refined.cameras[0].cy_px, 239.5, 0.5);
-  EXPECT_NEAR(refined.cameras[0].distortion[0], 0.0, 0.005);
+  EXPECT_NEAR(refined.cameras[0].cx_px, 319.5, kPrincipalPoint_px);
+  EXPECT_NEAR(refined.cameras[0].cy_px, 239.5, kPrincipalPoint_px);
+  EXPECT_NEAR(refined.cameras[0].distortion[0], 0.0, kRefinedK1);
   EXPECT_LT(refined.summary.final_rms_px, fixed.summary.final_rms_px);
   EXPECT_LT(Compare(scene.map, refined.optimized, true).position_rms_m,
             Compare(scene.map, fixed.optimized, true).position_rms_m);
@@ -454,9 +470,9 @@ TEST(MapBuild, TwoRobotsWithDifferentCamerasMapOneCeiling) {
       e_one.height_rms_m * 1e3, e_single.compared, e_single.position_rms_m * 1e3,
       e_single.height_rms_m * 1e3);
   EXPECT_EQ(e_two.compared, static_cast<int>(scene.map.landmarks.size()));
-  EXPECT_LE(e_two.position_rms_m, 0.003);  // the single-robot tolerance (the warehouse test)
-  EXPECT_LE(e_two.yaw_rms_rad, 0.1 * M_PI / 180);
-  EXPECT_LE(e_two.height_rms_m, 0.01);
+  EXPECT_LE(e_two.position_rms_m, kMapPosition_m);  // the single robot's (the warehouse test)
+  EXPECT_LE(e_two.yaw_rms_rad, kMapYaw_rad);
+  EXPECT_LE(e_two.height_rms_m, kMapHeight_m);
   EXPECT_LE(e_two.position_rms_m, 2 * std::max(e_one.position_rms_m, 0.0005));
   EXPECT_GT(e_single.position_rms_m + e_single.height_rms_m,
             5 * (e_two.position_rms_m + e_two.height_rms_m));
@@ -567,8 +583,8 @@ TEST(ObservationGate, RemovesObservationsThatDisagreeWithAnEstablishedLandmark) 
   const double gated_error_m = moved_by(gated), ungated_error_m = moved_by(ungated);
   std::printf("figure: gate: the moved landmark's map error %.4f m gated, %.4f m ungated\n",
               gated_error_m, ungated_error_m);
-  EXPECT_LT(gated_error_m, 0.005);
-  EXPECT_GT(ungated_error_m, 0.05);
+  EXPECT_LT(gated_error_m, kGatedMove_m);
+  EXPECT_GT(ungated_error_m, kUngatedMoveAtLeast_m);
 }
 
 }  // namespace

@@ -15,6 +15,10 @@ class Probe : public Component {
     parameters().Declare({"camera", std::string("sim"), "frame source"});
     parameters().Declare({"queue", std::int64_t{4}, "frames buffered", 1.0, 64.0});
     parameters().Declare({"publish_images", false, "also publish frames over DDS"});
+    parameters().Declare(ParameterSpec("pattern", std::string("chessboard"), "target")
+                             .OneOf({"chessboard", "circles"}));
+    parameters().Declare(
+        ParameterSpec("baud", std::int64_t{9600}, "line rate").OneOf({9600, 115200}));
   }
   Result configure_result = Result::kSuccess;
   bool throw_on_activate = false;
@@ -109,10 +113,27 @@ TEST(Parameters, TypesRangesAndYamlErrorsNameTheParameter) {
   rejected("rate_hz: [1, 2]\n", "parameter 'rate_hz': expected a single value");
   rejected("- not a mapping\n", "must be a mapping");
   rejected("[a, b]: 1\n", "a parameter's name must be a name");  // found by fuzz_yaml
+  rejected("pattern: stars\n", "parameter 'pattern': expected chessboard or circles, got 'stars'");
+  rejected("baud: 9601\n", "parameter 'baud': expected 9600 or 115200, got 9601");
+  rejected("baud: fast\n", "parameter 'baud': expected an integer, got a string (fast)");
+  // A file with one bad entry changes nothing, not even the entries before it.
+  rejected("rate_hz: 50\nqueue: 9\npattern: stars\n", "launch.yaml:3: parameter 'pattern'");
   EXPECT_EQ(params.Get<double>("rate_hz"), 25.0);  // nothing changed by the rejected files
+  EXPECT_EQ(params.Get<std::int64_t>("queue"), 8);
+  params.LoadYaml("pattern: circles\nbaud: 115200\ncamera: 0012\n", "launch.yaml");
+  EXPECT_EQ(params.Get<std::string>("pattern"), "circles");
+  EXPECT_EQ(params.Get<std::int64_t>("baud"), 115200);
+  EXPECT_EQ(params.Get<std::string>("camera"), "0012");  // a string as written
+  EXPECT_THROW(params.Set("pattern", std::string("")), InputError);
+  EXPECT_THROW(params.Declare(ParameterSpec("mode", std::string("fast"), "").OneOf({"slow"})),
+               InputError);  // a default that is not allowed
   EXPECT_NE(
       params.Describe().find("rate_hz (number, default 30, range [1, 200]): frames per second"),
       std::string::npos);
+  EXPECT_NE(
+      params.Describe().find("baud (integer, default 9600, one of 9600 or 115200): line rate"),
+      std::string::npos)
+      << params.Describe();
 }
 
 }  // namespace

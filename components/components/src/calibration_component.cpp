@@ -33,8 +33,10 @@ class CalibrationComponent final : public runtime::Component {
     auto& p = parameters();
     p.Declare({"output_file", std::string(""), "where the calibration (camera_info YAML) goes"});
     p.Declare({"camera_name", std::string("camera"), "camera_name written into the file"});
-    p.Declare({"frames", std::string("channel"),
-               "channel (in-process from a CameraComponent) or dds (rt/<ns>/zenith/image)"});
+    p.Declare(runtime::ParameterSpec(
+                  "frames", std::string("channel"),
+                  "channel (in-process from a CameraComponent) or dds (rt/<ns>/zenith/image)")
+                  .OneOf({"channel", "dds"}));
     p.Declare({"channel", std::string("frames"), "in-process channel to read frames from"});
     p.Declare(
         {"min_interval_s", 0.5, "automatic capture: at most one view per interval", 0.0, 60.0});
@@ -64,9 +66,10 @@ class CalibrationComponent final : public runtime::Component {
 
   runtime::Result OnConfigure(std::string* why) override {
     const std::string& ns = context().ros_namespace;
-    requests_in_.emplace(participant(), dds::RosTopicName(ns, topics::kCalibrationRequest),
+    requests_in_.emplace(participant(),
+                         dds::RosTopicName(ns, messages::topics::kCalibrationRequest),
                          dds::QosProfile::kCommand);
-    results_out_.emplace(participant(), dds::RosTopicName(ns, topics::kCalibrationResult),
+    results_out_.emplace(participant(), dds::RosTopicName(ns, messages::topics::kCalibrationResult),
                          dds::QosProfile::kCommand);
     try {
       frames_in_.emplace(*this, parameters().Get<std::string>("frames"),
@@ -139,17 +142,13 @@ class CalibrationComponent final : public runtime::Component {
       }
       Session s;
       s.request_id = r.request_id;
-      if (r.pattern == "chessboard") {
-        s.board.pattern = calib::Pattern::kChessboard;
-      } else if (r.pattern == "circles") {
-        s.board.pattern = calib::Pattern::kSymmetricCircles;
-      } else if (r.pattern == "acircles") {
-        s.board.pattern = calib::Pattern::kAsymmetricCircles;
-      } else {
+      const auto pattern = calib::ParsePattern(r.pattern);
+      if (!pattern) {
         lock.unlock();
-        return Refuse(r.request_id,
-                      "pattern: expected chessboard, circles or acircles, got '" + r.pattern + "'");
+        return Refuse(r.request_id, std::string("pattern: expected ") + calib::kPatternNames +
+                                        ", got '" + r.pattern + "'");
       }
+      s.board.pattern = *pattern;
       s.board.rows = r.rows;
       s.board.cols = r.cols;
       s.board.square_m = r.square_m;
@@ -252,18 +251,7 @@ class CalibrationComponent final : public runtime::Component {
       capture = t.capture_ids.front();
       t.capture_ids.pop_front();
     }
-    // A view like one already taken (the board did not move) adds nothing.
-    const auto is_new = [&](const std::vector<Eigen::Vector2d>& p) {
-      const double min_move_px = 0.02 * std::hypot(grey.cols, grey.rows);
-      for (const auto& view : t.views) {
-        double largest = 0;
-        for (std::size_t i = 0; i < p.size(); ++i)
-          largest = std::max(largest, (p[i] - view.image_px[i]).norm());
-        if (largest < min_move_px) return false;
-      }
-      return true;
-    };
-    const bool taken = points && is_new(*points);
+    const bool taken = points && !calib::SameAsTakenView(*points, t.views, grey.cols, grey.rows);
     if (taken) {
       t.width = grey.cols, t.height = grey.rows;
       t.views.push_back({"frame " + std::to_string(frame.sequence), *points});

@@ -13,7 +13,9 @@
 
 #include "ros_image_source.hpp"
 #include "zenith/camera/aravis_source.hpp"
+#include "zenith/camera/image_file_source.hpp"
 #include "zenith/camera/simulated_camera.hpp"
+#include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
@@ -48,9 +50,11 @@ class CameraComponent final : public runtime::Component {
  public:
   explicit CameraComponent(std::string name) : Component(std::move(name)) {
     auto& p = parameters();
-    p.Declare({"source", std::string("sim"),
-               "aravis (GigE Vision / USB3 Vision camera), ros2 (a ROS 2 camera driver's "
-               "sensor_msgs/Image topic), sim (simulated ceiling camera) or files"});
+    p.Declare(runtime::ParameterSpec(
+                  "source", std::string("sim"),
+                  "aravis (GigE Vision / USB3 Vision camera), ros2 (a ROS 2 camera driver's "
+                  "sensor_msgs/Image topic), sim (simulated ceiling camera) or files")
+                  .OneOf({"aravis", "ros2", "sim", "files"}));
     // ros2
     p.Declare({"ros_input_topic", std::string("camera/image_raw"),
                "source ros2: the driver's image topic, ROS 2 name (relative names are in the "
@@ -88,8 +92,9 @@ class CameraComponent final : public runtime::Component {
                "camera_info YAML: what camera/camera_info publishes, and the simulated camera "
                "(empty: uncalibrated; sim: 640x480, f = 400 px)"});
     p.Declare({"robot", std::string(""), "source sim: robot file with the camera mount"});
-    p.Declare({"trajectory", std::string("loop"),
-               "source sim: loop or lawnmower over the map, or waypoints"});
+    p.Declare(runtime::ParameterSpec("trajectory", std::string("loop"),
+                                     "source sim: loop or lawnmower over the map, or waypoints")
+                  .OneOf({"loop", "lawnmower", "waypoints"}));
     p.Declare({"waypoints", std::string(""),
                "source sim, trajectory waypoints: 'x y yaw_deg; ...' (metres, degrees)"});
     p.Declare({"dwell_s", 3.0, "source sim, trajectory waypoints: seconds at each", 0.01, 3600.0});
@@ -126,10 +131,6 @@ class CameraComponent final : public runtime::Component {
  protected:
   bool ValidateParameters(std::string* why) const override {
     const auto source = parameters().Get<std::string>("source");
-    if (source != "sim" && source != "files" && source != "aravis" && source != "ros2") {
-      *why = "parameter 'source': expected aravis, ros2, sim or files, got '" + source + "'";
-      return false;
-    }
     if (source == "ros2" && parameters().Get<std::string>("ros_input_topic").empty()) {
       *why = "parameter 'ros_input_topic': source ros2 needs the driver's image topic";
       return false;
@@ -142,27 +143,23 @@ class CameraComponent final : public runtime::Component {
       *why = "parameter 'files': source files needs a glob pattern";
       return false;
     }
-    const auto trajectory = parameters().Get<std::string>("trajectory");
-    if (trajectory != "loop" && trajectory != "lawnmower" && trajectory != "waypoints") {
-      *why =
-          "parameter 'trajectory': expected loop, lawnmower or waypoints, got '" + trajectory + "'";
-      return false;
-    }
     return true;
   }
 
   runtime::Result OnConfigure(std::string* why) override {
     const auto& p = parameters();
     channel_ = context().channels->Get<camera::Frame>(p.Get<std::string>("channel"));
-    images_.emplace(participant(), dds::RosTopicName(context().ros_namespace, topics::kImage),
+    images_.emplace(participant(),
+                    dds::RosTopicName(context().ros_namespace, messages::topics::kImage),
                     dds::QosProfile::kImage);
-    truth_.emplace(participant(), dds::RosTopicName(context().ros_namespace, topics::kGroundTruth),
+    truth_.emplace(participant(),
+                   dds::RosTopicName(context().ros_namespace, messages::topics::kGroundTruth),
                    dds::QosProfile::kState);
     // From a ROS 2 driver, the images are on the driver's topics already (and ours would
     // come back in).
     if (p.Get<double>("ros_image_rate_hz") > 0 && p.Get<std::string>("source") != "ros2") {
       ros_images_.emplace(participant(),
-                          dds::RosTopicName(context().ros_namespace, topics::kRosImage),
+                          dds::RosTopicName(context().ros_namespace, messages::topics::kRosImage),
                           p.Get<bool>("ros_image_reliable") ? dds::QosProfile::kSensorDataReliable
                                                             : dds::QosProfile::kSensorData);
     }
@@ -170,7 +167,7 @@ class CameraComponent final : public runtime::Component {
     // robot's camera from it. From a ROS 2 driver, the driver's model, unless the driver
     // publishes it on that topic itself.
     const std::string camera_info_topic =
-        dds::RosTopicName(context().ros_namespace, topics::kCameraInfo);
+        dds::RosTopicName(context().ros_namespace, messages::topics::kCameraInfo);
     if (p.Get<std::string>("source") != "ros2" || DriverCameraInfoTopic() != camera_info_topic) {
       camera_infos_.emplace(participant(), camera_info_topic, dds::QosProfile::kLatched);
     }
@@ -180,7 +177,7 @@ class CameraComponent final : public runtime::Component {
       if (!calibration.empty()) {
         camera_model_ = LoadCameraInfo(calibration);
       } else if (p.Get<std::string>("source") == "sim") {
-        camera_model_ = MakeIdealCamera(640, 480, 400.0);
+        camera_model_ = sim::MakeDefaultSimCamera();
       }
     } catch (const InputError& e) {
       *why = e.what();
@@ -280,7 +277,7 @@ class CameraComponent final : public runtime::Component {
     sim.scene.map = LoadLandmarkMap(p.Get<std::string>("map"));
     sim.camera = *camera_model_;  // set for sim in configure
     sim.robot = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
-    if (p.Get<bool>("lamps")) AddLamps(&sim.scene);
+    if (p.Get<bool>("lamps")) sim::AddLampsBesideLandmarks(&sim.scene);
     const double rate = p.Get<double>("frame_rate_hz");
     if (p.Get<std::string>("trajectory") == "loop") {
       sim::LoopOptions loop = sim::LoopOverMap(sim.scene.map);
@@ -319,17 +316,6 @@ class CameraComponent final : public runtime::Component {
           (slash == std::string::npos ? std::string() : name.substr(0, slash + 1)) + "camera_info";
     }
     return DdsTopic(name);
-  }
-
-  // A tube half-way between neighbouring landmarks, off the line between them.
-  static void AddLamps(sim::Scene* scene) {
-    for (const auto& l : scene->map.landmarks) {
-      sim::CeilingLamp lamp;
-      lamp.center_world_m = {l.x_m + 0.5, l.y_m + 0.45, l.z_m + 0.01};
-      lamp.yaw_rad = 0.0;
-      lamp.length_m = 0.6;
-      scene->lamps.push_back(lamp);
-    }
   }
 
   // What goes out over DDS besides the in-process frames.
@@ -438,10 +424,9 @@ class CameraComponent final : public runtime::Component {
     localize::RobotPose truth;
     truth.time_ns = frame.host_time_ns;
     truth.T_world_base = *frame.T_world_base_truth;
-    const Eigen::Matrix3d R = truth.T_world_base.rotation();
     truth.x_m = truth.T_world_base.translation().x();
     truth.y_m = truth.T_world_base.translation().y();
-    truth.yaw_rad = std::atan2(R(1, 0), R(0, 0));
+    truth.yaw_rad = RollPitchYawFromRotation(truth.T_world_base.linear()).z();
     messages::PoseMessage message(truth, {}, 0);
     truth_->Write(message.get());
   }

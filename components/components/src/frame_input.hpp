@@ -9,7 +9,6 @@
 #include <string>
 
 #include "zenith/camera/frame_source.hpp"
-#include "zenith/io/error.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/component.hpp"
@@ -18,18 +17,17 @@ namespace zenith::components {
 
 class FrameInput {
  public:
-  // kind: "channel" (channel_name) or "dds" (rt/<ns>/zenith/image). Throws InputError on
-  // another kind.
+  // kind: "channel" (channel_name) or "dds" (rt/<ns>/zenith/image), as the components'
+  // parameter `frames` allows.
   FrameInput(const runtime::Component& component, const std::string& kind,
              const std::string& channel_name, std::size_t depth) {
     if (kind == "channel") {
       channel_ = component.context().channels->Get<camera::Frame>(channel_name)->Subscribe(depth);
-    } else if (kind == "dds") {
-      images_.emplace(component.participant(),
-                      dds::RosTopicName(component.context().ros_namespace, topics::kImage),
-                      dds::QosProfile::kImage);
     } else {
-      throw InputError("parameter 'frames': expected channel or dds, got '" + kind + "'");
+      images_.emplace(
+          component.participant(),
+          dds::RosTopicName(component.context().ros_namespace, messages::topics::kImage),
+          dds::QosProfile::kImage);
     }
   }
 

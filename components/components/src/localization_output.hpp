@@ -7,8 +7,8 @@
 #include <memory>
 #include <optional>
 
+#include "zenith/landmark/landmark_map.hpp"
 #include "zenith/localize/localizer.hpp"
-#include "zenith/map/landmark_map.hpp"
 
 namespace zenith::components {
 

@@ -59,8 +59,10 @@ class LocalizerComponent final : public runtime::Component {
     p.Declare({"follow_map_topic", true, "switch to every new map published on the map topic"});
     p.Declare(
         {"robot", std::string(""), "robot file with the camera mount (empty: at base origin)"});
-    p.Declare({"frames", std::string("channel"),
-               "channel (in-process from a CameraComponent) or dds (rt/<ns>/zenith/image)"});
+    p.Declare(runtime::ParameterSpec(
+                  "frames", std::string("channel"),
+                  "channel (in-process from a CameraComponent) or dds (rt/<ns>/zenith/image)")
+                  .OneOf({"channel", "dds"}));
     p.Declare({"channel", std::string("frames"), "in-process channel to read frames from"});
     p.Declare({"results_channel", std::string("localization"),
                "in-process channel for each frame's pose and map (the StarGazer emulator's "
@@ -105,11 +107,6 @@ class LocalizerComponent final : public runtime::Component {
       *why = "parameter 'calibration': the camera's camera_info YAML is required";
       return false;
     }
-    const auto frames = parameters().Get<std::string>("frames");
-    if (frames != "channel" && frames != "dds") {
-      *why = "parameter 'frames': expected channel or dds, got '" + frames + "'";
-      return false;
-    }
     return true;
   }
 
@@ -117,17 +114,19 @@ class LocalizerComponent final : public runtime::Component {
     const auto& p = parameters();
     const std::string& ns = context().ros_namespace;
     auto& dp = participant();
-    poses_out_.emplace(dp, dds::RosTopicName(ns, topics::kPose), dds::QosProfile::kState);
-    ros_poses_out_.emplace(dp, dds::RosTopicName(ns, topics::kRosPose), dds::QosProfile::kState);
-    tf_out_.emplace(dp, dds::RosTopicName(ns, topics::kTf), dds::QosProfile::kState);
-    tf_static_out_.emplace(dp, dds::RosTopicName(ns, topics::kTfStatic), dds::QosProfile::kLatched);
-    observations_out_.emplace(dp, dds::RosTopicName(ns, topics::kObservations),
+    poses_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kPose), dds::QosProfile::kState);
+    ros_poses_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kRosPose),
+                           dds::QosProfile::kState);
+    tf_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kTf), dds::QosProfile::kState);
+    tf_static_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kTfStatic),
+                           dds::QosProfile::kLatched);
+    observations_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kObservations),
                               dds::QosProfile::kState);
-    maps_in_.emplace(dp, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
-    calibrations_in_.emplace(dp, dds::RosTopicName(ns, topics::kCalibrationResult),
+    maps_in_.emplace(dp, dds::RosTopicName("", messages::topics::kMap), dds::QosProfile::kMap);
+    calibrations_in_.emplace(dp, dds::RosTopicName(ns, messages::topics::kCalibrationResult),
                              dds::QosProfile::kCommand);
     if (p.Get<double>("debug_image_rate_hz") > 0.0)
-      debug_images_out_.emplace(dp, dds::RosTopicName(ns, topics::kDebugImage),
+      debug_images_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kDebugImage),
                                 dds::QosProfile::kImage);
     if (const auto results = p.Get<std::string>("results_channel"); !results.empty())
       results_out_ = context().channels->Get<LocalizationOutput>(results);
@@ -146,7 +145,7 @@ class LocalizerComponent final : public runtime::Component {
       camera_ = LoadCameraInfo(p.Get<std::string>("calibration"));
       robot_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot"));
       const auto map = p.Get<std::string>("map");
-      if (!map.empty()) UseMap(LoadLandmarkMap(map), "", 0);
+      if (!map.empty()) UseMap(std::make_shared<const LandmarkMap>(LoadLandmarkMap(map)), "", 0);
     } catch (const InputError& e) {
       *why = e.what();
       return runtime::Result::kFailure;
@@ -186,15 +185,15 @@ class LocalizerComponent final : public runtime::Component {
 
  private:
   // Rebuilds the detector and localizer for a map and the current camera.
-  void UseMap(std::optional<LandmarkMap> map, const std::string& map_id, std::uint32_t version) {
+  void UseMap(std::shared_ptr<const LandmarkMap> map, const std::string& map_id,
+              std::uint32_t version) {
     detect::Detector detector;
     detector.SetCamera(camera_);
     localize::LocalizerOptions options;
     options.dot_sigma_px = parameters().Get<double>("dot_sigma_px");
     std::unique_ptr<localize::Localizer> localizer;
     if (map) localizer = std::make_unique<localize::Localizer>(*map, camera_, robot_, options);
-    detector.SetMap(map);
-    map_shared_ = map ? std::make_shared<const LandmarkMap>(*map) : nullptr;
+    detector.SetMap(map ? std::optional<LandmarkMap>(*map) : std::nullopt);
     map_ = std::move(map);
     detector_ = std::move(detector);
     localizer_ = std::move(localizer);
@@ -221,22 +220,23 @@ class LocalizerComponent final : public runtime::Component {
             try {
               LandmarkMap offered = messages::ParseMap(m);
               // map_id_ and map_version_ are written by this thread only (UseMap).
-              const MapOffer offer{&offered, m.map_id ? m.map_id : "", m.version, m.replace};
-              const MapDecision decision =
-                  DecideMapUpdate({map_ ? &*map_ : nullptr, map_id_, map_version_}, offer);
-              if (decision.verdict == MapVerdict::kTake) {
-                UseMap(std::move(offered), offer.map_id, offer.version);
+              const map::MapOffer offer{&offered, m.map_id ? m.map_id : "", m.version, m.replace};
+              const map::MapDecision decision =
+                  map::DecideMapUpdate({map_.get(), map_id_, map_version_}, offer);
+              if (decision.verdict == map::MapVerdict::kTake) {
+                UseMap(std::make_shared<const LandmarkMap>(std::move(offered)), offer.map_id,
+                       offer.version);
                 std::lock_guard<std::mutex> lock(mutex_);
                 ++maps_taken_;
                 return;
               }
               const std::string writer = maps_in_->reader().WriterOf(info);
               std::lock_guard<std::mutex> lock(mutex_);
-              if (decision.verdict == MapVerdict::kSame) {
+              if (decision.verdict == map::MapVerdict::kSame) {
                 ++maps_same_;
                 return;
               }
-              ++(decision.verdict == MapVerdict::kHold ? maps_held_ : maps_refused_);
+              ++(decision.verdict == map::MapVerdict::kHold ? maps_held_ : maps_refused_);
               last_map_refusal_ = decision.reason + " (from " + writer + ")";
             } catch (const InputError& e) {
               Refused(std::string("map rejected: ") + e.what());
@@ -305,7 +305,7 @@ class LocalizerComponent final : public runtime::Component {
     const auto pose = localizer_ ? localizer_->Locate(detections.landmarks, stamp) : std::nullopt;
     if (results_out_)
       results_out_->Publish(
-          std::make_shared<const LocalizationOutput>(LocalizationOutput{stamp, pose, map_shared_}));
+          std::make_shared<const LocalizationOutput>(LocalizationOutput{stamp, pose, map_}));
     if (!pose) return;
     const messages::PoseFrames frames{p.Get<std::string>("map_frame"),
                                       p.Get<std::string>("base_frame")};
@@ -366,8 +366,7 @@ class LocalizerComponent final : public runtime::Component {
   // Owned by the worker thread while active.
   CameraModel camera_;
   RobotConfig robot_;
-  std::optional<LandmarkMap> map_;
-  std::shared_ptr<const LandmarkMap> map_shared_;  // the same, for results_channel
+  std::shared_ptr<const LandmarkMap> map_;  // shared with results_channel's readers
   detect::Detector detector_;
   std::unique_ptr<localize::Localizer> localizer_;
   // Shared with Status().

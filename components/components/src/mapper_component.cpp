@@ -126,7 +126,8 @@ class MapperComponent final : public runtime::Component {
     }
     const StoredVersion stored = ReadStoredVersion(path);
     const std::uint64_t hash = ContentHash(contents);
-    maps_out_.emplace(participant(), dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
+    maps_out_.emplace(participant(), dds::RosTopicName("", messages::topics::kMap),
+                      dds::QosProfile::kMap);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       frames_.clear();
@@ -167,11 +168,14 @@ class MapperComponent final : public runtime::Component {
         auto r = std::make_unique<Robot>();
         r->ros_namespace = ns;
         r->observations = std::make_unique<ObservationSubscriber>(
-            participant(), dds::RosTopicName(ns, topics::kObservations), dds::QosProfile::kState);
+            participant(), dds::RosTopicName(ns, messages::topics::kObservations),
+            dds::QosProfile::kState);
         r->camera_info = std::make_unique<CameraInfoSubscriber>(
-            participant(), dds::RosTopicName(ns, topics::kCameraInfo), dds::QosProfile::kLatched);
+            participant(), dds::RosTopicName(ns, messages::topics::kCameraInfo),
+            dds::QosProfile::kLatched);
         r->tf_static = std::make_unique<TfSubscriber>(
-            participant(), dds::RosTopicName(ns, topics::kTfStatic), dds::QosProfile::kLatched);
+            participant(), dds::RosTopicName(ns, messages::topics::kTfStatic),
+            dds::QosProfile::kLatched);
         robots_.push_back(std::move(r));
       }
     }

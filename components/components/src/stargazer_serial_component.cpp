@@ -34,18 +34,21 @@ class StarGazerSerialComponent final : public runtime::Component {
     const stargazer::EmulatorOptions defaults;
     p.Declare({"device", std::string("pty:/tmp/zenith-stargazer"),
                "serial device (/dev/ttyUSB0), or pty:PATH for a pseudo-terminal linked at PATH"});
-    p.Declare({"baud_rate", std::int64_t{115200},
-               "line rate at start, unless parameters_file holds a BaudRate: 14400, 19200, "
-               "38400, 57600 or 115200"});
+    p.Declare(runtime::ParameterSpec("baud_rate", std::int64_t{115200},
+                                     "line rate at start, unless parameters_file holds a BaudRate")
+                  .OneOf({14400, 19200, 38400, 57600, 115200}));
     p.Declare({"parameters_file", std::string(""),
                "the sensor's flash: committed parameters kept here (written atomically) and "
                "taken back at start; empty: they last as long as the process"});
-    p.Declare({"dialect", std::string("two_id"),
-               "result frames: two_id (firmware 03.x, ~^1/~^2) or single_id (2.09, ~^I)"});
-    p.Declare({"angle_sign", std::int64_t{-1},
-               "ANGLE = angle_sign * yaw: -1 clockwise as the real sensor, +1 for "
-               "maru-n/pyStargazer",
-               -1.0, 1.0});
+    p.Declare(runtime::ParameterSpec(
+                  "dialect", std::string("two_id"),
+                  "result frames: two_id (firmware 03.x, ~^1/~^2) or single_id (2.09, ~^I)")
+                  .OneOf({"two_id", "single_id"}));
+    p.Declare(
+        runtime::ParameterSpec("angle_sign", std::int64_t{-1},
+                               "ANGLE = angle_sign * yaw: -1 clockwise as the real sensor, +1 for "
+                               "maru-n/pyStargazer")
+            .OneOf({-1, 1}));
     p.Declare({"rate_hz", defaults.rate_hz, "measurement cycles per second", 1.0, 100.0});
     p.Declare({"version", std::string(""),
                "what a read of Version answers (empty: the dialect's firmware)"});
@@ -53,9 +56,11 @@ class StarGazerSerialComponent final : public runtime::Component {
                "SetEnd and Reset: seconds until ParameterUpdate", 0.0, 1.5});
     p.Declare(
         {"height_calc_s", defaults.height_calc_s, "HeightCalc: seconds of Z frames", 0.1, 60.0});
-    p.Declare({"input", std::string("channel"),
-               "channel (the LocalizerComponent of this container) or dds (the robot's pose "
-               "topic and the map topic)"});
+    p.Declare(runtime::ParameterSpec(
+                  "input", std::string("channel"),
+                  "channel (the LocalizerComponent of this container) or dds (the robot's pose "
+                  "topic and the map topic)")
+                  .OneOf({"channel", "dds"}));
     p.Declare({"channel", std::string("localization"), "input channel: its name"});
     p.Declare({"robot", std::string(""),
                "input dds: robot file with the camera mount (empty: at the base origin)"});
@@ -85,27 +90,6 @@ class StarGazerSerialComponent final : public runtime::Component {
 
  protected:
   bool ValidateParameters(std::string* why) const override {
-    const auto& p = parameters();
-    const auto baud = p.Get<std::int64_t>("baud_rate");
-    if (baud != 14400 && baud != 19200 && baud != 38400 && baud != 57600 && baud != 115200) {
-      *why = "parameter 'baud_rate': expected 14400, 19200, 38400, 57600 or 115200, got " +
-             std::to_string(baud);
-      return false;
-    }
-    if (!stargazer::ParseDialect(p.Get<std::string>("dialect"))) {
-      *why = "parameter 'dialect': expected two_id or single_id, got '" +
-             p.Get<std::string>("dialect") + "'";
-      return false;
-    }
-    if (p.Get<std::int64_t>("angle_sign") == 0) {
-      *why = "parameter 'angle_sign': expected -1 or +1, got 0";
-      return false;
-    }
-    const auto input = p.Get<std::string>("input");
-    if (input != "channel" && input != "dds") {
-      *why = "parameter 'input': expected channel or dds, got '" + input + "'";
-      return false;
-    }
     std::string options_why;
     if (!Options().IsValid(&options_why)) {
       *why = "StarGazer emulator: " + options_why;
@@ -136,12 +120,12 @@ class StarGazerSerialComponent final : public runtime::Component {
       } else {
         const std::string& ns = context().ros_namespace;
         T_base_camera_ = LoadRobotConfigOrDefault(p.Get<std::string>("robot")).T_base_camera;
-        poses_in_.emplace(participant(), dds::RosTopicName(ns, topics::kPose),
+        poses_in_.emplace(participant(), dds::RosTopicName(ns, messages::topics::kPose),
                           dds::QosProfile::kState);
         if (const auto file = p.Get<std::string>("map"); !file.empty()) {
           dds_map_ = std::make_shared<const LandmarkMap>(LoadLandmarkMap(file));
         } else {
-          maps_in_.emplace(participant(), dds::RosTopicName("", topics::kMap),
+          maps_in_.emplace(participant(), dds::RosTopicName("", messages::topics::kMap),
                            dds::QosProfile::kMap);
         }
         emulator_->SetMap(dds_map_);
@@ -294,10 +278,10 @@ class StarGazerSerialComponent final : public runtime::Component {
       maps_in_->TakeEach([&](const zenith_msgs_msg_dds__LandmarkMap_& m, const dds_sample_info_t&) {
         try {
           LandmarkMap offered = messages::ParseMap(m);
-          const MapOffer offer{&offered, m.map_id ? m.map_id : "", m.version, m.replace};
-          const MapDecision decision =
-              DecideMapUpdate({dds_map_.get(), dds_map_id_, dds_map_version_}, offer);
-          if (decision.verdict != MapVerdict::kTake) return;
+          const map::MapOffer offer{&offered, m.map_id ? m.map_id : "", m.version, m.replace};
+          const map::MapDecision decision =
+              map::DecideMapUpdate({dds_map_.get(), dds_map_id_, dds_map_version_}, offer);
+          if (decision.verdict != map::MapVerdict::kTake) return;
           dds_map_ = std::make_shared<const LandmarkMap>(std::move(offered));
           dds_map_id_ = offer.map_id;
           dds_map_version_ = offer.version;

@@ -6,7 +6,7 @@
 #include "commands.hpp"
 #include "json.hpp"
 #include "zenith/calib/calibration.hpp"
-#include "zenith/camera/frame_source.hpp"
+#include "zenith/camera/image_file_source.hpp"
 #include "zenith/io/error.hpp"
 
 namespace zenith::cli {
@@ -15,15 +15,9 @@ namespace {
 
 int RunCalibrate(const ParsedArgs& args) {
   calib::Board board;
-  const std::string pattern = args.Get("pattern");
-  if (pattern == "chessboard")
-    board.pattern = calib::Pattern::kChessboard;
-  else if (pattern == "circles")
-    board.pattern = calib::Pattern::kSymmetricCircles;
-  else if (pattern == "acircles")
-    board.pattern = calib::Pattern::kAsymmetricCircles;
-  else
-    throw UsageError("--pattern: expected chessboard, circles or acircles");
+  const auto pattern = calib::ParsePattern(args.Get("pattern"));
+  if (!pattern) throw UsageError(std::string("--pattern: expected ") + calib::kPatternNames);
+  board.pattern = *pattern;
   board.rows = static_cast<int>(args.GetInt("rows", 0));
   board.cols = static_cast<int>(args.GetInt("cols", 0));
   board.square_m = args.GetDouble("square-m", 0.0);
@@ -38,9 +32,12 @@ int RunCalibrate(const ParsedArgs& args) {
   options.outlier_rms_factor = args.GetDouble("reject-outliers", 0.0);
   if (!options.IsValid(&why)) throw UsageError(why);
 
+  // The camera mode is the size of the images that show the pattern: an image without it
+  // (of any size) is skipped, two sizes among the views are refused; a view where the
+  // board has not moved adds nothing and is skipped.
   std::vector<calib::View> views;
-  int width = 0, height = 0, unreadable = 0;
-  std::string first_image;
+  int width = 0, height = 0, unreadable = 0, without_pattern = 0, unmoved = 0;
+  std::string first_view;
   for (const auto& path : args.positionals()) {
     cv::Mat image;
     try {
@@ -50,23 +47,33 @@ int RunCalibrate(const ParsedArgs& args) {
       ++unreadable;
       continue;
     }
-    if (width == 0) {
-      width = image.cols, height = image.rows, first_image = path;
+    if (image.depth() != CV_8U) image.convertTo(image, CV_8U, 255.0 / 65535.0);
+    const auto points = calib::DetectPattern(image, board);
+    if (!points) {
+      std::cerr << path << ": pattern not found, skipped\n";
+      ++without_pattern;
+      continue;
+    }
+    if (views.empty()) {
+      width = image.cols, height = image.rows, first_view = path;
     } else if (image.cols != width || image.rows != height) {
       throw InputError(path + ": " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                       ", but " + first_image + " is " + std::to_string(width) + "x" +
-                       std::to_string(height) + " (all images must come from one camera mode)");
+                       ", but " + first_view + " is " + std::to_string(width) + "x" +
+                       std::to_string(height) + " (all views must come from one camera mode)");
     }
-    if (image.depth() != CV_8U) image.convertTo(image, CV_8U, 255.0 / 65535.0);
-    if (auto points = calib::DetectPattern(image, board)) {
-      std::cerr << path << ": " << points->size() << " points\n";
-      views.push_back({path, *points});
-    } else {
-      std::cerr << path << ": pattern not found, skipped\n";
+    if (const auto same = calib::SameAsTakenView(*points, views, width, height)) {
+      std::cerr << path << ": the board has not moved since " << views[*same].name << ", skipped\n";
+      ++unmoved;
+      continue;
     }
+    std::cerr << path << ": " << points->size() << " points\n";
+    views.push_back({path, *points});
   }
-  if (width == 0)
-    throw InputError("no readable image among " + std::to_string(args.positionals().size()));
+  if (views.empty())
+    throw InputError("the pattern was found in none of the " +
+                     std::to_string(args.positionals().size()) + " images (" +
+                     std::to_string(unreadable) + " unreadable, " +
+                     std::to_string(without_pattern) + " without the whole pattern)");
   const calib::CalibrationResult r = calib::Calibrate(board, views, width, height, options);
   std::cerr << r.summary.BriefReport() << "\n";
 
@@ -85,6 +92,7 @@ int RunCalibrate(const ParsedArgs& args) {
       << ", \"rms_px\": " << json::Number(r.summary.rms_px)
       << ", \"views_used\": " << r.summary.views_used
       << ", \"images\": " << args.positionals().size() << ", \"unreadable\": " << unreadable
+      << ", \"without_pattern\": " << without_pattern << ", \"unmoved\": " << unmoved
       << ", \"parameters\": {" << value("fx", camera.fx_px) << ", " << value("fy", camera.fy_px)
       << ", " << value("cx", camera.cx_px) << ", " << value("cy", camera.cy_px) << ", "
       << value("skew", camera.skew_px) << ", " << value("k1", d[0]) << ", " << value("k2", d[1])

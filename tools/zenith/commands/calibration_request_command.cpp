@@ -31,9 +31,11 @@ int RunCalibrationRequest(const ParsedArgs& args) {
 
   const auto participant = ParticipantFromArgs(args);
   dds::Publisher<zenith_msgs_msg_dds__CalibrationRequest_> requests(
-      *participant, dds::RosTopicName(ns, topics::kCalibrationRequest), dds::QosProfile::kCommand);
+      *participant, dds::RosTopicName(ns, messages::topics::kCalibrationRequest),
+      dds::QosProfile::kCommand);
   dds::Subscriber<zenith_msgs_msg_dds__CalibrationResult_> results(
-      *participant, dds::RosTopicName(ns, topics::kCalibrationResult), dds::QosProfile::kCommand);
+      *participant, dds::RosTopicName(ns, messages::topics::kCalibrationResult),
+      dds::QosProfile::kCommand);
 
   std::mt19937_64 random(std::random_device{}());
   zenith_msgs_msg_dds__CalibrationRequest_ request{};
@@ -54,7 +56,7 @@ int RunCalibrationRequest(const ParsedArgs& args) {
   while (requests.Matched() == 0 || results.Matched() == 0) {
     if (Clock::now() > deadline)
       throw InputError("no calibration component on " +
-                       dds::RosTopicName(ns, topics::kCalibrationRequest));
+                       dds::RosTopicName(ns, messages::topics::kCalibrationRequest));
     results.Wait(std::chrono::milliseconds(50));
   }
   requests.Write(request);

@@ -7,7 +7,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "json.hpp"
-#include "zenith/camera/frame_source.hpp"
+#include "zenith/camera/image_file_source.hpp"
 #include "zenith/detect/debug_overlay.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/io/error.hpp"

@@ -85,14 +85,16 @@ int RunFleetCheck(const ParsedArgs& args) {
 
   const auto participant = ParticipantFromArgs(args);
   dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_> maps(
-      *participant, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
+      *participant, dds::RosTopicName("", messages::topics::kMap), dds::QosProfile::kMap);
   std::vector<Robot> robots(names.size());
   for (std::size_t i = 0; i < names.size(); ++i) {
     robots[i].ns = names[i];
     robots[i].poses = std::make_unique<PoseSubscriber>(
-        *participant, dds::RosTopicName(names[i], topics::kPose), dds::QosProfile::kState);
+        *participant, dds::RosTopicName(names[i], messages::topics::kPose),
+        dds::QosProfile::kState);
     robots[i].truths = std::make_unique<PoseSubscriber>(
-        *participant, dds::RosTopicName(names[i], topics::kGroundTruth), dds::QosProfile::kState);
+        *participant, dds::RosTopicName(names[i], messages::topics::kGroundTruth),
+        dds::QosProfile::kState);
   }
   std::cout << "fleet check: " << names.size() << " robots, deadline " << deadline_s << " s"
             << std::endl;

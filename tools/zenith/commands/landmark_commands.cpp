@@ -7,7 +7,7 @@
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
 #include "zenith/landmark/generator.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
 namespace zenith::cli {
 

@@ -6,7 +6,7 @@
 #include "cli.hpp"
 #include "commands.hpp"
 #include "json.hpp"
-#include "zenith/camera/frame_source.hpp"
+#include "zenith/camera/image_file_source.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/localize/localizer.hpp"
 

@@ -200,11 +200,11 @@ int RunMonitor(const ParsedArgs& args) {
   const bool quiet = args.Has("quiet");
   const auto participant = ParticipantFromArgs(args);
   dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(
-      *participant, dds::RosTopicName(ns, topics::kPose), dds::QosProfile::kState);
+      *participant, dds::RosTopicName(ns, messages::topics::kPose), dds::QosProfile::kState);
   dds::Subscriber<zenith_msgs_msg_dds__Pose_> truths(
-      *participant, dds::RosTopicName(ns, topics::kGroundTruth), dds::QosProfile::kState);
+      *participant, dds::RosTopicName(ns, messages::topics::kGroundTruth), dds::QosProfile::kState);
   dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_> maps(
-      *participant, dds::RosTopicName("", topics::kMap), dds::QosProfile::kMap);
+      *participant, dds::RosTopicName("", messages::topics::kMap), dds::QosProfile::kMap);
 
   struct sigaction action {};
   action.sa_handler = OnInterrupt;
@@ -292,7 +292,7 @@ int RunMonitor(const ParsedArgs& args) {
             line << "error " << std::setprecision(2) << track.last_error_m * 1000 << " mm  ";
           line << poses_in_second << " Hz";
         } else {
-          line << "waiting for poses on " << dds::RosTopicName(ns, topics::kPose);
+          line << "waiting for poses on " << dds::RosTopicName(ns, messages::topics::kPose);
         }
         std::cout << line.str() << "\n" << std::flush;
       }

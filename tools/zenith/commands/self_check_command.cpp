@@ -34,7 +34,7 @@ int RunSelfCheck(const ParsedArgs&) {
   scene_options.size_x_m = 2.0;
   scene_options.size_y_m = 2.0;
   const sim::Scene scene = sim::MakeGridScene(scene_options);
-  const CameraModel camera = MakeIdealCamera(640, 480, 400.0);
+  const CameraModel camera = sim::MakeDefaultSimCamera();
   sim::RenderOptions render;
   render.specks = 10;
   const Eigen::Isometry3d T_world_camera = MakeBasePose(1.0, 1.0, 0.3);

@@ -102,7 +102,7 @@ int RunSimulate(const ParsedArgs& args) {
   sim::Scene scene;
   scene.map = LoadLandmarkMap(args.Get("map"));
   const CameraModel camera =
-      args.Has("calib") ? LoadCameraInfo(args.Get("calib")) : MakeIdealCamera(640, 480, 400.0);
+      args.Has("calib") ? LoadCameraInfo(args.Get("calib")) : sim::MakeDefaultSimCamera();
   const RobotConfig robot = LoadRobotConfigOrDefault(args.GetOr("robot", ""));
   const auto tilt = ParseList("--tilt-deg", args.GetOr("tilt-deg", "0,0"), 2);
   sim::RenderOptions options;
@@ -112,13 +112,7 @@ int RunSimulate(const ParsedArgs& args) {
   options.specks = static_cast<int>(args.GetInt("specks", 0));
   options.seed = static_cast<std::uint64_t>(args.GetInt("seed", 1));
   options.bit_depth = static_cast<int>(args.GetInt("bit-depth", 8));
-  if (args.Has("lamps")) {
-    for (const auto& l : scene.map.landmarks) {
-      sim::CeilingLamp lamp;
-      lamp.center_world_m = {l.x_m + 0.5, l.y_m + 0.4, l.z_m + 0.01};
-      scene.lamps.push_back(lamp);
-    }
-  }
+  if (args.Has("lamps")) sim::AddLampsBesideLandmarks(&scene);
   std::string why;
   if (!options.IsValid(&why)) throw UsageError(why);
   const auto render = [&](double x, double y, double yaw, std::uint64_t seed,

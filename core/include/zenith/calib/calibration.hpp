@@ -7,36 +7,14 @@
 
 #include <Eigen/Geometry>
 #include <map>
-#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "zenith/calib/board.hpp"
 #include "zenith/camera_model/camera_model.hpp"
 
 namespace zenith::calib {
-
-enum class Pattern { kChessboard, kSymmetricCircles, kAsymmetricCircles };
-
-struct Board {
-  Pattern pattern = Pattern::kChessboard;
-  int rows = 6;             // inner corners (chessboard) or circles per column
-  int cols = 9;             // inner corners (chessboard) or circles per row
-  double square_m = 0.025;  // corner spacing; for asymmetric grids the circle spacing
-
-  bool IsValid(std::string* why) const;
-  // Target points (z = 0) in the order the detector reports them.
-  std::vector<Eigen::Vector3d> ObjectPoints() const;
-};
-
-// The pattern's points in a grey image (chessboard corners refined to sub-pixel), or
-// nullopt when the whole pattern is not found.
-std::optional<std::vector<Eigen::Vector2d>> DetectPattern(const cv::Mat& grey, const Board& board);
-
-struct View {
-  std::string name;                       // image file, for reports
-  std::vector<Eigen::Vector2d> image_px;  // one per Board::ObjectPoints() entry
-};
 
 struct CalibrationOptions {
   // Keep fx / fy = 1 (square pixels), as OpenCV's CALIB_FIX_ASPECT_RATIO with a unit guess.

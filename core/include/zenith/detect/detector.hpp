@@ -25,11 +25,12 @@
 #include "zenith/camera_model/camera_model.hpp"
 #include "zenith/detect/blob_filter.hpp"
 #include "zenith/detect/blobs.hpp"
+#include "zenith/detect/detection.hpp"
 #include "zenith/detect/grid_decode.hpp"
 #include "zenith/detect/grouping.hpp"
 #include "zenith/detect/reference_search.hpp"
 #include "zenith/detect/threshold.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
 namespace zenith::detect {
 
@@ -75,21 +76,6 @@ struct DetectorOptions {
   CellCheckOptions cells;
 
   bool IsValid(std::string* why) const;
-};
-
-struct DetectedDot {
-  int cell = 0;                                         // bit index x + 4y
-  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // image pixels, as captured
-};
-
-struct Detection {
-  int id = 0;
-  std::string type;
-  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // grid centre, image pixels
-  double yaw_image_rad = 0.0;                           // +X axis in the image, from +u towards +v
-  double pitch_px = 0.0;
-  double rms_cells = 0.0;         // dot residual from the grid, in pitches
-  std::vector<DetectedDot> dots;  // every dot, in bit order
 };
 
 struct DetectionResult {

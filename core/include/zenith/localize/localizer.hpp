@@ -14,9 +14,10 @@
 #include <vector>
 
 #include "zenith/camera_model/camera_model.hpp"
-#include "zenith/detect/detector.hpp"
+#include "zenith/detect/detection.hpp"
 #include "zenith/geometry/robot_config.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
+#include "zenith/localize/robot_pose.hpp"
 
 namespace zenith::localize {
 
@@ -45,17 +46,18 @@ struct LocalizerOptions {
   bool IsValid(std::string* why) const;
 };
 
-struct RobotPose {
-  std::int64_t time_ns = 0;                    // the frame's timestamp, not the time of computation
-  double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;  // base_link in the map frame
-  double roll_rad = 0.0, pitch_rad = 0.0;      // estimated (or IMU) tilt of the base
-  bool tilt_estimated = false;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // over x, y, yaw
-  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
-  std::vector<int> landmarks_used;
-  std::vector<int> landmarks_rejected;  // disagreed with the others
-  double rms_px = 0.0;                  // reprojection RMS of the dots used
+// How one Locate went.
+struct LocateSummary {
+  enum class Tilt {
+    kLevel,          // too few or too small landmarks: the camera taken as level
+    kFromImu,        // roll and pitch from the gravity vector given
+    kEstimated,      // fitted with the pose
+    kNotObservable,  // tried, but the landmarks in view do not fix it: level
+  };
+  Tilt tilt = Tilt::kLevel;
+  int iterations = 0;      // Gauss-Newton steps over every solve
+  bool converged = false;  // the last solve's step fell below 1e-10 within max_iterations
+  std::vector<int> landmarks_rejected;  // dropped for disagreeing with the others
 };
 
 class Localizer {
@@ -65,9 +67,11 @@ class Localizer {
 
   // nullopt when no detection is a landmark of the map. `gravity_base` (optional) is the
   // measured gravity direction in the base frame (IMU); it fixes roll and pitch.
-  std::optional<RobotPose> Locate(
-      const std::vector<detect::Detection>& detections, std::int64_t time_ns,
-      const std::optional<Eigen::Vector3d>& gravity_base = std::nullopt) const;
+  // With `summary`, how the fit went (as Ceres' Solve reports).
+  std::optional<RobotPose> Locate(const std::vector<detect::Detection>& detections,
+                                  std::int64_t time_ns,
+                                  const std::optional<Eigen::Vector3d>& gravity_base = std::nullopt,
+                                  LocateSummary* summary = nullptr) const;
 
   // The seed paper's planar model for one detection: camera level, height from the map.
   std::optional<RobotPose> LocatePlanar(const detect::Detection& detection,

@@ -26,19 +26,12 @@
 #include <vector>
 
 #include "zenith/camera_model/camera_model.hpp"
-#include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
+#include "zenith/map/frame_observation.hpp"
 #include "zenith/map/landmark_vetting.hpp"
 
 namespace zenith::map {
-
-struct FrameObservation {
-  std::int64_t time_ns = 0;
-  std::string source;  // image name, for reports
-  std::vector<detect::Detection> landmarks;
-  std::size_t rig = 0;  // index of the camera rig that took the frame (BuildMap's `rigs`)
-};
 
 // A camera and how it is mounted on its robot: one per robot (or per calibration) in a
 // fleet that maps together.

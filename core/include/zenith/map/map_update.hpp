@@ -11,9 +11,9 @@
 #include <cstdint>
 #include <string>
 
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
-namespace zenith {
+namespace zenith::map {
 
 struct MapOffer {
   const LandmarkMap* map = nullptr;  // already valid (LandmarkMap::IsValid)
@@ -49,4 +49,4 @@ struct MapDecision {
 MapDecision DecideMapUpdate(const CurrentMap& current, const MapOffer& offer,
                             const MapUpdateLimits& limits = {});
 
-}  // namespace zenith
+}  // namespace zenith::map

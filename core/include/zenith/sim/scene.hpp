@@ -5,7 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/camera_model/camera_model.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
 namespace zenith::sim {
 
@@ -42,5 +43,13 @@ struct GridSceneOptions {
   std::uint64_t seed = 1;
 };
 Scene MakeGridScene(const GridSceneOptions& options);
+
+// The camera of a simulation that names none: 640x480, f = 400 px, no distortion (about
+// 77 x 62 degrees).
+CameraModel MakeDefaultSimCamera();
+
+// Lamps for a map that came without any: a 0.6 m tube next to every landmark, 0.5 m along
+// the map's x and 0.45 m along its y from it (beside it, not over it), 1 cm above.
+void AddLampsBesideLandmarks(Scene* scene);
 
 }  // namespace zenith::sim

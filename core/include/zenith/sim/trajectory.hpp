@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
 namespace zenith::sim {
 

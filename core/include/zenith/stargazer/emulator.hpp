@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 #include "zenith/stargazer/protocol.hpp"
 #include "zenith/stargazer/records.hpp"
 
@@ -115,7 +115,7 @@ class Emulator {
   void Acknowledge(const Frame& frame, int baud_after = 0);
   void RunCommand(const std::string& name, const Frame& frame, Clock::time_point now);
   void StartFlashWrite(Clock::time_point now);
-  void Cycle(const SensorFix* fix, Clock::time_point now);
+  void Cycle(const SensorFix* fix);
   void AdvanceCycle(Clock::time_point now);
   std::map<std::string, std::string> Defaults() const;
 

@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 #include "zenith/stargazer/protocol.hpp"
 
 namespace zenith::stargazer {

@@ -14,10 +14,10 @@
 
 #include "zenith/camera_model/camera_model.hpp"
 #include "zenith/dds/types.hpp"
-#include "zenith/detect/detector.hpp"
-#include "zenith/localize/localizer.hpp"
-#include "zenith/map/landmark_map.hpp"
-#include "zenith/map/map_builder.hpp"
+#include "zenith/detect/detection.hpp"
+#include "zenith/landmark/landmark_map.hpp"
+#include "zenith/localize/robot_pose.hpp"
+#include "zenith/map/frame_observation.hpp"
 
 namespace zenith::messages {
 

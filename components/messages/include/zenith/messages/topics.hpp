@@ -2,7 +2,7 @@
 // publishes them. ARCHITECTURE.md, "DDS conventions".
 #pragma once
 
-namespace zenith::topics {
+namespace zenith::messages::topics {
 
 // Per robot: rt/<namespace>/...
 inline constexpr const char* kPose = "zenith/pose";  // Pose, LocalizerComponent
@@ -26,4 +26,4 @@ inline constexpr const char* kCalibrationResult = "zenith/calibration_result";
 // reliable + transient-local.
 inline constexpr const char* kMap = "zenith/landmark_map";
 
-}  // namespace zenith::topics
+}  // namespace zenith::messages::topics

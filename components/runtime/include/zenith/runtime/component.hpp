@@ -16,10 +16,10 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "zenith/runtime/context.hpp"
+#include "zenith/runtime/parameters.hpp"
 
 namespace zenith::runtime {
 
@@ -31,48 +31,6 @@ const char* ToString(State state);
 const char* ToString(Transition transition);
 const char* ToString(Result result);
 std::optional<Transition> ParseTransition(const std::string& text);
-
-using ParameterValue = std::variant<bool, std::int64_t, double, std::string>;
-
-struct ParameterSpec {
-  ParameterSpec(std::string parameter, ParameterValue default_to, std::string text,
-                std::optional<double> lowest = std::nullopt,
-                std::optional<double> highest = std::nullopt)
-      : name(std::move(parameter)),
-        default_value(std::move(default_to)),
-        description(std::move(text)),
-        min(lowest),
-        max(highest) {}
-  std::string name;
-  ParameterValue default_value;
-  std::string description;
-  std::optional<double> min;  // numbers only
-  std::optional<double> max;
-};
-
-// Declared parameters with types, defaults, ranges and descriptions. Setting an undeclared
-// parameter, a value of another type or one out of range throws InputError naming it.
-class Parameters {
- public:
-  void Declare(ParameterSpec spec);
-  void Set(const std::string& name, const ParameterValue& value);
-  // A YAML mapping of name: value (the component's section of a launch file).
-  void LoadYaml(const std::string& yaml_text, const std::string& source_name);
-  template <typename T>
-  T Get(const std::string& name) const {
-    return std::get<T>(Find(name).value);
-  }
-  const std::vector<ParameterSpec>& specs() const { return specs_; }
-  std::string Describe() const;  // one line per parameter: name, type, default, range, text
-
- private:
-  struct Entry {
-    ParameterValue value;
-  };
-  const Entry& Find(const std::string& name) const;
-  std::vector<ParameterSpec> specs_;
-  std::map<std::string, Entry> values_;
-};
 
 class Component {
  public:

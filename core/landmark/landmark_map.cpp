@@ -1,4 +1,4 @@
-#include "zenith/map/landmark_map.hpp"
+#include "zenith/landmark/landmark_map.hpp"
 
 #include <cmath>
 #include <filesystem>
