@@ -280,7 +280,8 @@ inline int SumBytes(const std::uint8_t* row, int u, int end, int cols, int& sum)
   __m128i total = zero;
   for (; u < end && u + 16 <= cols; u += 16) {
     const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
-    total = _mm_add_epi64(total, _mm_sad_epu8(_mm_and_si128(x, FirstLanes(end - u)), zero));
+    total = _mm_add_epi64(total,
+                          _mm_sad_epu8(_mm_and_si128(x, FirstLanes(std::min(16, end - u))), zero));
   }
   sum += static_cast<int>(SumOfHalves(total));
   return std::min(u, end);
