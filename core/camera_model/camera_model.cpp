@@ -49,10 +49,9 @@ bool CameraModel::HasDistortion() const {
 
 Eigen::Vector2d CameraModel::Distort(const Eigen::Vector2d& p) const {
   if (distortion_model == DistortionModel::kNone) return p;
-  std::array<double, kDistortionCount> d = distortion;
-  if (distortion_model == DistortionModel::kPlumbBob) d[5] = d[6] = d[7] = 0.0;  // k1..k3 only
   Eigen::Vector2d distorted;
-  DistortNormalized(d.data(), p.x(), p.y(), &distorted.x(), &distorted.y());
+  DistortNormalized(distortion.data(), p.x(), p.y(), &distorted.x(), &distorted.y(),
+                    distortion_model == DistortionModel::kRationalPolynomial);
   return distorted;
 }
 

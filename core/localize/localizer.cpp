@@ -225,14 +225,13 @@ class JointFit {
   bool Jacobian(const Params& q) {
     if (!Residuals(q, &r_)) return false;
     J_.resize(r_.size(), free_);
-    Eigen::VectorXd plus_r, minus_r;
     for (int j = 0; j < free_; ++j) {
       const double step = j < 2 ? 1e-6 : 1e-7;  // metres, radians
       Params plus = q, minus = q;
       plus(j) += step;
       minus(j) -= step;
-      if (!Residuals(plus, &plus_r) || !Residuals(minus, &minus_r)) return false;
-      J_.col(j) = (plus_r - minus_r) / (2 * step);
+      if (!Residuals(plus, &plus_r_) || !Residuals(minus, &minus_r_)) return false;
+      J_.col(j) = (plus_r_ - minus_r_) / (2 * step);
     }
     return true;
   }
@@ -246,7 +245,7 @@ class JointFit {
   std::vector<Observation> dots_;
   bool estimate_tilt_ = false;
   int free_ = 3;
-  Eigen::VectorXd r_;
+  Eigen::VectorXd r_, plus_r_, minus_r_;  // kept: no allocation per iteration
   Eigen::MatrixXd J_;
 };
 

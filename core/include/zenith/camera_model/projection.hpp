@@ -11,12 +11,14 @@ enum Intrinsic { kFx, kFy, kCx, kCy, kSkew, kIntrinsicCount };
 // plumb_bob; with any of them non-zero, rational_polynomial.
 constexpr int kDistortionCount = 8;
 
-// Normalized undistorted (x/z, y/z) -> normalized distorted coordinates.
+// Normalized undistorted (x/z, y/z) -> normalized distorted coordinates. Without
+// `rational`, k4..k6 are not read and the radial term has no denominator (plumb_bob,
+// cheaper where it is evaluated per dot).
 template <typename T>
-void DistortNormalized(const T* d, const T& xn, const T& yn, T* xd, T* yd) {
+void DistortNormalized(const T* d, const T& xn, const T& yn, T* xd, T* yd, bool rational = true) {
   const T r2 = xn * xn + yn * yn, r4 = r2 * r2, r6 = r4 * r2;
-  const T radial =
-      (T(1) + d[0] * r2 + d[1] * r4 + d[4] * r6) / (T(1) + d[5] * r2 + d[6] * r4 + d[7] * r6);
+  T radial = T(1) + d[0] * r2 + d[1] * r4 + d[4] * r6;
+  if (rational) radial /= T(1) + d[5] * r2 + d[6] * r4 + d[7] * r6;
   *xd = xn * radial + T(2) * d[2] * xn * yn + d[3] * (r2 + T(2) * xn * xn);
   *yd = yn * radial + d[2] * (r2 + T(2) * yn * yn) + T(2) * d[3] * xn * yn;
 }
