@@ -218,7 +218,14 @@ class MapperComponent final : public runtime::Component {
     std::optional<CameraModel> camera;       // from camera_info
     std::optional<Eigen::Isometry3d> mount;  // T_base_camera from tf_static
     std::optional<std::size_t> rig;
+    // Since when its camera_info or tf_static writer is matched but has not been heard:
+    // the files stand in for them only after kOwnRigWait.
+    std::optional<std::chrono::steady_clock::time_point> awaiting_own_since;
   };
+  // How long a robot whose camera_info or tf_static writer is matched may take to deliver
+  // them (transient-local: at once, unless discovery matched it just now) before its
+  // frames are mapped with the files' camera and mount.
+  static constexpr std::chrono::seconds kOwnRigWait{3};
 
   // The version published last and the hash of the map file it was published from.
   struct StoredVersion {
@@ -403,6 +410,15 @@ class MapperComponent final : public runtime::Component {
       changed = true;
     }
     if (!changed) return;
+    // A robot that publishes its own camera or mount (a matched writer) is waited for,
+    // so that its first frames are not mapped with the files' camera or mount.
+    const bool awaiting_camera = !robot.camera && robot.camera_info->Matched() > 0;
+    const bool awaiting_mount = !robot.mount && robot.tf_static->Matched() > 0;
+    if (!robot.rig && (awaiting_camera || awaiting_mount)) {
+      const auto now = std::chrono::steady_clock::now();
+      if (!robot.awaiting_own_since) robot.awaiting_own_since = now;
+      if (now - *robot.awaiting_own_since < kOwnRigWait) return;  // its frames: dropped, counted
+    }
     const std::optional<CameraModel>& model = robot.camera ? robot.camera : fallback_camera_;
     if (!model) return;  // no camera model yet: its frames are dropped, counted
     map::CameraRig rig{*model, fallback_robot_};
