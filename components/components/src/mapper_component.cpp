@@ -218,13 +218,13 @@ class MapperComponent final : public runtime::Component {
     std::optional<CameraModel> camera;       // from camera_info
     std::optional<Eigen::Isometry3d> mount;  // T_base_camera from tf_static
     std::optional<std::size_t> rig;
-    // Since when its camera_info or tf_static writer is matched but has not been heard:
-    // the files stand in for them only after kOwnRigWait.
+    // Since when its camera_info or tf_static is awaited: the files stand in for them
+    // only after kOwnRigWait.
     std::optional<std::chrono::steady_clock::time_point> awaiting_own_since;
   };
-  // How long a robot whose camera_info or tf_static writer is matched may take to deliver
-  // them (transient-local: at once, unless discovery matched it just now) before its
-  // frames are mapped with the files' camera and mount.
+  // How long a robot's camera_info and tf_static (transient-local) may take to be
+  // discovered and delivered before its frames are mapped with the files' camera and
+  // mount; its frames meanwhile are dropped and counted.
   static constexpr std::chrono::seconds kOwnRigWait{3};
 
   // The version published last and the hash of the map file it was published from.
@@ -410,11 +410,10 @@ class MapperComponent final : public runtime::Component {
       changed = true;
     }
     if (!changed) return;
-    // A robot that publishes its own camera or mount (a matched writer) is waited for,
-    // so that its first frames are not mapped with the files' camera or mount.
-    const bool awaiting_camera = !robot.camera && robot.camera_info->Matched() > 0;
-    const bool awaiting_mount = !robot.mount && robot.tf_static->Matched() > 0;
-    if (!robot.rig && (awaiting_camera || awaiting_mount)) {
+    // A robot's own camera and mount are waited for, so that its first frames are not
+    // mapped with the files' camera or mount while discovery has not yet matched (or
+    // delivered) its camera_info and tf_static.
+    if (!robot.rig && (!robot.camera || !robot.mount)) {
       const auto now = std::chrono::steady_clock::now();
       if (!robot.awaiting_own_since) robot.awaiting_own_since = now;
       if (now - *robot.awaiting_own_since < kOwnRigWait) return;  // its frames: dropped, counted
