@@ -31,6 +31,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/map_test.cpp
     unit/map_file_crash_test.cpp
     unit/detect_input_test.cpp
+    unit/detect_faint_and_foreign_test.cpp
     unit/homography_test.cpp
     unit/stats_test.cpp
     unit/stargazer_test.cpp

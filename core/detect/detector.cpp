@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bitset>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -25,8 +26,21 @@
 #include "id_matching.hpp"
 #include "light_between_cells.hpp"
 #include "median_network.hpp"
+#include "second_look.hpp"
 
 namespace zenith::detect {
+
+bool SecondLookOptions::IsValid(std::string* why) const {
+  if (!(min_orphan_dots >= 1 && min_dots >= 4 && min_dots <= 16 && max_group_size >= 16 &&
+        min_contrast_fraction > 0.0 && min_contrast_fraction < 1.0)) {
+    if (why)
+      *why =
+          "need min_orphan_dots >= 1, min_dots in [4, 16], max_group_size >= 16, "
+          "min_contrast_fraction in (0, 1)";
+    return false;
+  }
+  return true;
+}
 
 bool DetectorOptions::IsValid(std::string* why) const {
   std::string reason;
@@ -37,7 +51,8 @@ bool DetectorOptions::IsValid(std::string* why) const {
   return check(threshold.IsValid(&reason), "threshold") && check(blobs.IsValid(&reason), "blobs") &&
          check(filter.IsValid(&reason), "filter") && check(grouping.IsValid(&reason), "grouping") &&
          check(reference.IsValid(&reason), "reference") && check(grid.IsValid(&reason), "grid") &&
-         check(centroid.IsValid(&reason), "centroid") && check(cells.IsValid(&reason), "cells");
+         check(centroid.IsValid(&reason), "centroid") && check(cells.IsValid(&reason), "cells") &&
+         check(second_look.IsValid(&reason), "second_look");
 }
 
 Detector::Detector(DetectorOptions options) : options_(std::move(options)) {
@@ -90,6 +105,27 @@ void Detector::UpdateGrouping() {
     }
   }
   grouping_.link_factor = std::max(grouping_.link_factor, 3.6 * ratio) * magnification;
+
+  second_look_.reset();
+  if (options_.second_look.enabled) {
+    DetectorOptions half_options = options_;
+    half_options.second_look.enabled = false;
+    half_options.threshold.min_contrast_fraction = options_.second_look.min_contrast_fraction;
+    half_options.threshold.noise_grows_with_background = true;
+    // A landmark is 16 dots and a few specks; at the lower level a sun patch's edge can
+    // make a group of hundreds, whose triples would cost milliseconds.
+    half_options.grouping.max_group_size =
+        std::min(half_options.grouping.max_group_size, options_.second_look.max_group_size);
+    auto half = std::make_shared<Detector>(half_options);
+    half->default_type_name_ = default_type_name_;
+    half->default_type_ = default_type_;
+    half->map_ = map_;
+    if (camera_)
+      half->camera_ = HalfResolutionCamera(
+          *camera_, cv::Rect(0, 0, camera_->width_px & ~1, camera_->height_px & ~1));
+    half->UpdateGrouping();
+    second_look_ = std::move(half);
+  }
 }
 
 namespace {
@@ -156,6 +192,44 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                      std::to_string(camera_->height_px) + " images, the image is " +
                      std::to_string(image.cols) + "x" + std::to_string(image.rows));
   }
+  int leftover_groups = 0;
+  DetectionResult result =
+      DetectOnce(image, camera_ ? &*camera_ : nullptr, second_look_ ? &leftover_groups : nullptr);
+  if (leftover_groups == 0 || image.cols < 32 || image.rows < 32) return result;
+  // 11: the second look, where groups of dots made no landmark.
+  std::vector<const Detection*> found;
+  for (const auto* list : {&result.landmarks, &result.unknown})
+    for (const Detection& d : *list) found.push_back(&d);
+  const auto already_found = [&](const Detection& d) {
+    for (const Detection* f : found)
+      if ((f->center_px - d.center_px).norm() < 2.0 * std::max(f->pitch_px, d.pitch_px))
+        return true;
+    return false;
+  };
+  // The whole frame at half resolution: its noise and background are measured where
+  // most of the frame is (a small region's own statistics are too few).
+  const cv::Rect region(0, 0, image.cols & ~1, image.rows & ~1);
+  std::optional<CameraModel> camera;
+  if (camera_) camera = HalfResolutionCamera(*camera_, region);
+  const DetectionResult half = second_look_->DetectOnce(HalfResolution(image, region, found),
+                                                        camera ? &*camera : nullptr, nullptr);
+  std::vector<Detection> more_landmarks, more_unknown;
+  for (const auto* list : {&half.landmarks, &half.unknown}) {
+    for (const Detection& d : *list) {
+      if (static_cast<int>(d.dots.size()) < options_.second_look.min_dots) continue;
+      Detection full = ToFullResolution(d, region);
+      if (already_found(full)) continue;
+      (list == &half.landmarks ? more_landmarks : more_unknown).push_back(std::move(full));
+    }
+  }
+  result.second_look_landmarks = static_cast<int>(more_landmarks.size() + more_unknown.size());
+  for (Detection& d : more_landmarks) result.landmarks.push_back(std::move(d));
+  for (Detection& d : more_unknown) result.unknown.push_back(std::move(d));
+  return result;
+}
+
+DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* camera,
+                                     int* leftover_groups) const {
   DetectionResult result;
   // 1-3: level, blobs, dot-like blobs.
   result.threshold = ComputeThreshold(image, options_.threshold);
@@ -165,7 +239,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   if (blobs.overflow) return result;
   const std::vector<int> kept = FilterBlobs(blobs.blobs, options_.filter);
   result.dot_count = static_cast<int>(kept.size());
-  const FittingGeometry geometry{camera_ ? &*camera_ : nullptr};
+  const FittingGeometry geometry{camera};
   std::vector<Eigen::Vector2d> captured(kept.size()), points(kept.size());
   std::vector<double> diameters(kept.size()), flux(kept.size());
   result.dot_candidates.reserve(kept.size());
@@ -205,9 +279,18 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       }
       if (!problem)
         problem = MatchId(map_ ? &*map_ : nullptr, default_type_name_, default_type_, c);
+      // A blob beside the grid (a speck) is tolerated only where the map confirms the ID
+      // of a landmark with enough dots.
+      if (!problem && c.fit.foreign_blobs > 0 &&
+          !(map_ && c.known &&
+            std::bitset<16>(c.pattern).count() >=
+                static_cast<std::size_t>(options_.grid.min_dots_beside_foreign_blobs)))
+        problem = "dot off the grid";
       if (!problem) problem = CheckLightBetweenCells(image, geometry, c, options_.cells);
       if (problem) {
-        result.rejected.push_back({captured[triple.b], problem});
+        // At the centre the references imply: between A and C.
+        result.rejected.push_back(
+            {geometry.ToCaptured(0.5 * (points[triple.a] + points[triple.c])), problem});
         continue;
       }
       const Eigen::Vector2d ab = points[triple.b] - points[triple.a],
@@ -228,6 +311,19 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
       continue;
     }
     (c.known ? result.landmarks : result.unknown).push_back(refiner.Refine(c));
+  }
+  if (leftover_groups) {
+    // Groups with enough dots that no landmark took.
+    std::vector<bool> taken(points.size(), false);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      if (out[i]) continue;
+      for (int g : candidates[i].fit.dot_of_cell)
+        if (g >= 0) taken[g] = true;
+    }
+    for (const auto& group : groups) {
+      const auto left = std::count_if(group.begin(), group.end(), [&](int g) { return !taken[g]; });
+      *leftover_groups += left >= options_.second_look.min_orphan_dots;
+    }
   }
   return result;
 }

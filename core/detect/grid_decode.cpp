@@ -20,6 +20,9 @@ bool GridOptions::IsValid(std::string* why) const {
     return fail("cell_tolerance must be in (0, 0.5) pitches");
   if (!(off_grid_margin >= 0.0)) return fail("off_grid_margin must be >= 0");
   if (!(border_margin >= 0.0)) return fail("border_margin must be >= 0");
+  if (!(max_foreign_blobs >= 0)) return fail("max_foreign_blobs must be >= 0");
+  if (!(min_dots_beside_foreign_blobs >= 4 && min_dots_beside_foreign_blobs <= 16))
+    return fail("min_dots_beside_foreign_blobs must be in [4, 16]");
   if (!(min_relative_flux >= 0.0 && min_relative_flux < 1.0))
     return fail("min_relative_flux must be in [0, 1)");
   if (!(max_fit_sigma > 0.0)) return fail("max_fit_sigma must be > 0");
@@ -63,6 +66,7 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
   if (!A_inv.allFinite()) return GridVerdict::kDegenerate;
   const Eigen::Vector2d t = H.topRightCorner<2, 1>();
   fit.dot_of_cell.fill(-1);
+  fit.foreign_blobs = 0;
   std::array<double, 16> best2{};  // squared distances
   for (int g : group) {
     if (!(flux[g] >= min_flux)) continue;
@@ -78,7 +82,8 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
       continue;
     }
     const double m = o.off_grid_margin;
-    if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) {
+    if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m &&
+        ++fit.foreign_blobs > o.max_foreign_blobs) {
       return GridVerdict::kDotOffGrid;
     }
   }

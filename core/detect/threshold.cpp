@@ -413,8 +413,14 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
     result.tile_background_dn[i] = background;
     // Never below the floor; saturated pixels are always bright, so a lamp stays one
     // blob across tiles.
-    result.tile_level_dn[i] = static_cast<int>(std::clamp(
-        std::max(result.level_dn, std::ceil(background + contrast)), 1.0, result.full_scale_dn));
+    const double tile_contrast =
+        options.noise_grows_with_background
+            ? std::max(contrast, options.noise_k * result.noise_dn *
+                                     std::sqrt(background / std::max(1.0, result.background_dn)))
+            : contrast;
+    result.tile_level_dn[i] = static_cast<int>(
+        std::clamp(std::max(result.level_dn, std::ceil(background + tile_contrast)), 1.0,
+                   result.full_scale_dn));
   }
   return result;
 }

@@ -94,10 +94,10 @@ constexpr Expected kExpected[] = {
     {"wide_lens", 0.96, 0.57},                   // not yet at kClutterRecall
     {"wide_lens_strong", kClutterRecall, 0.39},  // uncalibrated: not yet
     {"rational_110", 0.74, 0.29},                // not yet
-    {"illuminator_falloff", 0.93, 0.93},         // not yet
+    {"illuminator_falloff", 0.978, 0.978},       // not yet at kLevelCleanRecall
     {"glow", kClutterRecall, kClutterRecall},
-    {"lamps_sun_specks", 0.94, 0.94},  // not yet
-    {"clutter_glow", 0.88, 0.53},      // not yet
+    {"lamps_sun_specks", 0.953, 0.953},  // not yet
+    {"clutter_glow", 0.895, 0.555},      // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},

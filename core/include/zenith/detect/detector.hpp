@@ -12,11 +12,13 @@
 //   id_matching.cpp          the pattern's ID, against the map
 //   light_between_cells.cpp  dark between the cells
 //   centroid_refinement.cpp  sub-pixel dots, the landmark's centre and yaw
+//   second_look.cpp          half resolution where dots were left over
 // with photometry.cpp (ring medians, disc fluxes, centroids) under the last four, and
 // detector.cpp the orchestrator (and the competition of candidates for shared dots).
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -65,6 +67,23 @@ struct CellCheckOptions {
   bool IsValid(std::string* why) const;
 };
 
+// Where dots were seen that no landmark took, the frame is searched again at half
+// resolution (2 x 2 pixels averaged: half the noise), with the landmarks found masked.
+// Dots too faint for the full-resolution level, at the edge of the illuminator's beam,
+// come out there. The noise term of the level (noise_k) is kept; the contrast floor,
+// which the noise term guards at half resolution, is lowered.
+struct SecondLookOptions {
+  bool enabled = true;
+  int min_orphan_dots = 3;  // dots of one group outside every landmark found, to look again
+  double min_contrast_fraction = 0.025;  // of full scale, for the half-resolution level
+  // A landmark found there needs this many dots: three specks and a fourth, faint ones
+  // made plausible by the lower level, pass for a landmark of one data dot.
+  int min_dots = 5;
+  int max_group_size = 32;  // larger groups at half resolution are clutter
+
+  bool IsValid(std::string* why) const;
+};
+
 struct DetectorOptions {
   ThresholdOptions threshold;
   BlobOptions blobs;
@@ -74,6 +93,7 @@ struct DetectorOptions {
   GridOptions grid;
   CentroidOptions centroid;
   CellCheckOptions cells;
+  SecondLookOptions second_look;
 
   bool IsValid(std::string* why) const;
 };
@@ -95,7 +115,8 @@ struct DetectionResult {
   int blob_count = 0;  // before filtering
   int dot_count = 0;   // after filtering
   int group_count = 0;
-  bool overflow = false;  // too many bright runs: the frame was not searched
+  int second_look_landmarks = 0;  // of landmarks and unknown, found at half resolution
+  bool overflow = false;          // too many bright runs: the frame was not searched
 };
 
 class Detector {
@@ -124,7 +145,13 @@ class Detector {
   LandmarkType default_type_;
   // options_.grouping, its link reaching across the widest-spaced type in use.
   GroupingOptions grouping_;
+  // The half-resolution detector of the second look (null when it is off).
+  std::shared_ptr<const Detector> second_look_;
   void UpdateGrouping();
+  // The stages 1-10 through `camera` (may be null); counts in `leftover_groups` (when
+  // given) the groups with min_orphan_dots or more that no landmark took.
+  DetectionResult DetectOnce(const cv::Mat& image, const CameraModel* camera,
+                             int* leftover_groups) const;
 };
 
 }  // namespace zenith::detect

@@ -17,9 +17,18 @@ namespace zenith::detect {
 struct GridOptions {
   // A dot belongs to a cell when within this many pitches of the cell centre.
   double cell_tolerance = 0.3;
-  // Any group blob within this many pitches outside the outer cells, or inside the grid
-  // but in no cell, rejects the candidate.
+  // A group blob within this many pitches outside the outer cells, or inside the grid
+  // but in no cell, is foreign to the grid: a dot of another grid (the triple is not a
+  // landmark's references), or a speck, a glint or a lamp fragment beside a landmark.
   double off_grid_margin = 0.7;
+  // More foreign blobs than this reject the candidate. Up to this many are allowed only
+  // when the map confirms the landmark's ID (the detector checks that); without a map
+  // any foreign blob rejects it. A triple that is not a landmark's references leaves
+  // several of the landmark's dots off its grid; a speck beside a landmark is one blob.
+  int max_foreign_blobs = 1;
+  // ... and only for a landmark of at least this many dots: three specks and a fourth
+  // make a landmark of one data dot, and a fifth beside them would pass for a speck.
+  int min_dots_beside_foreign_blobs = 5;
   // Every cell centre must lie this many pitches inside the image, so that an empty
   // cell is known to be empty.
   double border_margin = 0.25;
@@ -39,7 +48,7 @@ struct GridOptions {
 enum class GridVerdict {
   kOk,
   kDegenerate,    // no homography through the dots
-  kDotOffGrid,    // a dot near the landmark but in no cell
+  kDotOffGrid,    // more than max_foreign_blobs near the landmark but in no cell
   kCellConflict,  // two dots in one cell
   kOutsideImage,  // a cell centre outside the image
   kBadPattern,    // orientation cell lit or no data dot
@@ -54,6 +63,7 @@ struct GridFit {
   Eigen::Matrix3d H_image_grid = Eigen::Matrix3d::Identity();  // grid (x, y) -> image
   double pitch_px = 0.0;
   double rms_cells = 0.0;  // RMS distance of the dots from their cell centres, pitches
+  int foreign_blobs = 0;   // group blobs near the grid but in no cell (at most the limit)
 };
 
 // Tells whether all `count` points of the fitting geometry lie at least margin_px inside

@@ -29,6 +29,11 @@ struct ThresholdOptions {
   // dim dots at the edge of the illuminator's beam.
   double min_contrast_fraction = 0.08;
   double noise_k = 8.0;
+  // Shot noise: the noise term of a tile's level grows with the square root of its
+  // background over the frame's (a glow at half full scale is noisier than the dark
+  // ceiling the noise was measured on). The contrast floor covers that at the default
+  // floor; a lower floor needs this.
+  bool noise_grows_with_background = false;
   // Tile side in pixels (a multiple of 16). Dots up to about 2 tiles across are fine.
   int tile_px = 16;
   // Every sample_stride-th pixel of every sample_stride-th row of a tile feeds its

@@ -1,0 +1,175 @@
+// Two of the detector's ways past what a clean frame shows: the second look at half
+// resolution (dots too faint for the full-resolution level) and a foreign blob beside a
+// landmark (a speck), tolerated when the map confirms the landmark. Each is checked both
+// ways: what it finds, and that without it the same frames fail.
+#include <gtest/gtest.h>
+
+#include <bitset>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "zenith/detect/detector.hpp"
+#include "zenith/detect/threshold.hpp"
+#include "zenith/geometry/robot_config.hpp"
+#include "zenith/landmark/codec.hpp"
+#include "zenith/sim/renderer.hpp"
+
+namespace zenith {
+namespace {
+
+constexpr double kFocalPx = 400.0;
+constexpr double kCentreTolerancePx = 0.3;  // half-resolution centroids, faint dots
+
+struct Frame {
+  sim::Scene scene;
+  sim::RenderedFrame rendered;
+};
+
+// One landmark of `id` at 10 px pitch, somewhere in the image; `dot_level_dn` sets how
+// bright its dots are (200 is the simulator's default, well above any level).
+Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Frame f;
+  MapLandmark l;
+  l.id = id;
+  l.z_m = kFocalPx * 0.05 / 10.0;  // 10 px pitch
+  l.yaw_rad = M_PI * unit(rng);
+  f.scene.map.landmarks.push_back(l);
+  f.scene.map.reference_id = id;
+  const CameraModel camera = MakeIdealCamera(640, 480, kFocalPx);
+  sim::RenderOptions options;
+  options.dot_level_dn = dot_level_dn;
+  options.exposure = std::pow(l.z_m / options.reference_distance_m, 2);
+  options.seed = seed;
+  const Eigen::Isometry3d T_world_camera =
+      MakeBasePose(0.5 * unit(rng) * l.z_m, 0.4 * unit(rng) * l.z_m, 0.0, 0.0, 0.0);
+  f.rendered = sim::Render(f.scene, camera, T_world_camera, options);
+  return f;
+}
+
+const detect::Detection* Find(const detect::DetectionResult& r, const sim::LandmarkTruth& t) {
+  for (const auto& d : r.landmarks)
+    if (d.id == t.id && (d.center_px - t.center_px).norm() < t.pitch_px) return &d;
+  return nullptr;
+}
+
+// Dots whose peaks reach about 19 DN above the background (noise 2 DN), under a level
+// the full resolution cannot lower (8 % of full scale, 20 DN): a few of a landmark's dots
+// pass it, the landmark mostly does not. At half resolution most are found. (Measured:
+// 27 of 40 found, 13 without the second look.)
+TEST(SecondLook, FindsLandmarksTooFaintForTheFullResolutionLevel) {
+  detect::DetectorOptions without;
+  without.second_look.enabled = false;
+  const auto ids = AllValidIds();
+  int counted = 0, found = 0, found_without = 0;
+  double worst_centre_px = 0.0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const Frame f = RenderLandmark(ids[(seed * 97) % ids.size()], 30.0, seed);
+    ASSERT_EQ(f.rendered.landmarks.size(), 1u);
+    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+    if (!truth.fully_visible) continue;
+    ++counted;
+    detect::Detector detector, full_only(without);
+    detector.SetMap(f.scene.map);
+    full_only.SetMap(f.scene.map);
+    const detect::DetectionResult r = detector.Detect(f.rendered.image);
+    const bool at_full_resolution = Find(full_only.Detect(f.rendered.image), truth) != nullptr;
+    found_without += at_full_resolution;
+    if (const detect::Detection* d = Find(r, truth)) {
+      ++found;
+      EXPECT_EQ(r.second_look_landmarks, at_full_resolution ? 0 : 1);
+      worst_centre_px = std::max(worst_centre_px, (d->center_px - truth.center_px).norm());
+    }
+    EXPECT_EQ(r.landmarks.size() + r.unknown.size(), Find(r, truth) ? 1u : 0u) << "seed " << seed;
+  }
+  std::printf("faint: %d of %d found (without the second look %d), worst centre %.3f px\n", found,
+              counted, found_without, worst_centre_px);
+  ASSERT_GE(counted, 30);
+  EXPECT_GE(found, 0.6 * counted);
+  EXPECT_GE(found - found_without, 0.25 * counted);
+  EXPECT_LE(worst_centre_px, kCentreTolerancePx);
+}
+
+// Bright landmarks are found at full resolution and the second look adds nothing.
+TEST(SecondLook, LeavesBrightLandmarksToTheFullResolution) {
+  const Frame f = RenderLandmark(AllValidIds()[100], 200.0, 3);
+  detect::Detector detector;
+  detector.SetMap(f.scene.map);
+  const detect::DetectionResult r = detector.Detect(f.rendered.image);
+  ASSERT_EQ(r.landmarks.size(), 1u);
+  EXPECT_EQ(r.second_look_landmarks, 0);
+}
+
+// A speck as bright as a dot, beside the grid: 0.65 pitch left of the grid's edge,
+// between the cells (0, 1) and (0, 2) (0.8 pitch from each, so that it stays a blob).
+cv::Mat WithSpeck(const sim::RenderedFrame& frame) {
+  const sim::LandmarkTruth& t = frame.landmarks.front();
+  const Eigen::Vector2d origin = t.cells_px[BitIndex({0, 1})];
+  const Eigen::Vector2d x = t.cells_px[BitIndex({1, 1})] - origin,
+                        y = t.cells_px[BitIndex({0, 2})] - origin;
+  const Eigen::Vector2d at = origin - 0.65 * x + 0.5 * y;
+  cv::Mat image;
+  frame.image.convertTo(image, CV_32F);
+  const double peak = 250.0, sigma = 1.2;
+  for (int v = static_cast<int>(at.y()) - 4; v <= static_cast<int>(at.y()) + 4; ++v)
+    for (int u = static_cast<int>(at.x()) - 4; u <= static_cast<int>(at.x()) + 4; ++u)
+      image.at<float>(v, u) += static_cast<float>(
+          peak * std::exp(-((u - at.x()) * (u - at.x()) + (v - at.y()) * (v - at.y())) /
+                          (2 * sigma * sigma)));
+  cv::Mat out;
+  image.convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(ForeignBlob, ASpeckBesideALandmarkIsToleratedWhereTheMapConfirmsIt) {
+  // An ID with two data dots or more: a landmark of one data dot gets no such benefit.
+  int id = 0;
+  for (int candidate : AllValidIds()) {
+    if (std::bitset<16>(EncodePattern(candidate, false)).count() >= 6) {
+      id = candidate;
+      break;
+    }
+  }
+  ASSERT_NE(id, 0);
+  const Frame f = RenderLandmark(id, 200.0, 5);
+  ASSERT_TRUE(f.rendered.landmarks.front().fully_visible);
+  const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+  const cv::Mat speck = WithSpeck(f.rendered);
+  detect::Detector with_map, without_map;
+  with_map.SetMap(f.scene.map);
+  ASSERT_NE(Find(with_map.Detect(f.rendered.image), truth), nullptr);
+  EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr);
+  EXPECT_EQ(Find(without_map.Detect(speck), truth), nullptr)
+      << "without a map, a blob beside the grid still rejects it";
+  // Tolerance 0: the same speck rejects the landmark with the map too.
+  detect::DetectorOptions strict;
+  strict.grid.max_foreign_blobs = 0;
+  strict.second_look.enabled = false;
+  detect::Detector strict_detector(strict);
+  strict_detector.SetMap(f.scene.map);
+  EXPECT_EQ(Find(strict_detector.Detect(speck), truth), nullptr);
+}
+
+// Shot noise: a glow's tiles get a level that grows with their background.
+TEST(Threshold, NoiseTermGrowsWithTheBackgroundWhenAsked) {
+  cv::Mat image(240, 320, CV_8U, cv::Scalar(10));
+  cv::randn(image, 10, 2);
+  cv::Mat glow = image(cv::Rect(160, 0, 160, 240));
+  glow += cv::Scalar(110);
+  image.at<std::uint8_t>(100, 40) = 250;   // a bright pixel makes its tile active, dark
+  image.at<std::uint8_t>(100, 240) = 250;  // and in the glow
+  detect::ThresholdOptions options;
+  options.min_contrast_fraction = 0.01;
+  const detect::ThresholdResult plain = detect::ComputeThreshold(image, options);
+  options.noise_grows_with_background = true;
+  const detect::ThresholdResult shot = detect::ComputeThreshold(image, options);
+  const int dark_plain = plain.TileLevel(40, 100), dark_shot = shot.TileLevel(40, 100);
+  const int glow_plain = plain.TileLevel(240, 100), glow_shot = shot.TileLevel(240, 100);
+  EXPECT_EQ(dark_plain, dark_shot);
+  EXPECT_GT(glow_shot - glow_plain, 10) << glow_plain << " vs " << glow_shot;
+}
+
+}  // namespace
+}  // namespace zenith
