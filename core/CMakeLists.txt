@@ -50,6 +50,7 @@ target_sources(zenith_core PRIVATE
   detect/cell_check.cpp
   detect/id_matching.cpp
   detect/light_between_cells.cpp
+  detect/isolation.cpp
   detect/centroid_refinement.cpp
   detect/second_look.cpp
   detect/detector.cpp

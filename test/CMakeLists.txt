@@ -45,8 +45,8 @@ zenith_test(security_tests LABEL unit TIMEOUT 120
 
 # Whole frames of every named simulator scenario: recall per scenario (detection issue).
 zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300
-  SOURCES unit/detect_scenario_test.cpp
-  LIBS zenith::core)
+  SOURCES unit/detect_scenario_test.cpp unit/detect_real_images_test.cpp
+  LIBS zenith::core opencv_imgcodecs)
 
 # Every scenario's detections at full precision: make test-portable compares the SIMD
 # build's with the portable loops'.

@@ -12,10 +12,11 @@ namespace zenith::detect {
 bool CellCheckOptions::IsValid(std::string* why) const {
   if (!(absent_fraction >= 0.0 && absent_fraction < present_fraction && present_fraction <= 1.0 &&
         max_fraction >= 1.0 && between_fraction > 0.0 && window_pitch_fraction > 0.0 &&
-        window_pitch_fraction <= 0.5)) {
+        window_pitch_fraction <= 0.5 && max_dots_around >= 0)) {
     if (why)
       *why =
-          "need 0 <= absent_fraction < present_fraction <= 1 <= max_fraction, window in (0, 0.5]";
+          "need 0 <= absent_fraction < present_fraction <= 1 <= max_fraction, window in (0, "
+          "0.5], max_dots_around >= 0";
     return false;
   }
   return true;

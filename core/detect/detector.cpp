@@ -24,6 +24,7 @@
 #include "cell_check.hpp"
 #include "centroid_refinement.hpp"
 #include "id_matching.hpp"
+#include "isolation.hpp"
 #include "light_between_cells.hpp"
 #include "median_network.hpp"
 #include "second_look.hpp"
@@ -287,6 +288,7 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
                 static_cast<std::size_t>(options_.grid.min_dots_beside_foreign_blobs)))
         problem = "dot off the grid";
       if (!problem) problem = CheckLightBetweenCells(image, geometry, c, options_.cells);
+      if (!problem) problem = CheckIsolation(image, geometry, c, options_.cells);
       if (problem) {
         // At the centre the references imply: between A and C.
         result.rejected.push_back(

@@ -306,7 +306,11 @@ TEST(DetectInput, EightBitSimdPathsAgreeWithSixteenBitLoops) {
                                      MakeBasePose(0.3 * unit(rng), 0.3 * unit(rng), 0.0), options);
       cv::Mat wide;
       frame.image.convertTo(wide, CV_16U, 257.0);
-      const detect::Detector detector;
+      // The full-resolution stages only: the second look averages 2 x 2 pixels into each
+      // depth's integers, which round differently (by up to 0.01 px in the centroids).
+      detect::DetectorOptions options_full_resolution;
+      options_full_resolution.second_look.enabled = false;
+      const detect::Detector detector(options_full_resolution);
       const auto narrow_result = detector.Detect(frame.image);
       const auto wide_result = detector.Detect(wide);
       EXPECT_EQ(narrow_result.blob_count, wide_result.blob_count) << seed;

@@ -131,9 +131,7 @@ TEST_P(ScenarioMatrix, RecallWrongIdsAndFalseLandmarks) {
     EXPECT_GE(s.recall(), calibrated ? expected.calibrated : expected.uncalibrated)
         << name << (calibrated ? " calibrated" : " uncalibrated");
     EXPECT_EQ(s.wrong_ids, 0) << name;
-    // Without the calibration, one landmark in clutter_glow is reported 2 pitches from
-    // where it is (a corner landmark, the wide lens): known, see the detection issue.
-    EXPECT_LE(s.false_landmarks, calibrated || name != "clutter_glow" ? 0 : 1) << name;
+    EXPECT_EQ(s.false_landmarks, 0) << name;
   }
 }
 

@@ -11,6 +11,7 @@
 //   cell_check.cpp           every cell measured in the image
 //   id_matching.cpp          the pattern's ID, against the map
 //   light_between_cells.cpp  dark between the cells
+//   isolation.cpp            no lattice around the grid
 //   centroid_refinement.cpp  sub-pixel dots, the landmark's centre and yaw
 //   second_look.cpp          half resolution where dots were left over
 // with photometry.cpp (ring medians, disc fluxes, centroids) under the last four, and
@@ -63,6 +64,10 @@ struct CellCheckOptions {
   // (lamp edges and sunlight). Looser than absent_fraction: at small pitches the tails
   // of four blurred dots meet there.
   double between_fraction = 0.35;
+  // At most this many of the 20 places one pitch outside the grid hold a dot-like light
+  // (present_fraction to max_fraction of the references): more is a window of a lattice
+  // (a keyboard, a lit perforated panel), which passes every other test.
+  int max_dots_around = 2;
 
   bool IsValid(std::string* why) const;
 };
