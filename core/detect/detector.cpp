@@ -49,6 +49,10 @@ bool DetectorOptions::IsValid(std::string* why) const {
     if (!ok && why) *why = std::string(stage) + ": " + reason;
     return ok;
   };
+  if (!(min_dots_for_map_tolerances >= 4 && min_dots_for_map_tolerances <= 16)) {
+    if (why) *why = "min_dots_for_map_tolerances must be in [4, 16]";
+    return false;
+  }
   return check(threshold.IsValid(&reason), "threshold") && check(blobs.IsValid(&reason), "blobs") &&
          check(filter.IsValid(&reason), "filter") && check(grouping.IsValid(&reason), "grouping") &&
          check(reference.IsValid(&reason), "reference") && check(grid.IsValid(&reason), "grid") &&
@@ -280,13 +284,15 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       }
       if (!problem)
         problem = MatchId(map_ ? &*map_ : nullptr, default_type_name_, default_type_, c);
-      // A blob beside the grid (a speck) is tolerated only where the map confirms the ID
-      // of a landmark with enough dots.
-      if (!problem && c.fit.foreign_blobs > 0 &&
-          !(map_ && c.known &&
-            std::bitset<16>(c.pattern).count() >=
-                static_cast<std::size_t>(options_.grid.min_dots_beside_foreign_blobs)))
-        problem = "dot off the grid";
+      // A blob beside the grid (a speck) and compression past min_axis_ratio (a wide
+      // lens's corner without its calibration) are tolerated only where the map confirms
+      // the ID of a landmark with enough dots.
+      const bool map_confirms = map_ && c.known &&
+                                std::bitset<16>(c.pattern).count() >=
+                                    static_cast<std::size_t>(options_.min_dots_for_map_tolerances);
+      if (!problem && triple.axis_ratio < options_.reference.min_axis_ratio && !map_confirms)
+        problem = "compressed along one axis";
+      if (!problem && c.fit.foreign_blobs > 0 && !map_confirms) problem = "dot off the grid";
       if (!problem) problem = CheckLightBetweenCells(image, geometry, c, options_.cells);
       if (!problem) problem = CheckIsolation(image, geometry, c, options_.cells);
       if (problem) {

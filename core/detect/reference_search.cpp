@@ -15,6 +15,8 @@ bool ReferenceSearchOptions::IsValid(std::string* why) const {
   };
   if (!(min_axis_ratio > 0.0 && min_axis_ratio <= 1.0))
     return fail("min_axis_ratio must be in (0, 1]");
+  if (!(min_axis_ratio_known_id > 0.0 && min_axis_ratio_known_id <= min_axis_ratio))
+    return fail("min_axis_ratio_known_id must be in (0, min_axis_ratio]");
   if (!(min_leg_px > 0.0) || !(max_leg_px >= min_leg_px))
     return fail("need 0 < min_leg_px <= max_leg_px");
   if (!(max_dot_pitch_ratio > 0.0)) return fail("max_dot_pitch_ratio must be > 0");
@@ -26,6 +28,7 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
                                                   const std::vector<int>& group,
                                                   const ReferenceSearchOptions& o) {
   std::vector<ReferenceTriple> triples;
+  const double min_ratio = o.min_axis_ratio_known_id;
   struct Neighbour {
     int index;
     double distance;
@@ -39,8 +42,8 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
       const double d = (points[other] - points[b]).norm();
       // The legs' mean is within the bounds, and neither leg is more than 1 / ratio times
       // the other.
-      if (d >= o.min_leg_px * 2 * o.min_axis_ratio / (1 + o.min_axis_ratio) &&
-          d <= o.max_leg_px * 2 / (1 + o.min_axis_ratio)) {
+      if (d >= o.min_leg_px * 2 * min_ratio / (1 + min_ratio) &&
+          d <= o.max_leg_px * 2 / (1 + min_ratio)) {
         neighbours.push_back({other, d});
       }
     }
@@ -51,7 +54,7 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
       for (std::size_t j = i + 1; j < neighbours.size(); ++j) {
         const double d1 = neighbours[i].distance, d2 = neighbours[j].distance;
         // The singular values bound the legs: d1 / d2 >= their ratio.
-        if (d1 < o.min_axis_ratio * d2) break;
+        if (d1 < min_ratio * d2) break;
         const double mean = 0.5 * (d1 + d2);
         if (mean < o.min_leg_px || mean > o.max_leg_px) continue;
         const Eigen::Vector2d e1 = points[neighbours[i].index] - points[b];
@@ -61,7 +64,7 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
         const double spread = std::sqrt(std::max(0.0, trace * trace - 4.0 * det * det));
         const double largest2 = 0.5 * (trace + spread), smallest2 = 0.5 * (trace - spread);
         const double axis_ratio = std::sqrt(std::max(0.0, smallest2) / largest2);
-        if (axis_ratio < o.min_axis_ratio) continue;
+        if (axis_ratio < min_ratio) continue;
         const double median_diameter = MedianOfThree(
             diameters_px[neighbours[i].index], diameters_px[b], diameters_px[neighbours[j].index]);
         if (median_diameter > o.max_dot_pitch_ratio * mean / 3.0) continue;
@@ -77,7 +80,7 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
           t.a = neighbours[j].index;
           t.c = neighbours[i].index;
         }
-        t.score = 1.0 - axis_ratio;
+        t.axis_ratio = axis_ratio;
         t.leg_px = mean;
         triples.push_back(t);
       }
@@ -86,7 +89,7 @@ std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vecto
   // Largest first: the references span the whole landmark, so they come before the
   // smaller right triangles that any grid of dots contains.
   std::sort(triples.begin(), triples.end(), [](const ReferenceTriple& x, const ReferenceTriple& y) {
-    return x.leg_px != y.leg_px ? x.leg_px > y.leg_px : x.score < y.score;
+    return x.leg_px != y.leg_px ? x.leg_px > y.leg_px : x.axis_ratio > y.axis_ratio;
   });
   return triples;
 }

@@ -1,13 +1,15 @@
-// Two of the detector's ways past what a clean frame shows: the second look at half
-// resolution (dots too faint for the full-resolution level) and a foreign blob beside a
-// landmark (a speck), tolerated when the map confirms the landmark. Each is checked both
-// ways: what it finds, and that without it the same frames fail.
+// The detector's ways past what a clean frame shows: the second look at half resolution
+// (dots too faint for the full-resolution level), a foreign blob beside a landmark (a
+// speck) and a landmark compressed along one axis (a wide lens's corner seen without
+// its calibration), the last two tolerated where the map confirms the landmark. Each is
+// checked both ways: what it finds, and that without it the same frames fail.
 #include <gtest/gtest.h>
 
 #include <bitset>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 
 #include "zenith/detect/detector.hpp"
 #include "zenith/detect/threshold.hpp"
@@ -27,8 +29,9 @@ struct Frame {
 };
 
 // One landmark of `id` at 10 px pitch, somewhere in the image; `dot_level_dn` sets how
-// bright its dots are (200 is the simulator's default, well above any level).
-Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed) {
+// bright its dots are (200 is the simulator's default, well above any level). A camera
+// whose fy is `compression` times its fx compresses the landmark along v by that much.
+Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed, double compression = 1.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   Frame f;
@@ -38,7 +41,8 @@ Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed) {
   l.yaw_rad = M_PI * unit(rng);
   f.scene.map.landmarks.push_back(l);
   f.scene.map.reference_id = id;
-  const CameraModel camera = MakeIdealCamera(640, 480, kFocalPx);
+  CameraModel camera = MakeIdealCamera(640, 480, kFocalPx);
+  camera.fy_px *= compression;
   sim::RenderOptions options;
   options.dot_level_dn = dot_level_dn;
   options.exposure = std::pow(l.z_m / options.reference_distance_m, 2);
@@ -58,7 +62,7 @@ const detect::Detection* Find(const detect::DetectionResult& r, const sim::Landm
 // Dots whose peaks reach about 19 DN above the background (noise 2 DN), under a level
 // the full resolution cannot lower (8 % of full scale, 20 DN): a few of a landmark's dots
 // pass it, the landmark mostly does not. At half resolution most are found. (Measured:
-// 27 of 40 found, 13 without the second look.)
+// 25 of 40 found, 13 without the second look.)
 TEST(SecondLook, FindsLandmarksTooFaintForTheFullResolutionLevel) {
   detect::DetectorOptions without;
   without.second_look.enabled = false;
@@ -150,6 +154,44 @@ TEST(ForeignBlob, ASpeckBesideALandmarkIsToleratedWhereTheMapConfirmsIt) {
   detect::Detector strict_detector(strict);
   strict_detector.SetMap(f.scene.map);
   EXPECT_EQ(Find(strict_detector.Detect(speck), truth), nullptr);
+}
+
+bool Rejected(const detect::DetectionResult& r, const sim::LandmarkTruth& t, const char* reason) {
+  for (const auto& x : r.rejected)
+    if (std::string(x.reason) == reason && (x.center_px - t.center_px).norm() < t.pitch_px)
+      return true;
+  return false;
+}
+
+// Compressed to 0.75 along one axis: past min_axis_ratio (0.8), found only where the map
+// confirms the ID (of a landmark of 5 dots or more); 0.85 is found either way, 0.6
+// neither way (past min_axis_ratio_known_id, 0.7).
+TEST(Compression, PastMinAxisRatioOnlyWhereTheMapConfirmsTheId) {
+  std::vector<int> ids;
+  for (int id : AllValidIds())
+    if (std::bitset<16>(EncodePattern(id, false)).count() >= 5) ids.push_back(id);
+  int counted = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const int id = ids[(seed * 131) % ids.size()];
+    for (double compression : {0.85, 0.75, 0.6}) {
+      const Frame f = RenderLandmark(id, 200.0, seed, compression);
+      const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+      if (!truth.fully_visible) continue;
+      ++counted;
+      detect::Detector with_map, without_map;
+      with_map.SetMap(f.scene.map);
+      const detect::DetectionResult with = with_map.Detect(f.rendered.image),
+                                    without = without_map.Detect(f.rendered.image);
+      const bool found_with = Find(with, truth), found_without = Find(without, truth);
+      EXPECT_EQ(found_with, compression > 0.7) << "seed " << seed << " compression " << compression;
+      EXPECT_EQ(found_without, compression > 0.8)
+          << "seed " << seed << " compression " << compression;
+      if (compression == 0.75) {
+        EXPECT_TRUE(Rejected(without, truth, "compressed along one axis")) << "seed " << seed;
+      }
+    }
+  }
+  EXPECT_GE(counted, 12);
 }
 
 // Shot noise: a glow's tiles get a level that grows with their background.

@@ -83,7 +83,8 @@ Score Evaluate(const sim::Scenario& scenario, bool calibrated) {
 // figure is met it is asserted; where it is not yet met, the recall measured when the
 // scenario was added (less one point) is asserted as a floor, so that a change can only
 // move it up. Without the calibration a wide-angle lens compresses corner landmarks
-// unevenly past what the reference search accepts by default (min_axis_ratio 0.8).
+// unevenly: past min_axis_ratio (0.8) they are found where the map confirms the ID, down
+// to min_axis_ratio_known_id (0.7); the strongest lenses' corners go further.
 struct Expected {
   const char* name;
   double calibrated, uncalibrated;
@@ -91,13 +92,13 @@ struct Expected {
 constexpr Expected kExpected[] = {
     {"level_clean", kLevelCleanRecall, kLevelCleanRecall},
     {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
-    {"wide_lens", 0.96, 0.57},                   // not yet at kClutterRecall
-    {"wide_lens_strong", kClutterRecall, 0.39},  // uncalibrated: not yet
-    {"rational_110", 0.74, 0.29},                // not yet
+    {"wide_lens", 0.96, 0.95},                   // not yet at kClutterRecall
+    {"wide_lens_strong", kClutterRecall, 0.78},  // uncalibrated: not yet
+    {"rational_110", 0.74, 0.74},                // not yet
     {"illuminator_falloff", 0.978, 0.978},       // not yet at kLevelCleanRecall
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", 0.953, 0.953},  // not yet
-    {"clutter_glow", 0.895, 0.555},      // not yet
+    {"clutter_glow", 0.895, 0.895},      // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},

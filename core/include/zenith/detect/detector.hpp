@@ -99,6 +99,12 @@ struct DetectorOptions {
   CentroidOptions centroid;
   CellCheckOptions cells;
   SecondLookOptions second_look;
+  // What the map's confirmation of an ID allows, a foreign blob beside the grid
+  // (grid.max_foreign_blobs) and compression past reference.min_axis_ratio (down to
+  // reference.min_axis_ratio_known_id), it allows only a landmark of at least this many
+  // dots: three specks and a fourth make a landmark of one data dot, and a fifth beside
+  // them passes for a speck, or a squeezed triangle of them for a lens's corner.
+  int min_dots_for_map_tolerances = 5;
 
   bool IsValid(std::string* why) const;
 };

@@ -22,13 +22,11 @@ struct GridOptions {
   // landmark's references), or a speck, a glint or a lamp fragment beside a landmark.
   double off_grid_margin = 0.7;
   // More foreign blobs than this reject the candidate. Up to this many are allowed only
-  // when the map confirms the landmark's ID (the detector checks that); without a map
-  // any foreign blob rejects it. A triple that is not a landmark's references leaves
-  // several of the landmark's dots off its grid; a speck beside a landmark is one blob.
+  // when the map confirms the landmark's ID (the detector checks that, and
+  // DetectorOptions::min_dots_for_map_tolerances); without a map any foreign blob
+  // rejects it. A triple that is not a landmark's references leaves several of the
+  // landmark's dots off its grid; a speck beside a landmark is one blob.
   int max_foreign_blobs = 1;
-  // ... and only for a landmark of at least this many dots: three specks and a fourth
-  // make a landmark of one data dot, and a fifth beside them would pass for a speck.
-  int min_dots_beside_foreign_blobs = 5;
   // Every cell centre must lie this many pitches inside the image, so that an empty
   // cell is known to be empty.
   double border_margin = 0.25;
