@@ -129,11 +129,8 @@ class JointFit {
 
   // Whether the landmarks in view fix the tilt: its standard deviation from the fit.
   bool TiltIsObservable() const {
-    const Eigen::MatrixXd tilt_covariance =
-        (J_.transpose() * J_).ldlt().solve(Eigen::MatrixXd::Identity(free_, free_)) *
-        (options_.dot_sigma_px * options_.dot_sigma_px);
-    return std::sqrt(std::max(tilt_covariance(3, 3), tilt_covariance(4, 4))) <=
-           options_.tilt_max_std_rad;
+    const Eigen::MatrixXd covariance = Covariance();
+    return std::sqrt(std::max(covariance(3, 3), covariance(4, 4))) <= options_.tilt_max_std_rad;
   }
 
   // The active landmark whose dots fit worst, when it fits worse than outlier_sigma and

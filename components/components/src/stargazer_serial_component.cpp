@@ -157,8 +157,8 @@ class StarGazerSerialComponent final : public runtime::Component {
   stargazer::EmulatorOptions Options() const {
     const auto& p = parameters();
     stargazer::EmulatorOptions o;
-    o.dialect =
-        stargazer::ParseDialect(p.Get<std::string>("dialect")).value_or(stargazer::Dialect::kTwoId);
+    // "dialect" is declared one of the names ParseDialect knows.
+    o.dialect = *stargazer::ParseDialect(p.Get<std::string>("dialect"));
     o.angle_sign = p.Get<std::int64_t>("angle_sign") < 0 ? -1.0 : 1.0;
     o.rate_hz = p.Get<double>("rate_hz");
     o.version = p.Get<std::string>("version");
