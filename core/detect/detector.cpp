@@ -274,8 +274,13 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
     for (const ReferenceTriple& triple :
          FindReferenceTriples(points, diameters, group, options_.reference)) {
       Candidate c;
-      c.fit = FitGrid(points, flux, group, triple, options_.grid, inside);
-      const char* problem = c.fit.verdict == GridVerdict::kOk ? nullptr : ToString(c.fit.verdict);
+      // Without a map, compression past min_axis_ratio is rejected before the grid fit.
+      const bool compressed = triple.axis_ratio < options_.reference.min_axis_ratio;
+      const char* problem = compressed && !map_ ? "compressed along one axis" : nullptr;
+      if (!problem) {
+        c.fit = FitGrid(points, flux, group, triple, options_.grid, inside);
+        if (c.fit.verdict != GridVerdict::kOk) problem = ToString(c.fit.verdict);
+      }
       if (!problem) {
         problem =
             CheckCells(image, geometry, captured,
@@ -290,8 +295,7 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       const bool map_confirms = map_ && c.known &&
                                 std::bitset<16>(c.pattern).count() >=
                                     static_cast<std::size_t>(options_.min_dots_for_map_tolerances);
-      if (!problem && triple.axis_ratio < options_.reference.min_axis_ratio && !map_confirms)
-        problem = "compressed along one axis";
+      if (!problem && compressed && !map_confirms) problem = "compressed along one axis";
       if (!problem && c.fit.foreign_blobs > 0 && !map_confirms) problem = "dot off the grid";
       if (!problem) problem = CheckLightBetweenCells(image, geometry, c, options_.cells);
       if (!problem) problem = CheckIsolation(image, geometry, c, options_.cells);

@@ -99,8 +99,8 @@ robot_reads() {
     in_enclave "$rk" /site/monitor "$zenith" echo /robot1/zenith/pose --type $pose_type --count 1 --timeout-s 2
   local robot_prefix
   robot_prefix=$(prefix "$1" "$work/ros2_list")
-  for fe in $fastdds_enclaves; do
-    in_enclave "$rk" "$fe" "$peer" secure "$ZENITH_DOMAIN_ID" robot1 - 4 >"$work/ros2_fastdds.out" 2>&1
+  for fe in $fastdds_enclaves; do  # 8 s: on a loaded machine a handshake has taken over 4 s
+    in_enclave "$rk" "$fe" "$peer" secure "$ZENITH_DOMAIN_ID" robot1 - 8 >"$work/ros2_fastdds.out" 2>&1
     local n expected=0 fe_prefix
     n=$(received robot1 "$work/ros2_fastdds.out")
     fe_prefix=$(prefix "$fe" "$work/ros2_list")
