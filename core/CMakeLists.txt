@@ -51,6 +51,7 @@ target_sources(zenith_core PRIVATE
   detect/id_matching.cpp
   detect/light_between_cells.cpp
   detect/isolation.cpp
+  detect/blobs_on_landmark.cpp
   detect/centroid_refinement.cpp
   detect/second_look.cpp
   detect/detector.cpp

@@ -20,6 +20,7 @@
 #include "zenith/geometry/homography.hpp"
 #include "zenith/io/error.hpp"
 
+#include "blobs_on_landmark.hpp"
 #include "candidate.hpp"
 #include "cell_check.hpp"
 #include "centroid_refinement.hpp"
@@ -299,6 +300,18 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       if (!problem && c.fit.foreign_blobs > 0 && !map_confirms) problem = "dot off the grid";
       if (!problem) problem = CheckLightBetweenCells(image, geometry, c, options_.cells);
       if (!problem) problem = CheckIsolation(image, geometry, c, options_.cells);
+      if (!problem) {
+        // 9c: nothing else on the landmark; a lamp there is never tolerated.
+        std::array<int, kCellCount> own_blob;
+        for (int k = 0; k < kCellCount; ++k)
+          own_blob[k] = c.fit.dot_of_cell[k] >= 0 ? kept[c.fit.dot_of_cell[k]] : -1;
+        const double min_weight = options_.grid.min_foreign_weight_fraction *
+                                  MedianOfThree(flux[triple.a], flux[triple.b], flux[triple.c]);
+        const BlobsOnLandmark on = CountBlobsOnLandmark(blobs.blobs, own_blob, geometry, c,
+                                                        options_.grid, options_.filter, min_weight);
+        const int tolerated = map_confirms ? options_.grid.max_foreign_blobs : 0;
+        if (on.other > 0 || on.dot_like > tolerated) problem = "a blob on the landmark";
+      }
       if (problem) {
         // At the centre the references imply: between A and C.
         result.rejected.push_back(

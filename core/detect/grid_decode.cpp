@@ -21,6 +21,8 @@ bool GridOptions::IsValid(std::string* why) const {
   if (!(off_grid_margin >= 0.0)) return fail("off_grid_margin must be >= 0");
   if (!(border_margin >= 0.0)) return fail("border_margin must be >= 0");
   if (!(max_foreign_blobs >= 0)) return fail("max_foreign_blobs must be >= 0");
+  if (!(min_foreign_weight_fraction >= 0.0 && min_foreign_weight_fraction <= 1.0))
+    return fail("min_foreign_weight_fraction must be in [0, 1]");
   if (!(min_relative_flux >= 0.0 && min_relative_flux < 1.0))
     return fail("min_relative_flux must be in [0, 1)");
   if (!(max_fit_sigma > 0.0)) return fail("max_fit_sigma must be > 0");

@@ -92,13 +92,13 @@ struct Expected {
 constexpr Expected kExpected[] = {
     {"level_clean", kLevelCleanRecall, kLevelCleanRecall},
     {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
-    {"wide_lens", 0.96, 0.95},                   // not yet at kClutterRecall
+    {"wide_lens", kClutterRecall, 0.97},         // uncalibrated: not yet
     {"wide_lens_strong", kClutterRecall, 0.78},  // uncalibrated: not yet
-    {"rational_110", 0.74, 0.74},                // not yet
-    {"illuminator_falloff", 0.978, 0.978},       // not yet at kLevelCleanRecall
+    {"rational_110", 0.83, 0.82},                // not yet
+    {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", 0.953, 0.953},  // not yet
-    {"clutter_glow", 0.895, 0.895},      // not yet
+    {"clutter_glow", 0.92, 0.91},        // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},

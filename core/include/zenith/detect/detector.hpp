@@ -12,6 +12,7 @@
 //   id_matching.cpp          the pattern's ID, against the map
 //   light_between_cells.cpp  dark between the cells
 //   isolation.cpp            no lattice around the grid
+//   blobs_on_landmark.cpp    no other blob of the frame on the landmark (specks, lamps)
 //   centroid_refinement.cpp  sub-pixel dots, the landmark's centre and yaw
 //   second_look.cpp          half resolution where dots were left over
 // with photometry.cpp (ring medians, disc fluxes, centroids) under the last four, and

@@ -27,6 +27,11 @@ struct GridOptions {
   // rejects it. A triple that is not a landmark's references leaves several of the
   // landmark's dots off its grid; a speck beside a landmark is one blob.
   int max_foreign_blobs = 1;
+  // The detector also counts every other blob of the frame on the landmark (stage 9c,
+  // blobs_on_landmark): a faint speck between the cells, one too small to join the group,
+  // a lamp beside the grid. Blobs lighter than this fraction of the reference dots'
+  // median blob weight there are noise, and ignored.
+  double min_foreign_weight_fraction = 0.1;
   // Every cell centre must lie this many pitches inside the image, so that an empty
   // cell is known to be empty.
   double border_margin = 0.25;

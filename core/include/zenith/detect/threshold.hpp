@@ -26,8 +26,9 @@ struct ThresholdOptions {
   double fixed_level_dn = 100.0;
   // kAutomatic: level = local background + max(min_contrast_fraction * full scale,
   // noise_k * noise). Raising min_contrast_fraction rejects more faint clutter but loses
-  // dim dots at the edge of the illuminator's beam.
-  double min_contrast_fraction = 0.08;
+  // dim dots at the edge of the illuminator's beam (at 0.08, a wide lens's corners: 16 %
+  // of the landmarks of rational_110 and 1.2 % of illuminator_falloff more are missed).
+  double min_contrast_fraction = 0.06;
   double noise_k = 8.0;
   // Shot noise: the noise term of a tile's level grows with the square root of its
   // background over the frame's (a glow at half full scale is noisier than the dark
