@@ -40,14 +40,14 @@ int FalseLandmarks(const detect::Detector& detector, const std::vector<cv::Mat>&
   return found;
 }
 
-// Measured without a map: 3 in the 182 frames (right04.jpg as it is, text_motion.jpg
-// and digits.png inverted: 4-7 dots at 5.5-6.2 px pitch in fine texture); 19 when the
-// detector did not check the places around a grid for a lattice (a keyboard's keys
-// passed for landmarks). With a map: the 4-dot ID 128 in the inverted page of digits
-// (3 without the check), an ID of one data dot (`zenith landmark ids --min-dots 2`
-// leaves such IDs out of installations).
-constexpr int kMaxWithoutMap = 3;
-constexpr int kMaxWithMap = 1;
+// Measured: none in the 182 frames, with a map or without. Before the detector counted
+// every blob of the frame on a landmark (blobs_on_landmark), 3 without a map (right04.jpg
+// as it is, text_motion.jpg and digits.png inverted: 4-7 dots at 5.5-6.2 px pitch in fine
+// texture) and 1 with a map (the 4-dot ID 128 in the inverted page of digits); 19 without
+// a map before it checked the places around a grid for a lattice (a keyboard's keys
+// passed for landmarks).
+constexpr int kMaxWithoutMap = 0;
+constexpr int kMaxWithMap = 0;
 
 TEST(RealImages, OpenCvSamplePhotographsHoldNoLandmark) {
   const std::vector<cv::Mat> images = SamplePhotographs();
