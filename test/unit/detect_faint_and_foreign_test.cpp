@@ -164,12 +164,15 @@ bool Rejected(const detect::DetectionResult& r, const sim::LandmarkTruth& t, con
 }
 
 // Compressed to 0.75 along one axis: past min_axis_ratio (0.8), found only where the map
-// confirms the ID (of a landmark of 5 dots or more); 0.85 is found either way, 0.6
-// neither way (past min_axis_ratio_known_id, 0.7).
+// confirms the ID (of a landmark of min_dots_for_map_tolerances, 6, dots or more); 0.85
+// is found either way, 0.6 neither way (past min_axis_ratio_known_id, 0.65).
 TEST(Compression, PastMinAxisRatioOnlyWhereTheMapConfirmsTheId) {
+  const detect::DetectorOptions defaults;
   std::vector<int> ids;
   for (int id : AllValidIds())
-    if (std::bitset<16>(EncodePattern(id, false)).count() >= 5) ids.push_back(id);
+    if (std::bitset<16>(EncodePattern(id, false)).count() >=
+        static_cast<std::size_t>(defaults.min_dots_for_map_tolerances))
+      ids.push_back(id);
   int counted = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const int id = ids[(seed * 131) % ids.size()];
@@ -183,8 +186,9 @@ TEST(Compression, PastMinAxisRatioOnlyWhereTheMapConfirmsTheId) {
       const detect::DetectionResult with = with_map.Detect(f.rendered.image),
                                     without = without_map.Detect(f.rendered.image);
       const bool found_with = Find(with, truth), found_without = Find(without, truth);
-      EXPECT_EQ(found_with, compression > 0.7) << "seed " << seed << " compression " << compression;
-      EXPECT_EQ(found_without, compression > 0.8)
+      EXPECT_EQ(found_with, compression > defaults.reference.min_axis_ratio_known_id)
+          << "seed " << seed << " compression " << compression;
+      EXPECT_EQ(found_without, compression > defaults.reference.min_axis_ratio)
           << "seed " << seed << " compression " << compression;
       if (compression == 0.75) {
         EXPECT_TRUE(Rejected(without, truth, "compressed along one axis")) << "seed " << seed;

@@ -84,7 +84,7 @@ Score Evaluate(const sim::Scenario& scenario, bool calibrated) {
 // scenario was added (less one point) is asserted as a floor, so that a change can only
 // move it up. Without the calibration a wide-angle lens compresses corner landmarks
 // unevenly: past min_axis_ratio (0.8) they are found where the map confirms the ID, down
-// to min_axis_ratio_known_id (0.7); the strongest lenses' corners go further.
+// to min_axis_ratio_known_id (0.65); the strongest lenses' corners go further.
 struct Expected {
   const char* name;
   double calibrated, uncalibrated;
@@ -93,7 +93,7 @@ constexpr Expected kExpected[] = {
     {"level_clean", kLevelCleanRecall, kLevelCleanRecall},
     {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
     {"wide_lens", kClutterRecall, 0.97},         // uncalibrated: not yet
-    {"wide_lens_strong", kClutterRecall, 0.78},  // uncalibrated: not yet
+    {"wide_lens_strong", kClutterRecall, 0.97},  // uncalibrated: not yet
     {"rational_110", 0.83, 0.82},                // not yet
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},

@@ -104,8 +104,10 @@ struct DetectorOptions {
   // (grid.max_foreign_blobs) and compression past reference.min_axis_ratio (down to
   // reference.min_axis_ratio_known_id), it allows only a landmark of at least this many
   // dots: three specks and a fourth make a landmark of one data dot, and a fifth beside
-  // them passes for a speck, or a squeezed triangle of them for a lens's corner.
-  int min_dots_for_map_tolerances = 5;
+  // them passes for a speck, or a squeezed triangle of them for a lens's corner. At 5,
+  // the texture of a photograph (OpenCV's aloeL.jpg inverted) held a landmark of 5 dots
+  // at 4 px pitch compressed to 0.67.
+  int min_dots_for_map_tolerances = 6;
 
   bool IsValid(std::string* why) const;
 };

@@ -11,10 +11,10 @@
 // each other (1 for a similarity; 0.74 in the corners of a plumb_bob k1 = -0.28 lens at
 // f = 410 px seen without its calibration). Where the map confirms the ID, a landmark
 // may be compressed further, down to min_axis_ratio_known_id: the corners of a wide lens
-// seen without its calibration (a lens's second-order change of scale across the
-// landmark turns the compression's axis away from the radial one, so the direction does
-// not tell a lens from a texture; the ID does). The search returns every triple down to
-// the looser bound, each with its ratio.
+// seen without its calibration (0.69 in those of plumb_bob k1 = -0.35; a lens's second-order change
+// of scale across the landmark turns the compression's axis away from the radial one, so the
+// direction does not tell a lens from a texture; the ID does). The search returns every triple down
+// to the looser bound, each with its ratio.
 #pragma once
 
 #include <Eigen/Core>
@@ -27,7 +27,7 @@ struct ReferenceSearchOptions {
   // Smallest over largest singular value of [B - A, C - B]: the compression the local
   // view may have along one direction relative to the other.
   double min_axis_ratio = 0.8;
-  double min_axis_ratio_known_id = 0.7;
+  double min_axis_ratio_known_id = 0.65;
   double min_leg_px = 6.0;  // 3 pitches of 2 px
   double max_leg_px = 1e9;
   // The references' blobs (their median equivalent diameter) at most this many pitches
