@@ -4,15 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "zenith/detect/grid_decode.hpp"
 #include "zenith/geometry/homography.hpp"
 
 namespace zenith::detect {
-namespace {
-
-int NearestCell(double q) { return q >= -0.5 && q < 3.5 ? static_cast<int>(q + 0.5) : -1; }
-
-}  // namespace
-
 BlobsOnLandmark CountBlobsOnLandmark(const std::vector<Blob>& blobs,
                                      const std::array<int, 16>& own_blob,
                                      const FittingGeometry& geometry, const Candidate& c,
@@ -29,7 +24,7 @@ BlobsOnLandmark CountBlobsOnLandmark(const std::vector<Blob>& blobs,
   }
   const double reach = (o.off_grid_margin + 0.5) * std::max(u_max - u_min, v_max - v_min) / 3.0;
   const Eigen::Matrix3d H_grid_image = c.fit.H_image_grid.inverse();
-  const double m = o.off_grid_margin, tolerance2 = o.cell_tolerance * o.cell_tolerance;
+  const double m = o.off_grid_margin;
   BlobsOnLandmark count;
   for (int i = 0; i < static_cast<int>(blobs.size()); ++i) {
     const Blob& b = blobs[i];
@@ -42,10 +37,7 @@ BlobsOnLandmark CountBlobsOnLandmark(const std::vector<Blob>& blobs,
     if (b.u_min <= u_min && b.u_max >= u_max && b.v_min <= v_min && b.v_max >= v_max) continue;
     const Eigen::Vector2d q = ApplyHomography(H_grid_image, geometry.ToFitting(p));
     if (!(q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m)) continue;
-    const int cx = NearestCell(q.x()), cy = NearestCell(q.y());
-    const double distance2 = (q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy);
-    const bool on = !(cx >= 0 && cy >= 0 && distance2 <= tolerance2);
-    if (!on) continue;
+    if (CellHolding(q, o.cell_tolerance) >= 0) continue;  // in a cell: the cell check's
     if (Classify(b, filter) == BlobVerdict::kKept)
       ++count.dot_like;
     else

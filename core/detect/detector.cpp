@@ -267,13 +267,21 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
     return all;
   };
   // 4: groups.
-  const auto groups = GroupBlobs(points, diameters, grouping_);
+  auto groups = GroupBlobs(points, diameters, grouping_);
+  for (auto& group : groups) {  // sorted by v for the grid fits
+    std::sort(group.begin(), group.end(),
+              [&](int a, int b) { return points[a].y() < points[b].y(); });
+  }
   result.group_count = static_cast<int>(groups.size());
   // 5-9, per reference triple: grid, cells, ID, light between the cells.
   std::vector<Candidate> candidates;
   for (const auto& group : groups) {
-    for (const ReferenceTriple& triple :
-         FindReferenceTriples(points, diameters, group, options_.reference)) {
+    const ReferenceTriples search =
+        FindReferenceTriples(points, diameters, flux, group, options_.reference, grouping_,
+                             {options_.grid.cell_tolerance, options_.grid.min_relative_flux});
+    result.triples_over_budget += search.over_budget;
+    result.reference_triples += static_cast<int>(search.triples.size());
+    for (const ReferenceTriple& triple : search.triples) {
       Candidate c;
       // Without a map, compression past min_axis_ratio is rejected before the grid fit.
       const bool compressed = triple.axis_ratio < options_.reference.min_axis_ratio;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "zenith/geometry/homography.hpp"
 #include "zenith/landmark/codec.hpp"
@@ -56,6 +57,18 @@ namespace {
 // beyond the cell tolerance either way.)
 inline int NearestCell(double q) { return q >= -0.5 && q < 3.5 ? static_cast<int>(q + 0.5) : -1; }
 
+}  // namespace
+
+int CellHolding(const Eigen::Vector2d& q, double tolerance_pitches, double* distance2) {
+  const int cx = NearestCell(q.x()), cy = NearestCell(q.y());
+  if (cx < 0 || cy < 0) return -1;
+  const double d2 = (q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy);
+  if (distance2) *distance2 = d2;
+  return d2 <= tolerance_pitches * tolerance_pitches ? BitIndex({cx, cy}) : -1;
+}
+
+namespace {
+
 // Assigns the group's points bright enough to be dots of this landmark (flux at least
 // min_flux) to cells through the affine H (grid -> image). Returns the verdict.
 GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
@@ -68,14 +81,25 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
   fit.dot_of_cell.fill(-1);
   fit.foreign_blobs = 0;
   std::array<double, 16> best2{};  // squared distances
-  for (int g : group) {
+  // Only points within the margin (or a cell's tolerance) of the grid count; the group is
+  // sorted by v, so those lie in one run of it between the region's corners' v.
+  const double r = std::max(o.off_grid_margin, o.cell_tolerance);
+  double v_min = std::numeric_limits<double>::infinity(), v_max = -v_min;
+  for (const double gx : {-r, 3 + r}) {
+    for (const double gy : {-r, 3 + r}) {
+      const double v = H(1, 0) * gx + H(1, 1) * gy + t.y();
+      v_min = std::min(v_min, v);
+      v_max = std::max(v_max, v);
+    }
+  }
+  const auto first = std::lower_bound(group.begin(), group.end(), v_min,
+                                      [&](int g, double v) { return points[g].y() < v; });
+  for (auto it = first; it != group.end() && points[*it].y() <= v_max; ++it) {
+    const int g = *it;
     if (!(flux[g] >= min_flux)) continue;
     const Eigen::Vector2d q = A_inv * (points[g] - t);
-    const int cx = NearestCell(q.x()), cy = NearestCell(q.y());
-    const double distance2 = (q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy);
-    const bool in_grid = cx >= 0 && cy >= 0;
-    if (in_grid && distance2 <= o.cell_tolerance * o.cell_tolerance) {
-      const int k = BitIndex({cx, cy});
+    double distance2 = 0.0;
+    if (const int k = CellHolding(q, o.cell_tolerance, &distance2); k >= 0) {
       if (fit.dot_of_cell[k] >= 0) return GridVerdict::kCellConflict;
       fit.dot_of_cell[k] = g;
       best2[k] = distance2;

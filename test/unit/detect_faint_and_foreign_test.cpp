@@ -106,25 +106,42 @@ TEST(SecondLook, LeavesBrightLandmarksToTheFullResolution) {
   EXPECT_EQ(r.second_look_landmarks, 0);
 }
 
-// A speck as bright as a dot, beside the grid: 0.65 pitch left of the grid's edge,
-// between the cells (0, 1) and (0, 2) (0.8 pitch from each, so that it stays a blob).
-cv::Mat WithSpeck(const sim::RenderedFrame& frame) {
+// The frame with a Gaussian blob of `peak_dn` and `sigma_px` added at `at_grid`, a point
+// of the landmark's grid in pitches ((0,0) the cell (0,0), (3,3) the cell (3,3)).
+cv::Mat WithBlob(const sim::RenderedFrame& frame, const Eigen::Vector2d& at_grid, double peak_dn,
+                 double sigma_px) {
   const sim::LandmarkTruth& t = frame.landmarks.front();
-  const Eigen::Vector2d origin = t.cells_px[BitIndex({0, 1})];
-  const Eigen::Vector2d x = t.cells_px[BitIndex({1, 1})] - origin,
-                        y = t.cells_px[BitIndex({0, 2})] - origin;
-  const Eigen::Vector2d at = origin - 0.65 * x + 0.5 * y;
+  const Eigen::Vector2d origin = t.cells_px[BitIndex({0, 0})];
+  const Eigen::Vector2d x = t.cells_px[BitIndex({1, 0})] - origin,
+                        y = t.cells_px[BitIndex({0, 1})] - origin;
+  const Eigen::Vector2d at = origin + at_grid.x() * x + at_grid.y() * y;
   cv::Mat image;
   frame.image.convertTo(image, CV_32F);
-  const double peak = 250.0, sigma = 1.2;
   for (int v = static_cast<int>(at.y()) - 4; v <= static_cast<int>(at.y()) + 4; ++v)
     for (int u = static_cast<int>(at.x()) - 4; u <= static_cast<int>(at.x()) + 4; ++u)
       image.at<float>(v, u) += static_cast<float>(
-          peak * std::exp(-((u - at.x()) * (u - at.x()) + (v - at.y()) * (v - at.y())) /
-                          (2 * sigma * sigma)));
+          peak_dn * std::exp(-((u - at.x()) * (u - at.x()) + (v - at.y()) * (v - at.y())) /
+                             (2 * sigma_px * sigma_px)));
   cv::Mat out;
   image.convertTo(out, CV_8U);
   return out;
+}
+
+// A speck as bright as a dot, beside the grid: 0.65 pitch left of the grid's edge,
+// between the cells (0, 1) and (0, 2) (0.8 pitch from each, so that it stays a blob).
+cv::Mat WithSpeck(const sim::RenderedFrame& frame) {
+  return WithBlob(frame, {-0.65, 1.5}, 250.0, 1.2);
+}
+
+// An ID of at least `min_dots` dots whose cells (1,0) and (2,0) are both empty.
+int IdWithEmptyTopMiddle(int min_dots) {
+  for (int id : AllValidIds()) {
+    const std::uint16_t pattern = EncodePattern(id, false);
+    const std::uint16_t top_middle = (1u << BitIndex({1, 0})) | (1u << BitIndex({2, 0}));
+    if (!(pattern & top_middle) && std::bitset<16>(pattern).count() >= std::size_t(min_dots))
+      return id;
+  }
+  return 0;
 }
 
 TEST(ForeignBlob, ASpeckBesideALandmarkIsToleratedWhereTheMapConfirmsIt) {
@@ -161,6 +178,44 @@ bool Rejected(const detect::DetectionResult& r, const sim::LandmarkTruth& t, con
     if (std::string(x.reason) == reason && (x.center_px - t.center_px).norm() < t.pitch_px)
       return true;
   return false;
+}
+
+// Stage 9c: a speck on the landmark, midway between its empty cells (1,0) and (2,0),
+// about a sixth as heavy as a dot: too faint to be one of its dots (below min_relative_flux),
+// so the grid fit does not see it, and neither do the cell and between-cell checks
+// (half a pitch from each). It still rejects the landmark without a map, and with the
+// map's tolerance of one speck set to 0; the map tolerates one. A blob lighter than
+// min_foreign_weight_fraction of a dot is noise and rejects nothing.
+TEST(BlobsOnLandmark, AFaintSpeckBetweenTheCellsRejectsTheLandmark) {
+  const int id = IdWithEmptyTopMiddle(6);
+  ASSERT_NE(id, 0);
+  int counted = 0;
+  for (std::uint64_t seed = 11; seed <= 20; ++seed) {
+    const Frame f = RenderLandmark(id, 200.0, seed);
+    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+    if (!truth.fully_visible) continue;
+    ++counted;
+    const cv::Mat speck = WithBlob(f.rendered, {1.5, 0.0}, 100.0, 0.8);
+    const cv::Mat noise = WithBlob(f.rendered, {1.5, 0.0}, 60.0, 0.5);
+    detect::Detector without_map, with_map;
+    with_map.SetMap(f.scene.map);
+    detect::DetectorOptions strict;
+    strict.grid.max_foreign_blobs = 0;
+    detect::Detector strict_map(strict);
+    strict_map.SetMap(f.scene.map);
+    ASSERT_NE(Find(without_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
+    const detect::DetectionResult r = without_map.Detect(speck);
+    EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
+    EXPECT_TRUE(Rejected(r, truth, "a blob on the landmark")) << "seed " << seed;
+    EXPECT_EQ(Find(strict_map.Detect(speck), truth), nullptr) << "seed " << seed;
+    EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr) << "seed " << seed;
+    EXPECT_NE(Find(without_map.Detect(noise), truth), nullptr) << "seed " << seed;
+    // Blind to blobs up to a dot's weight, the stage lets the speck through.
+    detect::DetectorOptions blind;
+    blind.grid.min_foreign_weight_fraction = 1.0;
+    EXPECT_NE(Find(detect::Detector(blind).Detect(speck), truth), nullptr) << "seed " << seed;
+  }
+  EXPECT_GE(counted, 6);
 }
 
 // Compressed to 0.75 along one axis: past min_axis_ratio (0.8), found only where the map

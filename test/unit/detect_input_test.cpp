@@ -345,9 +345,10 @@ TEST(DetectInput, TriplesImplyingAPitchNarrowerThanTheirDotsAreDropped) {
   const auto legs = [&](double dot_diameter_px, double max_ratio) {
     detect::ReferenceSearchOptions options;
     options.max_dot_pitch_ratio = max_ratio;
-    const std::vector<double> diameters(points.size(), dot_diameter_px);
+    const std::vector<double> diameters(points.size(), dot_diameter_px), flux(points.size(), 1.0);
     std::vector<double> found;
-    for (const auto& t : detect::FindReferenceTriples(points, diameters, group, options))
+    for (const auto& t :
+         detect::FindReferenceTriples(points, diameters, flux, group, options, {}, {}).triples)
       found.push_back(t.leg_px);
     return found;
   };
@@ -363,6 +364,120 @@ TEST(DetectInput, TriplesImplyingAPitchNarrowerThanTheirDotsAreDropped) {
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_NE(why.find("max_dot_pitch_ratio"), std::string::npos);
+}
+
+// Points of an n x n lattice at `pitch` px, every one a dot of the same flux.
+struct Lattice {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<double> diameters, flux;
+  std::vector<int> group;
+};
+Lattice MakeLattice(int n, double pitch) {
+  Lattice l;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      l.group.push_back(static_cast<int>(l.points.size()));
+      l.points.emplace_back(50 + pitch * i, 40 + pitch * j);
+    }
+  }
+  l.diameters.assign(l.points.size(), 0.3 * pitch);
+  l.flux.assign(l.points.size(), 1.0);
+  return l;
+}
+
+// In a lattice the fourth corner of every triple is a lattice point: a dot, where a
+// landmark's orientation cell (0,3) is always empty. Only triples whose fourth corner
+// falls outside the lattice remain.
+TEST(ReferenceSearch, ALatticeYieldsNoTripleWhoseOrientationCellIsLit) {
+  const double pitch = 10.0;
+  const int n = 12;
+  const Lattice l = MakeLattice(n, pitch);
+  const detect::ReferenceSearchOptions options;
+  const detect::GroupingOptions grouping;
+  const auto with_test =
+      detect::FindReferenceTriples(l.points, l.diameters, l.flux, l.group, options, grouping, {});
+  for (const auto& t : with_test.triples) {
+    const Eigen::Vector2d d = l.points[t.a] + l.points[t.c] - l.points[t.b];
+    const Eigen::Vector2d cell = (d - l.points[0]) / pitch;
+    const bool inside =
+        cell.x() > -0.5 && cell.x() < n - 0.5 && cell.y() > -0.5 && cell.y() < n - 0.5;
+    EXPECT_FALSE(inside) << "fourth corner (" << d.x() << ", " << d.y() << ") is a dot";
+  }
+  // A dot too faint to be one of the landmark's (below min_relative_flux of the
+  // references) does not light the cell: with every other dot faint, more triples remain.
+  detect::OrientationCellTest never;
+  never.min_relative_flux = 1e9;
+  const auto without_test = detect::FindReferenceTriples(l.points, l.diameters, l.flux, l.group,
+                                                         options, grouping, never);
+  std::printf("lattice %dx%d: %zu triples with the orientation-cell test, %zu without\n", n, n,
+              with_test.triples.size(), without_test.triples.size());
+  EXPECT_GT(without_test.triples.size(), 4 * with_test.triples.size());
+  EXPECT_EQ(with_test.over_budget, 0);
+}
+
+// The budget keeps the smallest triples of a group and counts the rest; a landmark's
+// references come early in that order.
+TEST(ReferenceSearch, TheBudgetKeepsTheSmallestTriplesAndCountsTheRest) {
+  const Lattice l = MakeLattice(12, 10.0);
+  detect::OrientationCellTest never;
+  never.min_relative_flux = 1e9;
+  const detect::GroupingOptions grouping;
+  detect::ReferenceSearchOptions unlimited;
+  unlimited.max_triples_per_dot = 1 << 20;
+  const auto all = detect::FindReferenceTriples(l.points, l.diameters, l.flux, l.group, unlimited,
+                                                grouping, never);
+  detect::ReferenceSearchOptions tight = unlimited;
+  tight.max_triples_per_dot = 2;
+  const auto kept =
+      detect::FindReferenceTriples(l.points, l.diameters, l.flux, l.group, tight, grouping, never);
+  const std::size_t budget = 2 * l.group.size();
+  ASSERT_GT(all.triples.size(), budget);
+  ASSERT_EQ(kept.triples.size(), budget);
+  EXPECT_EQ(kept.over_budget, static_cast<int>(all.triples.size() - budget));
+  for (std::size_t i = 0; i < budget; ++i) {
+    EXPECT_DOUBLE_EQ(kept.triples[i].leg_px, all.triples[i].leg_px) << i;
+    if (i > 0) {
+      EXPECT_LE(kept.triples[i - 1].leg_px, kept.triples[i].leg_px);
+    }
+  }
+  detect::ReferenceSearchOptions bad;
+  bad.max_triples_per_dot = 0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("max_triples_per_dot"), std::string::npos);
+  bad = {};
+  bad.max_neighbours = 1;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("max_neighbours"), std::string::npos);
+}
+
+// A back-lit perforated panel: six lattices of 13 x 13 dots at 12 px, no landmark. The
+// search stays bounded: the orientation-cell test drops the lattice's squares, and each
+// dot pairs only its max_neighbours nearest. (Before both, this frame took 1,043,496
+// grid fits and 450 ms; a 240 x 180 fuzz input of such dots 280,401.)
+TEST(DetectInput, APerforatedPanelGivesNoLandmarkAndFewGridFits) {
+  cv::Mat image(480, 640, CV_8UC1, cv::Scalar(20));
+  int dots = 0;
+  for (int panel_v = 0; panel_v < 2; ++panel_v) {
+    for (int panel_u = 0; panel_u < 3; ++panel_u) {
+      for (int j = 0; j < 13; ++j) {
+        for (int i = 0; i < 13; ++i) {
+          cv::circle(image, cv::Point(24 + panel_u * 224 + 12 * i, 40 + panel_v * 224 + 12 * j), 2,
+                     cv::Scalar(200), cv::FILLED);
+          ++dots;
+        }
+      }
+    }
+  }
+  cv::GaussianBlur(image, image, cv::Size(5, 5), 1.0);
+  detect::Detector detector;
+  const auto r = detector.Detect(image);
+  std::printf("panel: %d dots, %d groups, %d grid fits, %d over budget\n", r.dot_count,
+              r.group_count, r.reference_triples, r.triples_over_budget);
+  EXPECT_EQ(r.landmarks.size() + r.unknown.size(), 0u);
+  EXPECT_GE(r.dot_count, dots * 9 / 10);
+  EXPECT_GE(r.group_count, 6);
+  EXPECT_LE(r.reference_triples, 16 * dots);  // measured 10.6 per dot (1,029 per dot before)
 }
 
 TEST(DetectInput, WithAMapUnknownIdsAreNeverLandmarks) {

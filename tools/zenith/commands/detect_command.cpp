@@ -117,8 +117,12 @@ int RunDetect(const ParsedArgs& args) {
         std::cerr << path << ": threshold " << result.threshold.level_dn << " DN (background "
                   << result.threshold.background_dn << ", noise " << result.threshold.noise_dn
                   << "), " << result.blob_count << " blobs, " << result.dot_count << " dot-like, "
-                  << result.group_count << " groups, " << result.second_look_landmarks
+                  << result.group_count << " groups, " << result.reference_triples
+                  << " reference triples, " << result.second_look_landmarks
                   << " landmarks found at half resolution\n";
+        if (result.triples_over_budget > 0)
+          std::cerr << "  " << result.triples_over_budget
+                    << " reference triples over the search budget were not fitted\n";
         for (const auto& r : result.rejected) {
           std::cerr << "  rejected candidate at (" << r.center_px.x() << ", " << r.center_px.y()
                     << "): " << r.reason << "\n";

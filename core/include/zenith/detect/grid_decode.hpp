@@ -69,13 +69,20 @@ struct GridFit {
   int foreign_blobs = 0;   // group blobs near the grid but in no cell (at most the limit)
 };
 
+// The bit index of the cell whose centre lies within tolerance_pitches of q (grid
+// coordinates, pitches), or -1 when none does; *distance2 is q's squared distance from
+// the nearest cell centre (in [-0.5, 3.5) on both axes) when there is one.
+int CellHolding(const Eigen::Vector2d& q, double tolerance_pitches, double* distance2 = nullptr);
+
 // Tells whether all `count` points of the fitting geometry lie at least margin_px inside
 // the image (one call for a grid's 16 cell centres).
 using InsideImageFn =
     std::function<bool(const Eigen::Vector2d* points, int count, double margin_px)>;
 
 // points: blob centroids in the geometry used for fitting (ideal pixels when a camera
-// model is known, raw pixels otherwise); flux: their summed brightness above background.
+// model is known, raw pixels otherwise); flux: their summed brightness above background;
+// group: indices into them, sorted by the points' v (y), so that each fit looks only at
+// the points beside its grid.
 GridFit FitGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<double>& flux,
                 const std::vector<int>& group, const ReferenceTriple& triple,
                 const GridOptions& options, const InsideImageFn& inside_image);

@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "zenith/detect/grouping.hpp"
+
 namespace zenith::detect {
 
 struct ReferenceSearchOptions {
@@ -36,8 +38,30 @@ struct ReferenceSearchOptions {
   // right triangles between a landmark's own dots, which imply a third of its pitch or
   // less, are not.
   double max_dot_pitch_ratio = 1.0;
+  // A group yields at most this many triples per dot, smallest first. A landmark's
+  // references are its largest right triangle, but a group that holds several landmarks
+  // (LED boards mounted close) has far more triples across landmarks than within one,
+  // and those are larger: smallest first, every landmark's references come within the
+  // first 17 triples per dot of their group in the scenario matrix. A lattice of dots (a
+  // perforated, back-lit panel) would otherwise give hundreds of thousands.
+  int max_triples_per_dot = 64;
+  // B's references are among its this many nearest dots of the group. A landmark has 13
+  // dots besides B, and its references are 3 pitches from B; only specks and dots of
+  // other landmarks come nearer: at most 17 dots in the scenario matrix. A lattice of
+  // dots would otherwise make the search quadratic in the group for every B.
+  int max_neighbours = 48;
 
   bool IsValid(std::string* why) const;
+};
+
+// A landmark's orientation cell (0,3) is always empty. Under the affine map the triple
+// implies, a group dot within tolerance_pitches of that cell and at least
+// min_relative_flux times as bright as the references' median makes the triple no
+// landmark's references (the grid fit would find the orientation cell lit). The
+// detector takes both from GridOptions (cell_tolerance, min_relative_flux).
+struct OrientationCellTest {
+  double tolerance_pitches = 0.3;
+  double min_relative_flux = 0.4;
 };
 
 struct ReferenceTriple {
@@ -46,12 +70,20 @@ struct ReferenceTriple {
   double leg_px = 0.0;         // mean leg length
 };
 
-// Every triple among `group` (indices into points and diameters_px, the blobs'
-// equivalent diameters) that passes the tests, largest first (the references span the
-// whole landmark; smaller right triangles lie inside it).
-std::vector<ReferenceTriple> FindReferenceTriples(const std::vector<Eigen::Vector2d>& points,
-                                                  const std::vector<double>& diameters_px,
-                                                  const std::vector<int>& group,
-                                                  const ReferenceSearchOptions& options);
+struct ReferenceTriples {
+  std::vector<ReferenceTriple> triples;  // smallest legs first
+  int over_budget = 0;                   // triples that passed the tests beyond max_triples_per_dot
+};
+
+// Every triple among `group` (indices into points, diameters_px, the blobs' equivalent
+// diameters, and flux, their summed brightness) that passes the tests, smallest legs
+// first, at most max_triples_per_dot per dot of the group.
+ReferenceTriples FindReferenceTriples(const std::vector<Eigen::Vector2d>& points,
+                                      const std::vector<double>& diameters_px,
+                                      const std::vector<double>& flux,
+                                      const std::vector<int>& group,
+                                      const ReferenceSearchOptions& options,
+                                      const GroupingOptions& grouping,
+                                      const OrientationCellTest& orientation_cell);
 
 }  // namespace zenith::detect
