@@ -37,6 +37,7 @@ struct Candidate {
   // Set by the cell check.
   double window_pitch_px = 0;               // the shorter axis's pitch, captured pixels
   std::uint16_t pattern = 0;                // the cells lit, as measured in the image
+  std::uint16_t uncertain = 0;              // a data cell neither lit nor empty (at most one)
   std::array<Eigen::Vector2d, 16> cell_px;  // captured pixels: dot or predicted centre
   // The cells' ring medians at the pixels nearest to cell_px, with rings of cell_radius.
   std::array<std::optional<int>, 16> cell_background;

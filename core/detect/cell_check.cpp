@@ -72,6 +72,7 @@ const char* CheckCells(const cv::Mat& image, const FittingGeometry& geometry,
   a.reference_flux = ref[1];
   if (!(ref[1] > 0.0)) return "no reference flux";
   a.pattern = 0;
+  a.uncertain = 0;
   for (int k = 0; k < kCellCount; ++k) {
     if (k != 0 && k != 3 && k != 15) measure_cell(k);
     const double relative = cell_flux[k] / ref[1];
@@ -79,7 +80,10 @@ const char* CheckCells(const cv::Mat& image, const FittingGeometry& geometry,
     if (relative >= options.present_fraction) {
       a.pattern |= static_cast<std::uint16_t>(1u << k);
     } else if (relative > options.absent_fraction) {
-      return "uncertain cell";
+      // One uncertain data cell is left for the map to read (stage 8).
+      const std::uint16_t bit = static_cast<std::uint16_t>(1u << k);
+      if (a.uncertain || (bit & kCornerMask)) return "uncertain cell";
+      a.uncertain = bit;
     }
   }
   if ((a.pattern & kReferenceMask) != kReferenceMask) return "reference dot too faint";

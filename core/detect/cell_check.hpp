@@ -11,7 +11,8 @@
 namespace zenith::detect {
 
 // Sizes the windows (window_pitch_px, cell_radius) and measures the cells (cell_px,
-// cell_background, reference_flux, pattern). `captured_px`: the blobs' centroids as
+// cell_background, reference_flux, pattern, and uncertain: one data cell neither lit
+// nor empty, which only the map can read). `captured_px`: the blobs' centroids as
 // captured; `reference_diameter_px`: the reference blobs' median equivalent diameter.
 // Returns why the candidate is no landmark, nullptr when every cell is clear.
 const char* CheckCells(const cv::Mat& image, const FittingGeometry& geometry,

@@ -298,13 +298,17 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       }
       if (!problem)
         problem = MatchId(map_ ? &*map_ : nullptr, default_type_name_, default_type_, c);
-      // A blob beside the grid (a speck) and compression past min_axis_ratio (a wide
-      // lens's corner without its calibration) are tolerated only where the map confirms
-      // the ID of a landmark with enough dots.
+      // A blob beside the grid (a speck), compression past min_axis_ratio (a wide lens's
+      // corner without its calibration) and a cell the image leaves uncertain are
+      // tolerated only where the map confirms the ID of a landmark with enough dots.
       const bool map_confirms = map_ && c.known &&
                                 std::bitset<16>(c.pattern).count() >=
                                     static_cast<std::size_t>(options_.min_dots_for_map_tolerances);
       if (!problem && compressed && !map_confirms) problem = "compressed along one axis";
+      // One tolerance at a time: the map reads an uncertain cell only of a grid that
+      // needs no other.
+      if (!problem && c.uncertain && (!map_confirms || compressed || c.fit.foreign_blobs > 0))
+        problem = "uncertain cell";
       if (!problem && c.fit.foreign_blobs > 0 && !map_confirms) problem = "dot off the grid";
       if (!problem) problem = CheckLightBetweenCells(image, geometry, c, options_.cells);
       if (!problem) problem = CheckIsolation(image, geometry, c, options_.cells);

@@ -11,7 +11,9 @@
 
 namespace zenith::detect {
 
-// Sets candidate.detection's id and type and candidate.known from candidate.pattern.
+// Sets candidate.detection's id and type and candidate.known from candidate.pattern. A
+// candidate with an uncertain cell is known only when exactly one of its two readings is
+// in the map; its pattern is then that reading.
 // Returns why no ID can be given, nullptr when one is.
 const char* MatchId(const LandmarkMap* map, const std::string& default_type_name,
                     const LandmarkType& default_type, Candidate& candidate);

@@ -94,10 +94,10 @@ constexpr Expected kExpected[] = {
     {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
     {"wide_lens", kClutterRecall, 0.97},         // uncalibrated: not yet
     {"wide_lens_strong", kClutterRecall, 0.97},  // uncalibrated: not yet
-    {"rational_110", 0.83, 0.82},                // not yet
+    {"rational_110", 0.84, 0.825},               // not yet
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
-    {"lamps_sun_specks", 0.953, 0.953},  // not yet
+    {"lamps_sun_specks", 0.963, 0.963},  // not yet
     {"clutter_glow", 0.92, 0.91},        // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},

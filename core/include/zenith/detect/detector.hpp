@@ -57,7 +57,10 @@ struct CellCheckOptions {
   // Window radius at each cell, in pitches. Smaller is faster; the dot must stay inside.
   double window_pitch_fraction = 0.45;
   double present_fraction = 0.5;  // at or above: a dot
-  double absent_fraction = 0.2;   // at or below: empty; in between the candidate is rejected
+  // At or below: empty. A cell in between is uncertain: the candidate is rejected, unless
+  // it is the only one, a data cell, and the map reads it (stage 8): of the two readings
+  // exactly one a landmark of the map with min_dots_for_map_tolerances dots or more.
+  double absent_fraction = 0.2;
   // Dots of one landmark are alike; a cell brighter than this is a lamp fragment or a
   // glint, and a set of random specks rarely stays within the band.
   double max_fraction = 2.0;
