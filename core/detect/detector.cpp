@@ -310,7 +310,12 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       if (!problem && c.uncertain && (!map_confirms || compressed || c.fit.foreign_blobs > 0))
         problem = "uncertain cell";
       if (!problem && c.fit.foreign_blobs > 0 && !map_confirms) problem = "dot off the grid";
-      if (!problem) problem = CheckLightBetweenCells(image, geometry, c, options_.cells);
+      if (!problem) {
+        // The speck the map tolerates lights the points between the cells beside it.
+        const bool speck = c.fit.foreign_blobs > 0 && map_confirms;
+        problem = CheckLightBetweenCells(image, geometry, c, options_.cells,
+                                         speck ? &points[c.fit.foreign_blob] : nullptr);
+      }
       if (!problem) problem = CheckIsolation(image, geometry, c, options_.cells);
       if (!problem) {
         // 9c: nothing else on the landmark; a lamp there is never tolerated.

@@ -80,6 +80,7 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
   const Eigen::Vector2d t = H.topRightCorner<2, 1>();
   fit.dot_of_cell.fill(-1);
   fit.foreign_blobs = 0;
+  fit.foreign_blob = -1;
   std::array<double, 16> best2{};  // squared distances
   // Only points within the margin (or a cell's tolerance) of the grid count; the group is
   // sorted by v, so those lie in one run of it between the region's corners' v.
@@ -106,9 +107,9 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
       continue;
     }
     const double m = o.off_grid_margin;
-    if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m &&
-        ++fit.foreign_blobs > o.max_foreign_blobs) {
-      return GridVerdict::kDotOffGrid;
+    if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) {
+      if (fit.foreign_blob < 0) fit.foreign_blob = g;
+      if (++fit.foreign_blobs > o.max_foreign_blobs) return GridVerdict::kDotOffGrid;
     }
   }
   fit.pattern = 0;

@@ -2,6 +2,7 @@
 #include "light_between_cells.hpp"
 
 #include <algorithm>
+#include <optional>
 
 #include "photometry.hpp"
 #include "zenith/geometry/homography.hpp"
@@ -9,17 +10,23 @@
 namespace zenith::detect {
 
 const char* CheckLightBetweenCells(const cv::Mat& image, const FittingGeometry& geometry,
-                                   const Candidate& a, const CellCheckOptions& options) {
+                                   const Candidate& a, const CellCheckOptions& options,
+                                   const Eigen::Vector2d* tolerated_blob_fitting_px) {
   const DiscWindow window(std::max(1.0, std::min(a.cell_radius, 0.3 * a.window_pitch_px)));
+  std::optional<Eigen::Vector2d> tolerated_grid;
+  if (tolerated_blob_fitting_px)
+    tolerated_grid = ApplyHomography(a.fit.H_image_grid.inverse(), *tolerated_blob_fitting_px);
   std::array<Eigen::Vector2d, 9> between;
+  int count = 0;
   for (int i = 0; i < 9; ++i) {
-    between[i] = geometry.ToCaptured(
-        ApplyHomography(a.fit.H_image_grid, Eigen::Vector2d(i % 3 + 0.5, i / 3 + 0.5)));
+    const Eigen::Vector2d at(i % 3 + 0.5, i / 3 + 0.5);
+    if (tolerated_grid && (at - *tolerated_grid).norm() < kToleratedBlobReach) continue;
+    between[count++] = geometry.ToCaptured(ApplyHomography(a.fit.H_image_grid, at));
   }
   std::array<double, 9> flux{};
   const double limit = options.between_fraction * a.reference_flux;
   bool lit = false;
-  DiscFluxes(image, between.data(), 9, window, flux.data(), [&](int, double f) {
+  DiscFluxes(image, between.data(), count, window, flux.data(), [&](int, double f) {
     lit = f > limit;
     return lit;
   });

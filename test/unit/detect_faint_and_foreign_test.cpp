@@ -180,6 +180,27 @@ bool Rejected(const detect::DetectionResult& r, const sim::LandmarkTruth& t, con
   return false;
 }
 
+// The speck the map tolerates may lie between the cells, where it lights the point
+// between four of them: that light is the speck's, not a lamp's. Midway between the
+// cells (1,0), (2,0), (1,1) and (2,1), the first two empty.
+TEST(ForeignBlob, TheToleratedSpeckBetweenTheCellsIsNotLightBetweenThem) {
+  const int id = IdWithEmptyTopMiddle(6);
+  ASSERT_NE(id, 0);
+  int counted = 0;
+  for (std::uint64_t seed = 31; seed <= 40; ++seed) {
+    const Frame f = RenderLandmark(id, 200.0, seed);
+    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+    if (!truth.fully_visible) continue;
+    ++counted;
+    const cv::Mat speck = WithBlob(f.rendered, {1.5, 0.5}, 250.0, 1.2);
+    detect::Detector with_map, without_map;
+    with_map.SetMap(f.scene.map);
+    EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr) << "seed " << seed;
+    EXPECT_EQ(Find(without_map.Detect(speck), truth), nullptr) << "seed " << seed;
+  }
+  EXPECT_GE(counted, 6);
+}
+
 // Stage 9c: a speck on the landmark, midway between its empty cells (1,0) and (2,0),
 // about a sixth as heavy as a dot: too faint to be one of its dots (below min_relative_flux),
 // so the grid fit does not see it, and neither do the cell and between-cell checks

@@ -67,6 +67,7 @@ struct GridFit {
   double pitch_px = 0.0;
   double rms_cells = 0.0;  // RMS distance of the dots from their cell centres, pitches
   int foreign_blobs = 0;   // group blobs near the grid but in no cell (at most the limit)
+  int foreign_blob = -1;   // the first of them, an index into points; -1 when none
 };
 
 // The bit index of the cell whose centre lies within tolerance_pitches of q (grid
