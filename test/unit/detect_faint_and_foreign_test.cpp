@@ -7,6 +7,7 @@
 
 #include <bitset>
 #include <cmath>
+#include <functional>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
@@ -51,6 +52,22 @@ Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed, double com
       MakeBasePose(0.5 * unit(rng) * l.z_m, 0.4 * unit(rng) * l.z_m, 0.0, 0.0, 0.0);
   f.rendered = sim::Render(f.scene, camera, T_world_camera, options);
   return f;
+}
+
+// Renders `id` at 200 DN for each seed in [first, last] and calls check on every view
+// where the landmark is fully visible; returns how many there were.
+int ForEachVisibleView(
+    int id, std::uint64_t first, std::uint64_t last,
+    const std::function<void(const Frame&, const sim::LandmarkTruth&, std::uint64_t)>& check) {
+  int counted = 0;
+  for (std::uint64_t seed = first; seed <= last; ++seed) {
+    const Frame f = RenderLandmark(id, 200.0, seed);
+    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+    if (!truth.fully_visible) continue;
+    ++counted;
+    check(f, truth, seed);
+  }
+  return counted;
 }
 
 const detect::Detection* Find(const detect::DetectionResult& r, const sim::LandmarkTruth& t) {
@@ -186,18 +203,14 @@ bool Rejected(const detect::DetectionResult& r, const sim::LandmarkTruth& t, con
 TEST(ForeignBlob, TheToleratedSpeckBetweenTheCellsIsNotLightBetweenThem) {
   const int id = IdWithEmptyTopMiddle(6);
   ASSERT_NE(id, 0);
-  int counted = 0;
-  for (std::uint64_t seed = 31; seed <= 40; ++seed) {
-    const Frame f = RenderLandmark(id, 200.0, seed);
-    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
-    if (!truth.fully_visible) continue;
-    ++counted;
-    const cv::Mat speck = WithBlob(f.rendered, {1.5, 0.5}, 250.0, 1.2);
-    detect::Detector with_map, without_map;
-    with_map.SetMap(f.scene.map);
-    EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr) << "seed " << seed;
-    EXPECT_EQ(Find(without_map.Detect(speck), truth), nullptr) << "seed " << seed;
-  }
+  const int counted = ForEachVisibleView(
+      id, 31, 40, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
+        const cv::Mat speck = WithBlob(f.rendered, {1.5, 0.5}, 250.0, 1.2);
+        detect::Detector with_map, without_map;
+        with_map.SetMap(f.scene.map);
+        EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr) << "seed " << seed;
+        EXPECT_EQ(Find(without_map.Detect(speck), truth), nullptr) << "seed " << seed;
+      });
   EXPECT_GE(counted, 6);
 }
 
@@ -210,32 +223,28 @@ TEST(ForeignBlob, TheToleratedSpeckBetweenTheCellsIsNotLightBetweenThem) {
 TEST(BlobsOnLandmark, AFaintSpeckBetweenTheCellsRejectsTheLandmark) {
   const int id = IdWithEmptyTopMiddle(6);
   ASSERT_NE(id, 0);
-  int counted = 0;
-  for (std::uint64_t seed = 11; seed <= 20; ++seed) {
-    const Frame f = RenderLandmark(id, 200.0, seed);
-    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
-    if (!truth.fully_visible) continue;
-    ++counted;
-    const cv::Mat speck = WithBlob(f.rendered, {1.5, 0.0}, 100.0, 0.8);
-    const cv::Mat noise = WithBlob(f.rendered, {1.5, 0.0}, 60.0, 0.5);
-    detect::Detector without_map, with_map;
-    with_map.SetMap(f.scene.map);
-    detect::DetectorOptions strict;
-    strict.grid.max_foreign_blobs = 0;
-    detect::Detector strict_map(strict);
-    strict_map.SetMap(f.scene.map);
-    ASSERT_NE(Find(without_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
-    const detect::DetectionResult r = without_map.Detect(speck);
-    EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
-    EXPECT_TRUE(Rejected(r, truth, "a blob on the landmark")) << "seed " << seed;
-    EXPECT_EQ(Find(strict_map.Detect(speck), truth), nullptr) << "seed " << seed;
-    EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr) << "seed " << seed;
-    EXPECT_NE(Find(without_map.Detect(noise), truth), nullptr) << "seed " << seed;
-    // Blind to blobs up to a dot's weight, the stage lets the speck through.
-    detect::DetectorOptions blind;
-    blind.grid.min_foreign_weight_fraction = 1.0;
-    EXPECT_NE(Find(detect::Detector(blind).Detect(speck), truth), nullptr) << "seed " << seed;
-  }
+  const int counted = ForEachVisibleView(
+      id, 11, 20, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
+        const cv::Mat speck = WithBlob(f.rendered, {1.5, 0.0}, 100.0, 0.8);
+        const cv::Mat noise = WithBlob(f.rendered, {1.5, 0.0}, 60.0, 0.5);
+        detect::Detector without_map, with_map;
+        with_map.SetMap(f.scene.map);
+        detect::DetectorOptions strict;
+        strict.grid.max_foreign_blobs = 0;
+        detect::Detector strict_map(strict);
+        strict_map.SetMap(f.scene.map);
+        ASSERT_NE(Find(without_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
+        const detect::DetectionResult r = without_map.Detect(speck);
+        EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
+        EXPECT_TRUE(Rejected(r, truth, "a blob on the landmark")) << "seed " << seed;
+        EXPECT_EQ(Find(strict_map.Detect(speck), truth), nullptr) << "seed " << seed;
+        EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr) << "seed " << seed;
+        EXPECT_NE(Find(without_map.Detect(noise), truth), nullptr) << "seed " << seed;
+        // Blind to blobs up to a dot's weight, the stage lets the speck through.
+        detect::DetectorOptions blind;
+        blind.grid.min_foreign_weight_fraction = 1.0;
+        EXPECT_NE(Find(detect::Detector(blind).Detect(speck), truth), nullptr) << "seed " << seed;
+      });
   EXPECT_GE(counted, 6);
 }
 
@@ -257,34 +266,30 @@ TEST(UncertainCell, TheMapReadsOneUncertainDataCell) {
     }
   }
   ASSERT_NE(id, 0);
-  int counted = 0;
-  for (std::uint64_t seed = 21; seed <= 30; ++seed) {
-    const Frame f = RenderLandmark(id, 200.0, seed);
-    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
-    if (!truth.fully_visible) continue;
-    ++counted;
-    // The same view of the ID with (1,0) lit, blended in at 35 %: that dot at 35 % of
-    // the others' flux, between absent_fraction (0.2) and present_fraction (0.5).
-    const Frame lit = RenderLandmark(lit_id, 200.0, seed);
-    cv::Mat dim;
-    cv::addWeighted(f.rendered.image, 0.65, lit.rendered.image, 0.35, 0.0, dim);
-    detect::Detector without_map, with_map, with_both;
-    with_map.SetMap(f.scene.map);
-    LandmarkMap both = f.scene.map;
-    MapLandmark other = both.landmarks.front();
-    other.id = lit_id;
-    other.x_m += 5.0;
-    both.landmarks.push_back(other);
-    with_both.SetMap(both);
-    ASSERT_NE(Find(with_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
-    const detect::DetectionResult r = without_map.Detect(dim);
-    EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
-    EXPECT_TRUE(Rejected(r, truth, "uncertain cell")) << "seed " << seed;
-    EXPECT_NE(Find(with_map.Detect(dim), truth), nullptr) << "seed " << seed;
-    const detect::DetectionResult two = with_both.Detect(dim);
-    EXPECT_EQ(two.landmarks.size(), 0u) << "seed " << seed << ": both readings are in the map";
-    EXPECT_TRUE(Rejected(two, truth, "uncertain cell")) << "seed " << seed;
-  }
+  const int counted = ForEachVisibleView(
+      id, 21, 30, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
+        // The same view of the ID with (1,0) lit, blended in at 35 %: that dot at 35 % of
+        // the others' flux, between absent_fraction (0.2) and present_fraction (0.5).
+        const Frame lit = RenderLandmark(lit_id, 200.0, seed);
+        cv::Mat dim;
+        cv::addWeighted(f.rendered.image, 0.65, lit.rendered.image, 0.35, 0.0, dim);
+        detect::Detector without_map, with_map, with_both;
+        with_map.SetMap(f.scene.map);
+        LandmarkMap both = f.scene.map;
+        MapLandmark other = both.landmarks.front();
+        other.id = lit_id;
+        other.x_m += 5.0;
+        both.landmarks.push_back(other);
+        with_both.SetMap(both);
+        ASSERT_NE(Find(with_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
+        const detect::DetectionResult r = without_map.Detect(dim);
+        EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
+        EXPECT_TRUE(Rejected(r, truth, "uncertain cell")) << "seed " << seed;
+        EXPECT_NE(Find(with_map.Detect(dim), truth), nullptr) << "seed " << seed;
+        const detect::DetectionResult two = with_both.Detect(dim);
+        EXPECT_EQ(two.landmarks.size(), 0u) << "seed " << seed << ": both readings are in the map";
+        EXPECT_TRUE(Rejected(two, truth, "uncertain cell")) << "seed " << seed;
+      });
   EXPECT_GE(counted, 6);
 }
 

@@ -133,8 +133,8 @@ struct DetectionResult {
   int dot_count = 0;   // after filtering
   int group_count = 0;
   int reference_triples = 0;  // grid fits tried
-  // Reference triples past ReferenceSearchOptions::max_triples_per_dot, not fitted (a
-  // lattice of dots, not landmarks).
+  // Reference triples past ReferenceSearchOptions::max_triples_per_dot, not fitted: the
+  // largest of a group that holds several landmarks (close LED boards) or a lattice.
   int triples_over_budget = 0;
   int second_look_landmarks = 0;  // of landmarks and unknown, found at half resolution
   bool overflow = false;          // too many bright runs: the frame was not searched
