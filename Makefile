@@ -49,7 +49,8 @@ fuzz: setup
 	tools/fuzz.sh build/fuzz $(FUZZ_SECONDS)
 
 # The soak: the pipeline at 100 frames/s for SOAK_MINUTES (default 30) with a monitor, the
-# map republished every minute, a calibration session every five; fails on RSS growth.
+# map republished every minute, a calibration session every five; fails when anonymous
+# resident memory (heap, arenas, stacks) grows after the warm-up.
 SOAK_MINUTES ?= 30
 soak: build
 	test/soak/soak.sh $(BUILD_DIR) . $(SOAK_MINUTES)

@@ -485,19 +485,25 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
     if (blobs[i].area_px < options.split_min_area_px) {
       if (blobs[i].area_px >= options.reseparate_min_area_px &&
           blobs[i].Elongation() > options.reseparate_min_elongation) {
-        // Halfway from the level at the blob's centre to its maximum.
+        // Halfway from the level at the blob's centre to its maximum; where that leaves
+        // one part (a dot touching a speck twice as bright), a quarter of the way.
         const int u = std::clamp(static_cast<int>(blobs[i].centroid_px.x()), 0, image.cols - 1),
                   v = std::clamp(static_cast<int>(blobs[i].centroid_px.y()), 0, image.rows - 1);
         const int level = threshold.TileLevel(u, v);
-        const int inner_level = static_cast<int>(std::ceil(0.5 * (level + blobs[i].max_dn)));
-        if (inner_level > level) {
+        bool separated = false;
+        for (const double fraction : {0.5, 0.25}) {
+          const int inner_level =
+              static_cast<int>(std::ceil(level + fraction * (blobs[i].max_dn - level)));
+          if (inner_level <= level) break;
           std::vector<Blob> parts =
               rethreshold(i, inner_level, static_cast<int>(threshold.TileBackground(u, v)));
           if (parts.size() >= 2) {
             result.blobs.insert(result.blobs.end(), parts.begin(), parts.end());
-            continue;
+            separated = true;
+            break;
           }
         }
+        if (separated) continue;
       }
       result.blobs.push_back(blobs[i]);
       continue;

@@ -34,10 +34,13 @@ struct FittingGeometry {
 struct Candidate {
   GridFit fit;                // the grid through its reference triple (grid_decode)
   double reference_area = 0;  // of the parallelogram on the reference legs, fitting px^2
+  int allowances = 0;  // the map's allowances the reading needs: speck, uncertain cell, compression
   // Set by the cell check.
-  double window_pitch_px = 0;               // the shorter axis's pitch, captured pixels
-  std::uint16_t pattern = 0;                // the cells lit, as measured in the image
-  std::uint16_t uncertain = 0;              // a data cell neither lit nor empty (at most one)
+  double window_pitch_px = 0;         // the shorter axis's pitch, captured pixels
+  std::uint16_t pattern = 0;          // the cells lit, as measured in the image
+  std::uint16_t uncertain = 0;        // a data cell neither lit nor empty (at most one)
+  bool uncertain_from_speck = false;  // that cell holds the grid's foreign blob, no dot
+  std::uint16_t overbright = 0;       // a cell above max_fraction (at most one; uncertain if data)
   std::array<Eigen::Vector2d, 16> cell_px;  // captured pixels: dot or predicted centre
   // The cells' ring medians at the pixels nearest to cell_px, with rings of cell_radius.
   std::array<std::optional<int>, 16> cell_background;

@@ -136,12 +136,23 @@ void Detector::UpdateGrouping() {
 
 namespace {
 
+// Of two readings of the same dots, both known to the map (or neither) and spanning
+// alike: +1 when a needs fewer of the map's allowances than b and holds at least as many
+// dots (a triangle of a few dots and a speck needs none), -1 the other way, 0 neither.
+int FewerAllowances(const Candidate& a, const Candidate& b) {
+  const auto dots = [](const Candidate& c) { return std::bitset<16>(c.pattern).count(); };
+  if (a.allowances < b.allowances && dots(a) >= dots(b)) return 1;
+  if (b.allowances < a.allowances && dots(b) >= dots(a)) return -1;
+  return 0;
+}
+
 // Candidates that claim a common dot compete. With a map, a landmark it holds beats one
 // it does not (a triangle of the landmark's dots and a speck decodes to some other ID).
 // Otherwise, a landmark's references span its whole grid, 3 x 3 pitches: the largest
 // area any right triangle of its own dots has. A triangle of the same dots that also
 // passed spans less and gives way; where neither spans clearly more (kClearlyLarger),
-// both are ambiguous. Returns, per candidate, why it is out (nullptr: it stands).
+// the one needing fewer allowances with as many dots stands, or both are ambiguous.
+// Returns, per candidate, why it is out (nullptr: it stands).
 std::vector<const char*> ResolveSharedDots(const std::vector<Candidate>& candidates,
                                            std::size_t dot_count) {
   constexpr double kClearlyLarger = 1.2;
@@ -171,6 +182,13 @@ std::vector<const char*> ResolveSharedDots(const std::vector<Candidate>& candida
         claimant[g] = static_cast<int>(i);
       } else if (area_j > kClearlyLarger * area_i) {
         beaten[i] = true;
+      } else if (const int better = FewerAllowances(candidates[i], candidates[j]); better != 0) {
+        if (better > 0) {
+          beaten[j] = true;
+          claimant[g] = static_cast<int>(i);
+        } else {
+          beaten[i] = true;
+        }
       } else {
         tied[i] = tied[j] = true;
       }
@@ -299,15 +317,22 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       if (!problem)
         problem = MatchId(map_ ? &*map_ : nullptr, default_type_name_, default_type_, c);
       // A blob beside the grid (a speck), compression past min_axis_ratio (a wide lens's
-      // corner without its calibration) and a cell the image leaves uncertain are
-      // tolerated only where the map confirms the ID of a landmark with enough dots.
+      // corner without its calibration), a cell the image leaves uncertain and a cell
+      // with a dot and a speck are tolerated only where the map confirms the ID of a
+      // landmark with enough dots.
       const bool map_confirms = map_ && c.known &&
                                 std::bitset<16>(c.pattern).count() >=
                                     static_cast<std::size_t>(options_.min_dots_for_map_tolerances);
       if (!problem && compressed && !map_confirms) problem = "compressed along one axis";
-      // One tolerance at a time: the map reads an uncertain cell only of a grid that
-      // needs no other.
-      if (!problem && c.uncertain && (!map_confirms || compressed || c.fit.foreign_blobs > 0))
+      // One tolerance at a time: the map reads an uncertain cell, or a cell holding a dot
+      // and a speck, only of a grid that needs no other. A speck beside an empty cell is
+      // one: the speck and the cell it leaves uncertain.
+      const bool another_cell_uncertain = (c.uncertain & ~c.overbright) != 0;
+      if (!problem && c.overbright &&
+          (!map_confirms || compressed || c.fit.foreign_blobs > 0 || another_cell_uncertain))
+        problem = "dots of unequal brightness";
+      if (!problem && c.uncertain && !c.overbright &&
+          (!map_confirms || compressed || (c.fit.foreign_blobs > 0 && !c.uncertain_from_speck)))
         problem = "uncertain cell";
       if (!problem && c.fit.foreign_blobs > 0 && !map_confirms) problem = "dot off the grid";
       if (!problem) {
@@ -335,6 +360,8 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
             {geometry.ToCaptured(0.5 * (points[triple.a] + points[triple.c])), problem});
         continue;
       }
+      c.allowances =
+          (c.uncertain != 0 || c.overbright != 0) + (c.fit.foreign_blobs > 0) + compressed;
       const Eigen::Vector2d ab = points[triple.b] - points[triple.a],
                             bc = points[triple.c] - points[triple.b];
       c.reference_area = std::abs(ab.x() * bc.y() - ab.y() * bc.x());

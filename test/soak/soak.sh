@@ -3,9 +3,12 @@
 # MINUTES (default 30), with `zenith monitor` attached all along, the map file republished
 # every minute (a new version each time) and a calibration session started and cancelled
 # every five. Every 5 minutes: the container's and the monitor's RSS, the pose rate and
-# the latency p99 (from a 20 s monitor window). At the end: the RSS slope of each after a
-# 2-minute warm-up (least squares over samples every 10 s); fails when either grows by more
-# than MAX_KB_PER_MIN (default 16) or the pose rate falls below 95 Hz.
+# the latency p99 (from a 20 s monitor window). At the end: the slope of each one's
+# anonymous resident memory (RssAnon: heap, arenas, stacks; what a leak grows) after a
+# warm-up that holds one of each periodic event (7 minutes: map republished, calibration
+# session), least squares over samples every 10 s; fails when either grows by more than
+# MAX_KB_PER_MIN (default 16) or the pose rate falls below 95 Hz. The RSS slope (with the
+# pages of the libraries' code, paged in once when first run) is reported beside it.
 #   usage: test/soak/soak.sh BUILD_DIR SOURCE_DIR [MINUTES] [MAX_KB_PER_MIN]
 ZENITH_BIN=$1 ZENITH_ROOT=$2 minutes=${3:-30} max_kb_per_min=${4:-16}
 . "$ZENITH_ROOT/test/integration/lib.sh"
@@ -39,13 +42,14 @@ seconds=$((minutes * 60))
 monitor_pid=$!
 pids+=("$monitor_pid")
 rss_kb() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null; }
+anon_kb() { awk '/^RssAnon/ {print $2}' "/proc/$1/status" 2>/dev/null; }
 start=$(date +%s)
 : >"$work/rss"
 echo "soak: $minutes min at 100 frames/s; t_min container_rss_kb monitor_rss_kb rate_hz latency_p99_ms"
 next_map=60 next_calibration=300 next_report=0
 while (( $(date +%s) - start < seconds )); do
   t=$(( $(date +%s) - start ))
-  echo "$t $(rss_kb "$soak_pid") $(rss_kb "$monitor_pid")" >>"$work/rss"
+  echo "$t $(rss_kb "$soak_pid") $(rss_kb "$monitor_pid") $(anon_kb "$soak_pid") $(anon_kb "$monitor_pid")" >>"$work/rss"
   if (( t >= next_map )); then  # the map republished: a new version, same landmarks
     cp "$work/map.yaml" "$work/map.next" && echo "# republished at $t s" >>"$work/map.next" &&
       mv "$work/map.next" "$work/map.yaml"
@@ -68,19 +72,20 @@ while (( $(date +%s) - start < seconds )); do
   sleep 10
 done
 wait "$monitor_pid"
+warm_up_s=420
 slope() {  # slope COLUMN: kB a minute after the warm-up, least squares
-  awk -v c="$1" '$1 >= 120 && $c != "" { n++; sx += $1; sy += $c; sxx += $1 * $1; sxy += $1 * $c }
+  awk -v c="$1" -v w="$warm_up_s" '$1 >= w && $c != "" { n++; sx += $1; sy += $c; sxx += $1 * $1; sxy += $1 * $c }
     END { if (n < 3) { print "nan"; exit } printf "%.1f", 60 * (n * sxy - sx * sy) / (n * sxx - sx * sx) }' "$work/rss"
 }
-container_slope=$(slope 2) monitor_slope=$(slope 3)
-first=$(awk '$1 >= 120 {print $2; exit}' "$work/rss") last=$(tail -1 "$work/rss" | awk '{print $2}')
-echo "figure: soak: container RSS $first kB after warm-up, $last kB at the end, slope $container_slope kB/min; monitor slope $monitor_slope kB/min"
+container_slope=$(slope 4) monitor_slope=$(slope 5)
+first=$(awk -v w="$warm_up_s" '$1 >= w {print $2; exit}' "$work/rss") last=$(tail -1 "$work/rss" | awk '{print $2}')
+echo "figure: soak: container RSS $first kB after warm-up, $last kB at the end, RSS slope $(slope 2) kB/min, anonymous $container_slope kB/min; monitor RSS slope $(slope 3) kB/min, anonymous $monitor_slope kB/min"
 grep -h "^poses\|^latency" "$work/monitor.out" | sed 's/^/figure: soak monitor (whole run): /'
 for which in container monitor; do
   s=${which}_slope
   awk -v s="${!s}" -v m="$max_kb_per_min" 'BEGIN { exit !(s == s + 0 && s <= m) }' &&
-    pass "$which RSS slope ${!s} kB/min <= $max_kb_per_min" ||
-    failed "$which RSS grows ${!s} kB/min (bound $max_kb_per_min)"
+    pass "$which anonymous memory slope ${!s} kB/min <= $max_kb_per_min" ||
+    failed "$which anonymous memory grows ${!s} kB/min (bound $max_kb_per_min)"
 done
 stop_container "$soak_pid" TERM soak
 finish

@@ -293,6 +293,102 @@ TEST(UncertainCell, TheMapReadsOneUncertainDataCell) {
   EXPECT_GE(counted, 6);
 }
 
+// An ID of 6 dots or more with `cell` empty whose reading with `cell` lit is another
+// valid ID (returned in lit_id); 0 when there is none.
+int IdWhoseCellReadsBothWays(Cell cell, int* lit_id) {
+  for (int candidate : AllValidIds()) {
+    const std::uint16_t pattern = EncodePattern(candidate, false);
+    const std::uint16_t bit = static_cast<std::uint16_t>(1u << BitIndex(cell));
+    const DecodeResult lit = DecodePattern(pattern | bit, false);
+    if (!(pattern & bit) && std::bitset<16>(pattern).count() >= 6 &&
+        lit.status == DecodeStatus::kOk) {
+      *lit_id = lit.id;
+      return candidate;
+    }
+  }
+  return 0;
+}
+
+// The map `map` with a second landmark of `id`, 5 m away.
+LandmarkMap WithLandmark(LandmarkMap map, int id) {
+  MapLandmark other = map.landmarks.front();
+  other.id = id;
+  other.x_m += 5.0;
+  map.landmarks.push_back(other);
+  return map;
+}
+
+// A speck as bright as a dot 0.38 pitch above the empty cell (1,0): farther from it than
+// the cell tolerance (0.3), so the grid fit sees a foreign blob, and inside the cell's
+// window, so the cell check sees light there. That light may be the speck's alone: the
+// cell is uncertain and the map reads it, as one allowance (the speck and its cell).
+// Without a map, with a map that holds both readings, and below min_speck_cell_pitch_px,
+// the landmark is rejected.
+TEST(ForeignBlob, ASpeckBesideAnEmptyCellLeavesItForTheMapToRead) {
+  int lit_id = 0;
+  const int id = IdWhoseCellReadsBothWays({1, 0}, &lit_id);
+  ASSERT_NE(id, 0);
+  detect::DetectorOptions no_speck_cells;
+  no_speck_cells.cells.min_speck_cell_pitch_px = 100.0;
+  const int counted = ForEachVisibleView(
+      id, 41, 50, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
+        const cv::Mat speck = WithBlob(f.rendered, {1.0, -0.38}, 250.0, 1.2);
+        detect::Detector without_map, with_map, with_both, off(no_speck_cells);
+        with_map.SetMap(f.scene.map);
+        with_both.SetMap(WithLandmark(f.scene.map, lit_id));
+        off.SetMap(f.scene.map);
+        EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr) << "seed " << seed;
+        EXPECT_EQ(Find(without_map.Detect(speck), truth), nullptr) << "seed " << seed;
+        EXPECT_EQ(Find(with_both.Detect(speck), truth), nullptr) << "seed " << seed;
+        EXPECT_EQ(Find(off.Detect(speck), truth), nullptr) << "seed " << seed;
+      });
+  EXPECT_GE(counted, 6);
+}
+
+// A wide speck on a dot: that cell holds two to four times a dot's flux. Without a map
+// the landmark is rejected ("dots of unequal brightness"); with the map a reference so
+// lit is read lit, and a data cell so lit is uncertain (a speck alone could light it) for
+// the map to read. With max_fraction_with_speck at max_fraction, rejected with the map.
+TEST(Overbright, ACellWithADotAndASpeckIsReadWhereTheMapConfirmsIt) {
+  int lit_id = 0;
+  const int id = IdWhoseCellReadsBothWays({1, 0}, &lit_id);
+  ASSERT_NE(id, 0);
+  // A data cell that is lit: (2,2) or the first lit data cell.
+  const std::uint16_t pattern = EncodePattern(id, false);
+  Cell data{-1, -1};
+  for (int k = 0; k < kCellCount && data.x < 0; ++k)
+    if ((pattern & (1u << k)) && !((1u << k) & kCornerMask)) data = CellOfBit(k);
+  ASSERT_GE(data.x, 0);
+  detect::DetectorOptions no_allowance;
+  no_allowance.cells.max_fraction_with_speck = no_allowance.cells.max_fraction;
+  int counted = 0;
+  for (std::uint64_t seed = 51; seed <= 60; ++seed) {
+    const Frame f = RenderLandmark(id, 100.0, seed);
+    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+    if (!truth.fully_visible) continue;
+    ++counted;
+    detect::Detector without_map, with_map, strict(no_allowance);
+    with_map.SetMap(f.scene.map);
+    strict.SetMap(f.scene.map);
+    ASSERT_NE(Find(without_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
+    for (const Cell cell : {Cell{0, 0}, data}) {
+      const cv::Mat speck = WithBlob(f.rendered, {cell.x, cell.y}, 100.0, 2.0);
+      const detect::DetectionResult without = without_map.Detect(speck);
+      EXPECT_EQ(Find(without, truth), nullptr) << "seed " << seed << " cell " << cell.x;
+      // A reference must be lit: too bright; a data cell: lit or not, uncertain.
+      const bool reference = cell.x == 0 && cell.y == 0;
+      EXPECT_TRUE(
+          Rejected(without, truth, reference ? "dots of unequal brightness" : "uncertain cell"))
+          << "seed " << seed;
+      EXPECT_NE(Find(with_map.Detect(speck), truth), nullptr)
+          << "seed " << seed << " cell " << cell.x;
+      EXPECT_EQ(Find(strict.Detect(speck), truth), nullptr)
+          << "seed " << seed << " cell " << cell.x;
+    }
+  }
+  EXPECT_GE(counted, 6);
+}
+
 // Compressed to 0.75 along one axis: past min_axis_ratio (0.8), found only where the map
 // confirms the ID (of a landmark of min_dots_for_map_tolerances, 6, dots or more); 0.85
 // is found either way, 0.6 neither way (past min_axis_ratio_known_id, 0.65).

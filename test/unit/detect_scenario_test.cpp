@@ -97,8 +97,8 @@ constexpr Expected kExpected[] = {
     {"rational_110", 0.84, 0.825},               // not yet
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
-    {"lamps_sun_specks", 0.963, 0.963},  // not yet
-    {"clutter_glow", 0.92, 0.91},        // not yet
+    {"lamps_sun_specks", kClutterRecall, kClutterRecall},
+    {"clutter_glow", 0.94, 0.925},  // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},
@@ -133,6 +133,30 @@ TEST_P(ScenarioMatrix, RecallWrongIdsAndFalseLandmarks) {
         << name << (calibrated ? " calibrated" : " uncalibrated");
     EXPECT_EQ(s.wrong_ids, 0) << name;
     EXPECT_EQ(s.false_landmarks, 0) << name;
+  }
+}
+
+// Found beyond the matrix's 40 frames (frame 61 of clutter_glow, seed 7, without the
+// calibration): a speck and three dots of a landmark the detector missed read as ID 128
+// (three references and one data dot, a landmark of the map) with no allowance, while
+// the landmark's own candidate needed one. Two readings of the same dots that span alike
+// are ambiguous unless one needs fewer allowances and holds as many dots: the 4-dot
+// reading must not win.
+TEST(SharedDots, AFewDotReadingDoesNotBeatALandmarkForNeedingFewerAllowances) {
+  const sim::Scenario scenario = sim::MakeScenario("clutter_glow", 62, 7);
+  const auto& f = scenario.frames[61];
+  const sim::RenderedFrame frame =
+      sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
+  detect::Detector detector;
+  detector.SetMap(scenario.scene.map);
+  const detect::DetectionResult result = detector.Detect(frame.image);
+  EXPECT_FALSE(result.landmarks.empty());
+  for (const auto& d : result.landmarks) {
+    bool near_a_landmark = false;
+    for (const auto& truth : frame.landmarks)
+      near_a_landmark = near_a_landmark || (d.center_px - truth.center_px).norm() <=
+                                               2.0 * std::max(truth.pitch_px, 2.0);
+    EXPECT_TRUE(near_a_landmark) << "false landmark " << d.id << " at " << d.center_px.transpose();
   }
 }
 

@@ -64,6 +64,15 @@ struct CellCheckOptions {
   // Dots of one landmark are alike; a cell brighter than this is a lamp fragment or a
   // glint, and a set of random specks rarely stays within the band.
   double max_fraction = 2.0;
+  // One cell up to this bright (a dot with a speck on it) is tolerated where the map
+  // confirms the ID, as one of its allowances: a reference reads lit, a data cell
+  // uncertain (the speck alone, or a dot with it).
+  double max_fraction_with_speck = 4.0;
+  // A data cell with no dot but the grid's one foreign blob beside its centre (0.3-0.5
+  // pitch off) is uncertain, for the map to read, from this shorter-axis pitch up; below
+  // it such a blob is as likely a dot of a grid fitted a little wrong, and it lights the
+  // cell as measured.
+  double min_speck_cell_pitch_px = 6.0;
   // Light at the points between four cells above this fraction rejects the candidate
   // (lamp edges and sunlight). Looser than absent_fraction: at small pitches the tails
   // of four blurred dots meet there.
