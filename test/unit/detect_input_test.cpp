@@ -202,6 +202,43 @@ TEST(DetectInput, GlowsSetNeitherTheNoiseNorTheLevelOutsideThem) {
   }
 }
 
+// A small dot touching a speck twice as bright (one blob at the tile's level, elongated):
+// halfway from the level to the speck's peak the dot is gone, a quarter of the way both
+// stand apart, so the blob comes apart into the two, each near its own centre.
+TEST(DetectInput, ADotTouchingABrighterSpeckComesApart) {
+  cv::Mat image(120, 160, CV_8U);
+  cv::randn(image, 20, 2);
+  cv::Mat sum;
+  image.convertTo(sum, CV_32F);
+  const Eigen::Vector2d dot(78.0, 60.0), speck(82.2, 60.0);  // 4.2 px apart
+  for (int v = 50; v < 70; ++v) {
+    for (int u = 68; u < 95; ++u) {
+      const auto add = [&](const Eigen::Vector2d& c, double peak_dn, double sigma_px) {
+        const double d2 = (u - c.x()) * (u - c.x()) + (v - c.y()) * (v - c.y());
+        sum.at<float>(v, u) +=
+            static_cast<float>(peak_dn * std::exp(-d2 / (2 * sigma_px * sigma_px)));
+      };
+      add(dot, 60.0, 1.1);
+      add(speck, 130.0, 1.1);
+    }
+  }
+  sum.convertTo(image, CV_8U);
+  detect::ThresholdOptions options;
+  options.mode = detect::ThresholdOptions::Mode::kFixed;
+  options.fixed_level_dn = 35.0;
+  const detect::ThresholdResult level = detect::ComputeThreshold(image, options);
+  cv::Mat bright = image >= 35, labels;
+  ASSERT_EQ(cv::connectedComponents(bright, labels, 8), 2) << "one blob at the level";
+  const auto blobs = detect::ExtractBlobs(image, level, detect::BlobOptions{});
+  ASSERT_EQ(blobs.blobs.size(), 2u);
+  for (const Eigen::Vector2d& centre : {dot, speck}) {
+    bool found = false;
+    for (const detect::Blob& b : blobs.blobs)
+      found = found || (b.centroid_px - centre).norm() < 1.0;
+    EXPECT_TRUE(found) << "no blob at " << centre.transpose();
+  }
+}
+
 // Blob statistics against their definition, pixel by pixel: a pixel is bright at its
 // tile's level, blobs are 8-connected, and a pixel weighs max(value - tile background, 1).
 // Automatic levels with saturated lamps (tiles whose level is full scale), and a fixed
