@@ -92,9 +92,9 @@ struct Expected {
 constexpr Expected kExpected[] = {
     {"level_clean", kLevelCleanRecall, kLevelCleanRecall},
     {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
-    {"wide_lens", kClutterRecall, 0.97},         // uncalibrated: not yet
-    {"wide_lens_strong", kClutterRecall, 0.97},  // uncalibrated: not yet
-    {"rational_110", 0.84, 0.825},               // not yet
+    {"wide_lens", kClutterRecall, 0.97},  // uncalibrated: not yet
+    {"wide_lens_strong", kClutterRecall, kClutterRecall},
+    {"rational_110", 0.84, 0.825},  // not yet
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", kClutterRecall, kClutterRecall},
