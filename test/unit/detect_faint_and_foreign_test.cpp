@@ -361,6 +361,15 @@ TEST(Overbright, ACellWithADotAndASpeckIsReadWhereTheMapConfirmsIt) {
   ASSERT_GE(data.x, 0);
   detect::DetectorOptions no_allowance;
   no_allowance.cells.max_fraction_with_speck = no_allowance.cells.max_fraction;
+  detect::CellCheckOptions bad;
+  bad.max_fraction_with_speck = 0.5 * bad.max_fraction;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("max_fraction_with_speck"), std::string::npos);
+  bad = {};
+  bad.min_speck_cell_pitch_px = -1.0;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("min_speck_cell_pitch_px"), std::string::npos);
   int counted = 0;
   for (std::uint64_t seed = 51; seed <= 60; ++seed) {
     const Frame f = RenderLandmark(id, 100.0, seed);
