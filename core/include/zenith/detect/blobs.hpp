@@ -38,8 +38,9 @@ struct BlobOptions {
   // Small blobs that are not disc-shaped (elongation above this, from
   // reseparate_min_area_px on) are thresholded again inside themselves, halfway from
   // their tile's level to their maximum: two blurred dots of a small landmark that touch
-  // at a level near the noise come apart there. When that gives two blobs or more, they
-  // replace the one.
+  // at a level near the noise come apart there. Where that leaves one part (a dot
+  // touching a speck twice as bright: only the speck reaches halfway), a quarter of the
+  // way. When that gives two blobs or more, they replace the one.
   double reseparate_min_elongation = 1.5;
   int reseparate_min_area_px = 4;
   // Above this many runs the frame is not a landmark image (a bright wall, a lens
