@@ -76,48 +76,42 @@ const char* CheckCells(const cv::Mat& image, const FittingGeometry& geometry,
   // The cell that holds the grid's foreign blob (a speck beside a cell, farther from it
   // than the cell tolerance): its light may be the speck's alone. Only at pitches where
   // a speck that far off the cell is not a dot of a grid fitted slightly wrong.
-  int speck_cell = -1;
-  if (a.fit.foreign_blob >= 0 && a.window_pitch_px >= options.min_speck_cell_pitch_px) {
-    const Eigen::Vector2d q = ApplyHomography(a.fit.H_image_grid.inverse(),
-                                              geometry.ToFitting(captured_px[a.fit.foreign_blob]));
-    speck_cell = CellHolding(q, 0.5);
-  }
+  const int speck_cell =
+      a.fit.foreign_blob >= 0 && a.window_pitch_px >= options.min_speck_cell_pitch_px
+          ? CellHolding(a.fit.foreign_blob_grid, 0.5)
+          : -1;
   a.pattern = 0;
   a.uncertain = 0;
   a.uncertain_from_speck = false;
   a.overbright = 0;
+  // At most one data cell is left uncertain, for the map to read (stage 8).
+  const auto leave_uncertain = [&a](std::uint16_t bit) {
+    if (a.uncertain || (bit & kCornerMask)) return false;
+    a.uncertain = bit;
+    return true;
+  };
   for (int k = 0; k < kCellCount; ++k) {
     if (k != 0 && k != 3 && k != 15) measure_cell(k);
     const double relative = cell_flux[k] / ref[1];
+    const std::uint16_t bit = static_cast<std::uint16_t>(1u << k);
     if (relative > options.max_fraction) {
       // One cell as bright as a dot and a speck together, on a landmark the map confirms:
       // a reference is lit all the same; a data cell may be the speck alone.
-      const std::uint16_t bit = static_cast<std::uint16_t>(1u << k);
       if (a.overbright || relative > options.max_fraction_with_speck)
         return "dots of unequal brightness";
       a.overbright = bit;
-      if (bit & kCornerMask) {
+      if (bit & kCornerMask)
         a.pattern |= bit;
-        continue;
-      }
-      if (a.uncertain) return "uncertain cell";
-      a.uncertain = bit;
-      continue;
-    }
-    if (k == speck_cell && a.fit.dot_of_cell[k] < 0 && relative > options.absent_fraction) {
-      // No dot was seen in the cell, only the speck beside its centre: lit or empty,
-      // the map reads it (stage 8).
-      const std::uint16_t bit = static_cast<std::uint16_t>(1u << k);
-      if (a.uncertain || (bit & kCornerMask)) return "uncertain cell";
-      a.uncertain = bit;
+      else if (!leave_uncertain(bit))
+        return "uncertain cell";
+    } else if (k == speck_cell && a.fit.dot_of_cell[k] < 0 && relative > options.absent_fraction) {
+      // No dot was seen in the cell, only the speck beside its centre: lit or empty.
+      if (!leave_uncertain(bit)) return "uncertain cell";
       a.uncertain_from_speck = true;
     } else if (relative >= options.present_fraction) {
-      a.pattern |= static_cast<std::uint16_t>(1u << k);
-    } else if (relative > options.absent_fraction) {
-      // One uncertain data cell is left for the map to read (stage 8).
-      const std::uint16_t bit = static_cast<std::uint16_t>(1u << k);
-      if (a.uncertain || (bit & kCornerMask)) return "uncertain cell";
-      a.uncertain = bit;
+      a.pattern |= bit;
+    } else if (relative > options.absent_fraction && !leave_uncertain(bit)) {
+      return "uncertain cell";
     }
   }
   if ((a.pattern & kReferenceMask) != kReferenceMask) return "reference dot too faint";

@@ -339,7 +339,7 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
         // The speck the map tolerates lights the points between the cells beside it.
         const bool speck = c.fit.foreign_blobs > 0 && map_confirms;
         problem = CheckLightBetweenCells(image, geometry, c, options_.cells,
-                                         speck ? &points[c.fit.foreign_blob] : nullptr);
+                                         speck ? &c.fit.foreign_blob_grid : nullptr);
       }
       if (!problem) problem = CheckIsolation(image, geometry, c, options_.cells);
       if (!problem) {

@@ -108,7 +108,10 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
     }
     const double m = o.off_grid_margin;
     if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) {
-      if (fit.foreign_blob < 0) fit.foreign_blob = g;
+      if (fit.foreign_blob < 0) {
+        fit.foreign_blob = g;
+        fit.foreign_blob_grid = q;
+      }
       if (++fit.foreign_blobs > o.max_foreign_blobs) return GridVerdict::kDotOffGrid;
     }
   }

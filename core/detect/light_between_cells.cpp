@@ -2,7 +2,6 @@
 #include "light_between_cells.hpp"
 
 #include <algorithm>
-#include <optional>
 
 #include "photometry.hpp"
 #include "zenith/geometry/homography.hpp"
@@ -11,16 +10,13 @@ namespace zenith::detect {
 
 const char* CheckLightBetweenCells(const cv::Mat& image, const FittingGeometry& geometry,
                                    const Candidate& a, const CellCheckOptions& options,
-                                   const Eigen::Vector2d* tolerated_blob_fitting_px) {
+                                   const Eigen::Vector2d* tolerated_blob_grid) {
   const DiscWindow window(std::max(1.0, std::min(a.cell_radius, 0.3 * a.window_pitch_px)));
-  std::optional<Eigen::Vector2d> tolerated_grid;
-  if (tolerated_blob_fitting_px)
-    tolerated_grid = ApplyHomography(a.fit.H_image_grid.inverse(), *tolerated_blob_fitting_px);
   std::array<Eigen::Vector2d, 9> between;
   int count = 0;
   for (int i = 0; i < 9; ++i) {
     const Eigen::Vector2d at(i % 3 + 0.5, i / 3 + 0.5);
-    if (tolerated_grid && (at - *tolerated_grid).norm() < kToleratedBlobReach) continue;
+    if (tolerated_blob_grid && (at - *tolerated_blob_grid).norm() < kToleratedBlobReach) continue;
     between[count++] = geometry.ToCaptured(ApplyHomography(a.fit.H_image_grid, at));
   }
   std::array<double, 9> flux{};

@@ -9,12 +9,12 @@
 namespace zenith::detect {
 
 // After the cell check. Returns why the candidate is no landmark, nullptr when dark.
-// `tolerated_blob_fitting_px`: a speck on the landmark that the map tolerates (the
-// detector decides), whose own light does not count at the points within
+// `tolerated_blob_grid`: a speck on the landmark that the map tolerates (the detector
+// decides), in grid coordinates, whose own light does not count at the points within
 // kToleratedBlobReach pitches of it.
 constexpr double kToleratedBlobReach = 0.75;
 const char* CheckLightBetweenCells(const cv::Mat& image, const FittingGeometry& geometry,
                                    const Candidate& candidate, const CellCheckOptions& options,
-                                   const Eigen::Vector2d* tolerated_blob_fitting_px = nullptr);
+                                   const Eigen::Vector2d* tolerated_blob_grid = nullptr);
 
 }  // namespace zenith::detect

@@ -248,51 +248,6 @@ TEST(BlobsOnLandmark, AFaintSpeckBetweenTheCellsRejectsTheLandmark) {
   EXPECT_GE(counted, 6);
 }
 
-// One data cell neither lit nor empty (a dot there at 35 % of the others): without a
-// map the candidate is rejected; the map reads the cell when exactly one of the two
-// readings is one of its landmarks, and only of a grid that needs no other tolerance.
-TEST(UncertainCell, TheMapReadsOneUncertainDataCell) {
-  // An ID of 6 dots or more with (1,0) empty whose reading with (1,0) lit is also an ID.
-  int id = 0, lit_id = 0;
-  for (int candidate : AllValidIds()) {
-    const std::uint16_t pattern = EncodePattern(candidate, false);
-    const std::uint16_t bit = 1u << BitIndex({1, 0});
-    const DecodeResult lit = DecodePattern(pattern | bit, false);
-    if (!(pattern & bit) && std::bitset<16>(pattern).count() >= 6 &&
-        lit.status == DecodeStatus::kOk) {
-      id = candidate;
-      lit_id = lit.id;
-      break;
-    }
-  }
-  ASSERT_NE(id, 0);
-  const int counted = ForEachVisibleView(
-      id, 21, 30, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
-        // The same view of the ID with (1,0) lit, blended in at 35 %: that dot at 35 % of
-        // the others' flux, between absent_fraction (0.2) and present_fraction (0.5).
-        const Frame lit = RenderLandmark(lit_id, 200.0, seed);
-        cv::Mat dim;
-        cv::addWeighted(f.rendered.image, 0.65, lit.rendered.image, 0.35, 0.0, dim);
-        detect::Detector without_map, with_map, with_both;
-        with_map.SetMap(f.scene.map);
-        LandmarkMap both = f.scene.map;
-        MapLandmark other = both.landmarks.front();
-        other.id = lit_id;
-        other.x_m += 5.0;
-        both.landmarks.push_back(other);
-        with_both.SetMap(both);
-        ASSERT_NE(Find(with_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
-        const detect::DetectionResult r = without_map.Detect(dim);
-        EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
-        EXPECT_TRUE(Rejected(r, truth, "uncertain cell")) << "seed " << seed;
-        EXPECT_NE(Find(with_map.Detect(dim), truth), nullptr) << "seed " << seed;
-        const detect::DetectionResult two = with_both.Detect(dim);
-        EXPECT_EQ(two.landmarks.size(), 0u) << "seed " << seed << ": both readings are in the map";
-        EXPECT_TRUE(Rejected(two, truth, "uncertain cell")) << "seed " << seed;
-      });
-  EXPECT_GE(counted, 6);
-}
-
 // An ID of 6 dots or more with `cell` empty whose reading with `cell` lit is another
 // valid ID (returned in lit_id); 0 when there is none.
 int IdWhoseCellReadsBothWays(Cell cell, int* lit_id) {
@@ -316,6 +271,35 @@ LandmarkMap WithLandmark(LandmarkMap map, int id) {
   other.x_m += 5.0;
   map.landmarks.push_back(other);
   return map;
+}
+
+// One data cell neither lit nor empty (a dot there at 35 % of the others): without a
+// map the candidate is rejected; the map reads the cell when exactly one of the two
+// readings is one of its landmarks, and only of a grid that needs no other tolerance.
+TEST(UncertainCell, TheMapReadsOneUncertainDataCell) {
+  int lit_id = 0;
+  const int id = IdWhoseCellReadsBothWays({1, 0}, &lit_id);
+  ASSERT_NE(id, 0);
+  const int counted = ForEachVisibleView(
+      id, 21, 30, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
+        // The same view of the ID with (1,0) lit, blended in at 35 %: that dot at 35 % of
+        // the others' flux, between absent_fraction (0.2) and present_fraction (0.5).
+        const Frame lit = RenderLandmark(lit_id, 200.0, seed);
+        cv::Mat dim;
+        cv::addWeighted(f.rendered.image, 0.65, lit.rendered.image, 0.35, 0.0, dim);
+        detect::Detector without_map, with_map, with_both;
+        with_map.SetMap(f.scene.map);
+        with_both.SetMap(WithLandmark(f.scene.map, lit_id));
+        ASSERT_NE(Find(with_map.Detect(f.rendered.image), truth), nullptr) << "seed " << seed;
+        const detect::DetectionResult r = without_map.Detect(dim);
+        EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
+        EXPECT_TRUE(Rejected(r, truth, "uncertain cell")) << "seed " << seed;
+        EXPECT_NE(Find(with_map.Detect(dim), truth), nullptr) << "seed " << seed;
+        const detect::DetectionResult two = with_both.Detect(dim);
+        EXPECT_EQ(two.landmarks.size(), 0u) << "seed " << seed << ": both readings are in the map";
+        EXPECT_TRUE(Rejected(two, truth, "uncertain cell")) << "seed " << seed;
+      });
+  EXPECT_GE(counted, 6);
 }
 
 // A speck as bright as a dot 0.38 pitch above the empty cell (1,0): farther from it than

@@ -68,6 +68,7 @@ struct GridFit {
   double rms_cells = 0.0;  // RMS distance of the dots from their cell centres, pitches
   int foreign_blobs = 0;   // group blobs near the grid but in no cell (at most the limit)
   int foreign_blob = -1;   // the first of them, an index into points; -1 when none
+  Eigen::Vector2d foreign_blob_grid = Eigen::Vector2d::Zero();  // its grid coordinates
 };
 
 // The bit index of the cell whose centre lies within tolerance_pitches of q (grid
