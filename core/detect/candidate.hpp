@@ -40,6 +40,7 @@ struct Candidate {
   std::uint16_t pattern = 0;          // the cells lit, as measured in the image
   std::uint16_t uncertain = 0;        // a data cell neither lit nor empty (at most one)
   bool uncertain_from_speck = false;  // that cell holds the grid's foreign blob, no dot
+  bool speck_cell_lit = false;        // and measured lit (at or above present_fraction)
   std::uint16_t overbright = 0;       // a cell above max_fraction (at most one; uncertain if data)
   std::array<Eigen::Vector2d, 16> cell_px;  // captured pixels: dot or predicted centre
   // The cells' ring medians at the pixels nearest to cell_px, with rings of cell_radius.

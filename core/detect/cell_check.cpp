@@ -83,6 +83,7 @@ const char* CheckCells(const cv::Mat& image, const FittingGeometry& geometry,
   a.pattern = 0;
   a.uncertain = 0;
   a.uncertain_from_speck = false;
+  a.speck_cell_lit = false;
   a.overbright = 0;
   // At most one data cell is left uncertain, for the map to read (stage 8).
   const auto leave_uncertain = [&a](std::uint16_t bit) {
@@ -108,6 +109,7 @@ const char* CheckCells(const cv::Mat& image, const FittingGeometry& geometry,
       // No dot was seen in the cell, only the speck beside its centre: lit or empty.
       if (!leave_uncertain(bit)) return "uncertain cell";
       a.uncertain_from_speck = true;
+      a.speck_cell_lit = relative >= options.present_fraction;
     } else if (relative >= options.present_fraction) {
       a.pattern |= bit;
     } else if (relative > options.absent_fraction && !leave_uncertain(bit)) {

@@ -316,6 +316,12 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       }
       if (!problem)
         problem = MatchId(map_ ? &*map_ : nullptr, default_type_name_, default_type_, c);
+      // The speck's cell read as it measured (lit) needs no allowance: the other reading
+      // was tried only to make sure that it is not another landmark of the map.
+      if (!problem && c.uncertain_from_speck && c.speck_cell_lit && (c.pattern & c.uncertain)) {
+        c.uncertain = 0;
+        c.uncertain_from_speck = false;
+      }
       // A blob beside the grid (a speck), compression past min_axis_ratio (a wide lens's
       // corner without its calibration), a cell the image leaves uncertain and a cell
       // with a dot and a speck are tolerated only where the map confirms the ID of a

@@ -98,7 +98,7 @@ constexpr Expected kExpected[] = {
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", kClutterRecall, kClutterRecall},
-    {"clutter_glow", 0.94, 0.925},  // not yet
+    {"clutter_glow", 0.945, 0.925},  // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},
@@ -158,6 +158,30 @@ TEST(SharedDots, AFewDotReadingDoesNotBeatALandmarkForNeedingFewerAllowances) {
                                                2.0 * std::max(truth.pitch_px, 2.0);
     EXPECT_TRUE(near_a_landmark) << "false landmark " << d.id << " at " << d.center_px.transpose();
   }
+}
+
+// Found in clutter_glow (frame 10, seed 7, without the calibration): a dot merged with a
+// speck beside it, its blob pulled 0.47 pitch off the cell (2,2), in a corner compressed
+// to an axis ratio of 0.74. The cell measures lit, and the speck leaves it uncertain for
+// the map to read; the reading as measured is the map's, which costs no allowance, so the
+// compression is the only other one and the landmark is found.
+TEST(SpeckBesideACell, TheReadingAsMeasuredNeedsNoAllowance) {
+  const sim::Scenario scenario = sim::MakeScenario("clutter_glow", 11, 7);
+  const auto& f = scenario.frames[10];
+  const sim::RenderedFrame frame =
+      sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
+  detect::Detector detector;
+  detector.SetMap(scenario.scene.map);
+  const detect::DetectionResult result = detector.Detect(frame.image);
+  const sim::LandmarkTruth* truth = nullptr;
+  for (const auto& t : frame.landmarks)
+    if (t.id == 3760) truth = &t;
+  ASSERT_NE(truth, nullptr);
+  bool found = false;
+  for (const auto& d : result.landmarks)
+    found =
+        found || (d.id == truth->id && (d.center_px - truth->center_px).norm() < truth->pitch_px);
+  EXPECT_TRUE(found);
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, ScenarioMatrix, testing::ValuesIn(sim::ScenarioNames()),

@@ -71,8 +71,10 @@ struct CellCheckOptions {
   // A data cell with no dot but the grid's one foreign blob beside its centre (0.3-0.5
   // pitch off) is uncertain, for the map to read, from this shorter-axis pitch up; below
   // it such a blob is as likely a dot of a grid fitted a little wrong, and it lights the
-  // cell as measured.
-  double min_speck_cell_pitch_px = 6.0;
+  // cell as measured. (At 3.3 px, in rational_110 without its calibration, a grid through
+  // a wrong triple took a dot of its landmark for such a speck and read another mapped ID.)
+  // Where the cell measures lit and that reading is the map's, no allowance is counted.
+  double min_speck_cell_pitch_px = 4.5;
   // Light at the points between four cells above this fraction rejects the candidate
   // (lamp edges and sunlight). Looser than absent_fraction: at small pitches the tails
   // of four blurred dots meet there.
