@@ -19,8 +19,9 @@ namespace zenith::detect {
 // centre (a blob in a cell is the cell check's to judge). A blob whose bounding box holds
 // every cell (a sunlight patch the landmark is on) is its background, not on it.
 struct BlobsOnLandmark {
-  int dot_like = 0;  // passing the blob filter: specks
-  int other = 0;     // lamps, sunlight edges
+  int dot_like = 0;         // passing the blob filter: specks
+  int dot_like_beside = 0;  // of them, past the board's edge (half a pitch outside)
+  int other = 0;            // lamps, sunlight edges
 };
 BlobsOnLandmark CountBlobsOnLandmark(const std::vector<Blob>& blobs,
                                      const std::array<int, 16>& own_blob,

@@ -34,7 +34,9 @@ struct FittingGeometry {
 struct Candidate {
   GridFit fit;                // the grid through its reference triple (grid_decode)
   double reference_area = 0;  // of the parallelogram on the reference legs, fitting px^2
-  int allowances = 0;  // the map's allowances the reading needs: speck, uncertain cell, compression
+  // The map's allowances the reading needs: a speck on it, a speck beside it, an uncertain
+  // cell, compression.
+  int allowances = 0;
   // Set by the cell check.
   double window_pitch_px = 0;         // the shorter axis's pitch, captured pixels
   std::uint16_t pattern = 0;          // the cells lit, as measured in the image

@@ -340,7 +340,8 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       if (!problem && c.uncertain && !c.overbright &&
           (!map_confirms || compressed || (c.fit.foreign_blobs > 0 && !c.uncertain_from_speck)))
         problem = "uncertain cell";
-      if (!problem && c.fit.foreign_blobs > 0 && !map_confirms) problem = "dot off the grid";
+      if (!problem && (c.fit.foreign_blobs > 0 || c.fit.blobs_beside > 0) && !map_confirms)
+        problem = "dot off the grid";
       if (!problem) {
         // The speck the map tolerates lights the points between the cells beside it.
         const bool speck = c.fit.foreign_blobs > 0 && map_confirms;
@@ -358,7 +359,8 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
         const BlobsOnLandmark on = CountBlobsOnLandmark(blobs.blobs, own_blob, geometry, c,
                                                         options_.grid, options_.filter, min_weight);
         const int tolerated = map_confirms ? options_.grid.max_foreign_blobs : 0;
-        if (on.other > 0 || on.dot_like > tolerated) problem = "a blob on the landmark";
+        if (on.other > 0 || on.dot_like > tolerated || on.dot_like_beside > tolerated)
+          problem = "a blob on the landmark";
       }
       if (problem) {
         // At the centre the references imply: between A and C.
@@ -366,8 +368,8 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
             {geometry.ToCaptured(0.5 * (points[triple.a] + points[triple.c])), problem});
         continue;
       }
-      c.allowances =
-          (c.uncertain != 0 || c.overbright != 0) + (c.fit.foreign_blobs > 0) + compressed;
+      c.allowances = (c.uncertain != 0 || c.overbright != 0) + (c.fit.foreign_blobs > 0) +
+                     (c.fit.blobs_beside > 0) + compressed;
       const Eigen::Vector2d ab = points[triple.b] - points[triple.a],
                             bc = points[triple.c] - points[triple.b];
       c.reference_area = std::abs(ab.x() * bc.y() - ab.y() * bc.x());

@@ -81,6 +81,7 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
   fit.dot_of_cell.fill(-1);
   fit.foreign_blobs = 0;
   fit.foreign_blob = -1;
+  fit.blobs_beside = 0;
   std::array<double, 16> best2{};  // squared distances
   // Only points within the margin (or a cell's tolerance) of the grid count; the group is
   // sorted by v, so those lie in one run of it between the region's corners' v.
@@ -108,6 +109,10 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
     }
     const double m = o.off_grid_margin;
     if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) {
+      if (q.x() < -0.5 || q.x() > 3.5 || q.y() < -0.5 || q.y() > 3.5) {
+        if (++fit.blobs_beside > o.max_foreign_blobs) return GridVerdict::kDotOffGrid;
+        continue;
+      }
       if (fit.foreign_blob < 0) {
         fit.foreign_blob = g;
         fit.foreign_blob_grid = q;

@@ -214,6 +214,37 @@ TEST(ForeignBlob, TheToleratedSpeckBetweenTheCellsIsNotLightBetweenThem) {
   EXPECT_GE(counted, 6);
 }
 
+// A speck on the landmark (midway between the cells (1,0), (2,0), (1,1) and (2,1)) and
+// one beside it, past the board's edge (0.65 pitch left of the grid): each is counted
+// apart, and the map tolerates one of each. Without a map, with two specks beside it, or
+// with max_foreign_blobs at 0, the landmark is rejected. (Counted together, the two had
+// rejected it: found in clutter_glow, where specks are dense.)
+TEST(ForeignBlob, ASpeckOnTheLandmarkAndOneBesideItAreCountedApart) {
+  const int id = IdWithEmptyTopMiddle(6);
+  ASSERT_NE(id, 0);
+  detect::DetectorOptions strict;
+  strict.grid.max_foreign_blobs = 0;
+  strict.second_look.enabled = false;
+  const int counted = ForEachVisibleView(
+      id, 31, 40, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
+        sim::RenderedFrame on_and_beside = f.rendered;
+        on_and_beside.image = WithBlob(f.rendered, {1.5, 0.5}, 250.0, 1.2);
+        on_and_beside.image = WithSpeck(on_and_beside);
+        sim::RenderedFrame two_beside = f.rendered;
+        two_beside.image = WithSpeck(f.rendered);
+        two_beside.image = WithBlob(two_beside, {3.65, 1.5}, 250.0, 1.2);
+        detect::Detector with_map, without_map, strict_detector(strict);
+        with_map.SetMap(f.scene.map);
+        strict_detector.SetMap(f.scene.map);
+        EXPECT_NE(Find(with_map.Detect(on_and_beside.image), truth), nullptr) << "seed " << seed;
+        EXPECT_EQ(Find(without_map.Detect(on_and_beside.image), truth), nullptr) << "seed " << seed;
+        EXPECT_EQ(Find(strict_detector.Detect(on_and_beside.image), truth), nullptr)
+            << "seed " << seed;
+        EXPECT_EQ(Find(with_map.Detect(two_beside.image), truth), nullptr) << "seed " << seed;
+      });
+  EXPECT_GE(counted, 6);
+}
+
 // Stage 9c: a speck on the landmark, midway between its empty cells (1,0) and (2,0),
 // about a sixth as heavy as a dot: too faint to be one of its dots (below min_relative_flux),
 // so the grid fit does not see it, and neither do the cell and between-cell checks

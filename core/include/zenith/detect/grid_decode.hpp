@@ -20,6 +20,9 @@ struct GridOptions {
   // A group blob within this many pitches outside the outer cells, or inside the grid
   // but in no cell, is foreign to the grid: a dot of another grid (the triple is not a
   // landmark's references), or a speck, a glint or a lamp fragment beside a landmark.
+  // Past the board's edge (half a pitch outside the outer cells) it is beside the
+  // landmark, not on it: counted apart (GridFit::blobs_beside), up to max_foreign_blobs
+  // of each, tolerated only where the map confirms the ID.
   double off_grid_margin = 0.7;
   // More foreign blobs than this reject the candidate. Up to this many are allowed only
   // when the map confirms the landmark's ID (the detector checks that, and
@@ -69,6 +72,9 @@ struct GridFit {
   int foreign_blobs = 0;   // group blobs near the grid but in no cell (at most the limit)
   int foreign_blob = -1;   // the first of them, an index into points; -1 when none
   Eigen::Vector2d foreign_blob_grid = Eigen::Vector2d::Zero();  // its grid coordinates
+  // Group blobs past the board's edge (half a pitch outside the outer cells) but within
+  // the margin: beside the landmark, not on it (at most the limit).
+  int blobs_beside = 0;
 };
 
 // The bit index of the cell whose centre lies within tolerance_pitches of q (grid
