@@ -85,9 +85,10 @@ const char* CheckCells(const cv::Mat& image, const FittingGeometry& geometry,
   a.uncertain_from_speck = false;
   a.speck_cell_lit = false;
   a.overbright = 0;
-  // At most one data cell is left uncertain, for the map to read (stage 8).
+  // At most one data cell or the orientation cell is left uncertain, for the map to read
+  // (stage 8); the orientation cell lit is no landmark, so the map can read it only empty.
   const auto leave_uncertain = [&a](std::uint16_t bit) {
-    if (a.uncertain || (bit & kCornerMask)) return false;
+    if (a.uncertain || (bit & kReferenceMask)) return false;
     a.uncertain = bit;
     return true;
   };

@@ -333,6 +333,33 @@ TEST(UncertainCell, TheMapReadsOneUncertainDataCell) {
   EXPECT_GE(counted, 6);
 }
 
+// Faint light in the orientation cell (0,3) (a blob of a third of a dot's flux: a speck,
+// or a glow's ripple at a dim corner): between absent_fraction and present_fraction, it
+// is uncertain. The orientation cell lit is no landmark, so the map can read it only
+// empty: with the map the landmark is found, as one allowance; without a map it is
+// rejected as uncertain, and lit as bright as a dot, rejected with the map too.
+TEST(UncertainCell, TheMapReadsTheOrientationCellEmpty) {
+  // 40 DN is below absent_fraction here, 80 DN above present_fraction.
+  constexpr double kFaintPeakDn = 60.0;
+  int id = 0;
+  for (int candidate : AllValidIds())
+    if (!id && std::bitset<16>(EncodePattern(candidate, false)).count() >= 6) id = candidate;
+  ASSERT_NE(id, 0);
+  const int counted = ForEachVisibleView(
+      id, 21, 30, [&](const Frame& f, const sim::LandmarkTruth& truth, std::uint64_t seed) {
+        const cv::Mat faint = WithBlob(f.rendered, {0.0, 3.0}, kFaintPeakDn, 1.2);
+        const cv::Mat lit = WithBlob(f.rendered, {0.0, 3.0}, 250.0, 1.2);
+        detect::Detector without_map, with_map;
+        with_map.SetMap(f.scene.map);
+        const detect::DetectionResult r = without_map.Detect(faint);
+        EXPECT_EQ(Find(r, truth), nullptr) << "seed " << seed;
+        EXPECT_TRUE(Rejected(r, truth, "uncertain cell")) << "seed " << seed;
+        EXPECT_NE(Find(with_map.Detect(faint), truth), nullptr) << "seed " << seed;
+        EXPECT_EQ(Find(with_map.Detect(lit), truth), nullptr) << "seed " << seed;
+      });
+  EXPECT_GE(counted, 6);
+}
+
 // A speck as bright as a dot 0.38 pitch above the empty cell (1,0): farther from it than
 // the cell tolerance (0.3), so the grid fit sees a foreign blob, and inside the cell's
 // window, so the cell check sees light there. That light may be the speck's alone: the

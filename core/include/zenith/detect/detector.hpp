@@ -58,8 +58,9 @@ struct CellCheckOptions {
   double window_pitch_fraction = 0.45;
   double present_fraction = 0.5;  // at or above: a dot
   // At or below: empty. A cell in between is uncertain: the candidate is rejected, unless
-  // it is the only one, a data cell, and the map reads it (stage 8): of the two readings
-  // exactly one a landmark of the map with min_dots_for_map_tolerances dots or more.
+  // it is the only one, a data cell or the orientation cell, and the map reads it (stage
+  // 8): of the two readings exactly one a landmark of the map with
+  // min_dots_for_map_tolerances dots or more (the orientation cell can only read empty).
   double absent_fraction = 0.2;
   // Dots of one landmark are alike; a cell brighter than this is a lamp fragment or a
   // glint, and a set of random specks rarely stays within the band.
