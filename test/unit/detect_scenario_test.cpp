@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <utility>
 
 #include "zenith/detect/detector.hpp"
 #include "zenith/sim/scenario.hpp"
@@ -98,7 +99,7 @@ constexpr Expected kExpected[] = {
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", kClutterRecall, kClutterRecall},
-    {"clutter_glow", 0.945, 0.925},  // not yet
+    {"clutter_glow", 0.955, 0.93},  // not yet
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},
@@ -136,6 +137,20 @@ TEST_P(ScenarioMatrix, RecallWrongIdsAndFalseLandmarks) {
   }
 }
 
+// Frame `index` of the scenario (`seed`), detected with its map and without its
+// calibration.
+std::pair<sim::RenderedFrame, detect::DetectionResult> DetectWithoutCalibration(
+    const std::string& name, int index, std::uint64_t seed) {
+  const sim::Scenario scenario = sim::MakeScenario(name, index + 1, seed);
+  const auto& f = scenario.frames[index];
+  sim::RenderedFrame frame =
+      sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
+  detect::Detector detector;
+  detector.SetMap(scenario.scene.map);
+  detect::DetectionResult result = detector.Detect(frame.image);
+  return {std::move(frame), std::move(result)};
+}
+
 // Found beyond the matrix's 40 frames (frame 61 of clutter_glow, seed 7, without the
 // calibration): a speck and three dots of a landmark the detector missed read as ID 128
 // (three references and one data dot, a landmark of the map) with no allowance, while
@@ -143,13 +158,7 @@ TEST_P(ScenarioMatrix, RecallWrongIdsAndFalseLandmarks) {
 // are ambiguous unless one needs fewer allowances and holds as many dots: the 4-dot
 // reading must not win.
 TEST(SharedDots, AFewDotReadingDoesNotBeatALandmarkForNeedingFewerAllowances) {
-  const sim::Scenario scenario = sim::MakeScenario("clutter_glow", 62, 7);
-  const auto& f = scenario.frames[61];
-  const sim::RenderedFrame frame =
-      sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
-  detect::Detector detector;
-  detector.SetMap(scenario.scene.map);
-  const detect::DetectionResult result = detector.Detect(frame.image);
+  const auto [frame, result] = DetectWithoutCalibration("clutter_glow", 61, 7);
   EXPECT_FALSE(result.landmarks.empty());
   for (const auto& d : result.landmarks) {
     bool near_a_landmark = false;
@@ -166,13 +175,7 @@ TEST(SharedDots, AFewDotReadingDoesNotBeatALandmarkForNeedingFewerAllowances) {
 // the map to read; the reading as measured is the map's, which costs no allowance, so the
 // compression is the only other one and the landmark is found.
 TEST(SpeckBesideACell, TheReadingAsMeasuredNeedsNoAllowance) {
-  const sim::Scenario scenario = sim::MakeScenario("clutter_glow", 11, 7);
-  const auto& f = scenario.frames[10];
-  const sim::RenderedFrame frame =
-      sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
-  detect::Detector detector;
-  detector.SetMap(scenario.scene.map);
-  const detect::DetectionResult result = detector.Detect(frame.image);
+  const auto [frame, result] = DetectWithoutCalibration("clutter_glow", 10, 7);
   const sim::LandmarkTruth* truth = nullptr;
   for (const auto& t : frame.landmarks)
     if (t.id == 3760) truth = &t;
