@@ -50,10 +50,13 @@ fuzz: setup
 
 # The soak: the pipeline at 100 frames/s for SOAK_MINUTES (default 30) with a monitor, the
 # map republished every minute, a calibration session every five; fails when anonymous
-# resident memory (heap, arenas, stacks) grows after the warm-up.
+# resident memory (heap, arenas, stacks) grows after the warm-up. Then the churn: transient
+# participants and calibration sessions, until Cyclone's receive buffer is replaced and
+# twice as long again; fails when memory climbs more than one buffer above its low.
 SOAK_MINUTES ?= 30
 soak: build
 	test/soak/soak.sh $(BUILD_DIR) . $(SOAK_MINUTES)
+	test/soak/churn.sh $(BUILD_DIR) .
 
 # The containerised fleet test (test/docker/fleet_test.sh): installs the container tools,
 # starts a Docker daemon if none runs, builds the images, runs the fleet with its faults.

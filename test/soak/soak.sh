@@ -9,40 +9,26 @@
 # session), least squares over samples every 10 s; fails when either grows by more than
 # MAX_KB_PER_MIN (default 16) or the pose rate falls below 95 Hz. The RSS slope (with the
 # pages of the libraries' code, paged in once when first run) is reported beside it.
+#
+# The container runs with a smaller Cyclone receive buffer (64 KiB, in chunks of 32 KiB,
+# instead of 1 MiB in 128 KiB): Cyclone fills a receive buffer from the front with what
+# arrives and replaces it when full, so the container's memory is a sawtooth as tall as
+# the buffer. At the soak's traffic (discovery and acknowledgements from the monitors)
+# the default one fills at about 10 kB a minute: a rise for 100 minutes, longer than the
+# soak, that a slope cannot tell from a leak. The small one fills and is replaced every
+# few minutes; test/soak/churn.sh checks the default one bounded.
 #   usage: test/soak/soak.sh BUILD_DIR SOURCE_DIR [MINUTES] [MAX_KB_PER_MIN]
 ZENITH_BIN=$1 ZENITH_ROOT=$2 minutes=${3:-30} max_kb_per_min=${4:-16}
 . "$ZENITH_ROOT/test/integration/lib.sh"
-config="$ZENITH_ROOT/config"
-cp "$config/maps/demo_warehouse.yaml" "$work/map.yaml"
-cat >"$work/soak.yaml" <<YAML
-container: {name: soak, domain_id: $ZENITH_DOMAIN_ID, dds_config: $config/cyclonedds-loopback.xml, namespace: soak}
-libraries: [zenith_components]
-components:
-  - type: zenith::MapperComponent
-    name: mapper
-    autostart: inactive
-    parameters: {map_file: $work/map.yaml, calibration: $config/calibration/sim_640x480.yaml, robot: $config/robots/default.yaml}
-  - type: zenith::CameraComponent
-    name: camera
-    parameters: {source: sim, map: $config/maps/demo_warehouse.yaml, calibration: $config/calibration/sim_640x480.yaml,
-                 robot: $config/robots/default.yaml, trajectory: loop, speed_mps: 0.5, frame_rate_hz: 100,
-                 repeat: true, publish_images: true, image_rate_hz: 2}
-  - type: zenith::LocalizerComponent
-    name: localizer
-    parameters: {calibration: $config/calibration/sim_640x480.yaml, robot: $config/robots/default.yaml}
-  - type: zenith::CalibrationComponent
-    name: calibration
-    parameters: {output_file: $work/calibration.yaml}
-YAML
-start_container soak "$work/soak.yaml"
-wait_for 30 "pipeline localizing" "$zenith" echo /soak/zenith/pose --count 1 --timeout-s 1
+. "$ZENITH_ROOT/test/soak/pipeline.sh"
+sed 's|</Domain>|<Sizing><ReceiveBufferSize>64KiB</ReceiveBufferSize><ReceiveBufferChunkSize>32KiB</ReceiveBufferChunkSize></Sizing></Domain>|' \
+  "$ZENITH_ROOT/config/cyclonedds-loopback.xml" >"$work/cyclonedds-soak.xml"
+start_pipeline "$work/cyclonedds-soak.xml"
 seconds=$((minutes * 60))
 "$zenith" monitor --namespace soak --duration-s "$seconds" --quiet --json "$work/monitor.json" \
   >"$work/monitor.out" 2>&1 &
 monitor_pid=$!
 pids+=("$monitor_pid")
-rss_kb() { awk '/^VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null; }
-anon_kb() { awk '/^RssAnon/ {print $2}' "/proc/$1/status" 2>/dev/null; }
 start=$(date +%s)
 : >"$work/rss"
 echo "soak: $minutes min at 100 frames/s; t_min container_rss_kb monitor_rss_kb rate_hz latency_p99_ms"
@@ -56,9 +42,7 @@ while (( $(date +%s) - start < seconds )); do
     next_map=$((next_map + 60))
   fi
   if (( t >= next_calibration )); then
-    "$zenith" calibration start --namespace soak --pattern chessboard --rows 6 --cols 9 \
-      --square-m 0.025 --views 0 >/dev/null 2>&1
-    "$zenith" calibration cancel --namespace soak >/dev/null 2>&1
+    calibration_session
     next_calibration=$((next_calibration + 300))
   fi
   if (( t >= next_report )); then

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -213,6 +214,9 @@ int RunMonitor(const ParsedArgs& args) {
 
   Track track;
   std::map<std::int64_t, PlanarPose> truth_by_stamp, pose_by_stamp;  // awaiting their partner
+  constexpr std::int64_t kPartnerWindowNs = 1'000'000'000;
+  constexpr std::size_t kMaxWaiting = 2000;
+  std::int64_t newest_stamp = std::numeric_limits<std::int64_t>::min();
   const auto match = [&](const PlanarPose& truth, const PlanarPose& pose) {
     track.truth.Add(truth);
     track.estimate.Add(pose);
@@ -245,6 +249,7 @@ int RunMonitor(const ParsedArgs& args) {
         [&](const zenith_msgs_msg_dds__Pose_& m, const dds_sample_info_t&) {
           ++track.truths;
           const std::int64_t stamp = messages::FromStamp(m.header.stamp);
+          newest_stamp = std::max(newest_stamp, stamp);
           const auto it = pose_by_stamp.find(stamp);
           if (it != pose_by_stamp.end()) {
             match(FromMessage(m), it->second);
@@ -258,6 +263,7 @@ int RunMonitor(const ParsedArgs& args) {
         [&](const zenith_msgs_msg_dds__Pose_& m, const dds_sample_info_t&) {
           const std::int64_t stamp = messages::FromStamp(m.header.stamp);
           track.latency_ms.Add(static_cast<double>(messages::NowNs() - stamp) * 1e-6);
+          newest_stamp = std::max(newest_stamp, stamp);
           ++track.poses;
           ++poses_in_second;
           seen_pose = true;
@@ -272,9 +278,15 @@ int RunMonitor(const ParsedArgs& args) {
           }
         },
         256);
-    // Partners that never came (frames without a pose, poses before we joined).
-    while (truth_by_stamp.size() > 2000) truth_by_stamp.erase(truth_by_stamp.begin());
-    while (pose_by_stamp.size() > 2000) {
+    // Partners that never came (frames without a pose, poses before we joined): a pose and
+    // its frame's truth arrive within milliseconds, so whatever waited a second longer than
+    // the newest stamp is given up (and at most kMaxWaiting wait, whatever the stamps).
+    const auto expired = [&](const std::map<std::int64_t, PlanarPose>& waiting) {
+      return !waiting.empty() && (waiting.size() > kMaxWaiting ||
+                                  newest_stamp - waiting.begin()->first > kPartnerWindowNs);
+    };
+    while (expired(truth_by_stamp)) truth_by_stamp.erase(truth_by_stamp.begin());
+    while (expired(pose_by_stamp)) {
       track.unmatched_estimates.Add(pose_by_stamp.begin()->second);
       pose_by_stamp.erase(pose_by_stamp.begin());
     }
