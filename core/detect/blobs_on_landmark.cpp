@@ -38,11 +38,10 @@ BlobsOnLandmark CountBlobsOnLandmark(const std::vector<Blob>& blobs,
     const Eigen::Vector2d q = ApplyHomography(H_grid_image, geometry.ToFitting(p));
     if (!(q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m)) continue;
     if (CellHolding(q, o.cell_tolerance) >= 0) continue;  // in a cell: the cell check's
-    if (Classify(b, filter) == BlobVerdict::kKept) {
-      const bool beside = q.x() < -0.5 || q.x() > 3.5 || q.y() < -0.5 || q.y() > 3.5;
-      ++(beside ? count.dot_like_beside : count.dot_like);
-    } else
+    if (Classify(b, filter) != BlobVerdict::kKept)
       ++count.other;
+    else
+      ++(BesideTheBoard(q) ? count.dot_like_beside : count.dot_like);
   }
   return count;
 }

@@ -109,7 +109,7 @@ GridVerdict Assign(const std::vector<Eigen::Vector2d>& points, const std::vector
     }
     const double m = o.off_grid_margin;
     if (q.x() >= -m && q.x() <= 3 + m && q.y() >= -m && q.y() <= 3 + m) {
-      if (q.x() < -0.5 || q.x() > 3.5 || q.y() < -0.5 || q.y() > 3.5) {
+      if (BesideTheBoard(q)) {
         if (++fit.blobs_beside > o.max_foreign_blobs) return GridVerdict::kDotOffGrid;
         continue;
       }

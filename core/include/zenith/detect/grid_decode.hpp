@@ -82,6 +82,12 @@ struct GridFit {
 // the nearest cell centre (in [-0.5, 3.5) on both axes) when there is one.
 int CellHolding(const Eigen::Vector2d& q, double tolerance_pitches, double* distance2 = nullptr);
 
+// Whether q (grid coordinates, pitches) lies past the board's edge, half a pitch outside
+// the outer cells: beside the landmark, not on it.
+inline bool BesideTheBoard(const Eigen::Vector2d& q) {
+  return q.x() < -0.5 || q.x() > 3.5 || q.y() < -0.5 || q.y() > 3.5;
+}
+
 // Tells whether all `count` points of the fitting geometry lie at least margin_px inside
 // the image (one call for a grid's 16 cell centres).
 using InsideImageFn =
