@@ -7,6 +7,7 @@
 #include <array>
 #include <bitset>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
 #include <stdexcept>
@@ -34,11 +35,14 @@ namespace zenith::detect {
 
 bool SecondLookOptions::IsValid(std::string* why) const {
   if (!(min_orphan_dots >= 1 && min_dots >= 4 && min_dots <= 16 && max_group_size >= 16 &&
-        min_contrast_fraction > 0.0 && min_contrast_fraction < 1.0)) {
+        min_contrast_fraction > 0.0 && min_contrast_fraction < 1.0 && max_allowances >= 0 &&
+        max_allowances <= 4 &&
+        (smoothing_sigma_px == 0.0 || (smoothing_sigma_px >= 0.5 && smoothing_sigma_px <= 1.5)))) {
     if (why)
       *why =
           "need min_orphan_dots >= 1, min_dots in [4, 16], max_group_size >= 16, "
-          "min_contrast_fraction in (0, 1)";
+          "min_contrast_fraction in (0, 1), max_allowances in [0, 4], smoothing_sigma_px 0 or in "
+          "[0.5, 1.5]";
     return false;
   }
   return true;
@@ -52,6 +56,10 @@ bool DetectorOptions::IsValid(std::string* why) const {
   };
   if (!(min_dots_for_map_tolerances >= 4 && min_dots_for_map_tolerances <= 16)) {
     if (why) *why = "min_dots_for_map_tolerances must be in [4, 16]";
+    return false;
+  }
+  if (!(max_allowances >= 0 && max_allowances <= 4)) {
+    if (why) *why = "max_allowances must be in [0, 4]";
     return false;
   }
   return check(threshold.IsValid(&reason), "threshold") && check(blobs.IsValid(&reason), "blobs") &&
@@ -112,26 +120,36 @@ void Detector::UpdateGrouping() {
   }
   grouping_.link_factor = std::max(grouping_.link_factor, 3.6 * ratio) * magnification;
 
-  second_look_.reset();
-  if (options_.second_look.enabled) {
-    DetectorOptions half_options = options_;
-    half_options.second_look.enabled = false;
-    half_options.threshold.min_contrast_fraction = options_.second_look.min_contrast_fraction;
-    half_options.threshold.noise_grows_with_background = true;
-    // A landmark is 16 dots and a few specks; at the lower level a sun patch's edge can
-    // make a group of hundreds, whose triples would cost milliseconds.
-    half_options.grouping.max_group_size =
-        std::min(half_options.grouping.max_group_size, options_.second_look.max_group_size);
-    auto half = std::make_shared<Detector>(half_options);
-    half->default_type_name_ = default_type_name_;
-    half->default_type_ = default_type_;
-    half->map_ = map_;
-    if (camera_)
-      half->camera_ = HalfResolutionCamera(
-          *camera_, cv::Rect(0, 0, camera_->width_px & ~1, camera_->height_px & ~1));
-    half->UpdateGrouping();
-    second_look_ = std::move(half);
-  }
+  half_resolution_look_.reset();
+  smoothed_look_.reset();
+  if (!options_.second_look.enabled) return;
+  // The second look's detectors: the lower level, which grows with the background's shot
+  // noise and covers its slopes (a glow's flank at that level is blobs along its bright
+  // side), and smaller groups (at that level a sun patch's edge can make a group of
+  // hundreds, whose triples would cost milliseconds).
+  DetectorOptions look_options = options_;
+  look_options.second_look.enabled = false;
+  look_options.max_allowances = options_.second_look.max_allowances;
+  look_options.threshold.min_contrast_fraction = options_.second_look.min_contrast_fraction;
+  look_options.threshold.noise_grows_with_background = true;
+  look_options.threshold.level_covers_background_slope = true;
+  look_options.grouping.max_group_size =
+      std::min(look_options.grouping.max_group_size, options_.second_look.max_group_size);
+  const auto make_look = [&](std::optional<CameraModel> camera) {
+    auto look = std::make_shared<Detector>(look_options);
+    look->default_type_name_ = default_type_name_;
+    look->default_type_ = default_type_;
+    look->map_ = map_;
+    look->camera_ = std::move(camera);
+    look->UpdateGrouping();
+    return look;
+  };
+  std::optional<CameraModel> half_camera;
+  if (camera_)
+    half_camera = HalfResolutionCamera(
+        *camera_, cv::Rect(0, 0, camera_->width_px & ~1, camera_->height_px & ~1));
+  half_resolution_look_ = make_look(half_camera);
+  if (options_.second_look.smoothing_sigma_px > 0.0) smoothed_look_ = make_look(camera_);
 }
 
 namespace {
@@ -217,46 +235,65 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                      std::to_string(image.cols) + "x" + std::to_string(image.rows));
   }
   int leftover_groups = 0;
-  DetectionResult result =
-      DetectOnce(image, camera_ ? &*camera_ : nullptr, second_look_ ? &leftover_groups : nullptr);
+  DetectionResult result = DetectOnce(image, camera_ ? &*camera_ : nullptr,
+                                      half_resolution_look_ ? &leftover_groups : nullptr);
   if (leftover_groups == 0 || image.cols < 32 || image.rows < 32) return result;
-  // 11: the second look, where groups of dots made no landmark.
-  std::vector<const Detection*> found;
-  for (const auto* list : {&result.landmarks, &result.unknown})
-    for (const Detection& d : *list) found.push_back(&d);
+  // 11: the second look, where groups of dots made no landmark: the whole frame (its
+  // noise and background are measured where most of the frame is; a small region's own
+  // statistics are too few), at half resolution, then smoothed at full resolution.
+  const auto found_so_far = [&] {
+    std::vector<const Detection*> found;
+    for (const auto* list : {&result.landmarks, &result.unknown})
+      for (const Detection& d : *list) found.push_back(&d);
+    return found;
+  };
+  std::vector<const Detection*> found = found_so_far();
+  const cv::Rect region(0, 0, image.cols & ~1, image.rows & ~1);
+  std::optional<CameraModel> half_camera;
+  if (camera_) half_camera = HalfResolutionCamera(*camera_, region);
+  const DetectionResult half = half_resolution_look_->DetectOnce(
+      HalfResolution(image, region, found), half_camera ? &*half_camera : nullptr, nullptr);
+  AddSecondLook(half, found, &region, result);
+  if (!smoothed_look_) return result;
+  found = found_so_far();
+  const double sigma_px = options_.second_look.smoothing_sigma_px;
+  const DetectionResult smoothed =
+      smoothed_look_->DetectOnce(Smoothed(image, sigma_px, found), camera_ ? &*camera_ : nullptr,
+                                 nullptr, result.threshold.noise_dn * SmoothingNoiseGain(sigma_px));
+  AddSecondLook(smoothed, found, nullptr, result);
+  return result;
+}
+
+void Detector::AddSecondLook(const DetectionResult& look,
+                             const std::vector<const Detection*>& found,
+                             const cv::Rect* half_resolution_region,
+                             DetectionResult& result) const {
   const auto already_found = [&](const Detection& d) {
     for (const Detection* f : found)
       if ((f->center_px - d.center_px).norm() < 2.0 * std::max(f->pitch_px, d.pitch_px))
         return true;
     return false;
   };
-  // The whole frame at half resolution: its noise and background are measured where
-  // most of the frame is (a small region's own statistics are too few).
-  const cv::Rect region(0, 0, image.cols & ~1, image.rows & ~1);
-  std::optional<CameraModel> camera;
-  if (camera_) camera = HalfResolutionCamera(*camera_, region);
-  const DetectionResult half = second_look_->DetectOnce(HalfResolution(image, region, found),
-                                                        camera ? &*camera : nullptr, nullptr);
   std::vector<Detection> more_landmarks, more_unknown;
-  for (const auto* list : {&half.landmarks, &half.unknown}) {
+  for (const auto* list : {&look.landmarks, &look.unknown}) {
     for (const Detection& d : *list) {
       if (static_cast<int>(d.dots.size()) < options_.second_look.min_dots) continue;
-      Detection full = ToFullResolution(d, region);
+      Detection full = half_resolution_region ? ToFullResolution(d, *half_resolution_region) : d;
       if (already_found(full)) continue;
-      (list == &half.landmarks ? more_landmarks : more_unknown).push_back(std::move(full));
+      (list == &look.landmarks ? more_landmarks : more_unknown).push_back(std::move(full));
     }
   }
-  result.second_look_landmarks = static_cast<int>(more_landmarks.size() + more_unknown.size());
+  result.second_look_landmarks += static_cast<int>(more_landmarks.size() + more_unknown.size());
+  // found points into result's lists: append only after the comparisons.
   for (Detection& d : more_landmarks) result.landmarks.push_back(std::move(d));
   for (Detection& d : more_unknown) result.unknown.push_back(std::move(d));
-  return result;
 }
 
 DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* camera,
-                                     int* leftover_groups) const {
+                                     int* leftover_groups, double known_noise_dn) const {
   DetectionResult result;
   // 1-3: level, blobs, dot-like blobs.
-  result.threshold = ComputeThreshold(image, options_.threshold);
+  result.threshold = ComputeThreshold(image, options_.threshold, known_noise_dn);
   const BlobResult blobs = ExtractBlobs(image, result.threshold, options_.blobs);
   result.blob_count = static_cast<int>(blobs.blobs.size());
   result.overflow = blobs.overflow;
@@ -370,6 +407,11 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
       }
       c.allowances = (c.uncertain != 0 || c.overbright != 0) + (c.fit.foreign_blobs > 0) +
                      (c.fit.blobs_beside > 0) + compressed;
+      if (c.allowances > options_.max_allowances) {
+        result.rejected.push_back({geometry.ToCaptured(0.5 * (points[triple.a] + points[triple.c])),
+                                   "too many allowances"});
+        continue;
+      }
       const Eigen::Vector2d ab = points[triple.b] - points[triple.a],
                             bc = points[triple.c] - points[triple.b];
       c.reference_area = std::abs(ab.x() * bc.y() - ab.y() * bc.x());

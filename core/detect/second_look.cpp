@@ -1,4 +1,4 @@
-// Stage 11: the second look at half resolution.
+// Stage 11: the second look, at half resolution and smoothed at full resolution.
 #include "second_look.hpp"
 
 #include <algorithm>
@@ -41,19 +41,16 @@ double OutlineMedian(const cv::Mat& image, const cv::Rect& r) {
   return *middle;
 }
 
-}  // namespace
-
-cv::Mat HalfResolution(const cv::Mat& image, const cv::Rect& region,
-                       const std::vector<const Detection*>& found) {
-  cv::Mat half;
-  cv::resize(image(region), half, cv::Size(region.width / 2, region.height / 2), 0, 0,
-             cv::INTER_AREA);
-  const cv::Rect bounds(0, 0, half.cols, half.rows);
-  const auto to_half = [&](double full, int origin) {
-    return static_cast<int>(std::floor(0.5 * (full - 0.5 - origin)));
+// Paints the landmarks found over with the background around them: the box of their
+// dots, a pitch wider on every side (their blur). Pixel (u, v) of `image` covers the
+// captured pixels origin + scale * (u, v) .. + scale - 1.
+void PaintOverFound(cv::Mat& image, const std::vector<const Detection*>& found, int scale,
+                    const cv::Point& origin) {
+  const cv::Rect bounds(0, 0, image.cols, image.rows);
+  const auto to_image = [&](double full, int o) {
+    return static_cast<int>(std::floor((full - 0.5 - o) / scale));
   };
   for (const Detection* d : found) {
-    // The dots' box, a pitch wider on every side (their blur).
     double u0 = d->center_px.x(), u1 = u0, v0 = d->center_px.y(), v1 = v0;
     for (const DetectedDot& dot : d->dots) {
       u0 = std::min(u0, dot.center_px.x());
@@ -64,13 +61,38 @@ cv::Mat HalfResolution(const cv::Mat& image, const cv::Rect& region,
     const double margin = d->pitch_px;
     const cv::Rect box =
         cv::Rect(
-            cv::Point(to_half(u0 - margin, region.x), to_half(v0 - margin, region.y)),
-            cv::Point(to_half(u1 + margin, region.x) + 2, to_half(v1 + margin, region.y) + 2)) &
+            cv::Point(to_image(u0 - margin, origin.x), to_image(v0 - margin, origin.y)),
+            cv::Point(to_image(u1 + margin, origin.x) + 2, to_image(v1 + margin, origin.y) + 2)) &
         bounds;
     if (box.width < 3 || box.height < 3) continue;
-    half(box).setTo(cv::Scalar(OutlineMedian(half, box)));
+    image(box).setTo(cv::Scalar(OutlineMedian(image, box)));
   }
+}
+
+}  // namespace
+
+cv::Mat HalfResolution(const cv::Mat& image, const cv::Rect& region,
+                       const std::vector<const Detection*>& found) {
+  cv::Mat half;
+  cv::resize(image(region), half, cv::Size(region.width / 2, region.height / 2), 0, 0,
+             cv::INTER_AREA);
+  PaintOverFound(half, found, 2, region.tl());
   return half;
+}
+
+cv::Mat Smoothed(const cv::Mat& image, double sigma_px,
+                 const std::vector<const Detection*>& found) {
+  cv::Mat painted = image.clone(), smoothed;
+  PaintOverFound(painted, found, 1, cv::Point(0, 0));
+  cv::GaussianBlur(painted, smoothed, cv::Size(3, 3), sigma_px, sigma_px, cv::BORDER_REPLICATE);
+  return smoothed;
+}
+
+double SmoothingNoiseGain(double sigma_px) {
+  const cv::Mat kernel = cv::getGaussianKernel(3, sigma_px, CV_64F);
+  // Separable: the 2-D kernel's sum of squares is the 1-D one's squared, and the noise
+  // scales by its square root.
+  return kernel.dot(kernel);
 }
 
 Detection ToFullResolution(Detection half, const cv::Rect& region) {

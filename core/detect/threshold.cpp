@@ -259,8 +259,27 @@ void NonZeroIndices(const std::vector<std::uint8_t>& flags, std::vector<int>& in
     if (flags[i]) indices.push_back(i);
 }
 
+// How far a tile's background climbs from its centre to its edge on a slope: per axis,
+// the smaller of the steps to the two neighbouring tiles where both climb the same way
+// (one bright neighbour, a lamp, is not a slope), half of it to the edge; the two axes
+// added, for the corner.
+double HalfTileSlope(const std::vector<float>& tile_median, int tx, int ty, int tiles_x,
+                     int tiles_y) {
+  const auto at = [&](int x, int y) {
+    return tile_median[std::clamp(y, 0, tiles_y - 1) * tiles_x + std::clamp(x, 0, tiles_x - 1)];
+  };
+  const auto climb = [](float before, float centre, float after) {
+    const float a = centre - before, b = after - centre;
+    return (a > 0) == (b > 0) ? std::min(std::abs(a), std::abs(b)) : 0.0f;
+  };
+  const float centre = at(tx, ty);
+  return 0.5 * (climb(at(tx - 1, ty), centre, at(tx + 1, ty)) +
+                climb(at(tx, ty - 1), centre, at(tx, ty + 1)));
+}
+
 template <typename T>
-ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
+ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options,
+                        double known_noise_dn) {
   ThresholdResult result;
   const int tile = options.tile_px;
   result.tile_px = tile;
@@ -337,7 +356,9 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
   result.background_dn = (median_bin_of(histogram) + (is16 ? 0.5 : 0.0)) * bin;
   // Quantisation makes the median difference of clean 8-bit noise 0 or 1 DN: at least
   // half a DN.
-  result.noise_dn = std::max(0.5, median_bin_of(differences) * bin) / (0.6745 * std::sqrt(2.0));
+  result.noise_dn = known_noise_dn > 0.0 ? known_noise_dn
+                                         : std::max(0.5, median_bin_of(differences) * bin) /
+                                               (0.6745 * std::sqrt(2.0));
   result.full_scale_dn = !is16                ? 255.0
                          : max_sample <= 1023 ? 1023.0
                          : max_sample <= 4095 ? 4095.0
@@ -418,8 +439,12 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
             ? std::max(contrast, options.noise_k * result.noise_dn *
                                      std::sqrt(background / std::max(1.0, result.background_dn)))
             : contrast;
+    const double slope_dn = options.level_covers_background_slope
+                                ? HalfTileSlope(median, i % result.tiles_x, i / result.tiles_x,
+                                                result.tiles_x, result.tiles_y)
+                                : 0.0;
     result.tile_level_dn[i] = static_cast<int>(
-        std::clamp(std::max(result.level_dn, std::ceil(background + tile_contrast)), 1.0,
+        std::clamp(std::max(result.level_dn, std::ceil(background + tile_contrast + slope_dn)), 1.0,
                    result.full_scale_dn));
   }
   return result;
@@ -427,9 +452,10 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options) {
 
 }  // namespace
 
-ThresholdResult ComputeThreshold(const cv::Mat& image, const ThresholdOptions& options) {
-  if (image.depth() == CV_16U) return Compute<std::uint16_t>(image, options);
-  return Compute<std::uint8_t>(image, options);
+ThresholdResult ComputeThreshold(const cv::Mat& image, const ThresholdOptions& options,
+                                 double known_noise_dn) {
+  if (image.depth() == CV_16U) return Compute<std::uint16_t>(image, options, known_noise_dn);
+  return Compute<std::uint8_t>(image, options, known_noise_dn);
 }
 
 }  // namespace zenith::detect

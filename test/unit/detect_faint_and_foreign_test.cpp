@@ -1,5 +1,5 @@
 // The detector's ways past what a clean frame shows: the second look at half resolution
-// (dots too faint for the full-resolution level), a foreign blob beside a landmark (a
+// and smoothed (dots too faint for the full-resolution level), a foreign blob beside a landmark (a
 // speck) and a landmark compressed along one axis (a wide lens's corner seen without
 // its calibration), the last two tolerated where the map confirms the landmark. Each is
 // checked both ways: what it finds, and that without it the same frames fail.
@@ -23,22 +23,27 @@ namespace {
 
 constexpr double kFocalPx = 400.0;
 constexpr double kCentreTolerancePx = 0.3;  // half-resolution centroids, faint dots
+// Dots of a 5 px pitch landmark (about 2 px across) so faint that the full-resolution
+// level finds half of the landmarks, as in a wide lens's corners at the edge of the
+// illuminator's beam.
+constexpr double kFaintFineDotDn = 40.0;
 
 struct Frame {
   sim::Scene scene;
   sim::RenderedFrame rendered;
 };
 
-// One landmark of `id` at 10 px pitch, somewhere in the image; `dot_level_dn` sets how
+// One landmark of `id` at `pitch_px`, somewhere in the image; `dot_level_dn` sets how
 // bright its dots are (200 is the simulator's default, well above any level). A camera
 // whose fy is `compression` times its fx compresses the landmark along v by that much.
-Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed, double compression = 1.0) {
+Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed, double compression = 1.0,
+                     double pitch_px = 10.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   Frame f;
   MapLandmark l;
   l.id = id;
-  l.z_m = kFocalPx * 0.05 / 10.0;  // 10 px pitch
+  l.z_m = kFocalPx * 0.05 / pitch_px;
   l.yaw_rad = M_PI * unit(rng);
   f.scene.map.landmarks.push_back(l);
   f.scene.map.reference_id = id;
@@ -110,6 +115,42 @@ TEST(SecondLook, FindsLandmarksTooFaintForTheFullResolutionLevel) {
   ASSERT_GE(counted, 30);
   EXPECT_GE(found, 0.55 * counted);
   EXPECT_GE(found - found_without, 0.15 * counted);
+  EXPECT_LE(worst_centre_px, kCentreTolerancePx);
+}
+
+// Landmarks of 5 px pitch, too fine for half resolution, with dots too faint for the
+// full-resolution level: the smoothed look finds them where the half-resolution look
+// alone does not, its centres as accurate. (Measured: 28 of 40 found, 20 without the
+// smoothed look; at 35 DN 20 and 12, at 50 DN 36 and 32.)
+TEST(SecondLook, TheSmoothedLookFindsFaintLandmarksTooFineForHalfResolution) {
+  detect::DetectorOptions half_only;
+  half_only.second_look.smoothing_sigma_px = 0.0;
+  const auto ids = AllValidIds();
+  int counted = 0, found = 0, found_half_only = 0;
+  double worst_centre_px = 0.0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const Frame f = RenderLandmark(ids[(seed * 89) % ids.size()], kFaintFineDotDn, seed, 1.0, 5.0);
+    ASSERT_EQ(f.rendered.landmarks.size(), 1u);
+    const sim::LandmarkTruth& truth = f.rendered.landmarks.front();
+    if (!truth.fully_visible) continue;
+    ++counted;
+    detect::Detector detector, without(half_only);
+    detector.SetMap(f.scene.map);
+    without.SetMap(f.scene.map);
+    found_half_only += Find(without.Detect(f.rendered.image), truth) != nullptr;
+    const detect::DetectionResult r = detector.Detect(f.rendered.image);
+    if (const detect::Detection* d = Find(r, truth)) {
+      ++found;
+      worst_centre_px = std::max(worst_centre_px, (d->center_px - truth.center_px).norm());
+    }
+    EXPECT_EQ(r.landmarks.size() + r.unknown.size(), Find(r, truth) ? 1u : 0u) << "seed " << seed;
+  }
+  std::printf(
+      "faint at 5 px pitch: %d of %d found (without the smoothed look %d), worst centre %.3f px\n",
+      found, counted, found_half_only, worst_centre_px);
+  ASSERT_GE(counted, 30);
+  EXPECT_GE(found, 0.6 * counted);
+  EXPECT_GE(found - found_half_only, 0.15 * counted);
   EXPECT_LE(worst_centre_px, kCentreTolerancePx);
 }
 
@@ -492,6 +533,45 @@ TEST(Threshold, NoiseTermGrowsWithTheBackgroundWhenAsked) {
   const int glow_plain = plain.TileLevel(240, 100), glow_shot = shot.TileLevel(240, 100);
   EXPECT_EQ(dark_plain, dark_shot);
   EXPECT_GT(glow_shot - glow_plain, 10) << glow_plain << " vs " << glow_shot;
+}
+
+// A glow's flank: at a low contrast the slope's bright side of every tile passes the
+// level, unless the level covers the climb to the tile's edge. Flat tiles are unchanged.
+TEST(Threshold, TheLevelCoversABackgroundSlopeWhenAsked) {
+  cv::Mat image(240, 320, CV_32F);
+  for (int v = 0; v < image.rows; ++v)
+    image.row(v).setTo(cv::Scalar(10.0 + 1.5 * std::clamp(v - 64, 0, 128)));
+  cv::Mat noise(image.size(), CV_32F);
+  cv::randn(noise, 0, 0.8);  // 8 x the noise is the contrast floor's 6.4 DN
+  image += noise;
+  image.convertTo(image, CV_8U);
+  detect::ThresholdOptions options;
+  options.min_contrast_fraction = 0.025;
+  const auto bright_on_the_flank = [&](const detect::ThresholdResult& t) {
+    int count = 0;
+    for (int v = 64; v < 192; ++v)
+      for (int u = 0; u < image.cols; ++u)
+        count += image.at<std::uint8_t>(v, u) >= t.TileLevel(u, v);
+    return count;
+  };
+  const detect::ThresholdResult plain = detect::ComputeThreshold(image, options);
+  options.level_covers_background_slope = true;
+  const detect::ThresholdResult covered = detect::ComputeThreshold(image, options);
+  std::printf("pixels over the level on the flank: %d, covering the slope %d\n",
+              bright_on_the_flank(plain), bright_on_the_flank(covered));
+  EXPECT_GT(bright_on_the_flank(plain), 500);
+  EXPECT_EQ(bright_on_the_flank(covered), 0);
+  EXPECT_EQ(plain.TileLevel(100, 10), covered.TileLevel(100, 10));    // flat, dark
+  EXPECT_EQ(plain.TileLevel(100, 230), covered.TileLevel(100, 230));  // flat, bright
+}
+
+// A smoothed image's noise is the frame's times the kernel's gain: given, not measured.
+TEST(Threshold, AKnownNoiseIsUsedAsGiven) {
+  cv::Mat image(240, 320, CV_8U);
+  cv::randn(image, 20, 3);
+  detect::ThresholdOptions options;
+  EXPECT_NEAR(detect::ComputeThreshold(image, options).noise_dn, 3.0, 0.4);
+  EXPECT_DOUBLE_EQ(detect::ComputeThreshold(image, options, 1.25).noise_dn, 1.25);
 }
 
 }  // namespace

@@ -93,13 +93,13 @@ struct Expected {
 constexpr Expected kExpected[] = {
     {"level_clean", kLevelCleanRecall, kLevelCleanRecall},
     {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
-    {"wide_lens", kClutterRecall, 0.97},  // uncalibrated: not yet
+    {"wide_lens", kClutterRecall, kClutterRecall},
     {"wide_lens_strong", kClutterRecall, kClutterRecall},
-    {"rational_110", 0.84, 0.825},  // not yet
+    {"rational_110", 0.98, 0.965},  // not yet (measured 0.9900 / 0.9766)
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", kClutterRecall, kClutterRecall},
-    {"clutter_glow", 0.955, 0.93},  // not yet
+    {"clutter_glow", 0.965, 0.94},  // not yet (measured 0.9743 / 0.9520)
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},

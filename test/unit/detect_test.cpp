@@ -263,8 +263,8 @@ int FalseLandmarksInNegativeFrames(const detect::Detector& detector) {
 // Printed sheets without a map: every valid ID counts. Measured: 1 in these 1000 frames
 // (frame 909, ID 1024: four specks of 3.5 px at 11.7 px pitch, a landmark of one data
 // dot in every respect), 1 in 4000 more (another seed); 0 in all 5000 at the contrast
-// floor of 8 %, which misses 16 % of rational_110's landmarks. A map (localization) or
-// `map build --min-observations` (3 frames) leaves such a coincidence out.
+// floor of 8 %, which missed 16 % of rational_110's landmarks before the smoothed look. A map
+// (localization) or `map build --min-observations` (3 frames) leaves such a coincidence out.
 TEST(DetectSweep, NegativeFramesWithoutAMap) {
   EXPECT_LE(FalseLandmarksInNegativeFrames(detect::Detector()), 1);
 }

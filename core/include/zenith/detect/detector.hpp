@@ -14,7 +14,7 @@
 //   isolation.cpp            no lattice around the grid
 //   blobs_on_landmark.cpp    no other blob of the frame on the landmark (specks, lamps)
 //   centroid_refinement.cpp  sub-pixel dots, the landmark's centre and yaw
-//   second_look.cpp          half resolution where dots were left over
+//   second_look.cpp          half resolution and smoothed, where dots were left over
 // with photometry.cpp (ring medians, disc fluxes, centroids) under the last four, and
 // detector.cpp the orchestrator (and the competition of candidates for shared dots).
 #pragma once
@@ -100,7 +100,16 @@ struct SecondLookOptions {
   // A landmark found there needs this many dots: three specks and a fourth, faint ones
   // made plausible by the lower level, pass for a landmark of one data dot.
   int min_dots = 5;
-  int max_group_size = 32;  // larger groups at half resolution are clutter
+  int max_group_size = 32;  // larger groups at the second look's level are clutter
+  // The smoothed look at full resolution, for landmarks of 4-8 px pitch too faint for the
+  // first level: a 3 x 3 Gaussian of this sigma (about the radius of a dot at 4 px pitch)
+  // scales the noise by 0.40 and keeps such dots apart. 0: no smoothed look.
+  double smoothing_sigma_px = 0.8;
+  // Of the map's allowances (DetectorOptions::min_dots_for_map_tolerances), a landmark
+  // found by the second look takes at most this many: at its level the dots are weaker
+  // evidence. (Two, a wide lens's corner compressed without its calibration and one of
+  // its dots taken for a speck, read six dots of a landmark as another ID of the map.)
+  int max_allowances = 1;
 
   bool IsValid(std::string* why) const;
 };
@@ -123,6 +132,8 @@ struct DetectorOptions {
   // the texture of a photograph (OpenCV's aloeL.jpg inverted) held a landmark of 5 dots
   // at 4 px pitch compressed to 0.67.
   int min_dots_for_map_tolerances = 6;
+  // How many of those allowances one landmark may take, 0-4 (the second look sets its own).
+  int max_allowances = 4;
 
   bool IsValid(std::string* why) const;
 };
@@ -148,8 +159,9 @@ struct DetectionResult {
   // Reference triples past ReferenceSearchOptions::max_triples_per_dot, not fitted: the
   // largest of a group that holds several landmarks (close LED boards) or a lattice.
   int triples_over_budget = 0;
-  int second_look_landmarks = 0;  // of landmarks and unknown, found at half resolution
-  bool overflow = false;          // too many bright runs: the frame was not searched
+  // Of landmarks and unknown, found by the second look (half resolution or smoothed).
+  int second_look_landmarks = 0;
+  bool overflow = false;  // too many bright runs: the frame was not searched
 };
 
 class Detector {
@@ -178,13 +190,17 @@ class Detector {
   LandmarkType default_type_;
   // options_.grouping, its link reaching across the widest-spaced type in use.
   GroupingOptions grouping_;
-  // The half-resolution detector of the second look (null when it is off).
-  std::shared_ptr<const Detector> second_look_;
+  // The detectors of the second look, at half resolution and smoothed (null when off).
+  std::shared_ptr<const Detector> half_resolution_look_, smoothed_look_;
   void UpdateGrouping();
   // The stages 1-10 through `camera` (may be null); counts in `leftover_groups` (when
-  // given) the groups with min_orphan_dots or more that no landmark took.
-  DetectionResult DetectOnce(const cv::Mat& image, const CameraModel* camera,
-                             int* leftover_groups) const;
+  // given) the groups with min_orphan_dots or more that no landmark took. known_noise_dn:
+  // as ComputeThreshold's.
+  DetectionResult DetectOnce(const cv::Mat& image, const CameraModel* camera, int* leftover_groups,
+                             double known_noise_dn = 0.0) const;
+  // The landmarks of a second look not among `found`, appended to `result`.
+  void AddSecondLook(const DetectionResult& look, const std::vector<const Detection*>& found,
+                     const cv::Rect* half_resolution_region, DetectionResult& result) const;
 };
 
 }  // namespace zenith::detect

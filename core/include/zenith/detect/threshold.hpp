@@ -35,6 +35,12 @@ struct ThresholdOptions {
   // ceiling the noise was measured on). The contrast floor covers that at the default
   // floor; a lower floor needs this.
   bool noise_grows_with_background = false;
+  // A tile's level also covers how far the background climbs from the tile's centre to
+  // its edge on a slope (the flank of a glow or of a sunlight patch), which the contrast
+  // alone leaves cut into blobs along the slope's bright side when it is low. The second
+  // look's levels use it; at the full-resolution contrast it costs more dots on the flanks
+  // than it saves.
+  bool level_covers_background_slope = false;
   // Tile side in pixels (a multiple of 16). Dots up to about 2 tiles across are fine.
   int tile_px = 16;
   // Every sample_stride-th pixel of every sample_stride-th row of a tile feeds its
@@ -63,7 +69,10 @@ struct ThresholdResult {
 };
 
 // image: CV_8UC1 or CV_16UC1 (16-bit full scale taken as the image's maximum-bit range,
-// i.e. 4095 when no sample exceeds it, else 65535).
-ThresholdResult ComputeThreshold(const cv::Mat& image, const ThresholdOptions& options);
+// i.e. 4095 when no sample exceeds it, else 65535). known_noise_dn > 0: the image's noise
+// as known, not measured (a smoothed image: its neighbouring pixels share their noise, so
+// their differences understate it).
+ThresholdResult ComputeThreshold(const cv::Mat& image, const ThresholdOptions& options,
+                                 double known_noise_dn = 0.0);
 
 }  // namespace zenith::detect
