@@ -2,6 +2,7 @@
 add_executable(zenith
   zenith/main.cpp
   zenith/cli.cpp
+  zenith/json.cpp
   zenith/commands/all_commands.cpp
   zenith/commands/calibrate_command.cpp
   zenith/commands/detect_command.cpp
@@ -21,6 +22,6 @@ add_executable(zenith
 target_include_directories(zenith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/zenith)
 target_link_libraries(zenith PRIVATE zenith::core zenith::camera zenith::messages zenith::runtime
   zenith::security
-  opencv_imgcodecs opencv_imgproc)
+  opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
 zenith_target_defaults(zenith)
 install(TARGETS zenith RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

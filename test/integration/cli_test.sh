@@ -30,6 +30,19 @@ head -c 8 "$work/l.pdf" | grep -q "%PDF" || { echo "FAIL: not a PDF"; fail=1; }
 check 0 "simulate" "$zenith" simulate --map "$config/maps/example.yaml" --pose 0.75,0,0.2 --out "$work/f.png"
 check 0 "detect --json" "$zenith" detect --json --map "$config/maps/example.yaml" "$work/f.png"
 grep -q '"id": 530' "$work/out" && grep -q '"id": 1094' "$work/out" || { echo "FAIL: landmarks 530 and 1094 not detected"; cat "$work/out"; fail=1; }
+# JSON Lines that a JSON reader takes, the image's name as the file system holds it (a
+# quote, a backslash, a tab), and a missing image as an error object.
+odd="$work/a \"quoted\" \\ name	.png"
+cp "$work/f.png" "$odd"
+check 1 "detect --json, odd names and a missing image" "$zenith" detect --json --map "$config/maps/example.yaml" \
+  "$odd" "$work/none.png"
+python3 - "$work/out" "$odd" <<'PY' || { echo "FAIL: detect --json is not JSON Lines naming the images"; cat "$work/out"; fail=1; }
+import json, sys
+lines = [json.loads(line) for line in open(sys.argv[1], encoding="utf-8")]
+assert len(lines) == 2, lines
+assert lines[0]["image"] == sys.argv[2] and len(lines[0]["landmarks"]) >= 2, lines[0]
+assert lines[1]["image"].endswith("none.png") and "no such image" in lines[1]["error"], lines[1]
+PY
 samples=/usr/share/doc/opencv-doc/examples/data
 "$zenith" landmark print --id 530 --dpi 100 --out "$work/label.png" 2>/dev/null
 check 0 "calibrate OpenCV samples" "$zenith" calibrate --pattern chessboard --rows 6 --cols 9 --square-m 0.025 \

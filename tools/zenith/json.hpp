@@ -1,46 +1,22 @@
-// Minimal JSON text building for the CLI's JSON Lines output.
+// JSON for the CLI: values built with nlohmann::json (fields in the order given), written
+// as the one-line objects of FORMATS.md's JSON Lines, with ", " and ": " between items.
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <string>
-
-#include "zenith/io/files.hpp"
 
 namespace zenith::cli::json {
 
-inline std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-          out += buffer;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
+using Value = nlohmann::ordered_json;
 
-inline std::string Number(double v) { return std::isfinite(v) ? FormatDouble(v) : "null"; }
+// `value` on one line: {"id": 530, "center_px": [312.5, 240.25]}. Numbers as nlohmann
+// writes them (the shortest text that reads back the same), NaN and infinities as null.
+std::string Line(const Value& value);
 
-inline std::string Point(const Eigen::Vector2d& p) {
-  return "[" + Number(p.x()) + ", " + Number(p.y()) + "]";
-}
+inline Value Point(const Eigen::Vector2d& p) { return Value::array({p.x(), p.y()}); }
+
+// A C string field of a DDS sample (null when unset) as a JSON string.
+inline Value String(const char* s) { return s ? s : ""; }
 
 }  // namespace zenith::cli::json

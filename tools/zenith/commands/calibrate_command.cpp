@@ -1,6 +1,5 @@
 // zenith calibrate: camera intrinsics from images of a chessboard or circle grid.
 #include <iostream>
-#include <sstream>
 
 #include "cli.hpp"
 #include "commands.hpp"
@@ -81,36 +80,38 @@ int RunCalibrate(const ParsedArgs& args) {
   camera.name = args.GetOr("camera-name", "camera");
   calib::SaveCalibration(r, camera.name, args.Get("out"));
 
-  const auto value = [&](const char* name, double v) {
-    std::string s = std::string("\"") + name + "\": {\"value\": " + json::Number(v);
-    if (r.std_dev.count(name)) s += ", \"std\": " + json::Number(r.std_dev.at(name));
-    return s + "}";
+  json::Value parameters = json::Value::object();
+  const auto add = [&](const char* name, double v) {
+    json::Value p = {{"value", v}};
+    if (r.std_dev.count(name)) p["std"] = r.std_dev.at(name);
+    parameters[name] = p;
   };
-  std::ostringstream out;
   const auto& d = camera.distortion;
-  out << "{\"calibration\": " << json::Quote(args.Get("out"))
-      << ", \"rms_px\": " << json::Number(r.summary.rms_px)
-      << ", \"views_used\": " << r.summary.views_used
-      << ", \"images\": " << args.positionals().size() << ", \"unreadable\": " << unreadable
-      << ", \"without_pattern\": " << without_pattern << ", \"unmoved\": " << unmoved
-      << ", \"parameters\": {" << value("fx", camera.fx_px) << ", " << value("fy", camera.fy_px)
-      << ", " << value("cx", camera.cx_px) << ", " << value("cy", camera.cy_px) << ", "
-      << value("skew", camera.skew_px) << ", " << value("k1", d[0]) << ", " << value("k2", d[1])
-      << ", " << value("p1", d[2]) << ", " << value("p2", d[3]) << ", " << value("k3", d[4]);
-  if (options.rational)
-    out << ", " << value("k4", d[5]) << ", " << value("k5", d[6]) << ", " << value("k6", d[7]);
-  out << "}, \"views\": [";
-  for (std::size_t i = 0; i < r.views.size(); ++i) {
-    out << (i ? ", " : "") << "{\"image\": " << json::Quote(r.views[i].name)
-        << ", \"rms_px\": " << json::Number(r.views[i].rms_px)
-        << ", \"points\": " << r.views[i].points << "}";
-  }
-  out << "], \"iterations\": " << r.summary.iterations
-      << ", \"initial_rms_px\": " << json::Number(r.summary.initial_rms_px)
-      << ", \"outliers_removed\": " << r.summary.outliers_removed
-      << ", \"termination\": " << json::Quote(r.summary.termination)
-      << ", \"time_s\": " << json::Number(r.summary.solve_seconds) << "}";
-  std::cout << out.str() << "\n";
+  add("fx", camera.fx_px);
+  add("fy", camera.fy_px);
+  add("cx", camera.cx_px);
+  add("cy", camera.cy_px);
+  add("skew", camera.skew_px);
+  const char* const distortion_names[] = {"k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+  for (int i = 0; i < (options.rational ? 8 : 5); ++i) add(distortion_names[i], d[i]);
+  json::Value views_json = json::Value::array();
+  for (const auto& v : r.views)
+    views_json.push_back({{"image", v.name}, {"rms_px", v.rms_px}, {"points", v.points}});
+  std::cout << json::Line({{"calibration", args.Get("out")},
+                           {"rms_px", r.summary.rms_px},
+                           {"views_used", r.summary.views_used},
+                           {"images", args.positionals().size()},
+                           {"unreadable", unreadable},
+                           {"without_pattern", without_pattern},
+                           {"unmoved", unmoved},
+                           {"parameters", parameters},
+                           {"views", views_json},
+                           {"iterations", r.summary.iterations},
+                           {"initial_rms_px", r.summary.initial_rms_px},
+                           {"outliers_removed", r.summary.outliers_removed},
+                           {"termination", r.summary.termination},
+                           {"time_s", r.summary.solve_seconds}})
+            << "\n";
   return 0;
 }
 

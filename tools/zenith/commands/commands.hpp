@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "json.hpp"
 #include "zenith/detect/detector.hpp"
 
 namespace zenith::cli {
@@ -28,7 +29,9 @@ std::vector<CommandSpec> StarGazerCommands();
 LandmarkType LandmarkTypeFromArgs(const ParsedArgs& args, const LandmarkMap* map);
 
 // One detection as the JSON object of FORMATS.md.
-std::string DetectionJson(const detect::Detection& detection);
+json::Value DetectionJson(const detect::Detection& detection);
+// Detections as a JSON array of those objects.
+json::Value DetectionsJson(const std::vector<detect::Detection>& detections);
 
 // A detector configured from --map, --calib and --type.
 detect::Detector MakeDetectorFromArgs(const ParsedArgs& args);

@@ -15,17 +15,25 @@
 
 namespace zenith::cli {
 
-std::string DetectionJson(const detect::Detection& d) {
-  std::ostringstream out;
-  out << "{\"id\": " << d.id << ", \"center_px\": " << json::Point(d.center_px)
-      << ", \"yaw_image_rad\": " << json::Number(d.yaw_image_rad) << ", \"dots_px\": [";
-  for (std::size_t i = 0; i < d.dots.size(); ++i)
-    out << (i ? ", " : "") << json::Point(d.dots[i].center_px);
-  out << "], \"dot_cells\": [";
-  for (std::size_t i = 0; i < d.dots.size(); ++i) out << (i ? ", " : "") << d.dots[i].cell;
-  out << "], \"pitch_px\": " << json::Number(d.pitch_px) << ", \"type\": " << json::Quote(d.type)
-      << "}";
-  return out.str();
+json::Value DetectionJson(const detect::Detection& d) {
+  json::Value dots = json::Value::array(), cells = json::Value::array();
+  for (const auto& dot : d.dots) {
+    dots.push_back(json::Point(dot.center_px));
+    cells.push_back(dot.cell);
+  }
+  return {{"id", d.id},
+          {"center_px", json::Point(d.center_px)},
+          {"yaw_image_rad", d.yaw_image_rad},
+          {"dots_px", dots},
+          {"dot_cells", cells},
+          {"pitch_px", d.pitch_px},
+          {"type", d.type}};
+}
+
+json::Value DetectionsJson(const std::vector<detect::Detection>& detections) {
+  json::Value out = json::Value::array();
+  for (const auto& d : detections) out.push_back(DetectionJson(d));
+  return out;
 }
 
 LandmarkType LandmarkTypeFromArgs(const ParsedArgs& args, const LandmarkMap* map) {
@@ -75,20 +83,18 @@ int RunDetect(const ParsedArgs& args) {
                                std::chrono::steady_clock::now() - start)
                                .count();
       if (as_json) {
-        line << "{\"image\": " << json::Quote(path) << ", \"landmarks\": [";
-        for (std::size_t i = 0; i < result.landmarks.size(); ++i)
-          line << (i ? ", " : "") << DetectionJson(result.landmarks[i]);
-        line << "], \"unknown\": [";
-        for (std::size_t i = 0; i < result.unknown.size(); ++i)
-          line << (i ? ", " : "") << DetectionJson(result.unknown[i]);
-        line << "], \"pose\": null, \"time_us\": " << time_us << "}";
+        line << json::Line({{"image", path},
+                            {"landmarks", DetectionsJson(result.landmarks)},
+                            {"unknown", DetectionsJson(result.unknown)},
+                            {"pose", nullptr},
+                            {"time_us", time_us}});
       } else {
         line << path << ": " << result.landmarks.size() << " landmark(s)";
         for (const auto& d : result.landmarks) {
           line << "  id " << d.id << " at ("
-               << json::Number(std::round(d.center_px.x() * 100) / 100) << ", "
-               << json::Number(std::round(d.center_px.y() * 100) / 100) << ") yaw "
-               << json::Number(std::round(d.yaw_image_rad * 180 / M_PI * 100) / 100) << " deg";
+               << FormatDouble(std::round(d.center_px.x() * 100) / 100) << ", "
+               << FormatDouble(std::round(d.center_px.y() * 100) / 100) << ") yaw "
+               << FormatDouble(std::round(d.yaw_image_rad * 180 / M_PI * 100) / 100) << " deg";
         }
         if (!result.unknown.empty()) line << "; " << result.unknown.size() << " unknown ID(s)";
         line << " [" << time_us << " us]";
@@ -119,7 +125,7 @@ int RunDetect(const ParsedArgs& args) {
                   << "), " << result.blob_count << " blobs, " << result.dot_count << " dot-like, "
                   << result.group_count << " groups, " << result.reference_triples
                   << " reference triples, " << result.second_look_landmarks
-                  << " landmarks found at half resolution\n";
+                  << " landmarks found by the second look\n";
         if (result.triples_over_budget > 0)
           std::cerr << "  " << result.triples_over_budget
                     << " reference triples over the search budget were not fitted\n";
@@ -131,9 +137,7 @@ int RunDetect(const ParsedArgs& args) {
     } catch (const InputError& e) {
       ++failures;
       std::cerr << "zenith detect: " << e.what() << "\n";
-      if (as_json)
-        std::cout << "{\"image\": " << json::Quote(path) << ", \"error\": " << json::Quote(e.what())
-                  << "}\n";
+      if (as_json) std::cout << json::Line({{"image", path}, {"error", e.what()}}) << "\n";
     }
   }
   std::cout.flush();

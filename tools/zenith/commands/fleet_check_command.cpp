@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "dds_cli.hpp"
+#include "json.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
@@ -187,10 +188,7 @@ int RunFleetCheck(const ParsedArgs& args) {
                                : std::string("none received"));
   if (!std::isnan(map_after_s)) std::cout << ", received " << map_after_s << " s after joining";
   std::cout << "\n";
-  std::ostringstream json;
-  json << std::fixed << std::setprecision(3) << "{\"passed\": " << (passed ? "true" : "false")
-       << ", \"elapsed_s\": " << elapsed_s << ", \"map_version\": " << served_version
-       << ", \"robots\": [";
+  json::Value robots_json = json::Value::array();
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const Robot& r = robots[i];
     const double first_s = since_ns && r.first_pose_ns >= 0
@@ -202,15 +200,20 @@ int RunFleetCheck(const ParsedArgs& args) {
     if (!std::isnan(first_s)) std::cout << ", first pose " << first_s << " s after the start";
     if (!r.problem.empty()) std::cout << ": " << r.problem;
     std::cout << "\n";
-    json << (i ? ", " : "") << "{\"namespace\": \"" << r.ns
-         << "\", \"poses\": " << r.error_mm.size()
-         << ", \"error_p50_mm\": " << (r.error_mm.empty() ? 0.0 : r.Quantile(0.5))
-         << ", \"error_p95_mm\": " << (r.error_mm.empty() ? 0.0 : r.Quantile(0.95))
-         << ", \"map_version\": " << r.map_version
-         << ", \"first_pose_s\": " << (std::isnan(first_s) ? -1.0 : first_s) << "}";
+    robots_json.push_back({{"namespace", r.ns},
+                           {"poses", r.error_mm.size()},
+                           {"error_p50_mm", r.error_mm.empty() ? 0.0 : r.Quantile(0.5)},
+                           {"error_p95_mm", r.error_mm.empty() ? 0.0 : r.Quantile(0.95)},
+                           {"map_version", r.map_version},
+                           {"first_pose_s", std::isnan(first_s) ? -1.0 : first_s}});
   }
-  json << "]}\n";
-  if (const auto path = args.GetOptional("json")) WriteFileAtomic(*path, json.str());
+  if (const auto path = args.GetOptional("json")) {
+    WriteFileAtomic(*path, json::Line({{"passed", passed},
+                                       {"elapsed_s", elapsed_s},
+                                       {"map_version", served_version},
+                                       {"robots", robots_json}}) +
+                               "\n");
+  }
   std::cout << "fleet check: " << (passed ? "passed" : "FAILED") << " after " << elapsed_s << " s"
             << std::endl;
   return passed ? 0 : 1;

@@ -1,7 +1,6 @@
 // zenith localize: the robot pose in the map frame from each image (FORMATS.md).
 #include <chrono>
 #include <iostream>
-#include <sstream>
 
 #include "cli.hpp"
 #include "commands.hpp"
@@ -30,38 +29,30 @@ int RunLocalize(const ParsedArgs& args) {
       const auto time_us = std::chrono::duration_cast<std::chrono::microseconds>(
                                std::chrono::steady_clock::now() - start)
                                .count();
-      std::ostringstream line;
-      line << "{\"image\": " << json::Quote(path) << ", \"landmarks\": [";
-      for (std::size_t i = 0; i < result.landmarks.size(); ++i) {
-        line << (i ? ", " : "") << DetectionJson(result.landmarks[i]);
+      json::Value pose_json = nullptr;
+      if (pose) {
+        json::Value covariance = json::Value::array();
+        for (int k = 0; k < 9; ++k) covariance.push_back(pose->covariance(k / 3, k % 3));
+        pose_json = {{"x", pose->x_m},
+                     {"y", pose->y_m},
+                     {"yaw", pose->yaw_rad},
+                     {"covariance", covariance},
+                     {"landmarks_used", pose->landmarks_used},
+                     {"landmarks_rejected", pose->landmarks_rejected},
+                     {"roll", pose->roll_rad},
+                     {"pitch", pose->pitch_rad},
+                     {"tilt_estimated", pose->tilt_estimated},
+                     {"rms_px", pose->rms_px}};
       }
-      line << "], \"pose\": ";
-      if (!pose) {
-        line << "null";
-      } else {
-        line << "{\"x\": " << json::Number(pose->x_m) << ", \"y\": " << json::Number(pose->y_m)
-             << ", \"yaw\": " << json::Number(pose->yaw_rad) << ", \"covariance\": [";
-        for (int k = 0; k < 9; ++k)
-          line << (k ? ", " : "") << json::Number(pose->covariance(k / 3, k % 3));
-        line << "], \"landmarks_used\": [";
-        for (std::size_t i = 0; i < pose->landmarks_used.size(); ++i)
-          line << (i ? ", " : "") << pose->landmarks_used[i];
-        line << "], \"landmarks_rejected\": [";
-        for (std::size_t i = 0; i < pose->landmarks_rejected.size(); ++i) {
-          line << (i ? ", " : "") << pose->landmarks_rejected[i];
-        }
-        line << "], \"roll\": " << json::Number(pose->roll_rad)
-             << ", \"pitch\": " << json::Number(pose->pitch_rad)
-             << ", \"tilt_estimated\": " << (pose->tilt_estimated ? "true" : "false")
-             << ", \"rms_px\": " << json::Number(pose->rms_px) << "}";
-      }
-      line << ", \"time_us\": " << time_us << "}";
-      std::cout << line.str() << "\n";
+      const std::string line = json::Line({{"image", path},
+                                           {"landmarks", DetectionsJson(result.landmarks)},
+                                           {"pose", pose_json},
+                                           {"time_us", time_us}});
+      std::cout << line << "\n";
     } catch (const InputError& e) {
       ++failures;
       std::cerr << "zenith localize: " << e.what() << "\n";
-      std::cout << "{\"image\": " << json::Quote(path) << ", \"error\": " << json::Quote(e.what())
-                << "}\n";
+      std::cout << json::Line({{"image", path}, {"error", e.what()}}) << "\n";
     }
   }
   std::cout.flush();

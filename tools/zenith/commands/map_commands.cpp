@@ -53,18 +53,16 @@ void PrintFindings(const std::vector<map::VettingFinding>& findings, std::ostrea
   }
 }
 
-std::string FindingsJson(const std::vector<map::VettingFinding>& findings) {
-  std::ostringstream out;
-  out << "[";
-  for (std::size_t i = 0; i < findings.size(); ++i) {
-    const auto& f = findings[i];
-    out << (i ? ", " : "") << "{\"id\": " << f.id
-        << ", \"rule\": " << json::Quote(map::ToString(f.rule)) << ", \"other_id\": " << f.other_id
-        << ", \"excluded\": " << (f.excluded ? "true" : "false")
-        << ", \"reason\": " << json::Quote(f.reason) << "}";
+json::Value FindingsJson(const std::vector<map::VettingFinding>& findings) {
+  json::Value out = json::Value::array();
+  for (const auto& f : findings) {
+    out.push_back({{"id", f.id},
+                   {"rule", map::ToString(f.rule)},
+                   {"other_id", f.other_id},
+                   {"excluded", f.excluded},
+                   {"reason", f.reason}});
   }
-  out << "]";
-  return out.str();
+  return out;
 }
 
 map::VettingOptions VettingFromArgs(const ParsedArgs& args) {
@@ -121,17 +119,19 @@ int RunBuild(const ParsedArgs& args) {
   std::cerr << r.summary.BriefReport() << "\n";
   PrintFindings(r.summary.findings, std::cerr);
   if (backup) std::cerr << "previous map kept as " << out << ".bak\n";
-  std::cout << "{\"map\": " << json::Quote(out) << ", \"landmarks\": " << r.summary.landmarks
-            << ", \"frames\": " << r.summary.frames
-            << ", \"frames_used\": " << r.summary.frames_used
-            << ", \"observations\": " << r.summary.observations
-            << ", \"loop_closures\": " << r.summary.loop_closures
-            << ", \"rms_px\": " << json::Number(r.summary.final_rms_px)
-            << ", \"chained_rms_px\": " << json::Number(r.summary.initial_rms_px)
-            << ", \"seen_once\": " << r.summary.seen_once.size()
-            << ", \"not_installed\": " << r.summary.not_installed
-            << ", \"findings\": " << FindingsJson(r.summary.findings)
-            << ", \"time_s\": " << json::Number(r.summary.solve_seconds) << "}\n";
+  std::cout << json::Line({{"map", out},
+                           {"landmarks", r.summary.landmarks},
+                           {"frames", r.summary.frames},
+                           {"frames_used", r.summary.frames_used},
+                           {"observations", r.summary.observations},
+                           {"loop_closures", r.summary.loop_closures},
+                           {"rms_px", r.summary.final_rms_px},
+                           {"chained_rms_px", r.summary.initial_rms_px},
+                           {"seen_once", r.summary.seen_once.size()},
+                           {"not_installed", r.summary.not_installed},
+                           {"findings", FindingsJson(r.summary.findings)},
+                           {"time_s", r.summary.solve_seconds}})
+            << "\n";
   return 0;
 }
 
@@ -184,16 +184,18 @@ int RunDiff(const ParsedArgs& args) {
                     b = LoadLandmarkMap(args.positionals()[1]);
   double worst = 0.0;
   for (const auto& d : map::DiffMaps(a, b)) {
-    std::cout << "{\"id\": " << d.id;
     if (d.only_in_a || d.only_in_b) {
-      std::cout << ", \"only_in\": \"" << (d.only_in_a ? "a" : "b") << "\"}\n";
+      std::cout << json::Line({{"id", d.id}, {"only_in", d.only_in_a ? "a" : "b"}}) << "\n";
       continue;
     }
     worst = std::max(worst, d.distance_m);
-    std::cout << ", \"dx_m\": " << json::Number(d.dx_m) << ", \"dy_m\": " << json::Number(d.dy_m)
-              << ", \"dz_m\": " << json::Number(d.dz_m)
-              << ", \"dyaw_rad\": " << json::Number(d.dyaw_rad)
-              << ", \"distance_m\": " << json::Number(d.distance_m) << "}\n";
+    std::cout << json::Line({{"id", d.id},
+                             {"dx_m", d.dx_m},
+                             {"dy_m", d.dy_m},
+                             {"dz_m", d.dz_m},
+                             {"dyaw_rad", d.dyaw_rad},
+                             {"distance_m", d.distance_m}})
+              << "\n";
   }
   std::cerr << "largest horizontal difference: " << worst * 1000 << " mm\n";
   return 0;

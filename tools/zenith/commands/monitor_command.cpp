@@ -333,16 +333,17 @@ int RunMonitor(const ParsedArgs& args) {
   std::cout << "summary\n" << summary.str() << "\n";
 
   if (const auto path = args.GetOptional("json")) {
-    std::ostringstream j;
-    j << "{\"poses\": " << track.poses << ", \"matched\": " << track.error_m.count()
-      << ", \"map_version\": " << map_version << ", \"landmarks\": " << track.landmarks.size()
-      << ", \"rate_hz\": " << json::Number(elapsed > 0 ? track.poses / elapsed : 0)
-      << ", \"error_median_m\": " << json::Number(track.error_m.Quantile(0.5))
-      << ", \"error_p95_m\": " << json::Number(track.error_m.Quantile(0.95))
-      << ", \"yaw_error_median_rad\": " << json::Number(track.error_yaw_rad.Quantile(0.5))
-      << ", \"latency_p50_ms\": " << json::Number(track.latency_ms.Quantile(0.5))
-      << ", \"latency_p99_ms\": " << json::Number(track.latency_ms.Quantile(0.99)) << "}\n";
-    WriteFileAtomic(*path, j.str());
+    const json::Value summary_json = {{"poses", track.poses},
+                                      {"matched", track.error_m.count()},
+                                      {"map_version", map_version},
+                                      {"landmarks", track.landmarks.size()},
+                                      {"rate_hz", elapsed > 0 ? track.poses / elapsed : 0},
+                                      {"error_median_m", track.error_m.Quantile(0.5)},
+                                      {"error_p95_m", track.error_m.Quantile(0.95)},
+                                      {"yaw_error_median_rad", track.error_yaw_rad.Quantile(0.5)},
+                                      {"latency_p50_ms", track.latency_ms.Quantile(0.5)},
+                                      {"latency_p99_ms", track.latency_ms.Quantile(0.99)}};
+    WriteFileAtomic(*path, json::Line(summary_json) + "\n");
   }
   if (const auto prefix = args.GetOptional("plot")) {
     const Plot plot(track);

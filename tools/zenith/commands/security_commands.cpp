@@ -39,13 +39,13 @@ int RunCreateEnclave(const ParsedArgs& args) {
 int RunList(const ParsedArgs& args) {
   int problems = 0;
   for (const auto& e : security::ListEnclaves(args.positionals().at(0))) {
-    std::string list;
-    for (const auto& p : e.problems) list += (list.empty() ? "" : ", ") + json::Quote(p);
-    std::printf(
-        "{\"enclave\": %s, \"role\": %s, \"subject\": %s, \"not_after\": %s, "
-        "\"guid_prefix\": %s, \"problems\": [%s]}\n",
-        json::Quote(e.path).c_str(), json::Quote(e.role).c_str(), json::Quote(e.subject).c_str(),
-        json::Quote(e.not_after).c_str(), json::Quote(e.guid_prefix).c_str(), list.c_str());
+    std::printf("%s\n", json::Line({{"enclave", e.path},
+                                    {"role", e.role},
+                                    {"subject", e.subject},
+                                    {"not_after", e.not_after},
+                                    {"guid_prefix", e.guid_prefix},
+                                    {"problems", e.problems}})
+                            .c_str());
     problems += static_cast<int>(e.problems.size());
   }
   return problems > 0 ? 1 : 0;

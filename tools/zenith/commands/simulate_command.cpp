@@ -33,21 +33,17 @@ std::vector<double> ParseList(const std::string& option, const std::string& text
 
 // The truth of one frame as a JSON line.
 std::string TruthLine(const std::string& image, const sim::RenderedFrame& frame,
-                      const std::string& robot_json) {
-  std::ostringstream truth;
-  truth << "{\"image\": " << json::Quote(image) << ", \"robot\": " << robot_json
-        << ", \"landmarks\": [";
-  for (std::size_t i = 0; i < frame.landmarks.size(); ++i) {
-    const auto& l = frame.landmarks[i];
-    truth << (i ? ", " : "") << "{\"id\": " << l.id
-          << ", \"center_px\": " << json::Point(l.center_px)
-          << ", \"yaw_image_rad\": " << json::Number(l.yaw_image_rad)
-          << ", \"pitch_px\": " << json::Number(l.pitch_px)
-          << ", \"fully_visible\": " << (l.fully_visible ? "true" : "false")
-          << ", \"under_lamp\": " << (l.occluded ? "true" : "false") << "}";
+                      const json::Value& robot) {
+  json::Value landmarks = json::Value::array();
+  for (const auto& l : frame.landmarks) {
+    landmarks.push_back({{"id", l.id},
+                         {"center_px", json::Point(l.center_px)},
+                         {"yaw_image_rad", l.yaw_image_rad},
+                         {"pitch_px", l.pitch_px},
+                         {"fully_visible", l.fully_visible},
+                         {"under_lamp", l.occluded}});
   }
-  truth << "]}";
-  return truth.str();
+  return json::Line({{"image", image}, {"robot", robot}, {"landmarks", landmarks}});
 }
 
 void WriteImage(const std::string& out, const cv::Mat& image) {
@@ -81,8 +77,7 @@ int RunScenario(const ParsedArgs& args, const std::string& name) {
     WriteImage(dir + file, frame.image);
     const Eigen::Vector3d t = f.T_world_camera.translation();
     lines += TruthLine(dir + file, frame,
-                       "{\"camera_x\": " + json::Number(t.x()) + ", \"camera_y\": " +
-                           json::Number(t.y()) + ", \"camera_z\": " + json::Number(t.z()) + "}") +
+                       {{"camera_x", t.x()}, {"camera_y", t.y()}, {"camera_z", t.z()}}) +
              "\n";
   }
   WriteFileAtomic(dir + "/truth.jsonl", lines);
@@ -124,9 +119,7 @@ int RunSimulate(const ParsedArgs& args) {
     const sim::RenderedFrame frame =
         sim::Render(scene, camera, T_world_base * robot.T_base_camera, frame_options);
     WriteImage(out, frame.image);
-    return TruthLine(out, frame,
-                     "{\"x\": " + json::Number(x) + ", \"y\": " + json::Number(y) +
-                         ", \"yaw\": " + json::Number(yaw) + "}");
+    return TruthLine(out, frame, {{"x", x}, {"y", y}, {"yaw", yaw}});
   };
   if (const auto kind = args.GetOptional("trajectory")) {
     std::vector<sim::TrajectoryPose> poses;
