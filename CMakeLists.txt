@@ -33,6 +33,8 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(Ceres 2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # drawing: printable landmarks, plots
 find_package(CycloneDDS 0.10 REQUIRED)
 
 # Layers, each using only those above it (see ARCHITECTURE.md) -------------------------

@@ -35,7 +35,7 @@ if(ZENITH_PORTABLE_KERNELS)
 endif()
 target_link_libraries(zenith_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE Ceres::ceres opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp)
+  PRIVATE Ceres::ceres opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp PkgConfig::CAIRO)
 configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp @ONLY)
 target_include_directories(zenith_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/zenith/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/zenith)

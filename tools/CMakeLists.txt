@@ -22,6 +22,6 @@ add_executable(zenith
 target_include_directories(zenith PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/zenith)
 target_link_libraries(zenith PRIVATE zenith::core zenith::camera zenith::messages zenith::runtime
   zenith::security
-  opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json)
+  opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 zenith_target_defaults(zenith)
 install(TARGETS zenith RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -10,7 +10,7 @@ packages=(
   # tool chain
   build-essential cmake ninja-build pkg-config git clang-format python3
   # libraries the code links
-  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev nlohmann-json3-dev
+  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev nlohmann-json3-dev libcairo2-dev
   cyclonedds-dev cyclonedds-tools
   libaravis-dev libusb-1.0-0-dev aravis-tools
   # tests and benchmarks

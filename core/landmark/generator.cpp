@@ -1,5 +1,8 @@
 #include "zenith/landmark/generator.hpp"
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <cairo.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -95,130 +98,114 @@ std::vector<Drawing> DrawSheets(const std::vector<int>& ids, const LandmarkType&
   return pages;
 }
 
-std::string DrawingToSvg(const Drawing& d) {
-  std::ostringstream out;
-  const double mm = 1000.0;
-  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(d.width_m * mm)
-      << "mm\" height=\"" << Num(d.height_m * mm) << "mm\" viewBox=\"0 0 " << Num(d.width_m * mm)
-      << " " << Num(d.height_m * mm)
-      << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+namespace {
+
+constexpr double kPointsPerMetre = 72.0 / 0.0254;
+
+// Paints the drawing, in metres, on a surface whose user space is scaled to metres: a
+// white page, the dots filled black, the marks stroked with round caps, the text.
+void Paint(cairo_t* cr, const Drawing& d) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
   for (const auto& c : d.circles) {
-    out << "<circle cx=\"" << Num(c.cx_m * mm) << "\" cy=\"" << Num(c.cy_m * mm) << "\" r=\""
-        << Num(c.r_m * mm) << "\" fill=\"black\"/>\n";
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, c.cx_m, c.cy_m, c.r_m, 0, 2 * M_PI);
   }
+  cairo_fill(cr);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
   for (const auto& l : d.lines) {
-    out << "<line x1=\"" << Num(l.x0_m * mm) << "\" y1=\"" << Num(l.y0_m * mm) << "\" x2=\""
-        << Num(l.x1_m * mm) << "\" y2=\"" << Num(l.y1_m * mm)
-        << "\" stroke=\"black\" stroke-width=\"" << Num(l.width_m * mm)
-        << "\" stroke-linecap=\"round\"/>\n";
+    cairo_set_line_width(cr, l.width_m);
+    cairo_move_to(cr, l.x0_m, l.y0_m);
+    cairo_line_to(cr, l.x1_m, l.y1_m);
+    cairo_stroke(cr);
   }
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   for (const auto& t : d.texts) {
-    out << "<text x=\"" << Num(t.x_m * mm) << "\" y=\"" << Num(t.y_m * mm)
-        << "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"" << Num(t.size_m * mm)
-        << "\">" << t.text << "</text>\n";
+    cairo_set_font_size(cr, t.size_m);
+    cairo_move_to(cr, t.x_m, t.y_m);
+    cairo_show_text(cr, t.text.c_str());
   }
-  out << "</svg>\n";
-  return out.str();
+}
+
+cairo_status_t AppendToString(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+// Paints every page onto a vector surface (SVG: one page) whose user space has
+// units_per_metre, and returns the document.
+template <typename CreateSurface>
+std::string VectorDocument(const std::vector<Drawing>& pages, const char* format,
+                           double units_per_metre, CreateSurface&& create) {
+  std::string document;
+  cairo_surface_t* surface = create(&document);
+  cairo_t* cr = cairo_create(surface);
+  for (const Drawing& page : pages) {
+    if (cairo_surface_get_type(surface) == CAIRO_SURFACE_TYPE_PDF)
+      cairo_pdf_surface_set_size(surface, page.width_m * units_per_metre,
+                                 page.height_m * units_per_metre);
+    cairo_save(cr);
+    cairo_scale(cr, units_per_metre, units_per_metre);
+    Paint(cr, page);
+    cairo_restore(cr);
+    cairo_show_page(cr);
+  }
+  const cairo_status_t status = cairo_status(cr);
+  cairo_destroy(cr);
+  cairo_surface_finish(surface);
+  const cairo_status_t surface_status = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  for (const cairo_status_t s : {status, surface_status})
+    if (s != CAIRO_STATUS_SUCCESS)
+      throw InputError(std::string(format) + " drawing failed: " + cairo_status_to_string(s));
+  return document;
+}
+
+}  // namespace
+
+std::string DrawingToSvg(const Drawing& d) {
+  // Millimetres: the SVG's width and height carry the unit, its user space is in them.
+  constexpr double kMillimetresPerMetre = 1000.0;
+  return VectorDocument({d}, "SVG", kMillimetresPerMetre, [&](std::string* out) {
+    cairo_surface_t* surface = cairo_svg_surface_create_for_stream(
+        AppendToString, out, d.width_m * kMillimetresPerMetre, d.height_m * kMillimetresPerMetre);
+    cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_MM);
+    return surface;
+  });
 }
 
 std::string DrawingsToPdf(const std::vector<Drawing>& pages) {
-  constexpr double kPointsPerMetre = 72.0 / 0.0254;
-  constexpr double kBezierCircle = 0.5522847498;
-  std::vector<std::string> objects;  // objects 1..N; 1 catalog, 2 pages, 3 font
-  objects.push_back("<< /Type /Catalog /Pages 2 0 R >>");
-  objects.push_back("");  // pages, filled below
-  objects.push_back("<< /Type /Font /Subtype /Type1 /BaseFont /Helvetica >>");
-  std::string kids;
-  for (const auto& d : pages) {
-    const double H = d.height_m * kPointsPerMetre;
-    const auto X = [&](double x) { return Num(x * kPointsPerMetre); };
-    const auto Y = [&](double y) { return Num(H - y * kPointsPerMetre); };
-    std::ostringstream s;
-    s << "0 g 0 G 1 J\n";
-    for (const auto& c : d.circles) {
-      const double k = kBezierCircle * c.r_m;
-      const double x = c.cx_m, y = c.cy_m, r = c.r_m;
-      s << X(x + r) << " " << Y(y) << " m\n"
-        << X(x + r) << " " << Y(y + k) << " " << X(x + k) << " " << Y(y + r) << " " << X(x) << " "
-        << Y(y + r) << " c\n"
-        << X(x - k) << " " << Y(y + r) << " " << X(x - r) << " " << Y(y + k) << " " << X(x - r)
-        << " " << Y(y) << " c\n"
-        << X(x - r) << " " << Y(y - k) << " " << X(x - k) << " " << Y(y - r) << " " << X(x) << " "
-        << Y(y - r) << " c\n"
-        << X(x + k) << " " << Y(y - r) << " " << X(x + r) << " " << Y(y - k) << " " << X(x + r)
-        << " " << Y(y) << " c\nf\n";
-    }
-    for (const auto& l : d.lines) {
-      s << Num(l.width_m * kPointsPerMetre) << " w " << X(l.x0_m) << " " << Y(l.y0_m) << " m "
-        << X(l.x1_m) << " " << Y(l.y1_m) << " l S\n";
-    }
-    for (const auto& t : d.texts) {
-      std::string escaped;
-      for (char ch : t.text) {
-        if (ch == '(' || ch == ')' || ch == '\\') escaped += '\\';
-        escaped += ch;
-      }
-      s << "BT /F1 " << Num(t.size_m * kPointsPerMetre) << " Tf " << X(t.x_m) << " " << Y(t.y_m)
-        << " Td (" << escaped << ") Tj ET\n";
-    }
-    const std::string content = s.str();
-    const std::size_t content_id = objects.size() + 2;  // page is objects.size() + 1
-    objects.push_back("<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " +
-                      Num(d.width_m * kPointsPerMetre) + " " + Num(H) +
-                      "] /Resources << /Font << /F1 3 0 R >> >> /Contents " +
-                      std::to_string(content_id) + " 0 R >>");
-    kids += std::to_string(objects.size()) + " 0 R ";
-    objects.push_back("<< /Length " + std::to_string(content.size()) + " >>\nstream\n" + content +
-                      "endstream");
-  }
-  objects[1] =
-      "<< /Type /Pages /Kids [" + kids + "] /Count " + std::to_string(pages.size()) + " >>";
-  std::string pdf = "%PDF-1.4\n";
-  std::vector<std::size_t> offsets;
-  for (std::size_t i = 0; i < objects.size(); ++i) {
-    offsets.push_back(pdf.size());
-    pdf += std::to_string(i + 1) + " 0 obj\n" + objects[i] + "\nendobj\n";
-  }
-  const std::size_t xref = pdf.size();
-  pdf += "xref\n0 " + std::to_string(objects.size() + 1) + "\n0000000000 65535 f \n";
-  for (std::size_t offset : offsets) {
-    char entry[32];
-    std::snprintf(entry, sizeof entry, "%010zu 00000 n \n", offset);
-    pdf += entry;
-  }
-  pdf += "trailer\n<< /Size " + std::to_string(objects.size() + 1) +
-         " /Root 1 0 R >>\nstartxref\n" + std::to_string(xref) + "\n%%EOF\n";
-  return pdf;
+  if (pages.empty()) throw InputError("PDF: no pages to write");
+  return VectorDocument(pages, "PDF", kPointsPerMetre, [&](std::string* out) {
+    return cairo_pdf_surface_create_for_stream(AppendToString, out,
+                                               pages.front().width_m * kPointsPerMetre,
+                                               pages.front().height_m * kPointsPerMetre);
+  });
 }
 
 cv::Mat DrawingToImage(const Drawing& d, double dpi) {
   const double px_per_m = dpi / 0.0254;
-  cv::Mat image(static_cast<int>(std::lround(d.height_m * px_per_m)),
-                static_cast<int>(std::lround(d.width_m * px_per_m)), CV_8UC1, cv::Scalar(255));
-  constexpr int kShift = 4;
-  const auto P = [&](double x, double y) {
-    return cv::Point(static_cast<int>(std::lround(x * px_per_m * (1 << kShift))),
-                     static_cast<int>(std::lround(y * px_per_m * (1 << kShift))));
-  };
-  for (const auto& c : d.circles) {
-    cv::circle(image, P(c.cx_m, c.cy_m),
-               static_cast<int>(std::lround(c.r_m * px_per_m * (1 << kShift))), cv::Scalar(0),
-               cv::FILLED, cv::LINE_AA, kShift);
+  const int width = static_cast<int>(std::lround(d.width_m * px_per_m));
+  const int height = static_cast<int>(std::lround(d.height_m * px_per_m));
+  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  cairo_t* cr = cairo_create(surface);
+  cairo_scale(cr, px_per_m, px_per_m);
+  Paint(cr, d);
+  const cairo_status_t status = cairo_status(cr);
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  cv::Mat grey;
+  if (status == CAIRO_STATUS_SUCCESS) {
+    // Black on white: any one channel of the RGB24 pixels is the grey.
+    const cv::Mat rgb(height, width, CV_8UC4, cairo_image_surface_get_data(surface),
+                      static_cast<std::size_t>(cairo_image_surface_get_stride(surface)));
+    cv::extractChannel(rgb, grey, 1);
   }
-  for (const auto& l : d.lines) {
-    cv::line(image, P(l.x0_m, l.y0_m), P(l.x1_m, l.y1_m), cv::Scalar(0),
-             std::max(1, static_cast<int>(std::lround(l.width_m * px_per_m))), cv::LINE_AA, kShift);
-  }
-  for (const auto& t : d.texts) {
-    // Hershey simplex capitals are about 22 units tall at scale 1.
-    const double scale = t.size_m * px_per_m / 30.0;
-    cv::putText(image, t.text,
-                cv::Point(static_cast<int>(t.x_m * px_per_m), static_cast<int>(t.y_m * px_per_m)),
-                cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0),
-                std::max(1, static_cast<int>(scale * 1.5)), cv::LINE_AA);
-  }
-  return image;
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw InputError(std::string("PNG drawing failed: ") + cairo_status_to_string(status));
+  return grey;
 }
 
 namespace {

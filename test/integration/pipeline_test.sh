@@ -16,11 +16,21 @@ wait_for 20 "map server serving" is_state mapper fleet inactive
 # 2. Robot: simulated camera -> localizer (map from DDS); the monitor in a third process.
 start_container robot "$launch/robot.yaml" ZENITH_ROBOT=bot1 ZENITH_FRAME_RATE_HZ=30
 "$zenith" monitor --namespace bot1 --duration-s 8 --quiet --json "$work/summary.json" \
-  --min-poses 150 --max-error-mm 5 >"$work/monitor.out" 2>&1 &&
+  --plot "$work/track" --min-poses 150 --max-error-mm 5 >"$work/monitor.out" 2>&1 &&
   pass "poses received in another process within the localization bounds" ||
   { failed "monitor"; cat "$work/monitor.out"; }
 cat "$work/monitor.out" | sed 's/^/  /'
 grep -q '"map_version": 1' "$work/summary.json" || failed "poses do not carry the served map version"
+# The trajectory figure, one drawing as SVG and PNG: the 12 landmarks and the legend's
+# square in their blue, the estimate's red path.
+python3 - "$work/track" <<'PY' && pass "trajectory figure as SVG and PNG" || failed "trajectory figure"
+import struct, sys
+png = open(sys.argv[1] + ".png", "rb").read()
+assert png[:8] == b"\x89PNG\r\n\x1a\n" and struct.unpack(">II", png[16:24]) == (900, 700), png[:24]
+svg = open(sys.argv[1] + ".svg").read()
+blue, red = "rgb(12.156863%,46.666667%,70.588235%)", "rgb(83.921569%,15.294118%,15.686275%)"
+assert svg.count(blue) == 13 and red in svg, (svg.count(blue), red in svg)
+PY
 "$zenith" echo /bot1/pose --count 2 --timeout-s 5 | grep -q '"covariance"' &&
   pass "ROS 2 PoseWithCovarianceStamped on /bot1/pose" || failed "no ROS 2 pose"
 "$zenith" echo /bot1/tf --count 1 --timeout-s 5 | grep -q '"child_frame_id": "base_link"' &&

@@ -653,15 +653,20 @@ TEST(Generator, PrintedLandmarkDecodesToItsId) {
 
 TEST(Generator, WritesSvgPdfAndPngWithScale) {
   const Drawing d = DrawLandmark(530, LandmarkType{}, "default");
+  // The label is 190 mm wide and 206.2 mm high; the SVG says so in millimetres.
+  ASSERT_NEAR(d.width_m, 0.190, 1e-12);
+  ASSERT_NEAR(d.height_m, 0.2062, 1e-12);
   const std::string svg = DrawingToSvg(d);
   EXPECT_NE(svg.find("<svg"), std::string::npos);
-  EXPECT_NE(svg.find("ID 530"), std::string::npos);
+  EXPECT_NE(svg.find("width=\"190mm\" height=\"206.2mm\" viewBox=\"0 0 190 206.2\""),
+            std::string::npos)
+      << svg.substr(0, 300);
   const std::string pdf =
       DrawingsToPdf(DrawSheets({2, 4, 6, 18, 20}, LandmarkType{}, "default", Paper::kA4));
-  EXPECT_EQ(pdf.rfind("%PDF-1.4", 0), 0u);
+  EXPECT_EQ(pdf.rfind("%PDF-1.", 0), 0u);
   EXPECT_NE(pdf.find("%%EOF"), std::string::npos);
   EXPECT_NE(pdf.find("/Count 5"), std::string::npos);  // one 190 mm label per A4 page
-  EXPECT_NE(pdf.find("/MediaBox [0 0 595.2756 841.8898]"), std::string::npos);  // A4 in points
+  EXPECT_NE(pdf.find("/MediaBox [ 0 0 595.275591 841.889764 ]"), std::string::npos);  // A4, pt
   const std::string png = EncodePngWithDpi(DrawingToImage(d, 300.0), 300.0);
   EXPECT_NE(png.find("pHYs"), std::string::npos);
   const cv::Mat back =

@@ -1,6 +1,8 @@
 // zenith monitor: a client of a running system, like any other. Subscribes the robot's
 // poses (and, from a simulated camera, the ground truth), prints pose, error and rate
 // once a second, then an accuracy summary; draws the trajectory (SVG and PNG).
+#include <cairo-svg.h>
+#include <cairo.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -11,8 +13,6 @@
 #include <iostream>
 #include <limits>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "commands.hpp"
@@ -88,99 +88,110 @@ class Plot {
     scale_ = std::min((kWidth - 2 * kMargin) / (x1_ - x0_), (kHeight - 2 * kMargin) / (y1_ - y0_));
   }
 
+  // The figure as SVG and as PNG, painted once for both.
   std::string Svg(const std::string& title) const {
-    std::ostringstream s;
-    s << std::fixed << std::setprecision(1);
-    s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\"" << kHeight
-      << "\" viewBox=\"0 0 " << kWidth << " " << kHeight << "\">\n"
-      << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << kMargin << "\" y=\"24\" font-family=\"sans-serif\" font-size=\"16\">"
-      << title << "</text>\n";
-    for (double gx = std::ceil(x0_); gx <= x1_; gx += 1.0)
-      s << "<line x1=\"" << U(gx) << "\" y1=\"" << V(y0_) << "\" x2=\"" << U(gx) << "\" y2=\""
-        << V(y1_) << "\" stroke=\"#e0e0e0\"/>\n<text x=\"" << U(gx) << "\" y=\"" << V(y0_) + 16
-        << "\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">" << gx
-        << "</text>\n";
-    for (double gy = std::ceil(y0_); gy <= y1_; gy += 1.0)
-      s << "<line x1=\"" << U(x0_) << "\" y1=\"" << V(gy) << "\" x2=\"" << U(x1_) << "\" y2=\""
-        << V(gy) << "\" stroke=\"#e0e0e0\"/>\n<text x=\"" << U(x0_) - 6 << "\" y=\"" << V(gy) + 4
-        << "\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"end\">" << gy
-        << "</text>\n";
-    const auto polyline = [&](const std::vector<PlanarPose>& poses, const char* colour,
-                              double width) {
-      if (poses.empty()) return;
-      s << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"" << width
-        << "\" points=\"";
-      for (const auto& p : poses) s << U(p.x) << "," << V(p.y) << " ";
-      s << "\"/>\n";
-    };
-    polyline(track_.truth.points(), "#222222", 3.0);
-    polyline(track_.estimate.points(), "#d62728", 1.2);
-    for (const auto& l : track_.landmarks) {
-      s << "<rect x=\"" << U(l.x_m) - 5 << "\" y=\"" << V(l.y_m) - 5
-        << "\" width=\"10\" height=\"10\" fill=\"#1f77b4\"/>\n<text x=\"" << U(l.x_m) + 8
-        << "\" y=\"" << V(l.y_m) - 8 << "\" font-family=\"sans-serif\" font-size=\"11\">" << l.id
-        << "</text>\n";
-    }
-    const double lx = kWidth - kMargin - 170, ly = 20;
-    s << "<line x1=\"" << lx << "\" y1=\"" << ly << "\" x2=\"" << lx + 30 << "\" y2=\"" << ly
-      << "\" stroke=\"#222222\" stroke-width=\"3\"/><text x=\"" << lx + 36 << "\" y=\"" << ly + 4
-      << "\" font-family=\"sans-serif\" font-size=\"12\">ground truth</text>\n"
-      << "<line x1=\"" << lx << "\" y1=\"" << ly + 18 << "\" x2=\"" << lx + 30 << "\" y2=\""
-      << ly + 18 << "\" stroke=\"#d62728\" stroke-width=\"1.2\"/><text x=\"" << lx + 36 << "\" y=\""
-      << ly + 22 << "\" font-family=\"sans-serif\" font-size=\"12\">estimate</text>\n"
-      << "<rect x=\"" << lx + 10 << "\" y=\"" << ly + 31 << "\" width=\"10\" height=\"10\" "
-      << "fill=\"#1f77b4\"/><text x=\"" << lx + 36 << "\" y=\"" << ly + 40
-      << "\" font-family=\"sans-serif\" font-size=\"12\">landmarks</text>\n"
-      << "<text x=\"" << kWidth / 2 << "\" y=\"" << kHeight - 8
-      << "\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\">x (m), map frame"
-      << "</text>\n</svg>\n";
-    return s.str();
+    std::string svg;
+    cairo_surface_t* surface =
+        cairo_svg_surface_create_for_stream(AppendToString, &svg, kWidth, kHeight);
+    cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_PX);
+    Finish(surface, title, "SVG");
+    return svg;
   }
-
-  cv::Mat Png(const std::string& title) const {
-    cv::Mat image(kHeight, kWidth, CV_8UC3, cv::Scalar(255, 255, 255));
-    const auto pt = [&](double x, double y) {
-      return cv::Point(static_cast<int>(std::lround(U(x))), static_cast<int>(std::lround(V(y))));
-    };
-    for (double gx = std::ceil(x0_); gx <= x1_; gx += 1.0) {
-      cv::line(image, pt(gx, y0_), pt(gx, y1_), cv::Scalar(224, 224, 224), 1);
-      cv::putText(image, std::to_string(static_cast<int>(gx)), pt(gx, y0_) + cv::Point(-4, 16),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    for (double gy = std::ceil(y0_); gy <= y1_; gy += 1.0) {
-      cv::line(image, pt(x0_, gy), pt(x1_, gy), cv::Scalar(224, 224, 224), 1);
-      cv::putText(image, std::to_string(static_cast<int>(gy)), pt(x0_, gy) + cv::Point(-16, 4),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    const auto draw = [&](const std::vector<PlanarPose>& poses, cv::Scalar colour, int width) {
-      std::vector<cv::Point> points;
-      for (const auto& p : poses) points.push_back(pt(p.x, p.y));
-      if (points.size() > 1) cv::polylines(image, points, false, colour, width, cv::LINE_AA);
-    };
-    draw(track_.truth.points(), cv::Scalar(34, 34, 34), 3);
-    draw(track_.estimate.points(), cv::Scalar(40, 39, 214), 1);
-    for (const auto& l : track_.landmarks) {
-      const cv::Point c = pt(l.x_m, l.y_m);
-      cv::rectangle(image, c - cv::Point(5, 5), c + cv::Point(5, 5), cv::Scalar(180, 119, 31),
-                    cv::FILLED);
-      cv::putText(image, std::to_string(l.id), c + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                  cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    }
-    cv::putText(image, title, cv::Point(static_cast<int>(kMargin), 24), cv::FONT_HERSHEY_SIMPLEX,
-                0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    const cv::Point legend(kWidth - static_cast<int>(kMargin) - 170, 20);
-    cv::line(image, legend, legend + cv::Point(30, 0), cv::Scalar(34, 34, 34), 3);
-    cv::putText(image, "ground truth", legend + cv::Point(36, 4), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::line(image, legend + cv::Point(0, 18), legend + cv::Point(30, 18), cv::Scalar(40, 39, 214),
-             1);
-    cv::putText(image, "estimate", legend + cv::Point(36, 22), cv::FONT_HERSHEY_SIMPLEX, 0.45,
-                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    return image;
+  std::string Png(const std::string& title) const {
+    cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_RGB24, kWidth, kHeight);
+    const std::string png = Finish(surface, title, "PNG");
+    return png;
   }
 
  private:
+  static cairo_status_t AppendToString(void* closure, const unsigned char* data,
+                                       unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+  }
+
+  // Paints on the surface and finishes it; an image surface's PNG bytes are returned.
+  std::string Finish(cairo_surface_t* surface, const std::string& title, const char* format) const {
+    cairo_t* cr = cairo_create(surface);
+    Paint(cr, title);
+    cairo_status_t status = cairo_status(cr);
+    cairo_destroy(cr);
+    std::string png;
+    if (status == CAIRO_STATUS_SUCCESS &&
+        cairo_surface_get_type(surface) == CAIRO_SURFACE_TYPE_IMAGE)
+      status = cairo_surface_write_to_png_stream(surface, AppendToString, &png);
+    cairo_surface_finish(surface);
+    if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
+    cairo_surface_destroy(surface);
+    if (status != CAIRO_STATUS_SUCCESS)
+      throw InputError(std::string("trajectory plot (") + format +
+                       "): " + cairo_status_to_string(status));
+    return png;
+  }
+
+  void Paint(cairo_t* cr, const std::string& title) const {
+    const auto colour = [&](unsigned rgb) {
+      cairo_set_source_rgb(cr, ((rgb >> 16) & 0xFF) / 255.0, ((rgb >> 8) & 0xFF) / 255.0,
+                           (rgb & 0xFF) / 255.0);
+    };
+    // anchor: 0 left, 0.5 centre, 1 right of (u, v).
+    const auto text = [&](double u, double v, double size, const std::string& t, double anchor) {
+      cairo_set_font_size(cr, size);
+      cairo_text_extents_t extents;
+      cairo_text_extents(cr, t.c_str(), &extents);
+      colour(0x000000);
+      cairo_move_to(cr, u - anchor * extents.x_advance, v);
+      cairo_show_text(cr, t.c_str());
+    };
+    const auto line = [&](double u0, double v0, double u1, double v1, unsigned rgb, double width) {
+      colour(rgb);
+      cairo_set_line_width(cr, width);
+      cairo_move_to(cr, u0, v0);
+      cairo_line_to(cr, u1, v1);
+      cairo_stroke(cr);
+    };
+    const auto square = [&](double u, double v) {
+      colour(0x1f77b4);
+      cairo_rectangle(cr, u - 5, v - 5, 10, 10);
+      cairo_fill(cr);
+    };
+    colour(0xffffff);
+    cairo_paint(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    text(kMargin, 24, 16, title, 0);
+    for (double gx = std::ceil(x0_); gx <= x1_; gx += 1.0) {
+      line(U(gx), V(y0_), U(gx), V(y1_), 0xe0e0e0, 1);
+      text(U(gx), V(y0_) + 16, 11, FormatDouble(gx + 0.0), 0.5);  // + 0.0: no "-0"
+    }
+    for (double gy = std::ceil(y0_); gy <= y1_; gy += 1.0) {
+      line(U(x0_), V(gy), U(x1_), V(gy), 0xe0e0e0, 1);
+      text(U(x0_) - 6, V(gy) + 4, 11, FormatDouble(gy + 0.0), 1);
+    }
+    const auto path = [&](const std::vector<PlanarPose>& poses, unsigned rgb, double width) {
+      if (poses.size() < 2) return;
+      colour(rgb);
+      cairo_set_line_width(cr, width);
+      cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+      cairo_move_to(cr, U(poses.front().x), V(poses.front().y));
+      for (const auto& p : poses) cairo_line_to(cr, U(p.x), V(p.y));
+      cairo_stroke(cr);
+    };
+    path(track_.truth.points(), 0x222222, 3.0);
+    path(track_.estimate.points(), 0xd62728, 1.2);
+    for (const auto& l : track_.landmarks) {
+      square(U(l.x_m), V(l.y_m));
+      text(U(l.x_m) + 8, V(l.y_m) - 8, 11, std::to_string(l.id), 0);
+    }
+    const double lx = kWidth - kMargin - 170, ly = 20;
+    line(lx, ly, lx + 30, ly, 0x222222, 3);
+    text(lx + 36, ly + 4, 12, "ground truth", 0);
+    line(lx, ly + 18, lx + 30, ly + 18, 0xd62728, 1.2);
+    text(lx + 36, ly + 22, 12, "estimate", 0);
+    square(lx + 15, ly + 36);
+    text(lx + 36, ly + 40, 12, "landmarks", 0);
+    text(kWidth / 2.0, kHeight - 8, 12, "x (m), map frame", 0.5);
+  }
+
   static constexpr int kWidth = 900, kHeight = 700;
   static constexpr double kMargin = 50;
   double U(double x) const { return kMargin + (x - x0_) * scale_; }
@@ -351,9 +362,7 @@ int RunMonitor(const ParsedArgs& args) {
     title << std::fixed << std::setprecision(2) << ns << ": " << track.error_m.count()
           << " poses, median error " << track.error_m.Quantile(0.5) * 1000 << " mm";
     WriteFileAtomic(*prefix + ".svg", plot.Svg(title.str()));
-    std::vector<unsigned char> png;
-    cv::imencode(".png", plot.Png(title.str()), png);
-    WriteFileAtomic(*prefix + ".png", std::string(png.begin(), png.end()));
+    WriteFileAtomic(*prefix + ".png", plot.Png(title.str()));
     std::cout << "trajectory plot: " << *prefix << ".svg, " << *prefix << ".png\n";
   }
   if (track.poses < static_cast<std::uint64_t>(args.GetInt("min-poses", 1))) {
