@@ -19,6 +19,9 @@ check 2 "unknown command" "$zenith" frobnicate
 check 2 "unknown option" "$zenith" detect --frob x.png
 check 2 "missing value" "$zenith" landmark ids --count
 check 2 "invalid ID" "$zenith" landmark print --id 531 --out "$work/x.svg"
+check 2 "a number out of its range" "$zenith" landmark print --id 530 --dpi 10 --out "$work/x.png"
+grep -q -- "--dpi: expected 72 to 4800, got 10" "$work/err" && [ ! -e "$work/x.png" ] ||
+  { echo "FAIL: the range error does not name the option and its range"; cat "$work/err"; fail=1; }
 check 1 "missing image" "$zenith" detect "$work/none.png"
 [ "$(wc -l < "$work/err")" -eq 2 ] || { echo "FAIL: error is not one line per image plus a summary"; fail=1; }
 check 1 "malformed map" "$zenith" detect --map "$config/robots/default.yaml" "$work/none.png"

@@ -7,6 +7,22 @@
 
 namespace zenith::cli {
 
+namespace {
+
+// "1 to 12", "at least 1", "at most 3600".
+std::string RangeText(const OptionSpec& o) {
+  const auto number = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  if (!std::isfinite(o.max)) return "at least " + number(o.min);
+  if (!std::isfinite(o.min)) return "at most " + number(o.max);
+  return number(o.min) + " to " + number(o.max);
+}
+
+}  // namespace
+
 ParsedArgs::ParsedArgs(const CommandSpec& spec, const std::vector<std::string>& argv)
     : spec_(spec) {
   bool options_done = false;
@@ -46,6 +62,11 @@ ParsedArgs::ParsedArgs(const CommandSpec& spec, const std::vector<std::string>& 
       if (i + 1 >= argv.size())
         throw UsageError("option '--" + name + "' needs a value " + option->value_name);
       value = argv[++i];
+    }
+    if (option->Bounded()) {
+      const double v = ParseDouble("--" + name, value);
+      if (!(v >= option->min && v <= option->max))
+        throw UsageError("--" + name + ": expected " + RangeText(*option) + ", got " + value);
     }
     values_.emplace_back(name, value);
   }
@@ -129,7 +150,7 @@ std::string HelpText(const CommandSpec& spec) {
         left.resize(26, ' ');
       else
         left += "\n" + std::string(26, ' ');
-      out << left << o.help << "\n";
+      out << left << o.help << (o.Bounded() ? " [" + RangeText(o) + "]" : "") << "\n";
     }
     out << "  --help                  print this help and exit\n";
   }

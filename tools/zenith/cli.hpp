@@ -1,6 +1,8 @@
 // The zenith command line: subcommands declared as data, parsed in one place.
 #pragma once
 
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -19,6 +21,12 @@ struct OptionSpec {
   std::string value_name;  // empty for a flag that takes no value
   std::string help;
   bool required = false;
+  // A number's range, checked where the value is parsed (--name: expected MIN to MAX);
+  // the default, unbounded, takes any value.
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+
+  bool Bounded() const { return std::isfinite(min) || std::isfinite(max); }
 };
 
 class ParsedArgs;

@@ -21,13 +21,10 @@ int RunCalibrationRequest(const ParsedArgs& args) {
   const std::string command = args.positionals()[0];
   const std::string ns = args.GetOr("namespace", "robot1");
   const double timeout_s = args.GetDouble("timeout-s", 60);
-  if (!(timeout_s > 0)) throw UsageError("--timeout-s: expected a positive number of seconds");
   const bool wait_result = args.Has("wait-result");
   const std::string pattern = args.GetOr("pattern", "chessboard");
   const long long rows = args.GetInt("rows", 6), cols = args.GetInt("cols", 9),
                   views = args.GetInt("views", 0);
-  if (rows < 0 || rows > 1000 || cols < 0 || cols > 1000 || views < 0 || views > 60000)
-    throw UsageError("--rows, --cols and --views: expected small non-negative integers");
 
   const auto participant = ParticipantFromArgs(args);
   dds::Publisher<zenith_msgs_msg_dds__CalibrationRequest_> requests(
@@ -84,14 +81,16 @@ std::vector<CommandSpec> CalibrationRequestCommands() {
   std::vector<OptionSpec> options = {
       {"namespace", "NS", "the robot's namespace (default robot1)"},
       {"pattern", "P", "start: chessboard (default), circles or acircles"},
-      {"rows", "R", "start: inner corners or circles per column (default 6)"},
-      {"cols", "C", "start: per row (default 9)"},
+      {"rows", "R", "start: inner corners or circles per column (default 6)", false, 2, 1000},
+      {"cols", "C", "start: per row (default 9)", false, 2, 1000},
       {"square-m", "S", "start: spacing in metres (default 0.025)"},
-      {"views", "N", "start: collect N views automatically and finish (0: capture on request)"},
+      {"views", "N", "start: collect N views automatically and finish (0: capture on request)",
+       false, 0, 60000},
       {"fix-aspect", "", "start: keep fx = fy"},
       {"k3", "", "start: estimate k3"},
       {"wait-result", "", "start with --views: wait for the calibration itself"},
-      {"timeout-s", "S", "give up after S seconds (default 60)"}};
+      {"timeout-s", "S", "give up after S seconds (default 60)", false, 0.001,
+       std::numeric_limits<double>::infinity()}};
   for (auto& o : DdsOptions()) options.push_back(o);
   return {{"calibration", "send a request to a running calibration component",
            "start|capture|finish|cancel", true, options,

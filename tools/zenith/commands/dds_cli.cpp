@@ -42,7 +42,7 @@ Value GeometryPose(const geometry_msgs_msg_dds__Pose_& p) {
 }  // namespace
 
 std::vector<OptionSpec> DdsOptions() {
-  return {{"domain", "ID", "DDS domain (default $ZENITH_DOMAIN_ID, else 0)"},
+  return {{"domain", "ID", "DDS domain (default $ZENITH_DOMAIN_ID, else 0)", false, 0, 229},
           {"dds-config", "FILE", "Cyclone DDS XML (default $CYCLONEDDS_URI, else Cyclone's)"}};
 }
 

@@ -63,7 +63,6 @@ std::map<std::string, Endpoints> DiscoverTopics(const dds::Participant& particip
 
 std::chrono::milliseconds WaitFromArgs(const ParsedArgs& args, double fallback_s) {
   const double s = args.GetDouble("wait-s", fallback_s);
-  if (!(s >= 0 && s < 3600)) throw UsageError("--wait-s: expected 0 to 3600 seconds");
   return std::chrono::milliseconds(static_cast<long long>(s * 1000));
 }
 
@@ -136,9 +135,7 @@ const std::map<std::string, EchoFunction>& EchoTypes() {
 int RunEcho(const ParsedArgs& args) {
   const std::string topic = DdsTopicName(args.positionals().at(0));
   const long long count = args.GetInt("count", 0);
-  if (count < 0) throw UsageError("--count: expected 0 (no limit) or more");
   const double timeout_s = args.GetDouble("timeout-s", count > 0 ? 10.0 : 1e9);
-  if (!(timeout_s > 0)) throw UsageError("--timeout-s: expected a positive number of seconds");
   const auto deadline = Clock::now() + std::chrono::milliseconds(
                                            static_cast<long long>(std::min(timeout_s, 1e9) * 1000));
   const auto participant = ParticipantFromArgs(args);
@@ -262,21 +259,23 @@ std::vector<OptionSpec> With(std::vector<OptionSpec> options) {
 std::vector<CommandSpec> DdsCommands() {
   return {
       {"topics", "list the topics on the DDS domain with their types", "", false,
-       With({{"wait-s", "S", "how long to listen for endpoints (default 2)"}}),
+       With({{"wait-s", "S", "how long to listen for endpoints (default 2)", false, 0, 3600}}),
        "Prints one line per topic: the DDS name (rt/<namespace>/<name>), the type, and how many\n"
        "writers and readers were seen.",
        RunTopics},
       {"echo", "print the samples of a topic as JSON lines", "TOPIC", true,
-       With({{"count", "N", "exit after N samples (exit 1 if fewer arrive in time)"},
-             {"timeout-s", "S", "give up after S seconds (default 10 with --count)"},
+       With({{"count", "N", "exit after N samples (exit 1 if fewer arrive in time)", false, 0,
+              std::numeric_limits<double>::infinity()},
+             {"timeout-s", "S", "give up after S seconds (default 10 with --count)", false, 0.001,
+              std::numeric_limits<double>::infinity()},
              {"type", "TYPE", "the DDS type name, instead of finding it by discovery"},
-             {"wait-s", "S", "how long discovery may take (default 5)"}}),
+             {"wait-s", "S", "how long discovery may take (default 5)", false, 0, 3600}}),
        "TOPIC is a ROS 2 name (/robot1/zenith/pose) or a DDS one (rt/robot1/zenith/pose). Images\n"
        "are printed without their pixels.",
        RunEcho},
       {"lifecycle", "drive a component through its lifecycle", "NAME TRANSITION|STATE", true,
        With({{"namespace", "NS", "the robot namespace of the component's container"},
-             {"wait-s", "S", "how long to wait for each answer (default 10)"}}),
+             {"wait-s", "S", "how long to wait for each answer (default 10)", false, 0, 3600}}),
        "A transition (configure, activate, deactivate, cleanup, shutdown) is sent as is; a state\n"
        "(active, inactive, unconfigured, finalized) is reached through the transitions that lead\n"
        "to it. Prints the component's state; exits 1 when the transition is refused.",

@@ -67,13 +67,9 @@ int RunFleetCheck(const ParsedArgs& args) {
   const double deadline_s = args.GetDouble("deadline-s", 60);
   const double max_error_mm = args.GetDouble("max-error-mm", 5);
   const long long min_poses = args.GetInt("poses", 30);
-  if (!(deadline_s > 0) || !(max_error_mm > 0) || min_poses < 1)
-    throw UsageError("--deadline-s and --max-error-mm must be positive, --poses at least 1");
   std::optional<std::uint32_t> want_version;
   if (const auto v = args.GetOptional("map-version")) {
-    const long long version = ParseInt("--map-version", *v);
-    if (version < 1) throw UsageError("--map-version: expected a version >= 1, got " + *v);
-    want_version = static_cast<std::uint32_t>(version);
+    want_version = static_cast<std::uint32_t>(ParseInt("--map-version", *v));
   }
   const bool same_version = args.Has("same-map-version");
   std::optional<std::int64_t> since_ns;
@@ -224,10 +220,13 @@ int RunFleetCheck(const ParsedArgs& args) {
 std::vector<CommandSpec> FleetCommands() {
   std::vector<OptionSpec> options = {
       {"robots", "LIST", "the robots' namespaces, comma- or space-separated", true},
-      {"deadline-s", "S", "fail when not all pass within S seconds (default 60)"},
-      {"poses", "N", "poses matched to the simulator's truth each robot needs (default 30)"},
-      {"max-error-mm", "E", "bound on each robot's p95 position error (default 5)"},
-      {"map-version", "V", "count only poses on this map version"},
+      {"deadline-s", "S", "fail when not all pass within S seconds (default 60)", false, 0.001,
+       std::numeric_limits<double>::infinity()},
+      {"poses", "N", "poses matched to the simulator's truth each robot needs (default 30)", false,
+       1, std::numeric_limits<double>::infinity()},
+      {"max-error-mm", "E", "bound on each robot's p95 position error (default 5)", false, 1e-6,
+       std::numeric_limits<double>::infinity()},
+      {"map-version", "V", "count only poses on this map version", false, 1, 4294967295.0},
       {"same-map-version", "", "count only poses on the version the map server serves"},
       {"since-unix-ns", "T", "count only poses of frames taken at or after T (ns since 1970)"},
       {"first-pose-within-s", "S", "each robot's first counted pose within S s of T"},

@@ -17,9 +17,6 @@ int RunIds(const ParsedArgs& args) {
   const long long count = args.GetInt("count", 0);
   const long long min_distance = args.GetInt("min-distance", 2);
   const long long min_weight = args.GetInt("min-dots", 1);
-  if (count < 1 || count > kValidIdCount) throw UsageError("--count: expected 1..4095");
-  if (min_distance < 1 || min_distance > 12) throw UsageError("--min-distance: expected 1..12");
-  if (min_weight < 1 || min_weight > 12) throw UsageError("--min-dots: expected 1..12");
   const auto ids = SelectIds(static_cast<int>(count), static_cast<int>(min_distance),
                              static_cast<int>(min_weight));
   if (static_cast<long long>(ids.size()) < count) {
@@ -72,7 +69,6 @@ int RunPrint(const ParsedArgs& args) {
     pages.push_back(DrawLandmark(ids.front(), type, type_name));
   }
   const double dpi = args.GetDouble("dpi", 600.0);
-  if (dpi < 72 || dpi > 4800) throw UsageError("--dpi: expected 72..4800");
   if (ext == "pdf") {
     WriteFileAtomic(out, DrawingsToPdf(pages));
   } else if (ext == "svg" || ext == "png") {
@@ -98,9 +94,9 @@ std::vector<CommandSpec> LandmarkCommands() {
        "choose landmark IDs with a minimum Hamming distance",
        "",
        false,
-       {{"count", "N", "how many IDs", true},
-        {"min-distance", "D", "minimum number of differing data dots (default 2)"},
-        {"min-dots", "W", "minimum number of data dots per ID (default 1)"}},
+       {{"count", "N", "how many IDs", true, 1, kValidIdCount},
+        {"min-distance", "D", "minimum number of differing data dots (default 2)", false, 1, 12},
+        {"min-dots", "W", "minimum number of data dots per ID (default 1)", false, 1, 12}},
        "With --min-distance 2 a single missed or spurious dot turns a landmark into an ID that\n"
        "is not in the installation, instead of into another landmark. Prints one ID a line.",
        RunIds},
@@ -113,7 +109,7 @@ std::vector<CommandSpec> LandmarkCommands() {
         {"map", "MAP", "take the landmark type from this map"},
         {"mirrored", "", "draw the mirrored pattern"},
         {"sheet", "A4|letter", "lay out many IDs on pages (IDs as arguments)"},
-        {"dpi", "DPI", "resolution of PNG output (default 600)"},
+        {"dpi", "DPI", "resolution of PNG output (default 600)", false, 72, 4800},
         {"out", "FILE", "output .svg, .pdf or .png", true}},
        "Print at 100 % scale (no 'fit to page'). The printed face is what the camera sees;\n"
        "never mirror it when mounting.",

@@ -207,8 +207,6 @@ int RunMonitor(const ParsedArgs& args) {
   const double duration_s = args.GetDouble("duration-s", 600);
   const double idle_s = args.GetDouble("idle-exit-s", 3);
   const double wait_first_s = args.GetDouble("wait-first-s", 30);
-  if (!(duration_s > 0) || !(idle_s > 0) || !(wait_first_s > 0))
-    throw UsageError("--duration-s, --idle-exit-s and --wait-first-s must be positive");
   const bool quiet = args.Has("quiet");
   const auto participant = ParticipantFromArgs(args);
   dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses(
@@ -384,9 +382,12 @@ int RunMonitor(const ParsedArgs& args) {
 std::vector<CommandSpec> MonitorCommands() {
   std::vector<OptionSpec> options = {
       {"namespace", "NS", "the robot's namespace (default robot1)"},
-      {"duration-s", "S", "stop after S seconds (default 600)"},
-      {"idle-exit-s", "S", "stop when no pose came for S seconds (default 3)"},
-      {"wait-first-s", "S", "give up when no pose came within S seconds (default 30)"},
+      {"duration-s", "S", "stop after S seconds (default 600)", false, 0.001,
+       std::numeric_limits<double>::infinity()},
+      {"idle-exit-s", "S", "stop when no pose came for S seconds (default 3)", false, 0.001,
+       std::numeric_limits<double>::infinity()},
+      {"wait-first-s", "S", "give up when no pose came within S seconds (default 30)", false, 0.001,
+       std::numeric_limits<double>::infinity()},
       {"plot", "PREFIX", "write the trajectory figure to PREFIX.svg and PREFIX.png"},
       {"json", "FILE", "write the summary as JSON"},
       {"min-poses", "N", "exit 1 with fewer poses (default 1)"},

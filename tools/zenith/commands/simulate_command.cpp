@@ -58,7 +58,6 @@ void WriteImage(const std::string& out, const cv::Mat& image) {
 // --scenario NAME: the scenario's frames, its map and its camera into the folder.
 int RunScenario(const ParsedArgs& args, const std::string& name) {
   const long long frames = args.GetInt("frames", 20);
-  if (frames < 1 || frames > 100000) throw UsageError("--frames: expected 1..100000");
   const sim::Scenario scenario = sim::MakeScenario(
       name, static_cast<int>(frames), static_cast<std::uint64_t>(args.GetInt("seed", 1)));
   const std::string dir = args.Get("out");
@@ -131,7 +130,6 @@ int RunSimulate(const ParsedArgs& args) {
       throw UsageError("--trajectory: expected loop or lawnmower");
     }
     const long long frames = args.GetInt("frames", static_cast<long long>(poses.size()));
-    if (frames < 1) throw UsageError("--frames: expected at least 1");
     const std::string dir = args.Get("out");
     std::string lines;
     for (long long i = 0; i < frames && i < static_cast<long long>(poses.size()); ++i) {
@@ -168,7 +166,8 @@ std::vector<CommandSpec> SimulateCommands() {
         {"pose", "X,Y,YAW", "robot pose in the map frame (m, m, rad)"},
         {"out", "PATH", "output image (.png, .pgm, .tiff), or folder with --trajectory/--scenario"},
         {"trajectory", "KIND", "loop or lawnmower over the map's landmarks: a sequence of frames"},
-        {"frames", "N", "with --trajectory: at most N frames; with --scenario: N (default 20)"},
+        {"frames", "N", "with --trajectory: at most N frames; with --scenario: N (default 20)",
+         false, 1, 100000},
         {"calib", "CALIB", "camera (default: 640x480, f = 400 px, no distortion)"},
         {"robot", "ROBOT", "robot file with the camera mount (default: camera at the base origin)"},
         {"tilt-deg", "ROLL,PITCH", "tilt of the robot base in degrees (default 0,0)"},
