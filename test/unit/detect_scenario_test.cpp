@@ -99,7 +99,7 @@ constexpr Expected kExpected[] = {
     {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
     {"glow", kClutterRecall, kClutterRecall},
     {"lamps_sun_specks", kClutterRecall, kClutterRecall},
-    {"clutter_glow", 0.965, 0.94},  // not yet (measured 0.9743 / 0.9520)
+    {"clutter_glow", 0.965, 0.94},  // not yet (measured 0.9726 / 0.9503)
     {"dim_leds", kClutterRecall, kClutterRecall},
     {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
     {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},
