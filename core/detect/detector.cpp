@@ -7,7 +7,6 @@
 #include <array>
 #include <bitset>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <optional>
 #include <stdexcept>
@@ -235,8 +234,7 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                      std::to_string(image.cols) + "x" + std::to_string(image.rows));
   }
   int leftover_groups = 0;
-  DetectionResult result = DetectOnce(image, camera_ ? &*camera_ : nullptr,
-                                      half_resolution_look_ ? &leftover_groups : nullptr);
+  DetectionResult result = DetectOnce(image, half_resolution_look_ ? &leftover_groups : nullptr);
   if (leftover_groups == 0 || image.cols < 32 || image.rows < 32) return result;
   // 11: the second look, where groups of dots made no landmark: the whole frame (its
   // noise and background are measured where most of the frame is; a small region's own
@@ -249,17 +247,17 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
   };
   std::vector<const Detection*> found = found_so_far();
   const cv::Rect region(0, 0, image.cols & ~1, image.rows & ~1);
-  std::optional<CameraModel> half_camera;
-  if (camera_) half_camera = HalfResolutionCamera(*camera_, region);
-  const DetectionResult half = half_resolution_look_->DetectOnce(
-      HalfResolution(image, region, found), half_camera ? &*half_camera : nullptr, nullptr);
+  // Each look sees the frame through its own camera model (the half resolution's, set
+  // with the look).
+  const DetectionResult half =
+      half_resolution_look_->DetectOnce(HalfResolution(image, region, found), nullptr);
   AddSecondLook(half, found, &region, result);
   if (!smoothed_look_) return result;
   found = found_so_far();
   const double sigma_px = options_.second_look.smoothing_sigma_px;
   const DetectionResult smoothed =
-      smoothed_look_->DetectOnce(Smoothed(image, sigma_px, found), camera_ ? &*camera_ : nullptr,
-                                 nullptr, result.threshold.noise_dn * SmoothingNoiseGain(sigma_px));
+      smoothed_look_->DetectOnce(Smoothed(image, sigma_px, found), nullptr,
+                                 result.threshold.noise_dn * SmoothingNoiseGain(sigma_px));
   AddSecondLook(smoothed, found, nullptr, result);
   return result;
 }
@@ -289,8 +287,8 @@ void Detector::AddSecondLook(const DetectionResult& look,
   for (Detection& d : more_unknown) result.unknown.push_back(std::move(d));
 }
 
-DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* camera,
-                                     int* leftover_groups, double known_noise_dn) const {
+DetectionResult Detector::DetectOnce(const cv::Mat& image, int* leftover_groups,
+                                     double known_noise_dn) const {
   DetectionResult result;
   // 1-3: level, blobs, dot-like blobs.
   result.threshold = ComputeThreshold(image, options_.threshold, known_noise_dn);
@@ -300,7 +298,7 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, const CameraModel* ca
   if (blobs.overflow) return result;
   const std::vector<int> kept = FilterBlobs(blobs.blobs, options_.filter);
   result.dot_count = static_cast<int>(kept.size());
-  const FittingGeometry geometry{camera};
+  const FittingGeometry geometry{camera_ ? &*camera_ : nullptr};
   std::vector<Eigen::Vector2d> captured(kept.size()), points(kept.size());
   std::vector<double> diameters(kept.size()), flux(kept.size());
   result.dot_candidates.reserve(kept.size());

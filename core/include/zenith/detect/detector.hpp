@@ -193,10 +193,10 @@ class Detector {
   // The detectors of the second look, at half resolution and smoothed (null when off).
   std::shared_ptr<const Detector> half_resolution_look_, smoothed_look_;
   void UpdateGrouping();
-  // The stages 1-10 through `camera` (may be null); counts in `leftover_groups` (when
+  // The stages 1-10 through camera_ (may be unset); counts in `leftover_groups` (when
   // given) the groups with min_orphan_dots or more that no landmark took. known_noise_dn:
   // as ComputeThreshold's.
-  DetectionResult DetectOnce(const cv::Mat& image, const CameraModel* camera, int* leftover_groups,
+  DetectionResult DetectOnce(const cv::Mat& image, int* leftover_groups,
                              double known_noise_dn = 0.0) const;
   // The landmarks of a second look not among `found`, appended to `result`.
   void AddSecondLook(const DetectionResult& look, const std::vector<const Detection*>& found,
