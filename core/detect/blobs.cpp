@@ -491,12 +491,12 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
                   v = std::clamp(static_cast<int>(blobs[i].centroid_px.y()), 0, image.rows - 1);
         const int level = threshold.TileLevel(u, v);
         bool separated = false;
+        std::vector<Blob> parts;
         for (const double fraction : {0.5, 0.25}) {
           const int inner_level =
               static_cast<int>(std::ceil(level + fraction * (blobs[i].max_dn - level)));
           if (inner_level <= level) break;
-          std::vector<Blob> parts =
-              rethreshold(i, inner_level, static_cast<int>(threshold.TileBackground(u, v)));
+          parts = rethreshold(i, inner_level, static_cast<int>(threshold.TileBackground(u, v)));
           if (parts.size() >= 2) {
             result.blobs.insert(result.blobs.end(), parts.begin(), parts.end());
             separated = true;
@@ -504,6 +504,16 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
           }
         }
         if (separated) continue;
+        // One disc-shaped part even a quarter of the way up, peaking at least the
+        // contrast over the level: a dot grown into the bright side of its background (a
+        // glow's flank, a sunlight patch's edge) where that passes the tile's level. The
+        // dot stands for the blob. (Texture that barely clears the level keeps its shape.)
+        const double contrast = level - threshold.TileBackground(u, v);
+        if (parts.size() == 1 && parts[0].Elongation() <= options.reseparate_min_elongation &&
+            parts[0].max_dn - level >= contrast) {
+          result.blobs.push_back(parts[0]);
+          continue;
+        }
       }
       result.blobs.push_back(blobs[i]);
       continue;

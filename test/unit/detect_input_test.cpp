@@ -239,6 +239,39 @@ TEST(DetectInput, ADotTouchingABrighterSpeckComesApart) {
   }
 }
 
+// A dot beside the bright side of a sunlight patch's edge, a strip of background just over
+// the level: one long blob at the level, with the dot at one end. A quarter of the way up
+// only the dot is left, disc-shaped, and it stands for the blob, centred on the dot.
+TEST(DetectInput, ADotGrownIntoTheBrightSideOfItsBackgroundIsTheDot) {
+  cv::Mat image(120, 160, CV_8U);
+  cv::randn(image, 30, 1);
+  image(cv::Rect(70, 0, 4, 120)) += cv::Scalar(15);  // 45 DN: over the level of 40
+  cv::Mat sum;
+  image.convertTo(sum, CV_32F);
+  const Eigen::Vector2d dot(76.0, 60.0);
+  for (int v = 54; v < 67; ++v) {
+    for (int u = 70; u < 83; ++u) {
+      const double d2 = (u - dot.x()) * (u - dot.x()) + (v - dot.y()) * (v - dot.y());
+      sum.at<float>(v, u) += static_cast<float>(120.0 * std::exp(-d2 / (2 * 1.1 * 1.1)));
+    }
+  }
+  sum.convertTo(image, CV_8U);
+  detect::ThresholdOptions options;
+  options.mode = detect::ThresholdOptions::Mode::kFixed;
+  options.fixed_level_dn = 40.0;
+  const detect::ThresholdResult level = detect::ComputeThreshold(image, options);
+  cv::Mat bright = image >= 40, labels, stats, centroids;
+  ASSERT_EQ(cv::connectedComponentsWithStats(bright, labels, stats, centroids, 8), 2)
+      << "the dot and the strip are one blob at the level";
+  EXPECT_GT(stats.at<int>(1, cv::CC_STAT_AREA), 400);
+  const auto blobs = detect::ExtractBlobs(image, level, detect::BlobOptions{});
+  ASSERT_EQ(blobs.blobs.size(), 1u);
+  const detect::Blob& b = blobs.blobs[0];
+  EXPECT_LT((b.centroid_px - dot).norm(), 0.3) << b.centroid_px.transpose();
+  EXPECT_LT(b.area_px, 30);
+  EXPECT_LT(b.Elongation(), 1.5);
+}
+
 // Blob statistics against their definition, pixel by pixel: a pixel is bright at its
 // tile's level, blobs are 8-connected, and a pixel weighs max(value - tile background, 1).
 // Automatic levels with saturated lamps (tiles whose level is full scale), and a fixed
@@ -286,9 +319,16 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
           wv[l] += weight * v;
         }
       }
+      // Every component is one whole blob (a large one with its parts too), or the parts
+      // that replaced it (found inside it, at a higher level).
       int whole = 0, matched = 0;
+      std::vector<bool> replaced(count, false), kept_whole(count, false);
       for (const auto& b : blobs.blobs) {
-        if (b.split) continue;
+        if (b.split) {
+          replaced[labels.at<int>(static_cast<int>(std::lround(b.centroid_px.y())),
+                                  static_cast<int>(std::lround(b.centroid_px.x())))] = true;
+          continue;
+        }
         ++whole;
         for (int l = 1; l < count; ++l) {
           if (area[l] != b.area_px || static_cast<double>(w[l]) != b.weight) continue;
@@ -296,11 +336,14 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
                                   static_cast<double>(wv[l]) / w[l]);
           if ((c - b.centroid_px).norm() < 1e-9) {
             ++matched;
+            kept_whole[l] = true;
             break;
           }
         }
       }
-      EXPECT_EQ(whole, count - 1) << image.depth() << " fixed " << fixed;
+      int parted = 0;
+      for (int l = 1; l < count; ++l) parted += replaced[l] && !kept_whole[l];
+      EXPECT_EQ(whole + parted, count - 1) << image.depth() << " fixed " << fixed;
       EXPECT_EQ(matched, whole) << image.depth() << " fixed " << fixed;
       EXPECT_GT(whole, fixed ? 0 : 20);
     }

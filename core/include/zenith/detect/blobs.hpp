@@ -40,7 +40,9 @@ struct BlobOptions {
   // their tile's level to their maximum: two blurred dots of a small landmark that touch
   // at a level near the noise come apart there. Where that leaves one part (a dot
   // touching a speck twice as bright: only the speck reaches halfway), a quarter of the
-  // way. When that gives two blobs or more, they replace the one.
+  // way. When that gives two blobs or more, they replace the one; when it gives one
+  // disc-shaped blob, a dot that grew into the bright side of its background (a glow's
+  // flank or a sunlight patch's edge over the tile's level), that one replaces it.
   double reseparate_min_elongation = 1.5;
   int reseparate_min_area_px = 4;
   // Above this many runs the frame is not a landmark image (a bright wall, a lens
