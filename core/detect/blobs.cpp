@@ -119,10 +119,12 @@ class Levels {
       : tile_(1 << 30), floor_(level), level_(level), background_(background) {}
   // Selects the tile row holding image row v.
   void Row(int v) {
+    v_ = v;
     if (!t_ || (v >= row_begin_ && v < row_begin_ + tile_)) return;
     const int ty = TileOf(v);
     row_begin_ = ty * tile_;
     const int offset = ty * t_->tiles_x;
+    row_offset_ = offset;
     levels_ = t_->tile_level_dn.data() + offset;
     backgrounds_ = t_->tile_background_dn.data() + offset;
   }
@@ -138,6 +140,18 @@ class Levels {
   int Floor() const { return floor_; }
   // Backgrounds are medians of pixel values, so whole numbers.
   int Background(int tx) const { return t_ ? static_cast<int>(backgrounds_[tx]) : background_; }
+  // A tile whose level and background are planes (ThresholdResult::Sloped): judged pixel by
+  // pixel along the current row.
+  bool Sloped(int tx) const { return t_ && t_->Sloped(row_offset_ + tx); }
+  ThresholdResult::SlopedRow SlopedRow(int tx) const {
+    return t_->SlopedRowOf(row_offset_ + tx, v_);
+  }
+  double LevelOnRow(const ThresholdResult::SlopedRow& row, int u) const {
+    return t_->LevelOnRow(row, u);
+  }
+  int BackgroundOnRow(const ThresholdResult::SlopedRow& row, int u) const {
+    return t_->BackgroundOnRow(row, u);
+  }
 
  private:
   const ThresholdResult* t_ = nullptr;
@@ -145,6 +159,7 @@ class Levels {
   int floor_;
   int shift_ = -1;
   int row_begin_ = -(1 << 30);
+  int row_offset_ = 0, v_ = 0;
   int level_ = 0, background_ = 0;
   const int* levels_ = nullptr;
   const float* backgrounds_ = nullptr;
@@ -165,13 +180,22 @@ bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& level
     if (u >= u_end) break;
     int tx = levels.TileOf(u);
     int tile_end = std::min(u_end, levels.TileBegin(tx + 1));
-    if (row[u] < levels.Level(tx)) {
+    if (levels.Sloped(tx)) {
+      const ThresholdResult::SlopedRow plane = levels.SlopedRow(tx);
+      while (u < tile_end && row[u] < levels.LevelOnRow(plane, u)) ++u;
+      if (u >= tile_end) continue;
+    } else if (row[u] < levels.Level(tx)) {
       u = FindEdge(row, u + 1, tile_end, image.cols, levels.Level(tx), true);
       if (u >= tile_end) continue;
     }
     const int start = u;
     for (;;) {
-      u = FindEdge(row, u, tile_end, image.cols, levels.Level(tx), false);
+      if (levels.Sloped(tx)) {
+        const ThresholdResult::SlopedRow plane = levels.SlopedRow(tx);
+        while (u < tile_end && row[u] >= levels.LevelOnRow(plane, u)) ++u;
+      } else {
+        u = FindEdge(row, u, tile_end, image.cols, levels.Level(tx), false);
+      }
       if (u < tile_end || u >= u_end) break;
       ++tx;
       tile_end = std::min(u_end, levels.TileBegin(tx + 1));
@@ -292,7 +316,9 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
     for (int u = run.u0, tx = levels.TileOf(run.u0); u < run.u1; ++tx) {
       int background = levels.Background(tx);
       const int end = std::min(run.u1, levels.TileBegin(tx + 1));
-      if (levels.Level(tx) >= kFullScale) {
+      if (levels.Sloped(tx)) {
+        above_background = false;  // weighed pixel by pixel, on the background's plane
+      } else if (levels.Level(tx) >= kFullScale) {
         background = kFullScale - 1;
       } else {
         above_background = above_background && levels.Level(tx) > background;
@@ -323,11 +349,15 @@ std::vector<Blob> Measure(const cv::Mat& image, const std::vector<Run>& runs,
       wu_run = sum_u - background_u_sum;
     } else {
       for (int u = run.u0, tx = levels.TileOf(run.u0); u < run.u1; ++tx) {
+        const bool sloped = levels.Sloped(tx);
+        const ThresholdResult::SlopedRow plane =
+            sloped ? levels.SlopedRow(tx) : ThresholdResult::SlopedRow{};
         const int background = levels.Background(tx),
                   end = std::min(run.u1, levels.TileBegin(tx + 1));
         for (; u < end; ++u) {
           const int value = row[u];
-          const int w = std::max(value - background, 1);
+          const int w =
+              std::max(value - (sloped ? levels.BackgroundOnRow(plane, u) : background), 1);
           w_run += w;
           wu_run += static_cast<long long>(w) * u;
           max_run = std::max(max_run, value);

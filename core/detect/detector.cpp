@@ -132,6 +132,7 @@ void Detector::UpdateGrouping() {
   look_options.threshold.min_contrast_fraction = options_.second_look.min_contrast_fraction;
   look_options.threshold.noise_grows_with_background = true;
   look_options.threshold.level_covers_background_slope = true;
+  look_options.threshold.level_follows_background_slope = false;
   look_options.grouping.max_group_size =
       std::min(look_options.grouping.max_group_size, options_.second_look.max_group_size);
   const auto make_look = [&](std::optional<CameraModel> camera) {

@@ -2,6 +2,8 @@
 // levels for the active tiles.
 #include "zenith/detect/threshold.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -34,6 +36,11 @@ bool ThresholdOptions::IsValid(std::string* why) const {
   }
   if (sample_stride < 1 || sample_stride > tile_px)
     return fail("sample_stride must be in 1..tile_px");
+  if (!(slope_min_climb_fraction > 0.0 && slope_max_rms_fraction >= 0.0 &&
+        slope_max_samples_off >= 0))
+    return fail(
+        "slope_min_climb_fraction must be > 0, slope_max_rms_fraction and "
+        "slope_max_samples_off >= 0");
   return true;
 }
 
@@ -259,6 +266,85 @@ void NonZeroIndices(const std::vector<std::uint8_t>& flags, std::vector<int>& in
     if (flags[i]) indices.push_back(i);
 }
 
+// The plane through the medians of a tile and its neighbours (3 x 3, fewer at the image's
+// edge), by least squares: its gradient in DN per pixel, and the medians' RMS distance from
+// it (a glow's flank is a plane; a lamp or a sunlight patch's edge is not). The RMS is
+// measured only where the plane climbs at least `min_climb_dn` from the tile's centre to
+// its edge (otherwise it is left infinite: no slope to follow).
+struct BackgroundPlane {
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+  double rms_dn = std::numeric_limits<double>::infinity();
+};
+BackgroundPlane FitBackgroundPlane(const std::vector<float>& tile_median, int tx, int ty,
+                                   int tiles_x, int tiles_y, int tile, double min_climb_dn) {
+  const int x0 = std::max(0, tx - 1), x1 = std::min(tiles_x - 1, tx + 1);
+  const int y0 = std::max(0, ty - 1), y1 = std::min(tiles_y - 1, ty + 1);
+  const int count = (x1 - x0 + 1) * (y1 - y0 + 1);
+  BackgroundPlane plane;
+  if (count < 4) return plane;
+  Eigen::Vector3d c;  // value at the tile, steps per tile along x and y
+  if (count == 9) {
+    // The full neighbourhood's normal equations are diagonal, diag(9, 6, 6): the steps are
+    // the differences of the outer columns' and rows' sums over 6.
+    const float* r0 = &tile_median[(ty - 1) * tiles_x + tx - 1];
+    const float* r1 = r0 + tiles_x;
+    const float* r2 = r1 + tiles_x;
+    const double step_x = ((r0[2] + r1[2] + r2[2]) - (r0[0] + r1[0] + r2[0])) / 6.0;
+    const double step_y = ((r2[0] + r2[1] + r2[2]) - (r0[0] + r0[1] + r0[2])) / 6.0;
+    plane.gradient = Eigen::Vector2d(step_x, step_y) / tile;
+    if (0.5 * (std::abs(step_x) + std::abs(step_y)) < min_climb_dn) return plane;
+    const double sum = (r0[0] + r0[1] + r0[2]) + (r1[0] + r1[1] + r1[2]) + (r2[0] + r2[1] + r2[2]);
+    c = Eigen::Vector3d(sum / 9.0, step_x, step_y);
+  } else {
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const Eigen::Vector3d row(1.0, x - tx, y - ty);
+        normal += row * row.transpose();
+        rhs += row * tile_median[y * tiles_x + x];
+      }
+    }
+    c = normal.ldlt().solve(rhs);
+  }
+  plane.gradient = c.tail<2>() / tile;
+  if (0.5 * (std::abs(c(1)) + std::abs(c(2))) < min_climb_dn) return plane;
+  double sum_sq = 0.0;
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      const double r = tile_median[y * tiles_x + x] - (c(0) + c(1) * (x - tx) + c(2) * (y - ty));
+      sum_sq += r * r;
+    }
+  }
+  plane.rms_dn = std::sqrt(sum_sq / count);
+  return plane;
+}
+
+// How many of a tile's samples (TileMedian's) lie farther than `tolerance_dn` from the
+// plane of this gradient through them (its offset their median): a glow's flank has
+// none but a dot's or a speck's, texture or an edge inside the tile many.
+template <typename T>
+int SamplesOffPlane(const cv::Mat& image, int tx, int ty, int tile, int stride,
+                    const Eigen::Vector2d& gradient, double tolerance_dn) {
+  std::array<double, 64> residual{};
+  int n = 0;
+  const int step = std::max(stride, tile / 8);
+  const int v_end = std::min(image.rows, (ty + 1) * tile),
+            u_end = std::min(image.cols, (tx + 1) * tile);
+  for (int v = ty * tile + step / 2; v < v_end && n < 64; v += step) {
+    const T* row = image.ptr<T>(v);
+    for (int u = tx * tile + step / 2; u < u_end && n < 64; u += step)
+      residual[n++] = row[u] - (gradient.x() * u + gradient.y() * v);
+  }
+  if (n == 0) return 0;
+  std::array<double, 64> sorted = residual;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.begin() + n);
+  const double offset = sorted[n / 2];
+  int off = 0;
+  for (int k = 0; k < n; ++k) off += std::abs(residual[k] - offset) > tolerance_dn;
+  return off;
+}
+
 // How far a tile's background climbs from its centre to its edge on a slope: per axis,
 // the smaller of the steps to the two neighbouring tiles where both climb the same way
 // (one bright neighbour, a lamp, is not a slope), half of it to the edge; the two axes
@@ -429,19 +515,43 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options,
     WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
 #endif
   for (int i : active) {
-    const float background = NeighbourhoodMedian(median, i % result.tiles_x, i / result.tiles_x,
-                                                 result.tiles_x, result.tiles_y);
-    result.tile_background_dn[i] = background;
-    // Never below the floor; saturated pixels are always bright, so a lamp stays one
-    // blob across tiles.
+    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
+    float background = NeighbourhoodMedian(median, tx, ty, result.tiles_x, result.tiles_y);
     const double tile_contrast =
         options.noise_grows_with_background
             ? std::max(contrast, options.noise_k * result.noise_dn *
                                      std::sqrt(background / std::max(1.0, result.background_dn)))
             : contrast;
+    // On a slope (a plane through the 3 x 3 medians, off it by less than the contrast,
+    // climbing enough to matter, and the tile's own samples on it), the level and
+    // background follow it across the tile. The
+    // plane passes through the tile's background, the median of its samples, which lies
+    // 1.5-2.5 pixels up the slope from the centre: a margin kept (without it
+    // fruits.jpg of OpenCV's samples held a 6-dot landmark in its peel). A lamp's tiles
+    // (level at full scale) stay flat: a lamp stays one blob.
+    Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+    if (options.level_follows_background_slope &&
+        background + tile_contrast < result.full_scale_dn) {
+      const BackgroundPlane plane =
+          FitBackgroundPlane(median, tx, ty, result.tiles_x, result.tiles_y, tile,
+                             options.slope_min_climb_fraction * tile_contrast);
+      if (plane.rms_dn <= options.slope_max_rms_fraction * tile_contrast &&
+          SamplesOffPlane<T>(image, tx, ty, tile, options.sample_stride, plane.gradient,
+                             0.5 * tile_contrast) <= options.slope_max_samples_off) {
+        gradient = plane.gradient;
+        if (result.tile_slope_u_dn.empty()) {
+          result.tile_slope_u_dn.assign(n, 0.0f);
+          result.tile_slope_v_dn.assign(n, 0.0f);
+        }
+        result.tile_slope_u_dn[i] = static_cast<float>(gradient.x());
+        result.tile_slope_v_dn[i] = static_cast<float>(gradient.y());
+      }
+    }
+    result.tile_background_dn[i] = background;
+    // Never below the floor; saturated pixels are always bright, so a lamp stays one
+    // blob across tiles.
     const double slope_dn = options.level_covers_background_slope
-                                ? HalfTileSlope(median, i % result.tiles_x, i / result.tiles_x,
-                                                result.tiles_x, result.tiles_y)
+                                ? HalfTileSlope(median, tx, ty, result.tiles_x, result.tiles_y)
                                 : 0.0;
     result.tile_level_dn[i] = static_cast<int>(
         std::clamp(std::max(result.level_dn, std::ceil(background + tile_contrast + slope_dn)), 1.0,

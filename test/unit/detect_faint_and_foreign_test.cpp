@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 
+#include "zenith/detect/blobs.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/detect/threshold.hpp"
 #include "zenith/geometry/robot_config.hpp"
@@ -554,6 +555,7 @@ TEST(Threshold, TheLevelCoversABackgroundSlopeWhenAsked) {
         count += image.at<std::uint8_t>(v, u) >= t.TileLevel(u, v);
     return count;
   };
+  options.level_follows_background_slope = false;
   const detect::ThresholdResult plain = detect::ComputeThreshold(image, options);
   options.level_covers_background_slope = true;
   const detect::ThresholdResult covered = detect::ComputeThreshold(image, options);
@@ -563,6 +565,107 @@ TEST(Threshold, TheLevelCoversABackgroundSlopeWhenAsked) {
   EXPECT_EQ(bright_on_the_flank(covered), 0);
   EXPECT_EQ(plain.TileLevel(100, 10), covered.TileLevel(100, 10));    // flat, dark
   EXPECT_EQ(plain.TileLevel(100, 230), covered.TileLevel(100, 230));  // flat, bright
+}
+
+// A glow's flank, 3 DN a pixel: 24 DN from a tile's centre to its edge, more than the
+// contrast. A flat level leaves the flank's bright side of every tile over it; the level
+// that follows the slope leaves none, and is lower by as much on the dark side, where a
+// faint dot would be. The edge of a sunlight patch (a step) is no plane, nor a staircase
+// whose tile medians lie on one: flat levels.
+TEST(Threshold, TheLevelFollowsAGlowsFlankButNotAStep) {
+  cv::Mat ramp(240, 320, CV_32F);
+  for (int v = 0; v < ramp.rows; ++v)
+    ramp.row(v).setTo(cv::Scalar(10.0 + 3.0 * std::clamp(v - 48, 0, 64)));
+  cv::Mat noise(ramp.size(), CV_32F), image;
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 2.0);
+  cv::Mat(ramp + noise).convertTo(image, CV_8U);
+  detect::ThresholdOptions options;
+  const detect::ThresholdResult followed = detect::ComputeThreshold(image, options);
+  options.level_follows_background_slope = false;
+  const detect::ThresholdResult flat = detect::ComputeThreshold(image, options);
+  // Rows 64-95: tiles whose 3 x 3 neighbourhood lies on the flank.
+  int over_flat = 0, over_followed = 0;
+  for (int v = 64; v < 96; ++v) {
+    for (int u = 16; u < image.cols - 16; ++u) {
+      over_flat += image.at<std::uint8_t>(v, u) >= flat.LevelAt(u, v);
+      over_followed += image.at<std::uint8_t>(v, u) >= followed.LevelAt(u, v);
+    }
+  }
+  std::printf("flank pixels over the level: flat %d, following the slope %d\n", over_flat,
+              over_followed);
+  EXPECT_GT(over_flat, 200);
+  EXPECT_LT(over_followed, 10);
+  const int tile_index = (72 / 16) * followed.tiles_x + 100 / 16;  // tile rows 64-79
+  ASSERT_TRUE(followed.Sloped(tile_index));
+  EXPECT_NEAR(followed.tile_slope_v_dn[tile_index], 3.0, 0.3);
+  EXPECT_NEAR(followed.tile_slope_u_dn[tile_index], 0.0, 0.3);
+  EXPECT_NEAR(followed.LevelAt(100, 64), followed.TileLevel(100, 64) - 3.0 * 7.5, 2.0);
+  EXPECT_NEAR(followed.LevelAt(100, 79), followed.TileLevel(100, 79) + 3.0 * 7.5, 2.0);
+  // The plane passes through the tile's sample median, rows 2, 6, 10 and 14: the upper
+  // middle one, 2.5 rows below the centre, is 7.5 DN up the slope.
+  EXPECT_NEAR(followed.BackgroundAt(100, 64), 10.0 + 3.0 * (16 + 2.5), 3.0);
+  EXPECT_FALSE(flat.Sloped(tile_index));
+
+  cv::Mat step(240, 320, CV_8U, cv::Scalar(10));
+  step(cv::Rect(0, 120, 320, 120)).setTo(cv::Scalar(130));
+  cv::Mat step_noise(step.size(), CV_8U);
+  rng.fill(step_noise, cv::RNG::UNIFORM, 0, 6);  // 0-5 DN
+  step += step_noise;
+  step.at<std::uint8_t>(10, 10) = 250;  // every tile active
+  options.level_follows_background_slope = true;
+  const detect::ThresholdResult at_step = detect::ComputeThreshold(step, options);
+  for (int i = 0; i < at_step.tiles_x * at_step.tiles_y; ++i)
+    EXPECT_FALSE(at_step.Sloped(i)) << "tile " << i;
+
+  // A staircase of flat tile rows, 48 DN a step: the tile medians lie on a plane of 3 DN a
+  // pixel, but no tile's own pixels do.
+  cv::Mat stairs(240, 320, CV_8U);
+  for (int v = 0; v < stairs.rows; ++v)
+    stairs.row(v).setTo(cv::Scalar(10 + 48 * std::clamp(v / 16 - 3, 0, 4)));
+  cv::Mat stairs_noise(stairs.size(), CV_8U);
+  rng.fill(stairs_noise, cv::RNG::UNIFORM, 0, 6);
+  stairs += stairs_noise;
+  stairs.at<std::uint8_t>(10, 10) = 250;
+  const detect::ThresholdResult on_stairs = detect::ComputeThreshold(stairs, options);
+  for (int i = 0; i < on_stairs.tiles_x * on_stairs.tiles_y; ++i)
+    EXPECT_FALSE(on_stairs.Sloped(i)) << "tile " << i;
+  options.slope_max_samples_off = 16;  // without the tile's own samples checked
+  int planes = 0;
+  const detect::ThresholdResult unchecked = detect::ComputeThreshold(stairs, options);
+  for (int i = 0; i < unchecked.tiles_x * unchecked.tiles_y; ++i) planes += unchecked.Sloped(i);
+  EXPECT_GT(planes, 10);
+}
+
+// A dot on the flank: weighed above the background's plane, its centroid is where it is
+// drawn; above a flat background the flank's bright side pulls it.
+TEST(Threshold, ADotOnAFlankIsWeighedAboveTheBackgroundsPlane) {
+  cv::Mat image(240, 320, CV_32F);
+  for (int v = 0; v < image.rows; ++v)
+    image.row(v).setTo(cv::Scalar(10.0 + 3.0 * std::clamp(v - 48, 0, 64)));
+  const Eigen::Vector2d dot(100.3, 70.6);
+  for (int v = 60; v < 82; ++v) {
+    for (int u = 90; u < 111; ++u) {
+      const double d2 = (u - dot.x()) * (u - dot.x()) + (v - dot.y()) * (v - dot.y());
+      image.at<float>(v, u) += static_cast<float>(90.0 * std::exp(-d2 / (2 * 1.3 * 1.3)));
+    }
+  }
+  image.convertTo(image, CV_8U);
+  image.at<std::uint8_t>(200, 300) = 255;  // the dark ceiling's tiles active too
+  const auto centroid_error = [&](bool follow) {
+    detect::ThresholdOptions options;
+    options.level_follows_background_slope = follow;
+    const detect::ThresholdResult t = detect::ComputeThreshold(image, options);
+    const detect::BlobResult blobs = detect::ExtractBlobs(image, t, detect::BlobOptions{});
+    double best = 1e9;
+    for (const detect::Blob& b : blobs.blobs) best = std::min(best, (b.centroid_px - dot).norm());
+    return best;
+  };
+  const double followed = centroid_error(true), flat = centroid_error(false);
+  std::printf("dot centroid error on the flank: %.3f px on the plane, %.3f px flat\n", followed,
+              flat);
+  EXPECT_LT(followed, 0.05);
+  EXPECT_GT(flat, 2.0 * followed);
 }
 
 // A smoothed image's noise is the frame's times the kernel's gain: given, not measured.

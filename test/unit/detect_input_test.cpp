@@ -273,8 +273,9 @@ TEST(DetectInput, ADotGrownIntoTheBrightSideOfItsBackgroundIsTheDot) {
 }
 
 // Blob statistics against their definition, pixel by pixel: a pixel is bright at its
-// tile's level, blobs are 8-connected, and a pixel weighs max(value - tile background, 1).
-// Automatic levels with saturated lamps (tiles whose level is full scale), and a fixed
+// level (its tile's, or on a glow's flank the tile's plane), blobs are 8-connected, and a
+// pixel weighs max(value - background, 1) (the tile's, or its plane rounded). Automatic
+// levels with saturated lamps (tiles whose level is full scale) and glows, and a fixed
 // level below the background (weights clamped at 1), in 8 and 16 bits.
 TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
   sim::Scene scene;
@@ -286,6 +287,8 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
   }
   sim::RenderOptions render;
   render.specks = 30;
+  render.glows = 2;  // tiles on their flanks: levels and backgrounds are planes there
+  render.glow_level_dn = 128.0;
   const auto frame =
       sim::Render(scene, MakeIdealCamera(640, 480, 400.0), MakeBasePose(0.0, 0.0, 0.0), render);
   cv::Mat wide;
@@ -304,7 +307,7 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
       image.convertTo(value, CV_32S);
       for (int v = 0; v < image.rows; ++v)
         for (int u = 0; u < image.cols; ++u)
-          bright.at<std::uint8_t>(v, u) = value.at<int>(v, u) >= t.TileLevel(u, v);
+          bright.at<std::uint8_t>(v, u) = value.at<int>(v, u) >= t.LevelAt(u, v);
       const int count = cv::connectedComponents(bright, labels, 8, CV_32S);
       std::vector<long long> area(count, 0), w(count, 0), wu(count, 0), wv(count, 0);
       for (int v = 0; v < image.rows; ++v) {
@@ -312,7 +315,7 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
           const int l = labels.at<int>(v, u);
           if (l == 0) continue;
           const long long weight = std::max<long long>(
-              value.at<int>(v, u) - static_cast<long long>(t.TileBackground(u, v)), 1);
+              value.at<int>(v, u) - static_cast<long long>(t.BackgroundAt(u, v)), 1);
           ++area[l];
           w[l] += weight;
           wu[l] += weight * u;
@@ -346,6 +349,9 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
       EXPECT_EQ(whole + parted, count - 1) << image.depth() << " fixed " << fixed;
       EXPECT_EQ(matched, whole) << image.depth() << " fixed " << fixed;
       EXPECT_GT(whole, fixed ? 0 : 20);
+      int sloped = 0;
+      for (int i = 0; i < t.tiles_x * t.tiles_y; ++i) sloped += t.Sloped(i);
+      EXPECT_GT(sloped, fixed ? -1 : 3) << image.depth() << " fixed " << fixed;
     }
   }
 }
@@ -388,8 +394,12 @@ TEST(DetectInput, EightBitSimdPathsAgreeWithSixteenBitLoops) {
       frame.image.convertTo(wide, CV_16U, 257.0);
       // The full-resolution stages only: the second look averages 2 x 2 pixels into each
       // depth's integers, which round differently (by up to 0.01 px in the centroids).
+      // Flat levels: a plane's level (on a sloped tile) is judged by the same scalar code in
+      // both depths, and its fraction, unlike a whole tile level's, falls between the
+      // integers differently with the 16-bit noise estimate's 16-DN bins.
       detect::DetectorOptions options_full_resolution;
       options_full_resolution.second_look.enabled = false;
+      options_full_resolution.threshold.level_follows_background_slope = false;
       const detect::Detector detector(options_full_resolution);
       const auto narrow_result = detector.Detect(frame.image);
       const auto wide_result = detector.Detect(wide);

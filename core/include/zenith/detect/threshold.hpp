@@ -9,6 +9,7 @@
 // where they are, and nowhere else, and dark tiles cost one SIMD pass.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
@@ -41,6 +42,22 @@ struct ThresholdOptions {
   // look's levels use it; at the full-resolution contrast it costs more dots on the flanks
   // than it saves.
   bool level_covers_background_slope = false;
+  // A tile on a slope of the background (a glow's flank) has a level and a background
+  // that follow the slope across it, planes through the tile's centre: a constant level
+  // there leaves the slope's bright side over it (one blob with any dot beside it) and
+  // the dots on its dark side under it. The slope is the least-squares plane through the
+  // medians of the tile and its 8 neighbours; it counts where the medians are off it by at
+  // most slope_max_rms_fraction of the contrast (RMS; a lamp or a sunlight patch's edge is
+  // no plane), where at most slope_max_samples_off of the tile's own median samples are
+  // off it by more than half the contrast (a dot or a speck covers one or two; texture,
+  // or an edge inside the tile between flat neighbours, such as the black frame of a
+  // painting, many), and where it climbs at least slope_min_climb_fraction of the
+  // contrast from the tile's centre to its edge (below that a plane changes nothing). The
+  // second looks cover their slopes instead (level_covers_background_slope).
+  bool level_follows_background_slope = true;
+  double slope_min_climb_fraction = 0.25;
+  double slope_max_rms_fraction = 0.5;
+  int slope_max_samples_off = 3;
   // Tile side in pixels (a multiple of 16). Dots up to about 2 tiles across are fine.
   int tile_px = 16;
   // Every sample_stride-th pixel of every sample_stride-th row of a tile feeds its
@@ -62,7 +79,48 @@ struct ThresholdResult {
   std::vector<float> tile_background_dn;  // row-major
   std::vector<std::uint8_t> tile_active;  // row-major; 0: no pixel reaches the global level
 
+  // Per tile, the slope of its level and background plane in DN per pixel along u and v
+  // (0 on flat tiles); empty when no tile is sloped.
+  std::vector<float> tile_slope_u_dn, tile_slope_v_dn;
   int TileLevel(int u, int v) const { return tile_level_dn[(v / tile_px) * tiles_x + u / tile_px]; }
+  bool Sloped(int tile_index) const {
+    return !tile_slope_u_dn.empty() &&
+           (tile_slope_u_dn[tile_index] != 0.0f || tile_slope_v_dn[tile_index] != 0.0f);
+  }
+  // A sloped tile's level and background along one image row: their values at the
+  // tile's centre column, and the slope along u.
+  struct SlopedRow {
+    double level_dn, background_dn;
+    double slope_u_dn;
+    double centre_u;
+  };
+  SlopedRow SlopedRowOf(int tile_index, int v) const {
+    const double half = 0.5 * (tile_px - 1);
+    const double dv = v - ((tile_index / tiles_x) * tile_px + half);
+    return {tile_level_dn[tile_index] + tile_slope_v_dn[tile_index] * dv,
+            tile_background_dn[tile_index] + tile_slope_v_dn[tile_index] * dv,
+            tile_slope_u_dn[tile_index], (tile_index % tiles_x) * tile_px + half};
+  }
+  // Never below level_dn, never above full scale.
+  double LevelOnRow(const SlopedRow& row, int u) const {
+    const double level = row.level_dn + row.slope_u_dn * (u - row.centre_u);
+    return level < level_dn ? level_dn : level > full_scale_dn ? full_scale_dn : level;
+  }
+  int BackgroundOnRow(const SlopedRow& row, int u) const {
+    return static_cast<int>(std::lround(row.background_dn + row.slope_u_dn * (u - row.centre_u)));
+  }
+  // Pixels at or above it are bright: the tile's level, on a sloped tile its plane.
+  double LevelAt(int u, int v) const {
+    const int i = (v / tile_px) * tiles_x + u / tile_px;
+    return Sloped(i) ? LevelOnRow(SlopedRowOf(i, v), u) : tile_level_dn[i];
+  }
+  // The background under pixel (u, v), a whole number: the tile's, on a sloped tile its
+  // plane rounded.
+  int BackgroundAt(int u, int v) const {
+    const int i = (v / tile_px) * tiles_x + u / tile_px;
+    return Sloped(i) ? BackgroundOnRow(SlopedRowOf(i, v), u)
+                     : static_cast<int>(tile_background_dn[i]);
+  }
   float TileBackground(int u, int v) const {
     return tile_background_dn[(v / tile_px) * tiles_x + u / tile_px];
   }
