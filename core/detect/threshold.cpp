@@ -170,17 +170,26 @@ void MarkActiveTiles(const cv::Mat& image, int level, int tile, int tiles_x,
   }
 }
 
+// Calls visit(u, v, value) for a tile's median samples: every step-th pixel of every
+// step-th row from step / 2, step = max(stride, tile / 8), at most 64 of them.
+template <typename T, typename Visit>
+void ForEachTileSample(const cv::Mat& image, int tx, int ty, int tile, int stride, Visit visit) {
+  const int v_end = std::min(image.rows, (ty + 1) * tile),
+            u_end = std::min(image.cols, (tx + 1) * tile);
+  const int step = std::max(stride, tile / 8);
+  int n = 0;
+  for (int v = ty * tile + step / 2; v < v_end && n < 64; v += step) {
+    const T* row = image.ptr<T>(v);
+    for (int u = tx * tile + step / 2; u < u_end && n < 64; u += step, ++n) visit(u, v, row[u]);
+  }
+}
+
 template <typename T>
 double TileMedian(const cv::Mat& image, int tx, int ty, int tile, int stride) {
   std::array<int, 64> samples{};  // tile_px <= 256 and stride >= tile/8 is not assumed:
   int n = 0;                      // keep at most 64 evenly spread samples
-  const int v_end = std::min(image.rows, (ty + 1) * tile),
-            u_end = std::min(image.cols, (tx + 1) * tile);
-  const int step = std::max(stride, tile / 8);
-  for (int v = ty * tile + step / 2; v < v_end && n < 64; v += step) {
-    const T* row = image.ptr<T>(v);
-    for (int u = tx * tile + step / 2; u < u_end && n < 64; u += step) samples[n++] = row[u];
-  }
+  ForEachTileSample<T>(image, tx, ty, tile, stride,
+                       [&](int, int, T value) { samples[n++] = value; });
   if (n == 0) return image.ptr<T>(ty * tile)[tx * tile];
   std::nth_element(samples.begin(), samples.begin() + n / 2, samples.begin() + n);
   return samples[n / 2];
@@ -289,12 +298,9 @@ BackgroundPlane FitBackgroundPlane(const std::vector<float>& tile_median, int tx
     const float* r0 = &tile_median[(ty - 1) * tiles_x + tx - 1];
     const float* r1 = r0 + tiles_x;
     const float* r2 = r1 + tiles_x;
-    const double step_x = ((r0[2] + r1[2] + r2[2]) - (r0[0] + r1[0] + r2[0])) / 6.0;
-    const double step_y = ((r2[0] + r2[1] + r2[2]) - (r0[0] + r0[1] + r0[2])) / 6.0;
-    plane.gradient = Eigen::Vector2d(step_x, step_y) / tile;
-    if (0.5 * (std::abs(step_x) + std::abs(step_y)) < min_climb_dn) return plane;
     const double sum = (r0[0] + r0[1] + r0[2]) + (r1[0] + r1[1] + r1[2]) + (r2[0] + r2[1] + r2[2]);
-    c = Eigen::Vector3d(sum / 9.0, step_x, step_y);
+    c = Eigen::Vector3d(sum / 9.0, ((r0[2] + r1[2] + r2[2]) - (r0[0] + r1[0] + r2[0])) / 6.0,
+                        ((r2[0] + r2[1] + r2[2]) - (r0[0] + r0[1] + r0[2])) / 6.0);
   } else {
     Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
@@ -328,14 +334,9 @@ int SamplesOffPlane(const cv::Mat& image, int tx, int ty, int tile, int stride,
                     const Eigen::Vector2d& gradient, double tolerance_dn) {
   std::array<double, 64> residual{};
   int n = 0;
-  const int step = std::max(stride, tile / 8);
-  const int v_end = std::min(image.rows, (ty + 1) * tile),
-            u_end = std::min(image.cols, (tx + 1) * tile);
-  for (int v = ty * tile + step / 2; v < v_end && n < 64; v += step) {
-    const T* row = image.ptr<T>(v);
-    for (int u = tx * tile + step / 2; u < u_end && n < 64; u += step)
-      residual[n++] = row[u] - (gradient.x() * u + gradient.y() * v);
-  }
+  ForEachTileSample<T>(image, tx, ty, tile, stride, [&](int u, int v, T value) {
+    residual[n++] = value - (gradient.x() * u + gradient.y() * v);
+  });
   if (n == 0) return 0;
   std::array<double, 64> sorted = residual;
   std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.begin() + n);
@@ -516,20 +517,18 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options,
 #endif
   for (int i : active) {
     const int tx = i % result.tiles_x, ty = i / result.tiles_x;
-    float background = NeighbourhoodMedian(median, tx, ty, result.tiles_x, result.tiles_y);
+    const float background = NeighbourhoodMedian(median, tx, ty, result.tiles_x, result.tiles_y);
     const double tile_contrast =
         options.noise_grows_with_background
             ? std::max(contrast, options.noise_k * result.noise_dn *
                                      std::sqrt(background / std::max(1.0, result.background_dn)))
             : contrast;
-    // On a slope (a plane through the 3 x 3 medians, off it by less than the contrast,
-    // climbing enough to matter, and the tile's own samples on it), the level and
-    // background follow it across the tile. The
-    // plane passes through the tile's background, the median of its samples, which lies
-    // 1.5-2.5 pixels up the slope from the centre: a margin kept (without it
-    // fruits.jpg of OpenCV's samples held a 6-dot landmark in its peel). A lamp's tiles
-    // (level at full scale) stay flat: a lamp stays one blob.
-    Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+    // On a slope (a plane through the 3 x 3 medians that fits them and the tile's own
+    // samples, and climbs enough to matter: ThresholdOptions), the level and background
+    // follow it across the tile. The plane passes through the tile's background, the
+    // median of its samples, which lies 1.5-2.5 pixels up the slope from the centre: a
+    // margin kept (without it OpenCV's fruits.jpg held a 6-dot landmark in its peel). A
+    // lamp's tiles (level at full scale) stay flat: a lamp stays one blob.
     if (options.level_follows_background_slope &&
         background + tile_contrast < result.full_scale_dn) {
       const BackgroundPlane plane =
@@ -538,13 +537,12 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options,
       if (plane.rms_dn <= options.slope_max_rms_fraction * tile_contrast &&
           SamplesOffPlane<T>(image, tx, ty, tile, options.sample_stride, plane.gradient,
                              0.5 * tile_contrast) <= options.slope_max_samples_off) {
-        gradient = plane.gradient;
         if (result.tile_slope_u_dn.empty()) {
           result.tile_slope_u_dn.assign(n, 0.0f);
           result.tile_slope_v_dn.assign(n, 0.0f);
         }
-        result.tile_slope_u_dn[i] = static_cast<float>(gradient.x());
-        result.tile_slope_v_dn[i] = static_cast<float>(gradient.y());
+        result.tile_slope_u_dn[i] = static_cast<float>(plane.gradient.x());
+        result.tile_slope_v_dn[i] = static_cast<float>(plane.gradient.y());
       }
     }
     result.tile_background_dn[i] = background;

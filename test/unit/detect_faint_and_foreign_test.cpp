@@ -19,6 +19,8 @@
 #include "zenith/landmark/codec.hpp"
 #include "zenith/sim/renderer.hpp"
 
+#include "support/gaussian_dot.hpp"
+
 namespace zenith {
 namespace {
 
@@ -644,12 +646,7 @@ TEST(Threshold, ADotOnAFlankIsWeighedAboveTheBackgroundsPlane) {
   for (int v = 0; v < image.rows; ++v)
     image.row(v).setTo(cv::Scalar(10.0 + 3.0 * std::clamp(v - 48, 0, 64)));
   const Eigen::Vector2d dot(100.3, 70.6);
-  for (int v = 60; v < 82; ++v) {
-    for (int u = 90; u < 111; ++u) {
-      const double d2 = (u - dot.x()) * (u - dot.x()) + (v - dot.y()) * (v - dot.y());
-      image.at<float>(v, u) += static_cast<float>(90.0 * std::exp(-d2 / (2 * 1.3 * 1.3)));
-    }
-  }
+  test::AddGaussianDot(image, dot, 90.0, 1.3);
   image.convertTo(image, CV_8U);
   image.at<std::uint8_t>(200, 300) = 255;  // the dark ceiling's tiles active too
   const auto centroid_error = [&](bool follow) {

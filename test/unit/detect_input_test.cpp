@@ -24,6 +24,8 @@
 #include "zenith/landmark/generator.hpp"
 #include "zenith/sim/renderer.hpp"
 
+#include "support/gaussian_dot.hpp"
+
 // White-box: the selection networks are private to the detector.
 #include "../../core/detect/median_network.hpp"
 
@@ -211,17 +213,8 @@ TEST(DetectInput, ADotTouchingABrighterSpeckComesApart) {
   cv::Mat sum;
   image.convertTo(sum, CV_32F);
   const Eigen::Vector2d dot(78.0, 60.0), speck(82.2, 60.0);  // 4.2 px apart
-  for (int v = 50; v < 70; ++v) {
-    for (int u = 68; u < 95; ++u) {
-      const auto add = [&](const Eigen::Vector2d& c, double peak_dn, double sigma_px) {
-        const double d2 = (u - c.x()) * (u - c.x()) + (v - c.y()) * (v - c.y());
-        sum.at<float>(v, u) +=
-            static_cast<float>(peak_dn * std::exp(-d2 / (2 * sigma_px * sigma_px)));
-      };
-      add(dot, 60.0, 1.1);
-      add(speck, 130.0, 1.1);
-    }
-  }
+  test::AddGaussianDot(sum, dot, 60.0, 1.1);
+  test::AddGaussianDot(sum, speck, 130.0, 1.1);
   sum.convertTo(image, CV_8U);
   detect::ThresholdOptions options;
   options.mode = detect::ThresholdOptions::Mode::kFixed;
@@ -249,12 +242,7 @@ TEST(DetectInput, ADotGrownIntoTheBrightSideOfItsBackgroundIsTheDot) {
   cv::Mat sum;
   image.convertTo(sum, CV_32F);
   const Eigen::Vector2d dot(76.0, 60.0);
-  for (int v = 54; v < 67; ++v) {
-    for (int u = 70; u < 83; ++u) {
-      const double d2 = (u - dot.x()) * (u - dot.x()) + (v - dot.y()) * (v - dot.y());
-      sum.at<float>(v, u) += static_cast<float>(120.0 * std::exp(-d2 / (2 * 1.1 * 1.1)));
-    }
-  }
+  test::AddGaussianDot(sum, dot, 120.0, 1.1);
   sum.convertTo(image, CV_8U);
   detect::ThresholdOptions options;
   options.mode = detect::ThresholdOptions::Mode::kFixed;
@@ -351,7 +339,9 @@ TEST(DetectInput, BlobWeightsAndCentroidsFollowTheirDefinition) {
       EXPECT_GT(whole, fixed ? 0 : 20);
       int sloped = 0;
       for (int i = 0; i < t.tiles_x * t.tiles_y; ++i) sloped += t.Sloped(i);
-      EXPECT_GT(sloped, fixed ? -1 : 3) << image.depth() << " fixed " << fixed;
+      if (!fixed) {
+        EXPECT_GT(sloped, 3) << image.depth();
+      }
     }
   }
 }
