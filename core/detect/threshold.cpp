@@ -170,6 +170,11 @@ void MarkActiveTiles(const cv::Mat& image, int level, int tile, int tiles_x,
   }
 }
 
+// A tile: its index in the row-major tile arrays, its column and its row.
+struct TileAt {
+  int i, tx, ty;
+};
+
 // Calls visit(u, v, value) for a tile's median samples: every step-th pixel of every
 // step-th row from step / 2, step = max(stride, tile / 8), at most 64 of them.
 template <typename T, typename Visit>
@@ -200,8 +205,7 @@ double TileMedian(const cv::Mat& image, int tx, int ty, int tile, int stride) {
 // (the defaults): each tile's 16 samples (rows and columns 2, 6, 10, 14) are gathered
 // into a register, the registers transposed so that each tile has a byte lane, and the
 // lanes go through the median-of-16 network together.
-void WholeTileMedians8(const cv::Mat& image, const int* tiles, int count, int tiles_x,
-                       float* median) {
+void WholeTileMedians8(const cv::Mat& image, const TileAt* tiles, int count, float* median) {
   constexpr int kTile = 16;
   __m128i x[16];
   const __m128i low_byte = _mm_set1_epi32(0xFF);
@@ -210,7 +214,7 @@ void WholeTileMedians8(const cv::Mat& image, const int* tiles, int count, int ti
       x[lane] = _mm_setzero_si128();
       continue;
     }
-    const int tx = tiles[lane] % tiles_x, ty = tiles[lane] / tiles_x;
+    const int tx = tiles[lane].tx, ty = tiles[lane].ty;
     __m128i rows[4];  // bytes 2, 6, 10 and 14 of the rows, in 32-bit lanes
     for (int j = 0; j < 4; ++j) {
       const std::uint8_t* row = image.ptr<std::uint8_t>(ty * kTile + 2 + 4 * j) + tx * kTile;
@@ -232,7 +236,7 @@ void WholeTileMedians8(const cv::Mat& image, const int* tiles, int count, int ti
   ApplyMedianNetworkToBytes<16>(x);
   alignas(16) std::uint8_t medians[16];
   _mm_store_si128(reinterpret_cast<__m128i*>(medians), x[kMedianNetwork<16>.median]);
-  for (int lane = 0; lane < count; ++lane) median[tiles[lane]] = medians[lane];
+  for (int lane = 0; lane < count; ++lane) median[tiles[lane].i] = medians[lane];
 }
 #endif
 
@@ -259,20 +263,23 @@ float NeighbourhoodMedian(const std::vector<float>& median, int tx, int ty, int 
   return w[kMedianNetwork<9>.median];
 }
 
-// Indices of the non-zero flags, eight flags a step over the (mostly zero) array.
-void NonZeroIndices(const std::vector<std::uint8_t>& flags, std::vector<int>& indices) {
-  indices.clear();
-  const int n = static_cast<int>(flags.size());
-  int i = 0;
-  for (; i + 8 <= n; i += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, flags.data() + i, sizeof word);
-    if (word == 0) continue;
-    for (int k = 0; k < 8; ++k)
-      if (flags[i + k]) indices.push_back(i + k);
+// The tiles whose flags are set, row by row, eight flags a step over the (mostly zero)
+// array; each with its column and row, so that no loop over them divides by tiles_x.
+void FlaggedTiles(const std::vector<std::uint8_t>& flags, int tiles_x, int tiles_y,
+                  std::vector<TileAt>& tiles) {
+  tiles.clear();
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    const std::uint8_t* row = flags.data() + ty * tiles_x;
+    for (int tx = 0; tx < tiles_x; tx += 8) {
+      std::uint64_t word = 0;
+      std::memcpy(&word, row + tx, std::min(8, tiles_x - tx));
+      for (; word != 0; word &= word - 1) {
+        // Flags are 0 or 1: a set bit is a flag's lowest.
+        const int x = tx + __builtin_ctzll(word) / 8;
+        tiles.push_back({ty * tiles_x + x, x, ty});
+      }
+    }
   }
-  for (; i < n; ++i)
-    if (flags[i]) indices.push_back(i);
 }
 
 // The plane through the medians of a tile and its neighbours (3 x 3, fewer at the image's
@@ -477,16 +484,22 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options,
   if (fixed) return result;
   // Every active tile's background is the median of its 3 x 3 neighbourhood's tile
   // medians, so the medians of the active tiles and of their neighbours are needed.
-  std::vector<int> active, measure;
-  NonZeroIndices(result.tile_active, active);
-  std::vector<std::uint8_t> needed(n, 0);
-  for (int i : active) {
-    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
-    for (int y = std::max(0, ty - 1); y <= std::min(result.tiles_y - 1, ty + 1); ++y)
-      for (int x = std::max(0, tx - 1); x <= std::min(result.tiles_x - 1, tx + 1); ++x)
-        needed[y * result.tiles_x + x] = 1;
-  }
-  NonZeroIndices(needed, measure);
+  std::vector<TileAt> active, measure;
+  active.reserve(n);
+  measure.reserve(n);
+  FlaggedTiles(result.tile_active, result.tiles_x, result.tiles_y, active);
+  // The active flags dilated by one tile: along the row-major array, then across its rows
+  // (flag loops the compiler vectorises). A row's first and last tiles also flag the tiles
+  // at the other ends of the rows beside theirs: a few medians more, none missing.
+  const std::uint8_t* flags = result.tile_active.data();
+  const int tiles_x = result.tiles_x;
+  std::vector<std::uint8_t> along(flags, flags + n), needed(n);
+  for (int i = 1; i < n; ++i) along[i] |= flags[i - 1];
+  for (int i = 0; i + 1 < n; ++i) along[i] |= flags[i + 1];
+  std::copy(along.begin(), along.end(), needed.begin());
+  for (int i = tiles_x; i < n; ++i) needed[i] |= along[i - tiles_x];
+  for (int i = 0; i + tiles_x < n; ++i) needed[i] |= along[i + tiles_x];
+  FlaggedTiles(needed, result.tiles_x, result.tiles_y, measure);
   std::vector<float> median(n, static_cast<float>(result.background_dn));
   // Whole tiles at the default size and steps sixteen at a time, the others one by one.
 #if defined(ZENITH_SSE2)
@@ -495,28 +508,26 @@ ThresholdResult Compute(const cv::Mat& image, const ThresholdOptions& options,
   const bool batched = false;
 #endif
   const int whole_x = image.cols / tile, whole_y = image.rows / tile;
-  std::array<int, 16> batch;
+  std::array<TileAt, 16> batch;
   int batch_size = 0;
-  for (int i : measure) {
-    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
-    if (!batched || tx >= whole_x || ty >= whole_y) {
-      median[i] = static_cast<float>(TileMedian<T>(image, tx, ty, tile, options.sample_stride));
+  for (const TileAt& t : measure) {
+    if (!batched || t.tx >= whole_x || t.ty >= whole_y) {
+      median[t.i] =
+          static_cast<float>(TileMedian<T>(image, t.tx, t.ty, tile, options.sample_stride));
       continue;
     }
-    batch[batch_size++] = i;
+    batch[batch_size++] = t;
 #if defined(ZENITH_SSE2)
     if (batch_size == 16) {
-      WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
+      WholeTileMedians8(image, batch.data(), batch_size, median.data());
       batch_size = 0;
     }
 #endif
   }
 #if defined(ZENITH_SSE2)
-  if (batch_size > 0)
-    WholeTileMedians8(image, batch.data(), batch_size, result.tiles_x, median.data());
+  if (batch_size > 0) WholeTileMedians8(image, batch.data(), batch_size, median.data());
 #endif
-  for (int i : active) {
-    const int tx = i % result.tiles_x, ty = i / result.tiles_x;
+  for (const auto& [i, tx, ty] : active) {
     const float background = NeighbourhoodMedian(median, tx, ty, result.tiles_x, result.tiles_y);
     const double tile_contrast =
         options.noise_grows_with_background
