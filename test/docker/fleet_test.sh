@@ -157,7 +157,7 @@ field() {  # field STATUS REGEX: a number from the localizer's line of a health 
 # 1. Every robot localizes.
 check localize "every robot localizes within 5 mm of the truth" \
   --robots robot1,robot2,robot3 --same-map-version --deadline-s 90 --max-error-mm 5
-version=$(field "$(status_of robot1)" 'map version \([0-9]*\)')
+version=$(field "$(status_of robot1)" 'map_version=\([0-9]*\)')
 note "fleet: up and checked $(seconds_since "$test_start") s after compose up; map version $version"
 for service in map_server robot1; do
   health=$(docker inspect -f '{{.State.Health.Status}}' "$(id_of "$service")")
@@ -197,7 +197,7 @@ fi
 # 4. robot1 off the network for 10 s; a newer map published meanwhile.
 network=${project//-/}_fleet
 docker network inspect "$network" >/dev/null 2>&1 || network=${project}_fleet
-poses_before=$(field "$(status_of robot1)" ' \([0-9]*\) poses, map')
+poses_before=$(field "$(status_of robot1)" ' poses=\([0-9]*\)')
 docker network disconnect "$network" "$(id_of robot1)"
 cut_start=$(now_ns)
 docker exec "$(id_of map_server)" sh -c 'cp maps/map.yaml maps/map.next &&
@@ -208,10 +208,10 @@ sleep "$(awk -v a="$cut_start" -v b="$(now_ns)" 'BEGIN { s = 10 - (b - a) / 1e9;
 status_cut=$(status_of robot1)
 docker network connect --ip 172.31.77.11 "$network" "$(id_of robot1)"
 cut_s=$(seconds_since "$cut_start")
-poses_after=$(field "$status_cut" ' \([0-9]*\) poses, map')
-cut_version=$(field "$status_cut" 'map version \([0-9]*\)')
-cut_max=$(field "$status_cut" 'max \([0-9.]*\) mm over')
-cut_p50=$(field "$status_cut" 'truth p50 \([0-9.]*\) mm')
+poses_after=$(field "$status_cut" ' poses=\([0-9]*\)')
+cut_version=$(field "$status_cut" 'map_version=\([0-9]*\)')
+cut_max=$(field "$status_cut" 'error_vs_truth_max_mm=\([0-9.e+-]*\)')
+cut_p50=$(field "$status_cut" 'error_vs_truth_p50_mm=\([0-9.e+-]*\)')
 gained=$(( ${poses_after:-0} - ${poses_before:-0} ))
 note "network cut: robot1 off for $cut_s s: $gained poses meanwhile on map version $cut_version, error vs truth p50 ${cut_p50:-?} mm, max ${cut_max:-?} mm (since its start)"
 # At least 5 poses a second of the cut (15 frames a second are sent, on 2 shared cores).
@@ -227,7 +227,7 @@ reconnect_ns=$(now_ns)
 # transient-local, its lease kept): read from its own health report, with a deadline.
 reconnected_version=""
 for _ in $(seq 60); do
-  reconnected_version=$(field "$(status_of robot1)" 'map version \([0-9]*\)')
+  reconnected_version=$(field "$(status_of robot1)" 'map_version=\([0-9]*\)')
   [ "$reconnected_version" = "$new_version" ] && break
   sleep 0.5
 done

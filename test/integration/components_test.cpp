@@ -28,6 +28,18 @@ const std::string kConfig = "file://" ZENITH_SOURCE_DIR "/config/cyclonedds-loop
 const std::string kCalibration = ZENITH_SOURCE_DIR "/config/calibration/sim_640x480.yaml";
 const std::string kMap = ZENITH_SOURCE_DIR "/config/maps/demo_warehouse.yaml";
 
+// A status value: its count (-1 when absent) or its text (empty when absent). Tests read
+// the named values, not the display line.
+long long Count(const runtime::StatusReport& status, const std::string& key) {
+  return status.Integer(key).value_or(-1);
+}
+std::string Value(const runtime::StatusReport& status, const std::string& key) {
+  return status.Get(key).value_or("");
+}
+bool Has(const runtime::StatusReport& status, const std::string& key, const std::string& part) {
+  return Value(status, key).find(part) != std::string::npos;
+}
+
 template <typename Predicate>
 bool WaitUntil(Predicate done, std::chrono::seconds timeout = std::chrono::seconds(10)) {
   const auto end = Clock::now() + timeout;
@@ -98,11 +110,10 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesABadMapAndKeepsLocalizing) {
   bad.landmarks[1].type = "no_such_type";
   messages::MapMessage message(bad, "site", 7, 0);
   maps.Write(message.get());
-  ASSERT_TRUE(WaitUntil([&] {
-    return localizer->Status().find("1 bad samples") != std::string::npos;
-  })) << localizer->Status();
-  EXPECT_NE(localizer->Status().find("landmark map sample (version 7)"), std::string::npos)
-      << localizer->Status();
+  ASSERT_TRUE(WaitUntil([&] { return Count(localizer->Status(), "bad_samples") == 1; }))
+      << localizer->Status().ToText();
+  EXPECT_TRUE(Has(localizer->Status(), "last_error", "landmark map sample (version 7)"))
+      << localizer->Status().ToText();
 
   auto frames = context_.channels->Get<camera::Frame>("frames");
   int received = 0;
@@ -146,9 +157,11 @@ TEST_F(ComponentsUnderGarbage, LocalizerSwitchesToANewMapBetweenFrames) {
       }
     });
     return switched;
-  })) << localizer->Status();
-  EXPECT_NE(localizer->Status().find("map version 9 (12 landmarks) of 'site'"), std::string::npos)
-      << localizer->Status();
+  })) << localizer->Status().ToText();
+  const runtime::StatusReport status = localizer->Status();
+  EXPECT_EQ(Count(status, "map_version"), 9) << status.ToText();
+  EXPECT_EQ(Count(status, "map_landmarks"), 12);
+  EXPECT_EQ(Value(status, "map_id"), "site");
 }
 
 // What a map server with a bug, an operator's typo or a stale file would publish: each
@@ -158,42 +171,53 @@ TEST_F(ComponentsUnderGarbage, LocalizerTakesMapUpdatesByTheRules) {
   MapAndPoses peer(peer_, ns_);
   ASSERT_TRUE(peer.Matched());
   const LandmarkMap file_map = LoadLandmarkMap(kMap);
+  // Offers a map and waits for the status to show `expected`: a count (a whole number) or
+  // a part of the last refusal.
   const auto offer = [&](const LandmarkMap& map, const std::string& id, std::uint32_t version,
-                         bool replace, const std::string& expected) {
+                         bool replace, const std::string& key, const std::string& expected) {
     messages::MapMessage message(map, id, version, 0, replace);
     peer.maps.Write(message.get());
     EXPECT_TRUE(WaitUntil([&] {
       // The localizer takes updates between frames.
       context_.channels->Get<camera::Frame>("frames")->Publish(Frame());
-      return localizer->Status().find(expected) != std::string::npos;
-    })) << expected
-        << "\n  status: " << localizer->Status();
+      const runtime::StatusReport status = localizer->Status();
+      return key == "last_map_refusal" ? Has(status, key, expected)
+                                       : Value(status, key) == expected;
+    })) << key
+        << " " << expected << "\n  status: " << localizer->Status().ToText();
   };
   LandmarkMap shifted = file_map;  // a small survey correction: taken
   for (auto& l : shifted.landmarks)
     if (l.id != file_map.reference_id.value_or(-1)) l.y_m += 0.01;
-  offer(shifted, "site", 5, false, "map version 5 (12 landmarks) of 'site', maps offered: 1 taken");
-  offer(shifted, "site", 5, false, "1 republished");  // the server restarted
-  offer(LandmarkMap{}, "site", 1000, false, "removes 12 of the 12 landmarks; held back");
+  offer(shifted, "site", 5, false, "maps_taken", "1");
+  EXPECT_EQ(Count(localizer->Status(), "map_version"), 5);
+  offer(shifted, "site", 5, false, "maps_republished", "1");  // the server restarted
+  offer(LandmarkMap{}, "site", 1000, false, "last_map_refusal",
+        "removes 12 of the 12 landmarks; held back");
   LandmarkMap moved = shifted;
   for (auto& l : moved.landmarks) l.x_m += 1.0;
-  offer(moved, "site", 6, false, "moves the reference landmark");
+  offer(moved, "site", 6, false, "last_map_refusal", "moves the reference landmark");
   LandmarkMap mirrored = shifted;
   mirrored.landmark_types.begin()->second.mirrored =
       !mirrored.landmark_types.begin()->second.mirrored;
-  offer(mirrored, "site", 7, false, "(pitch, dot size or handedness); held back");
-  offer(shifted, "site", 4, false, "older than the version in use, 5");
-  offer(moved, "site", 5, false, "the version in use, with other content");
-  offer(shifted, "another_site", 8, false, "not the map followed ('site')");
-  offer(shifted, "", 9, false, "no map_id");
-  EXPECT_NE(
-      localizer->Status().find("map version 5 (12 landmarks) of 'site', maps offered: 1 taken, "
-                               "1 republished, 4 refused, 3 held back"),
-      std::string::npos)
-      << localizer->Status();
-  EXPECT_NE(localizer->Status().find("(from writer "), std::string::npos) << localizer->Status();
+  offer(mirrored, "site", 7, false, "last_map_refusal",
+        "(pitch, dot size or handedness); held back");
+  offer(shifted, "site", 4, false, "last_map_refusal", "older than the version in use, 5");
+  offer(moved, "site", 5, false, "last_map_refusal", "the version in use, with other content");
+  offer(shifted, "another_site", 8, false, "last_map_refusal", "not the map followed ('site')");
+  offer(shifted, "", 9, false, "last_map_refusal", "no map_id");
+  const runtime::StatusReport status = localizer->Status();
+  EXPECT_EQ(Count(status, "map_version"), 5) << status.ToText();
+  EXPECT_EQ(Count(status, "map_landmarks"), 12);
+  EXPECT_EQ(Value(status, "map_id"), "site");
+  EXPECT_EQ(Count(status, "maps_taken"), 1);
+  EXPECT_EQ(Count(status, "maps_republished"), 1);
+  EXPECT_EQ(Count(status, "maps_refused"), 4);
+  EXPECT_EQ(Count(status, "maps_held_back"), 3);
+  EXPECT_TRUE(Has(status, "last_map_refusal", "(from writer ")) << status.ToText();
   // An explicit replacement is taken.
-  offer(moved, "site", 10, true, "map version 10 (12 landmarks) of 'site', maps offered: 2 taken");
+  offer(moved, "site", 10, true, "maps_taken", "2");
+  EXPECT_EQ(Count(localizer->Status(), "map_version"), 10);
 }
 
 TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
@@ -209,9 +233,8 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesACalibrationOfAnotherSize) {
   messages::CalibrationResultMessage message(outcome);
   results.Write(message.get());
   ASSERT_TRUE(WaitUntil([&] {
-    return localizer->Status().find("for 512x512 images, the camera's are 640x480") !=
-           std::string::npos;
-  })) << localizer->Status();
+    return Has(localizer->Status(), "last_error", "for 512x512 images, the camera's are 640x480");
+  })) << localizer->Status().ToText();
   EXPECT_EQ(localizer->state(), runtime::State::kActive);
 }
 
@@ -251,11 +274,10 @@ TEST_F(ComponentsUnderGarbage, LocalizerTakesACalibrationFromTheResultAndPublish
   outcome.calibration_file = "/on/another/host/calibration.yaml";
   messages::CalibrationResultMessage message(outcome);
   results.Write(message.get());
-  ASSERT_TRUE(WaitUntil([&] {
-    return localizer->Status().find("1 calibrations taken") != std::string::npos;
-  })) << localizer->Status();
-  EXPECT_EQ(localizer->Status().find("calibration rejected"), std::string::npos)
-      << localizer->Status();
+  ASSERT_TRUE(WaitUntil([&] { return Count(localizer->Status(), "calibrations_taken") == 1; }))
+      << localizer->Status().ToText();
+  EXPECT_FALSE(Has(localizer->Status(), "last_error", "calibration rejected"))
+      << localizer->Status().ToText();
   // A failed session's result is not a calibration: nothing taken, nothing rejected.
   messages::CalibrationOutcome failed;
   failed.request_id = 42;
@@ -263,8 +285,7 @@ TEST_F(ComponentsUnderGarbage, LocalizerTakesACalibrationFromTheResultAndPublish
   messages::CalibrationResultMessage failed_message(failed);
   results.Write(failed_message.get());
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_NE(localizer->Status().find("1 calibrations taken"), std::string::npos)
-      << localizer->Status();
+  EXPECT_EQ(Count(localizer->Status(), "calibrations_taken"), 1) << localizer->Status().ToText();
   EXPECT_EQ(localizer->state(), runtime::State::kActive);
 }
 
@@ -281,11 +302,10 @@ TEST_F(ComponentsUnderGarbage, LocalizerRefusesMalformedImages) {
   image.data._length = image.data._maximum = 100;
   ASSERT_TRUE(WaitUntil([&] {
     images.Write(image);  // best effort: may need more than one
-    return localizer->Status().find("bad samples") != std::string::npos &&
-           localizer->Status().find(" 0 bad samples") == std::string::npos;
-  })) << localizer->Status();
-  EXPECT_NE(localizer->Status().find("100 bytes of data for 640x480x8 bit"), std::string::npos)
-      << localizer->Status();
+    return Count(localizer->Status(), "bad_samples") > 0;
+  })) << localizer->Status().ToText();
+  EXPECT_TRUE(Has(localizer->Status(), "last_error", "100 bytes of data for 640x480x8 bit"))
+      << localizer->Status().ToText();
   EXPECT_EQ(localizer->state(), runtime::State::kActive);
 }
 
@@ -302,10 +322,9 @@ TEST_F(ComponentsUnderGarbage, MapperRefusesMalformedObservations) {
   d.dots = {{99, {1.0, 2.0}}, {0, {NAN, 1.0}}, {3, {2.0, 2.0}}};
   messages::ObservationsMessage message({d}, 0, 1, "camera");
   observations.Write(message.get());
-  ASSERT_TRUE(WaitUntil([&] {
-    return mapper->Status().find("1 bad samples") != std::string::npos;
-  })) << mapper->Status();
-  EXPECT_NE(mapper->Status().find("cell 99 > 15"), std::string::npos) << mapper->Status();
+  ASSERT_TRUE(WaitUntil([&] { return Count(mapper->Status(), "bad_samples") == 1; }))
+      << mapper->Status().ToText();
+  EXPECT_TRUE(Has(mapper->Status(), "last_error", "cell 99 > 15")) << mapper->Status().ToText();
   // 100,000 plausible observations in one message: refused by their count.
   detect::Detection plausible;
   plausible.id = 2;
@@ -314,12 +333,11 @@ TEST_F(ComponentsUnderGarbage, MapperRefusesMalformedObservations) {
   messages::ObservationsMessage flood(std::vector<detect::Detection>(100000, plausible), 0, 2,
                                       "camera");
   observations.Write(flood.get());
-  ASSERT_TRUE(WaitUntil([&] {
-    return mapper->Status().find("2 bad samples") != std::string::npos;
-  })) << mapper->Status();
-  EXPECT_NE(mapper->Status().find("100000 landmarks, more than the 256 a frame may hold"),
-            std::string::npos)
-      << mapper->Status();
+  ASSERT_TRUE(WaitUntil([&] { return Count(mapper->Status(), "bad_samples") == 2; }))
+      << mapper->Status().ToText();
+  EXPECT_TRUE(
+      Has(mapper->Status(), "last_error", "100000 landmarks, more than the 256 a frame may hold"))
+      << mapper->Status().ToText();
   EXPECT_EQ(mapper->state(), runtime::State::kActive);
 }
 
@@ -338,9 +356,8 @@ TEST_F(ComponentsUnderGarbage, MapperTakesEachRobotsCameraAndMount) {
   d.dots = {{0, {1.0, 2.0}}, {3, {2.0, 2.0}}, {15, {2.0, 3.0}}};
   messages::ObservationsMessage message({d}, 0, 1, "camera");
   observations.Write(message.get());
-  ASSERT_TRUE(WaitUntil([&] {
-    return mapper->Status().find("1 frames dropped: no camera model") != std::string::npos;
-  })) << mapper->Status();
+  ASSERT_TRUE(WaitUntil([&] { return Count(mapper->Status(), "frames_without_camera") == 1; }))
+      << mapper->Status().ToText();
 
   dds::Publisher<sensor_msgs_msg_dds__CameraInfo_> infos(
       peer_, dds::RosTopicName(ns_, messages::topics::kCameraInfo), dds::QosProfile::kLatched);
@@ -357,15 +374,16 @@ TEST_F(ComponentsUnderGarbage, MapperTakesEachRobotsCameraAndMount) {
   bad_sample.transforms._buffer = &transform;
   mounts.Write(bad_sample);
   ASSERT_TRUE(WaitUntil([&] {
-    return mapper->Status().find("rotation quaternion of length 2") != std::string::npos;
-  })) << mapper->Status();
+    return Has(mapper->Status(), "last_error", "rotation quaternion of length 2");
+  })) << mapper->Status().ToText();
   messages::TfMessage good(mount, 0, "base_link", "camera");
   mounts.Write(good.get());
   ASSERT_TRUE(WaitUntil([&] {
-    return mapper->Status().find("1 robots (1 with camera_info, 1 with tf_static)") !=
-           std::string::npos;
-  })) << mapper->Status();
-  EXPECT_NE(mapper->Status().find("1 bad samples"), std::string::npos) << mapper->Status();
+    const runtime::StatusReport status = mapper->Status();
+    return Count(status, "robots") == 1 && Count(status, "robots_with_camera_info") == 1 &&
+           Count(status, "robots_with_tf_static") == 1;
+  })) << mapper->Status().ToText();
+  EXPECT_EQ(Count(mapper->Status(), "bad_samples"), 1) << mapper->Status().ToText();
   EXPECT_EQ(mapper->state(), runtime::State::kActive);
 }
 
@@ -434,22 +452,16 @@ TEST_F(ComponentsUnderGarbage, CalibrationAnswersOrCountsEveryRequestOfAFlood) {
     r.pattern = const_cast<char*>("");
     requests.Write(r);
   }
-  // The status: "..., N requests rejected, L requests lost before they were read".
   const auto counts = [&] {
-    const std::string status = calibration->Status();
-    long rejected = -1, lost = -1;
-    const auto at = status.find(" results, ");
-    if (at != std::string::npos)
-      std::sscanf(status.c_str() + at, " results, %ld requests rejected, %ld requests lost",
-                  &rejected, &lost);
-    return std::make_pair(rejected, lost);
+    const runtime::StatusReport status = calibration->Status();
+    return std::make_pair(Count(status, "requests_rejected"), Count(status, "requests_lost"));
   };
   EXPECT_TRUE(WaitUntil([&] {
     const auto [rejected, lost] = counts();
     return rejected + lost == kRequests;
-  })) << calibration->Status();
+  })) << calibration->Status().ToText();
   const auto [rejected, lost] = counts();
-  std::printf("figure: %d requests written at once: %ld answered, %ld counted lost\n", kRequests,
+  std::printf("figure: %d requests written at once: %lld answered, %lld counted lost\n", kRequests,
               rejected, lost);
 }
 
@@ -698,7 +710,8 @@ TEST_F(ComponentsUnderGarbage, CameraTakesImagesFromARos2Driver) {
     });
     return errors_mm.size() >= 30;
   });
-  ASSERT_GE(errors_mm.size(), 30u) << camera->Status() << "\n" << localizer->Status();
+  ASSERT_GE(errors_mm.size(), 30u) << camera->Status().ToText() << "\n"
+                                   << localizer->Status().ToText();
   std::sort(errors_mm.begin(), errors_mm.end());
   EXPECT_LE(errors_mm[errors_mm.size() * 95 / 100], 5.0);  // as the simulator's own frames
   // Garbage from the driver: an encoding we do not read, a step that does not fit.
@@ -710,9 +723,8 @@ TEST_F(ComponentsUnderGarbage, CameraTakesImagesFromARos2Driver) {
   auto bad_step = yuv.get();
   bad_step.step = 600;
   driver.Write(bad_step);
-  EXPECT_TRUE(WaitUntil([&] {
-    return camera->Status().find(", 2 unreadable") != std::string::npos;
-  })) << camera->Status();
+  EXPECT_TRUE(WaitUntil([&] { return Count(camera->Status(), "unreadable") == 2; }))
+      << camera->Status().ToText();
   EXPECT_EQ(camera->state(), runtime::State::kActive);
   // Nothing of ours on the driver's topics (no loop back into ourselves).
   dds::Subscriber<sensor_msgs_msg_dds__Image_> ours(

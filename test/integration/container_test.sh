@@ -42,7 +42,7 @@ health=$work/health
   failed "health: a missing report passed" || pass "health: no report, not healthy"
 start_container c "$work/launch.yaml" ZENITH_HEALTH_FILE="$health"
 wait_for 20 "health: healthy once started" "$container_bin" --check-health "$health"
-"$container_bin" --check-health "$health" | grep -q "^localizer active (launched active): .* poses" &&
+"$container_bin" --check-health "$health" | grep -q "^localizer active (launched active): .*poses=[0-9]" &&
   pass "health: the report has each component's state and status" ||
   { failed "health: report lines"; cat "$health"; }
 kill -STOP "$c_pid"

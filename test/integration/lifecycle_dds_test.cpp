@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -178,6 +179,8 @@ TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
   dds::Participant watcher{domain, kConfig};
   dds::Subscriber<zenith_msgs_msg_dds__ComponentState_> states{
       watcher, LifecycleEndpoint::StateTopic(ns), dds::QosProfile::kCommand};
+  dds::Subscriber<diagnostic_msgs_msg_dds__DiagnosticArray_> diagnostics{
+      watcher, DiagnosticsTopic(), dds::QosProfile::kState};
   Container container(ParseLaunchFile(FaultyLaunch(domain, ns, "deactivate"), "faulty.yaml", ""),
                       {});
   container.Load();
@@ -197,17 +200,34 @@ TEST(ContainerFaults, ADeadWorkerIsDeactivatedAndReportedAsAnError) {
       }
     });
   }
+  // The same on rt/diagnostics, as ROS 2's diagnostic tools read it: the worker's
+  // DiagnosticStatus at ERROR, with its state and fault among the values.
+  std::optional<ComponentReport> diagnosed;
+  while (!diagnosed && std::chrono::steady_clock::now() < end) {
+    diagnostics.Wait(std::chrono::milliseconds(50));
+    diagnostics.TakeEach(
+        [&](const diagnostic_msgs_msg_dds__DiagnosticArray_& m, const dds_sample_info_t&) {
+          for (ComponentReport& r : ParseDiagnostics(m))
+            if (r.name == "/" + ns + "/worker" && r.report.Get("fault") &&
+                r.report.Get("state") == "inactive")
+              diagnosed = std::move(r);
+        });
+  }
   stop = true;
   spin.join();
+  ASSERT_TRUE(diagnosed.has_value());
+  EXPECT_EQ(diagnosed->report.level(), StatusReport::Level::kError) << diagnosed->report.ToText();
+  EXPECT_EQ(diagnosed->report.Get("fault"), "std::bad_alloc");
+  EXPECT_EQ(diagnosed->report.Get("state"), "inactive");
+  EXPECT_EQ(diagnosed->hardware_id, "faulty");
   EXPECT_EQ(error_state, "inactive");
   EXPECT_NE(error_message.find("worker stopped: std::bad_alloc; deactivated"), std::string::npos)
       << error_message;
   EXPECT_FALSE(container.faulted());
   std::string report;
   EXPECT_FALSE(container.Healthy(&report));  // launched active, now inactive
-  EXPECT_NE(report.find("worker inactive (launched active): stopped: std::bad_alloc"),
-            std::string::npos)
-      << report;
+  EXPECT_NE(report.find("worker inactive (launched active): ERROR: "), std::string::npos) << report;
+  EXPECT_NE(report.find("fault=std::bad_alloc"), std::string::npos) << report;
   // An operator may try again: the fault clears with a new activation.
   std::string why;
   EXPECT_EQ(container.Apply("worker", Transition::kActivate, &why), Result::kSuccess);
@@ -345,8 +365,20 @@ TEST(ContainerThreads, ABlockedTransitionHoldsUpOnlyItsComponent) {
   EXPECT_LT(seconds_since(quick_sent, quick_answer.at), 1.0);
   std::string report;
   container.Healthy(&report);
-  EXPECT_NE(report.find("slow active (launched active): busy: deactivate for"), std::string::npos)
-      << report;
+  EXPECT_NE(report.find("slow active (launched active): WARN: "), std::string::npos) << report;
+  EXPECT_NE(report.find("busy: deactivate for"), std::string::npos) << report;
+  // Structured: the slow one WARN with how long its transition has run; the quick one WARN
+  // too, deactivated below the state it was launched to.
+  for (const ComponentReport& r : container.Reports()) {
+    EXPECT_EQ(r.report.level(), StatusReport::Level::kWarn) << r.name << ": " << r.report.ToText();
+    if (r.name.size() >= 5 && r.name.compare(r.name.size() - 5, 5, "/slow") == 0) {
+      EXPECT_GT(r.report.Number("transition_running_s").value_or(-1), 0.0) << r.report.ToText();
+    } else {
+      EXPECT_NE(r.report.summary().find("launched active, now inactive"), std::string::npos)
+          << r.report.ToText();
+      EXPECT_FALSE(r.report.Get("transition_running_s").has_value());
+    }
+  }
   // And the slow one answers its own command when it returns, after its 3 s.
   const Seen slow_answer = answer_to(1, 10.0);
   EXPECT_EQ(slow_answer.result, "success");

@@ -51,11 +51,11 @@ wait_for 90 "both robots' loops are done" \
   sh -c "! '$zenith' echo /mapbot/zenith/observations --count 1 --timeout-s 1 &&
          ! '$zenith' echo /mapbot2/zenith/observations --count 1 --timeout-s 1"
 "$zenith" echo /fleet/zenith/component_state --count 1 --timeout-s 5 >"$work/mapper_status" 2>&1
-grep -q '2 robots (2 with camera_info, 2 with tf_static)' "$work/mapper_status" &&
+grep -q 'robots=2, robots_with_camera_info=2, robots_with_tf_static=2' "$work/mapper_status" &&
   pass "the mapper has each robot's camera_info and tf_static" ||
   { failed "the mapper's robots"; cat "$work/mapper_status"; }
 # Honest robots: nothing they see disagrees with the map being built.
-! grep -q "observations gated" "$work/mapper_status" &&
+grep -q "observations_gated=0" "$work/mapper_status" &&
   pass "no honest observation gated" || { failed "honest observations gated"; cat "$work/mapper_status"; }
 "$zenith" lifecycle mapper inactive --namespace fleet >/dev/null && pass "mapping stopped" ||
   failed "mapping did not stop"

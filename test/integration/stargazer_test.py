@@ -312,18 +312,19 @@ def wait_path(path, timeout_s, process):
     return False
 
 
-def component_status(ns, component):
-    """The component's status line from rt/<ns>/zenith/component_state."""
-    out = subprocess.run([ZENITH, "echo", "/%s/zenith/component_state" % ns, "--count", "8",
-                          "--timeout-s", "10"], capture_output=True, text=True).stdout
+def component_values(ns, component):
+    """The component's named values from rt/diagnostics (ROS 2's DiagnosticArray), {} if none."""
+    out = subprocess.run([ZENITH, "echo", "/diagnostics", "--count", "8", "--timeout-s", "10"],
+                         capture_output=True, text=True).stdout
     for line in out.splitlines():
         try:
             sample = json.loads(line)
         except ValueError:
             continue
-        if sample.get("component_name") == component and sample.get("request_id") == 0:
-            return sample.get("message", "")
-    return ""
+        for status in sample.get("status", []):
+            if status.get("name") == "/%s/%s" % (ns, component):
+                return status.get("values", {})
+    return {}
 
 
 def cpu_seconds(pid):
@@ -567,10 +568,10 @@ def test_two_id_pty():
     check(echo.returncode == 0, "no reader: the localizer keeps publishing (%d poses in 45 s "
           "at 30 Hz, 900 wanted)" % poses)
     time.sleep(max(0.0, 60 - 45))
-    status = component_status(ns, "stargazer")
-    m = re.search(r"dropped (\d+) \(no reader\)", status)
-    check(m and int(m.group(1)) > 400, "measurements dropped while no one reads, counted: %s"
-          % (m.group(0) if m else status))
+    values = component_values(ns, "stargazer")
+    dropped = int(values.get("dropped_no_reader", "-1"))
+    check(dropped > 400, "measurements dropped while no one reads, counted: %d (%s)"
+          % (dropped, values))
     client = Client(link)
     frames = [f for _, f in client.pump(2.0)]
     malformed = [f for f in frames if is_measurement(f) and f != b"~*DeadZone`"
@@ -581,9 +582,9 @@ def test_two_id_pty():
           % (len(frames), len(client.stray)))
     check(len(fresh) >= 15, "and output at the rate again (%d in 2 s, at most 512 bytes stale)"
           % len(fresh))
-    m = re.search(r"latency frame to wire p50 ([\d.]+) ms p99 ([\d.]+) ms", status)
-    if m:
-        figure("camera frame to result frame on the wire p50 %s ms p99 %s ms" % m.groups())
+    if "latency_p50_ms" in values:
+        figure("camera frame to result frame on the wire p50 %s ms p99 %s ms"
+               % (values["latency_p50_ms"], values.get("latency_p99_ms", "?")))
     client.close()
     container.send_signal(signal.SIGTERM)
     check(container.wait(timeout=20) == 0, "the container stops cleanly")

@@ -15,8 +15,8 @@ class DyingWorker final : public runtime::Component {
  public:
   explicit DyingWorker(std::string name) : Component(std::move(name)) {}
   std::string Fault() const override { return worker_.error(); }
-  std::string Status() const override {
-    return worker_.error().empty() ? "working" : "stopped: " + worker_.error();
+  runtime::StatusReport Status() const override {
+    return runtime::StatusReport(worker_.error().empty() ? "working" : "worker ended");
   }
 
  protected:
@@ -41,7 +41,7 @@ class StuckOnDeactivate final : public runtime::Component {
   explicit StuckOnDeactivate(std::string name) : Component(std::move(name)) {
     parameters().Declare({"block_s", 3600.0, "how long deactivation takes", 0.0, 86400.0});
   }
-  std::string Status() const override { return "ready to block"; }
+  runtime::StatusReport Status() const override { return runtime::StatusReport("ready to block"); }
 
  protected:
   runtime::Result OnDeactivate(std::string*) override {

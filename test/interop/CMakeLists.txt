@@ -15,7 +15,7 @@ set(ros2_sources)
 
 # Step 1 for each package: every msg/<Type>.msg to .idl with ROS 2's adapter.
 set(packages builtin_interfaces std_msgs geometry_msgs sensor_msgs tf2_msgs rmw_dds_common
-  zenith_msgs)
+  diagnostic_msgs zenith_msgs)
 set(all_idls)
 foreach(package ${packages})
   set(dir ${PROJECT_SOURCE_DIR}/test/data/ros2_msgs/${package})

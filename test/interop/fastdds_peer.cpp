@@ -53,6 +53,7 @@
 #include <utility>
 #include <vector>
 
+#include "diagnostic_msgs/msg/DiagnosticArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseWithCovarianceStampedPubSubTypes.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 #include "sensor_msgs/msg/CameraInfoPubSubTypes.h"
@@ -68,6 +69,23 @@
 #include "zenith_msgs/msg/PosePubSubTypes.h"
 
 namespace {
+
+// A whole-number value of a node's report in a DiagnosticArray (ROS 2's diagnostic_msgs, as
+// rqt_runtime_monitor reads Zenith's rt/diagnostics); -1 when the array has no such node or
+// value.
+long DiagnosticValue(const diagnostic_msgs::msg::DiagnosticArray& array, const std::string& node,
+                     const std::string& key) {
+  for (const auto& status : array.status()) {
+    if (status.name() != node) continue;
+    for (const auto& v : status.values()) {
+      if (v.key() != key) continue;
+      char* end = nullptr;
+      const long n = std::strtol(v.value().c_str(), &end, 10);
+      return end != v.value().c_str() && *end == '\0' ? n : -1;
+    }
+  }
+  return -1;
+}
 
 namespace dds = eprosima::fastdds::dds;
 namespace rtps = eprosima::fastrtps::rtps;
@@ -669,9 +687,9 @@ int RunDriver(int domain, const std::string& from_ns, const std::string& to_ns, 
       "rt/" + from_ns + "/zenith/pose", R::kBestEffort, D::kVolatile, 200)};
   Samples<zenith_msgs::msg::Pose> poses{peer.Reader<zenith_msgs::msg::PosePubSubType>(
       "rt/" + to_ns + "/zenith/pose", R::kBestEffort, D::kVolatile, 200)};
-  Samples<zenith_msgs::msg::ComponentState> states{
-      peer.Reader<zenith_msgs::msg::ComponentStatePubSubType>(
-          "rt/" + to_ns + "/zenith/component_state", R::kReliable, D::kVolatile, 100)};
+  Samples<diagnostic_msgs::msg::DiagnosticArray> states{
+      peer.Reader<diagnostic_msgs::msg::DiagnosticArrayPubSubType>("rt/diagnostics", R::kReliable,
+                                                                   D::kVolatile, 100)};
   Samples<sensor_msgs::msg::CameraInfo> source_info{
       peer.Reader<sensor_msgs::msg::CameraInfoPubSubType>("rt/" + from_ns + "/camera/camera_info",
                                                           R::kReliable, D::kTransientLocal, 1)};
@@ -766,15 +784,11 @@ int RunDriver(int domain, const std::string& from_ns, const std::string& to_ns, 
   Check(max_driver_mm < 5.0, Fmt("source ros2: max error %.2f mm, within source sim's tolerance (5 "
                                  "mm; sim itself %.2f mm)",
                                  max_driver_mm, max_sim_mm));
-  // The camera's status: "... N unreadable".
+  // The camera's count on rt/diagnostics, the latest.
   long unreadable = -1;
-  for (const auto& s : states.values) {
-    if (s.component_name() != "camera") continue;
-    const auto at = s.message().find(" unreadable");
-    if (at == std::string::npos) continue;
-    const auto start = s.message().rfind(' ', at - 1);
-    unreadable = std::strtol(s.message().c_str() + start + 1, nullptr, 10);
-  }
+  for (const auto& a : states.values)
+    if (const long n = DiagnosticValue(a, "/" + to_ns + "/camera", "unreadable"); n >= 0)
+      unreadable = n;
   Check(unreadable == bad_sent + bad_infos,
         Fmt("source ros2: every bad sample counted in the camera's status (%.0f of %.0f)",
             unreadable, bad_sent + bad_infos));
@@ -865,14 +879,6 @@ int RunSecure(int domain, const std::string& read_ns, const std::string& write_n
 
 // --- images --------------------------------------------------------------------------
 
-// The count of images the camera has published, from its status ("... N on camera/image_raw").
-long PublishedImages(const zenith_msgs::msg::ComponentState& state) {
-  const auto at = state.message().find(" on camera/image_raw");
-  if (state.component_name() != "camera" || at == std::string::npos) return -1;
-  const auto start = state.message().rfind(' ', at - 1);
-  return std::strtol(state.message().c_str() + start + 1, nullptr, 10);
-}
-
 int RunImages(int domain, const std::string& ns, double rate_hz, double seconds) {
   Peer plain(domain, "fastdds_image_reader", false),
       tuned(domain, "fastdds_image_reader_4mb", true);
@@ -881,10 +887,9 @@ int RunImages(int domain, const std::string& ns, double rate_hz, double seconds)
       topic, Reliability::kBestEffort, Durability::kVolatile, 5)};
   Samples<sensor_msgs::msg::Image> tuned_images{tuned.Reader<sensor_msgs::msg::ImagePubSubType>(
       topic, Reliability::kBestEffort, Durability::kVolatile, 5)};
-  Samples<zenith_msgs::msg::ComponentState> states{
-      tuned.Reader<zenith_msgs::msg::ComponentStatePubSubType>(
-          "rt/" + ns + "/zenith/component_state", Reliability::kReliable, Durability::kVolatile,
-          100)};
+  Samples<diagnostic_msgs::msg::DiagnosticArray> states{
+      tuned.Reader<diagnostic_msgs::msg::DiagnosticArrayPubSubType>(
+          "rt/diagnostics", Reliability::kReliable, Durability::kVolatile, 100)};
   // The next camera status: the images published so far.
   auto next_count = [&](const Clock::time_point& deadline) {
     states.values.clear();
@@ -892,8 +897,10 @@ int RunImages(int domain, const std::string& ns, double rate_hz, double seconds)
       plain_images.Drain();
       tuned_images.Drain();
       states.Drain();
-      for (const auto& s : states.values)
-        if (PublishedImages(s) >= 0) return PublishedImages(s);
+      // The images the camera has published, from its report on rt/diagnostics.
+      for (const auto& a : states.values)
+        if (const long n = DiagnosticValue(a, "/" + ns + "/camera", "ros_images_sent"); n >= 0)
+          return n;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return -1L;

@@ -2,8 +2,11 @@
 // from YAML with errors naming the parameter, refused activation, the registry.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "zenith/io/error.hpp"
 #include "zenith/runtime/component.hpp"
+#include "zenith/runtime/status.hpp"
 
 namespace zenith::runtime {
 namespace {
@@ -152,6 +155,31 @@ TEST(Registry, CreatesRegisteredComponentsByName) {
   EXPECT_FALSE(Registry::Instance().Register("zenith::test::Probe", nullptr));  // names are unique
   EXPECT_EQ(ParseTransition("activate"), Transition::kActivate);
   EXPECT_FALSE(ParseTransition("explode").has_value());
+}
+
+TEST(StatusReport, NamedValuesReadBackByTypeAndTheLevelOnlyRises) {
+  StatusReport s("localizing");
+  s.Set("frames", 120).Set("latency_p50_ms", 1.23456).Set("map_id", "site").Set("ok", true);
+  s.Set("frames", 121);  // replaced, not repeated
+  s.SetIfAny("last_error", "");
+  EXPECT_EQ(s.values().size(), 4u);
+  EXPECT_EQ(s.Integer("frames"), 121);
+  EXPECT_EQ(s.Get("latency_p50_ms"), "1.235");  // 4 significant digits
+  EXPECT_NEAR(s.Number("latency_p50_ms").value_or(0), 1.235, 1e-12);
+  EXPECT_FALSE(s.Integer("map_id").has_value());          // not a number
+  EXPECT_FALSE(s.Integer("latency_p50_ms").has_value());  // not a whole one
+  EXPECT_FALSE(s.Get("last_error").has_value());
+  EXPECT_EQ(s.Get("ok"), "true");
+  EXPECT_EQ(s.level(), StatusReport::Level::kOk);
+  EXPECT_EQ(s.ToText(), "localizing: frames=121, latency_p50_ms=1.235, map_id=site, ok=true");
+  s.Raise(StatusReport::Level::kError, "stopped: std::bad_alloc");
+  s.Raise(StatusReport::Level::kWarn, "busy");  // never lowers the level
+  EXPECT_EQ(s.level(), StatusReport::Level::kError);
+  EXPECT_EQ(s.summary(), "localizing; stopped: std::bad_alloc; busy");
+  EXPECT_EQ(s.ToText().rfind("ERROR: localizing; stopped", 0), 0u) << s.ToText();
+  StatusReport nan;
+  nan.Set("x", std::nan(""));
+  EXPECT_EQ(nan.Get("x"), "nan");
 }
 
 }  // namespace

@@ -44,15 +44,17 @@ class CalibrationComponent final : public runtime::Component {
   }
 
   std::string Fault() const override { return worker_.error(); }
-  std::string Status() const override {
+  runtime::StatusReport Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::ostringstream s;
-    s << (session_ ? "session " + std::to_string(session_->request_id) + ": " +
-                         std::to_string(session_->views.size()) + " views"
-                   : std::string("idle"))
-      << ", " << results_ << " results, " << rejected_ << " requests rejected, " << requests_lost_
-      << " requests lost before they were read";
-    return s.str();
+    runtime::StatusReport s(session_ ? "session " + std::to_string(session_->request_id) + ": " +
+                                           std::to_string(session_->views.size()) + " views"
+                                     : std::string("idle"));
+    if (session_)
+      s.Set("session", session_->request_id).Set("session_views", session_->views.size());
+    s.Set("results", results_)
+        .Set("requests_rejected", rejected_)
+        .Set("requests_lost", requests_lost_);
+    return s;
   }
 
  protected:

@@ -106,26 +106,31 @@ class CameraComponent final : public runtime::Component {
   }
 
   std::string Fault() const override { return worker_.error(); }
-  std::string Status() const override {
+  runtime::StatusReport Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::ostringstream s;
-    s << source_description_ << ": " << frames_ << " frames, " << images_sent_
-      << " images over DDS, " << ros_images_sent_ << " on camera/image_raw";
+    runtime::StatusReport s(source_description_);
+    s.Set("frames", frames_)
+        .Set("images_sent", images_sent_)
+        .Set("ros_images_sent", ros_images_sent_)
+        .Set("unreadable", read_errors_)
+        .Set("source_ended", ended_);
     if (ros_images_sent_ > 0)
-      s << " (" << std::fixed << std::setprecision(2)
-        << 1e-6 * static_cast<double>(ros_image_cpu_ns_) / static_cast<double>(ros_images_sent_)
-        << " ms CPU each)";
-    s << ", " << read_errors_ << " unreadable";
-    if (ended_) s << ", source ended";
+      s.Set("ros_image_cpu_ms",
+            1e-6 * static_cast<double>(ros_image_cpu_ns_) / static_cast<double>(ros_images_sent_));
+    if (ended_) s.Raise(runtime::StatusReport::Level::kWarn, "source ended");
     if (aravis_) {
       const camera::StreamStatistics a = aravis_->Statistics();
-      s << ", stream: " << (a.connected ? "connected" : "disconnected") << ", completed "
-        << a.completed << ", failed " << a.failed << ", underruns " << a.underruns << ", resent "
-        << a.resent << ", missing packets " << a.missing << ", reconnects " << a.reconnects;
-      if (!a.last_error.empty()) s << ", last error: " << a.last_error;
+      if (!a.connected) s.Raise(runtime::StatusReport::Level::kWarn, "camera disconnected");
+      s.Set("stream_connected", a.connected)
+          .Set("stream_completed", a.completed)
+          .Set("stream_failed", a.failed)
+          .Set("stream_underruns", a.underruns)
+          .Set("stream_resent", a.resent)
+          .Set("stream_missing_packets", a.missing)
+          .Set("stream_reconnects", a.reconnects)
+          .SetIfAny("stream_last_error", a.last_error);
     }
-    if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
-    return s.str();
+    return s;
   }
 
  protected:

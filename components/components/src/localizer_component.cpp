@@ -80,25 +80,35 @@ class LocalizerComponent final : public runtime::Component {
   }
 
   std::string Fault() const override { return worker_.error(); }
-  std::string Status() const override {
+  runtime::StatusReport Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::ostringstream s;
-    s.precision(3);
-    s << frames_ << " frames, " << poses_ << " poses, map version " << map_version_ << " ("
-      << map_landmarks_ << " landmarks) of " << (map_id_.empty() ? "the file" : "'" + map_id_ + "'")
-      << ", maps offered: " << maps_taken_ << " taken, " << maps_same_ << " republished, "
-      << maps_refused_ << " refused, " << maps_held_ << " held back, latency p50 "
-      << latency_ms_.Quantile(0.5) << " ms p99 " << latency_ms_.Quantile(0.99) << " ms, "
-      << frames_in_dropped_ << " frames dropped (busy), " << bad_samples_ << " bad samples, "
-      << calibrations_taken_ << " calibrations taken";
+    runtime::StatusReport s(map_version_ > 0 || map_landmarks_ > 0
+                                ? "localizing on map version " + std::to_string(map_version_) +
+                                      " of " + (map_id_.empty() ? "the file" : "'" + map_id_ + "'")
+                                : "waiting for a map");
+    if (state() == runtime::State::kActive && map_landmarks_ == 0)
+      s.Raise(runtime::StatusReport::Level::kWarn, "no map: no poses");
+    s.Set("frames", frames_.load())
+        .Set("poses", poses_)
+        .Set("map_version", map_version_)
+        .Set("map_landmarks", map_landmarks_)
+        .Set("map_id", map_id_)
+        .Set("maps_taken", maps_taken_)
+        .Set("maps_republished", maps_same_)
+        .Set("maps_refused", maps_refused_)
+        .Set("maps_held_back", maps_held_)
+        .Set("latency_p50_ms", latency_ms_.Quantile(0.5))
+        .Set("latency_p99_ms", latency_ms_.Quantile(0.99))
+        .Set("frames_dropped_busy", frames_in_dropped_)
+        .Set("bad_samples", bad_samples_)
+        .Set("calibrations_taken", calibrations_taken_);
     if (truth_poses_ > 0) {
-      s << ", error vs simulator truth p50 " << error_mm_.Quantile(0.5) << " mm max "
-        << max_error_mm_ << " mm over " << truth_poses_ << " poses";
+      s.Set("truth_poses", truth_poses_)
+          .Set("error_vs_truth_p50_mm", error_mm_.Quantile(0.5))
+          .Set("error_vs_truth_max_mm", max_error_mm_);
     }
-    if (!last_map_refusal_.empty()) s << ", last map not taken: " << last_map_refusal_;
-    if (!last_error_.empty()) s << ", last error: " << last_error_;
-    if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
-    return s.str();
+    s.SetIfAny("last_map_refusal", last_map_refusal_).SetIfAny("last_error", last_error_);
+    return s;
   }
 
  protected:

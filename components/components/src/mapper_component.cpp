@@ -74,27 +74,28 @@ class MapperComponent final : public runtime::Component {
   std::string Fault() const override {
     return worker_.error().empty() ? watcher_.error() : worker_.error();
   }
-  std::string Status() const override {
+  runtime::StatusReport Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::ostringstream s;
-    s << "map version " << version_ << ", " << landmarks_ << " landmarks, "
-      << (state() == runtime::State::kActive ? "mapping" : "serving") << ", " << frames_.size()
-      << " frames kept, " << rebuilds_ << " rebuilds, " << bad_samples_ << " bad samples";
-    if (!robots_.empty()) {
-      int own_camera = 0, own_mount = 0;
-      for (const auto& r : robots_)
-        own_camera += r->camera.has_value(), own_mount += r->mount.has_value();
-      s << ", " << robots_.size() << " robots (" << own_camera << " with camera_info, " << own_mount
-        << " with tf_static)";
-    }
-    if (gated_ > 0)
-      s << ", " << gated_
-        << " observations gated (they disagree with the map; last: " << last_gated_ << ")";
-    if (frames_without_camera_ > 0)
-      s << ", " << frames_without_camera_ << " frames dropped: no camera model for the robot";
-    if (!last_report_.empty()) s << ", last build: " << last_report_;
-    if (!last_error_.empty()) s << ", last error: " << last_error_;
-    return s.str();
+    runtime::StatusReport s(
+        std::string(state() == runtime::State::kActive ? "mapping" : "serving") + " map version " +
+        std::to_string(version_));
+    s.Set("map_version", version_)
+        .Set("map_landmarks", landmarks_)
+        .Set("frames_kept", frames_.size())
+        .Set("rebuilds", rebuilds_)
+        .Set("bad_samples", bad_samples_);
+    int own_camera = 0, own_mount = 0;
+    for (const auto& r : robots_)
+      own_camera += r->camera.has_value(), own_mount += r->mount.has_value();
+    s.Set("robots", robots_.size())
+        .Set("robots_with_camera_info", own_camera)
+        .Set("robots_with_tf_static", own_mount)
+        .Set("observations_gated", gated_)
+        .SetIfAny("last_gated", last_gated_)
+        .Set("frames_without_camera", frames_without_camera_)
+        .SetIfAny("last_build", last_report_)
+        .SetIfAny("last_error", last_error_);
+    return s;
   }
 
  protected:

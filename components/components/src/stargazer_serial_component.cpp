@@ -69,23 +69,27 @@ class StarGazerSerialComponent final : public runtime::Component {
   }
 
   std::string Fault() const override { return worker_.error(); }
-  std::string Status() const override {
+  runtime::StatusReport Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::ostringstream s;
-    s.precision(3);
-    s << port_description_ << ", " << parameters().Get<std::string>("dialect") << " at "
-      << parameters().Get<double>("rate_hz") << " Hz, "
-      << (calculating_ ? "calculating" : "stopped") << ": " << counters_.results << " results, "
-      << counters_.dead_zones << " dead zones, commands " << counters_.accepted << " accepted "
-      << counters_.ignored << " ignored " << counters_.invalid_values << " invalid values, "
-      << frames_discarded_ << " malformed frames, dropped " << port_counters_.dropped_unread
-      << " (no reader) " << port_counters_.dropped_full << " (line full), " << fixes_ << " fixes ("
-      << bad_samples_ << " bad samples), " << lines_lost_
-      << " times the line was lost, latency frame to wire p50 " << latency_ms_.Quantile(0.5)
-      << " ms p99 " << latency_ms_.Quantile(0.99) << " ms";
-    if (!last_log_.empty()) s << ", last: " << last_log_;
-    if (!worker_.error().empty()) s << ", stopped: " << worker_.error();
-    return s.str();
+    runtime::StatusReport s(port_description_ + ", " + parameters().Get<std::string>("dialect") +
+                            (calculating_ ? ", calculating" : ", stopped"));
+    s.Set("rate_hz", parameters().Get<double>("rate_hz"))
+        .Set("calculating", calculating_)
+        .Set("results", counters_.results)
+        .Set("dead_zones", counters_.dead_zones)
+        .Set("commands_accepted", counters_.accepted)
+        .Set("commands_ignored", counters_.ignored)
+        .Set("commands_invalid_values", counters_.invalid_values)
+        .Set("malformed_frames", frames_discarded_)
+        .Set("dropped_no_reader", port_counters_.dropped_unread)
+        .Set("dropped_line_full", port_counters_.dropped_full)
+        .Set("fixes", fixes_)
+        .Set("bad_samples", bad_samples_)
+        .Set("lines_lost", lines_lost_)
+        .Set("latency_p50_ms", latency_ms_.Quantile(0.5))
+        .Set("latency_p99_ms", latency_ms_.Quantile(0.99))
+        .SetIfAny("last", last_log_);
+    return s;
   }
 
  protected:

@@ -6,12 +6,22 @@
 
 namespace zenith::runtime {
 
-std::string ComponentRunner::Snapshot::Describe() const {
-  if (!running) return status;
-  char seconds[32];
-  std::snprintf(seconds, sizeof seconds, "%.1f", running_s);
-  return std::string("busy: ") + ToString(*running) + " for " + seconds +
-         " s (the component has not returned from it)";
+StatusReport ComponentRunner::Snapshot::Report() const {
+  StatusReport report = status;
+  report.Set("state", ToString(state));
+  if (running) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%.1f", running_s);
+    report.Raise(StatusReport::Level::kWarn, std::string("busy: ") + ToString(*running) + " for " +
+                                                 seconds +
+                                                 " s (the component has not returned from it)");
+    report.Set("transition_running_s", running_s);
+  }
+  if (!fault.empty()) {
+    report.Raise(StatusReport::Level::kError, "stopped: " + fault);
+    report.Set("fault", fault);
+  }
+  return report;
 }
 
 ComponentRunner::ComponentRunner(Component& component, dds::EndpointListener* graph,
@@ -91,7 +101,7 @@ ComponentRunner::Snapshot ComponentRunner::Read() const {
 
 void ComponentRunner::Refresh(bool with_status) {
   std::string fault = component_.Fault();
-  std::string status = with_status ? component_.Status() : std::string();
+  StatusReport status = with_status ? component_.Status() : StatusReport();
   std::lock_guard<std::mutex> lock(mutex_);
   snapshot_.fault = std::move(fault);
   if (with_status) snapshot_.status = std::move(status);

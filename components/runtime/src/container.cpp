@@ -239,6 +239,7 @@ void Container::Load() {
       launch_.domain_id, launch_.dds_config.empty() ? "" : "file://" + launch_.dds_config,
       launch_.name);
   graph_ = std::make_unique<dds::RosGraph>(*context_.participant);
+  diagnostics_ = std::make_unique<DiagnosticsWriter>(*context_.participant);
   for (const auto& entry : launch_.components) {
     std::unique_ptr<Component> component = Registry::Instance().Create(entry.type, entry.name);
     if (!component) {
@@ -312,6 +313,7 @@ void Container::Spin(const std::atomic<bool>& stop, std::chrono::milliseconds st
         const ComponentRunner::Snapshot s = h.runner->Read();
         h.endpoint->PublishState(s.state, Result::kSuccess, s.Describe());
       }
+      if (diagnostics_) diagnostics_->Write(Reports());
       if (on_status) on_status();
     }
     ReleaseFreedMemory();
@@ -383,35 +385,57 @@ void Container::Stop() {
   }
 }
 
+namespace {
+
+// active > inactive > unconfigured; finalized below all.
+int Rank(State state) {
+  switch (state) {
+    case State::kUnconfigured:
+      return 0;
+    case State::kInactive:
+      return 1;
+    case State::kActive:
+      return 2;
+    case State::kFinalized:
+      break;
+  }
+  return -1;
+}
+int LaunchedRank(const std::string& autostart) {
+  return autostart == "active" ? 2 : autostart == "inactive" ? 1 : 0;
+}
+
+}  // namespace
+
 bool Container::Healthy(std::string* report) const {
-  const auto rank = [](State state) {
-    switch (state) {
-      case State::kUnconfigured:
-        return 0;
-      case State::kInactive:
-        return 1;
-      case State::kActive:
-        return 2;
-      case State::kFinalized:
-        break;
-    }
-    return -1;
-  };
-  const auto launched_rank = [](const std::string& autostart) {
-    return autostart == "active" ? 2 : autostart == "inactive" ? 1 : 0;
-  };
   bool healthy = !hosted_.empty();
   std::string lines;
   for (const auto& h : hosted_) {
     const ComponentRunner::Snapshot s = h.runner->Read();
     // A transition that has not returned for long is as bad as a wrong state.
     const bool stuck = s.running && s.running_s > kStuckTransitionS;
-    healthy = healthy && !stuck && rank(s.state) >= launched_rank(h.autostart);
+    healthy = healthy && !stuck && Rank(s.state) >= LaunchedRank(h.autostart);
     lines += h.component->name() + " " + ToString(s.state) + " (launched " + h.autostart +
              "): " + s.Describe() + "\n";
   }
   if (report) *report = lines;
   return healthy;
+}
+
+std::vector<ComponentReport> Container::Reports() const {
+  std::vector<ComponentReport> reports;
+  for (const auto& h : hosted_) {
+    const ComponentRunner::Snapshot s = h.runner->Read();
+    StatusReport report = s.Report();
+    if (s.state == State::kFinalized)
+      report.Raise(StatusReport::Level::kError, "finalized");
+    else if (Rank(s.state) < LaunchedRank(h.autostart))
+      report.Raise(StatusReport::Level::kWarn,
+                   std::string("launched ") + h.autostart + ", now " + ToString(s.state));
+    const std::string ns = launch_.ros_namespace.empty() ? "" : "/" + launch_.ros_namespace;
+    reports.push_back({ns + "/" + h.component->name(), launch_.name, std::move(report)});
+  }
+  return reports;
 }
 
 std::vector<Component*> Container::components() const {

@@ -185,6 +185,22 @@ std::string ToJson(const zenith_msgs_msg_dds__ComponentState_& m) {
                            {"message", json::String(m.message)}}));
 }
 
+std::string ToJson(const diagnostic_msgs_msg_dds__DiagnosticArray_& m) {
+  const auto status = Array(m.status._buffer, m.status._length, [](const auto& s) {
+    // The values as one object, key -> value (a report's keys are unique).
+    Value values = Value::object();
+    for (std::uint32_t i = 0; i < s.values._length; ++i)
+      values[std::string(s.values._buffer[i].key ? s.values._buffer[i].key : "")] =
+          json::String(s.values._buffer[i].value);
+    return Value({{"level", s.level},
+                  {"name", json::String(s.name)},
+                  {"message", json::String(s.message)},
+                  {"hardware_id", json::String(s.hardware_id)},
+                  {"values", values}});
+  });
+  return json::Line(Value({{"header", Header(m.header)}, {"status", status}}));
+}
+
 std::string ToJson(const geometry_msgs_msg_dds__PoseWithCovarianceStamped_& m) {
   const Value pose =
       Value({{"pose", GeometryPose(m.pose.pose)}, {"covariance", Numbers(m.pose.covariance, 36)}});

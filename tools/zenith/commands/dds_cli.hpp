@@ -30,6 +30,7 @@ std::string ToJson(const zenith_msgs_msg_dds__CalibrationRequest_& m);
 std::string ToJson(const zenith_msgs_msg_dds__CalibrationResult_& m);
 std::string ToJson(const zenith_msgs_msg_dds__LifecycleCommand_& m);
 std::string ToJson(const zenith_msgs_msg_dds__ComponentState_& m);
+std::string ToJson(const diagnostic_msgs_msg_dds__DiagnosticArray_& m);  // values as an object
 std::string ToJson(const geometry_msgs_msg_dds__PoseWithCovarianceStamped_& m);
 std::string ToJson(const tf2_msgs_msg_dds__TFMessage_& m);
 std::string ToJson(const sensor_msgs_msg_dds__Image_& m);  // without the pixels

@@ -122,6 +122,8 @@ const std::map<std::string, EchoFunction>& EchoTypes() {
        EchoOf<zenith_msgs_msg_dds__LifecycleCommand_>(QosProfile::kCommand)},
       {"zenith_msgs::msg::dds_::ComponentState_",
        EchoOf<zenith_msgs_msg_dds__ComponentState_>(QosProfile::kCommand)},
+      {"diagnostic_msgs::msg::dds_::DiagnosticArray_",
+       EchoOf<diagnostic_msgs_msg_dds__DiagnosticArray_>(QosProfile::kState)},
       {"geometry_msgs::msg::dds_::PoseWithCovarianceStamped_",
        EchoOf<geometry_msgs_msg_dds__PoseWithCovarianceStamped_>(QosProfile::kState)},
       {"tf2_msgs::msg::dds_::TFMessage_", EchoOf<tf2_msgs_msg_dds__TFMessage_>(QosProfile::kState)},

@@ -1,6 +1,7 @@
 // The generated IDL types known to the DDS wrapper.
 #pragma once
 
+#include "diagnostic_msgs/msg/DiagnosticArray.h"
 #include "geometry_msgs/msg/PoseWithCovarianceStamped.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "sensor_msgs/msg/CameraInfo.h"
@@ -33,3 +34,5 @@ ZENITH_DDS_TYPE(sensor_msgs_msg_dds__Image_, sensor_msgs_msg_dds__Image__desc);
 ZENITH_DDS_TYPE(sensor_msgs_msg_dds__CameraInfo_, sensor_msgs_msg_dds__CameraInfo__desc);
 ZENITH_DDS_TYPE(rmw_dds_common_msg_dds__ParticipantEntitiesInfo_,
                 rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc);
+ZENITH_DDS_TYPE(diagnostic_msgs_msg_dds__DiagnosticArray_,
+                diagnostic_msgs_msg_dds__DiagnosticArray__desc);

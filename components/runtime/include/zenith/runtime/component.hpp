@@ -20,6 +20,7 @@
 
 #include "zenith/runtime/context.hpp"
 #include "zenith/runtime/parameters.hpp"
+#include "zenith/runtime/status.hpp"
 
 namespace zenith::runtime {
 
@@ -50,9 +51,9 @@ class Component {
   const ComponentContext& context() const { return context_; }
   // The bound participant; throws InputError naming the component when there is none.
   dds::Participant& participant() const;
-  // A one-line account of what the component is doing (rates, counts, faults); the
-  // container publishes it with the component's state.
-  virtual std::string Status() const { return ""; }
+  // What the component is doing (rates, counts, the last error) as named values; the
+  // container publishes it on rt/diagnostics and, as text, with the component's state.
+  virtual StatusReport Status() const { return {}; }
   // What stopped the component's work while it is active (its worker thread ended by an
   // exception); empty while it works. The container deactivates a component with a fault
   // and reports it (launch file: on_fault).

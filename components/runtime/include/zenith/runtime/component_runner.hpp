@@ -26,12 +26,14 @@ class ComponentRunner {
 
   struct Snapshot {
     State state = State::kUnconfigured;
-    std::string status;                 // Component::Status(), at most `status_period` old
+    StatusReport status;                // Component::Status(), at most `status_period` old
     std::string fault;                  // Component::Fault()
     std::optional<Transition> running;  // the transition under way, if any
     double running_s = 0;               // for how long
-    // "busy: deactivate for 12.3 s" while a transition runs, else the status.
-    std::string Describe() const;
+    // The status with the state and what the runner knows: ERROR with the fault, WARN
+    // ("busy: deactivate for 12.3 s") while a transition runs.
+    StatusReport Report() const;
+    std::string Describe() const { return Report().ToText(); }
   };
 
   // `graph` (may be null): the ROS 2 graph the component's endpoints are listed in, as

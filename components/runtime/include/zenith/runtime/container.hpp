@@ -35,6 +35,7 @@
 #include "zenith/dds/ros_graph.hpp"
 #include "zenith/runtime/component.hpp"
 #include "zenith/runtime/component_runner.hpp"
+#include "zenith/runtime/diagnostics.hpp"
 #include "zenith/runtime/lifecycle_endpoint.hpp"
 
 namespace zenith::runtime {
@@ -88,7 +89,8 @@ class Container {
   // per transition that did not succeed; the other components still start.
   std::vector<std::string> Start();
   // Serves lifecycle commands and publishes each component's status every
-  // `status_period`, until `stop` is set; calls `on_status` (if set) at the same times.
+  // `status_period` (its state with the status as text, and every component's report on
+  // rt/diagnostics), until `stop` is set; calls `on_status` (if set) at the same times.
   // A component with a fault (its worker died) is deactivated and its state published
   // with result "error" and the fault; with `on_fault: exit` Spin then returns.
   // Every component's transitions and status run on its own thread (ComponentRunner):
@@ -101,6 +103,10 @@ class Container {
   // `report` gets a line per component: "<name> <state> (launched <autostart>): <its
   // status>" (or how long its transition has been running).
   bool Healthy(std::string* report) const;
+  // Every component's report as published on rt/diagnostics: its status with its state,
+  // WARN while it is below the state it was launched to or in a long transition, ERROR
+  // with a fault or finalized.
+  std::vector<ComponentReport> Reports() const;
   // Runs a transition of the named component and waits for it (after the one under way);
   // a failure naming the component when there is none of that name.
   Result Apply(const std::string& component, Transition transition, std::string* message);
@@ -128,6 +134,7 @@ class Container {
   std::vector<std::string> library_dirs_;
   ComponentContext context_;
   std::unique_ptr<dds::RosGraph> graph_;  // ros_discovery_info; outlives the components
+  std::unique_ptr<DiagnosticsWriter> diagnostics_;
   std::vector<Hosted> hosted_;
 };
 
