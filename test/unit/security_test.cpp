@@ -101,6 +101,7 @@ TEST_F(Keystore, PermissionsFollowTheRole) {
     return p != std::string::npos && t != std::string::npos && t < s;
   };
   EXPECT_TRUE(publishes(robot, "rt/robot1/*"));
+  EXPECT_TRUE(publishes(robot, "rt/diagnostics"));  // its components' reports, as ROS 2 has them
   EXPECT_FALSE(publishes(robot, "rt/zenith/landmark_map"));
   EXPECT_NE(robot.find("<topic>rt/zenith/landmark_map</topic>"), std::string::npos);  // reads it
   EXPECT_NE(robot.find("<default>DENY</default>"), std::string::npos);

@@ -239,7 +239,13 @@ void Container::Load() {
       launch_.domain_id, launch_.dds_config.empty() ? "" : "file://" + launch_.dds_config,
       launch_.name);
   graph_ = std::make_unique<dds::RosGraph>(*context_.participant);
-  diagnostics_ = std::make_unique<DiagnosticsWriter>(*context_.participant);
+  try {
+    diagnostics_ = std::make_unique<DiagnosticsWriter>(*context_.participant);
+  } catch (const std::exception& e) {
+    // A keystore made before rt/diagnostics was granted: the components run all the same,
+    // their reports still in component_state and the health file.
+    std::cerr << launch_.name << ": not publishing rt/diagnostics: " << e.what() << std::endl;
+  }
   for (const auto& entry : launch_.components) {
     std::unique_ptr<Component> component = Registry::Instance().Create(entry.type, entry.name);
     if (!component) {

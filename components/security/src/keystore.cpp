@@ -326,11 +326,13 @@ std::string PermissionsXml(const std::string& enclave, const std::string& subjec
   std::vector<std::string> publish = {"ros_discovery_info"}, subscribe = {"ros_discovery_info"};
   switch (options.role) {
     case Role::kRobot:
-      publish.push_back("rt/" + ns + "/*");
+      // rt/diagnostics: every container's components' reports, where ROS 2 looks.
+      publish.insert(publish.end(), {"rt/" + ns + "/*", "rt/diagnostics"});
       subscribe.insert(subscribe.end(), {"rt/" + ns + "/*", "rt/zenith/landmark_map"});
       break;
     case Role::kMapServer:
-      publish.insert(publish.end(), {"rt/zenith/landmark_map", "rt/" + ns + "/*"});
+      publish.insert(publish.end(),
+                     {"rt/zenith/landmark_map", "rt/" + ns + "/*", "rt/diagnostics"});
       subscribe.insert(subscribe.end(), {"rt/*/zenith/observations", "rt/*/camera/camera_info",
                                          "rt/*/tf_static", "rt/" + ns + "/*"});
       break;
