@@ -82,7 +82,8 @@ def msg_fields(path, package):
         if not m:
             m = re.match(r"(string<=\d+)()$", kind)  # a bounded string
         kind, array = m.group(1), m.group(2) or ""
-        kind = "uint8" if kind == "char" else kind  # ROS 2's char is uint8
+        # ROS 2's char is uint8 and its byte an IDL octet (rosidl), both one unsigned byte.
+        kind = "uint8" if kind in ("char", "byte") else kind
         if kind not in PRIMITIVES.values() and "/" not in kind and not kind.startswith("string<="):
             kind = f"{package}/{kind}"
         fields.append((kind + array, name))
