@@ -6,6 +6,8 @@ option(ZENITH_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(ZENITH_BUILD_TESTS "Build the unit, integration and benchmark tests" ON)
 option(BUILD_SHARED_LIBS "Build the zenith libraries as shared libraries" ON)
 option(ZENITH_FUZZ "Build the libFuzzer targets (clang; the fuzz preset, make fuzz)" OFF)
+option(ZENITH_CORE_ONLY
+  "Build only the core library, the image-file and simulated cameras and their tests: no DDS, Aravis, components or tools (make test-arm64)" OFF)
 option(ZENITH_PORTABLE_KERNELS
   "Compile the detector's portable loops instead of its SSE2 / NEON kernels (make test-portable)" OFF)
 
@@ -31,18 +33,24 @@ include(ZenithIdl)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(Ceres 2 REQUIRED)
+include(ZenithSysroot)
+zenith_reroot_in_sysroot(Ceres::ceres)  # cross builds (make test-arm64); nothing otherwise
 find_package(yaml-cpp REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # drawing: printable landmarks, plots
-find_package(CycloneDDS 0.10 REQUIRED)
+if(NOT ZENITH_CORE_ONLY)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(CycloneDDS 0.10 REQUIRED)
+endif()
 
 # Layers, each using only those above it (see ARCHITECTURE.md) -------------------------
 add_subdirectory(core)
 add_subdirectory(camera)
-add_subdirectory(idl)
-add_subdirectory(components)
-add_subdirectory(tools)
+if(NOT ZENITH_CORE_ONLY)
+  add_subdirectory(idl)
+  add_subdirectory(components)
+  add_subdirectory(tools)
+endif()
 
 if(ZENITH_BUILD_TESTS)
   enable_testing()

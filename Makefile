@@ -5,7 +5,8 @@
 PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 
-.PHONY: demo test setup build bench format format-check clean docker-test fuzz soak test-portable
+.PHONY: demo test setup build bench format format-check clean docker-test fuzz soak test-portable \
+  test-arm64
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
@@ -40,6 +41,25 @@ test-portable: build
 	build/portable/test/detect_digest 4 > build/portable/digest_portable.txt
 	cmp build/portable/digest_simd.txt build/portable/digest_portable.txt
 	@echo "test-portable: $$(wc -l < build/portable/digest_portable.txt) lines of detections identical"
+
+# The core on aarch64 (most robot computers): cross-built with Debian's arm64 tool chain
+# against an arm64 sysroot of Debian's packages (tools/arm64-sysroot.sh, build/arm64-sysroot),
+# its unit tests run under qemu-user, and every scenario's detections (NEON and portable
+# kernels) compared with the x86 build's (SSE2): the same landmarks, IDs, dots and
+# rejections, numbers within 1e-8 (fused multiply-adds and libm differ in the last bits).
+ARM64_SYSROOT := $(abspath build/arm64-sysroot)
+QEMU_ARM64 := qemu-aarch64-static -L $(ARM64_SYSROOT)
+test-arm64: build
+	tools/setup-debian.sh --arm64
+	tools/arm64-sysroot.sh $(ARM64_SYSROOT)
+	cmake -S . -B build/arm64 -G Ninja -DCMAKE_BUILD_TYPE=Release -DZENITH_CORE_ONLY=ON \
+	  -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.cmake -DZENITH_ARM64_SYSROOT=$(ARM64_SYSROOT)
+	cmake --build build/arm64 --target core_unit_tests detect_digest
+	@start=$$(date +%s); $(QEMU_ARM64) build/arm64/test/core_unit_tests --gtest_brief=1 && \
+	  echo "test-arm64: core unit tests passed on aarch64 (qemu-user) in $$(( $$(date +%s) - start )) s"
+	$(QEMU_ARM64) build/arm64/test/detect_digest 4 > build/arm64/digest_arm64.txt
+	$(BUILD_DIR)/test/detect_digest 4 > build/arm64/digest_x86.txt
+	test/unit/compare_digests.py build/arm64/digest_x86.txt build/arm64/digest_arm64.txt 1e-8
 
 # The libFuzzer targets (test/fuzz) under ASan and UBSan, FUZZ_SECONDS each (CI: 60).
 FUZZ_SECONDS ?= 600

@@ -37,12 +37,6 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/stargazer_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d Ceres::ceres)
 
-# DDS Security keystores (SROS2 layout), checked with the openssl command line too.
-find_package(OpenSSL 3 REQUIRED)
-zenith_test(security_tests LABEL unit TIMEOUT 120
-  SOURCES unit/security_test.cpp
-  LIBS zenith::security OpenSSL::Crypto)
-
 # Whole frames of every named simulator scenario: recall per scenario (detection issue).
 zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300
   SOURCES unit/detect_scenario_test.cpp unit/detect_real_images_test.cpp
@@ -53,6 +47,17 @@ zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300
 add_executable(detect_digest unit/detect_digest.cpp)
 target_link_libraries(detect_digest PRIVATE zenith::core)
 zenith_target_defaults(detect_digest)
+
+# The core alone (make test-arm64, cross-built and run under qemu-user): the tests above.
+if(ZENITH_CORE_ONLY)
+  return()
+endif()
+
+# DDS Security keystores (SROS2 layout), checked with the openssl command line too.
+find_package(OpenSSL 3 REQUIRED)
+zenith_test(security_tests LABEL unit TIMEOUT 120
+  SOURCES unit/security_test.cpp
+  LIBS zenith::security OpenSSL::Crypto)
 
 # Install into a temporary prefix, then build a consumer that find_package(zenith).
 add_test(NAME install_and_find_package

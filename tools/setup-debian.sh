@@ -4,6 +4,9 @@
 # Usage: tools/setup-debian.sh            (as root, or with sudo available)
 #        tools/setup-debian.sh --docker   also the container tools (make docker-test):
 #                                          Docker engine, docker-compose, debootstrap
+#        tools/setup-debian.sh --arm64    also the aarch64 cross tool chain and qemu-user
+#                                          (make test-arm64; the arm64 libraries go into
+#                                          a sysroot, tools/arm64-sysroot.sh, not the host)
 set -euo pipefail
 
 packages=(
@@ -26,8 +29,10 @@ packages=(
 )
 if [ "${1:-}" = --docker ]; then
   packages+=(docker.io docker-compose debootstrap)
+elif [ "${1:-}" = --arm64 ]; then
+  packages+=(crossbuild-essential-arm64 qemu-user-static debootstrap)
 elif [ $# -gt 0 ]; then
-  echo "setup: unknown option '$1' (expected --docker or nothing)" >&2
+  echo "setup: unknown option '$1' (expected --docker, --arm64 or nothing)" >&2
   exit 2
 fi
 

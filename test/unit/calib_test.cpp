@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "support/ordered_draws.hpp"
 #include "zenith/calib/calibration.hpp"
 #include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
@@ -37,9 +38,11 @@ std::vector<View> SyntheticViews(const CameraModel& camera, const Board& board, 
   const Eigen::Vector3d centre(4 * board.square_m, 2.5 * board.square_m, 0);
   while (static_cast<int>(views.size()) < count) {
     const double tilt = parallel ? 0.0 : 0.6;
-    Eigen::Isometry3d T =
-        MakeTransform(0.05 * unit(rng), 0.04 * unit(rng), 0.45 + 0.1 * unit(rng), tilt * unit(rng),
-                      tilt * unit(rng), parallel ? 0.0 : 0.3 * unit(rng));
+    // One draw per statement, the last argument first (test/support/ordered_draws.hpp).
+    const double yaw = parallel ? 0.0 : 0.3 * unit(rng);
+    const double pitch = tilt * unit(rng), roll = tilt * unit(rng);
+    const double z = 0.45 + 0.1 * unit(rng), y = 0.04 * unit(rng), x = 0.05 * unit(rng);
+    Eigen::Isometry3d T = MakeTransform(x, y, z, roll, pitch, yaw);
     T = T * Eigen::Translation3d(-centre);
     View view;
     view.name = "synthetic" + std::to_string(views.size());
@@ -47,7 +50,7 @@ std::vector<View> SyntheticViews(const CameraModel& camera, const Board& board, 
     for (const auto& X : board.ObjectPoints()) {
       const auto px = camera.Project(T * X);
       if (!px || px->x() < 5 || px->y() < 5 || px->x() > 634 || px->y() > 474) inside = false;
-      if (px) view.image_px.push_back(*px + Eigen::Vector2d(noise(rng), noise(rng)));
+      if (px) view.image_px.push_back(*px + test::DrawVector2(noise, rng));
     }
     if (inside) views.push_back(view);
   }

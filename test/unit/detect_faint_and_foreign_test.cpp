@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 
+#include "support/ordered_draws.hpp"
 #include "zenith/detect/blobs.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/detect/threshold.hpp"
@@ -56,8 +57,9 @@ Frame RenderLandmark(int id, double dot_level_dn, std::uint64_t seed, double com
   options.dot_level_dn = dot_level_dn;
   options.exposure = std::pow(l.z_m / options.reference_distance_m, 2);
   options.seed = seed;
+  const Eigen::Vector2d offset = test::DrawVector2(unit, rng);
   const Eigen::Isometry3d T_world_camera =
-      MakeBasePose(0.5 * unit(rng) * l.z_m, 0.4 * unit(rng) * l.z_m, 0.0, 0.0, 0.0);
+      MakeBasePose(0.5 * offset.x() * l.z_m, 0.4 * offset.y() * l.z_m, 0.0, 0.0, 0.0);
   f.rendered = sim::Render(f.scene, camera, T_world_camera, options);
   return f;
 }

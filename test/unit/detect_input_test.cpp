@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "support/ordered_draws.hpp"
 #include "zenith/camera/image_file_source.hpp"
 #include "zenith/detect/blobs.hpp"
 #include "zenith/detect/detector.hpp"
@@ -378,8 +379,9 @@ TEST(DetectInput, EightBitSimdPathsAgreeWithSixteenBitLoops) {
       options.sun_patches = 1;
       options.seed = static_cast<std::uint64_t>(seed);
       // The camera off centre, so that landmarks sit on every border.
+      const Eigen::Vector2d offset_m = 0.3 * test::DrawVector2(unit, rng);
       const auto frame = sim::Render(scene, MakeIdealCamera(width, height, width * 0.625),
-                                     MakeBasePose(0.3 * unit(rng), 0.3 * unit(rng), 0.0), options);
+                                     MakeBasePose(offset_m.x(), offset_m.y(), 0.0), options);
       cv::Mat wide;
       frame.image.convertTo(wide, CV_16U, 257.0);
       // The full-resolution stages only: the second look averages 2 x 2 pixels into each

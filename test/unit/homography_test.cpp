@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "support/ordered_draws.hpp"
 #include "zenith/geometry/homography.hpp"
 
 namespace zenith {
@@ -86,7 +87,7 @@ TEST(FitHomography, NoisyPointsGiveTheLeastSquaresSolutionOfTheNormalEquations) 
     const auto src = GridPoints(4 + trial % 5);
     std::vector<Eigen::Vector2d> dst;
     for (const auto& p : src)
-      dst.push_back(ApplyHomography(truth, p) + Eigen::Vector2d(noise(rng), noise(rng)));
+      dst.push_back(ApplyHomography(truth, p) + test::DrawVector2(noise, rng));
     const auto H = FitHomography(src, dst);
     ASSERT_TRUE(H) << "trial " << trial;
     const Eigen::Matrix3d expected = ReferenceFit(src, dst);
@@ -164,8 +165,8 @@ TEST(FitAffine, NoisyPointsGiveTheLeastSquaresAffineMap) {
     truth.row(2) << 0, 0, 1;
     std::vector<Eigen::Vector2d> src, dst;
     for (int i = 0; i < 3 + trial % 14; ++i) {
-      src.emplace_back(4 * unit(rng), 4 * unit(rng));
-      dst.push_back(ApplyHomography(truth, src.back()) + Eigen::Vector2d(noise(rng), noise(rng)));
+      src.push_back(4 * test::DrawVector2(unit, rng));
+      dst.push_back(ApplyHomography(truth, src.back()) + test::DrawVector2(noise, rng));
     }
     // Least squares over the rows (x, y, 1), one column of unknowns per image axis.
     Eigen::MatrixXd A(src.size(), 3), B(src.size(), 2);
