@@ -78,6 +78,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
 add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp bench/localize_bench.cpp bench/map_bench.cpp)
 target_link_libraries(zenith_bench PRIVATE zenith::core benchmark::benchmark PkgConfig::APRILTAG
   opencv_aruco opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_include_directories(zenith_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 zenith_target_defaults(zenith_bench)
 # The 4x map build (about 20 s) is left to `make bench`.
 add_test(NAME bench_smoke COMMAND zenith_bench --benchmark_min_time=0.01 --benchmark_filter=-ZenithMapBuild/4)

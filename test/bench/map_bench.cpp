@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "support/ordered_draws.hpp"
 #include "zenith/map/map_builder.hpp"
 #include "zenith/sim/scene.hpp"
 #include "zenith/sim/trajectory.hpp"
@@ -61,7 +62,7 @@ Warehouse MakeWarehouse(int scale) {  // scale 1: 30 m x 10 m, 100 landmarks, 20
         if (!(pattern & (1u << k))) continue;
         const Eigen::Vector2d px =
             *w.camera.Project(T_camera_landmark * type.CellCenter_L(CellOfBit(k)));
-        d.dots.push_back({k, px + Eigen::Vector2d(noise(rng), noise(rng))});
+        d.dots.push_back({k, px + test::DrawVector2(noise, rng)});
       }
       d.pitch_px = 400.0 * 0.05 / T_camera_landmark.translation().z();
       f.landmarks.push_back(d);

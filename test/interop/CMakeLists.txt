@@ -44,6 +44,9 @@ foreach(package ${packages})
 endforeach()
 
 # Step 2: C++ types for Fast DDS from the .idl (after every package's, for the includes).
+# One fastddsgen at a time: two at once crashed once in a clean-clone CI build (a
+# NullPointerException parsing geometry_msgs while sensor_msgs and tf2_msgs ran).
+set_property(GLOBAL APPEND PROPERTY JOB_POOLS fastddsgen=1)
 foreach(package ${packages})
   set(outputs)
   foreach(type ${${package}_types})
@@ -56,6 +59,7 @@ foreach(package ${packages})
     COMMAND ${FASTDDSGEN} -typeros2 -cs -replace -I ${ros2_idl_dir} -d ${ros2_cpp_dir}/${package}/msg
       ${${package}_idls} > /dev/null
     DEPENDS ${all_idls}
+    JOB_POOL fastddsgen
     COMMENT "fastddsgen -typeros2 ${package}" VERBATIM)
   list(FILTER outputs INCLUDE REGEX "\\.cxx$")
   list(APPEND ros2_sources ${outputs})
