@@ -26,6 +26,11 @@ rmw_dds_common_msg_dds__Gid_ ToGid(const dds_guid_t& guid) {
 
 }  // namespace
 
+std::string RosNodeName(const std::string& ros_namespace, const std::string& name) {
+  const std::string ns = RosNamespace(ros_namespace);
+  return ns == "/" ? "/" + name : ns + "/" + name;
+}
+
 RosGraph::RosGraph(const Participant& participant)
     : writer_(participant, kRosDiscoveryTopic, QosProfile::kLatched),
       participant_gid_(GuidOf(participant.get())) {}

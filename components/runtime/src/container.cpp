@@ -438,8 +438,8 @@ std::vector<ComponentReport> Container::Reports() const {
     else if (Rank(s.state) < LaunchedRank(h.autostart))
       report.Raise(StatusReport::Level::kWarn,
                    std::string("launched ") + h.autostart + ", now " + ToString(s.state));
-    const std::string ns = launch_.ros_namespace.empty() ? "" : "/" + launch_.ros_namespace;
-    reports.push_back({ns + "/" + h.component->name(), launch_.name, std::move(report)});
+    reports.push_back({dds::RosNodeName(launch_.ros_namespace, h.component->name()), launch_.name,
+                       std::move(report)});
   }
   return reports;
 }

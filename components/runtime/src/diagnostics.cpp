@@ -1,7 +1,5 @@
 #include "zenith/runtime/diagnostics.hpp"
 
-#include <chrono>
-
 #include "zenith/io/error.hpp"
 
 namespace zenith::runtime {
@@ -30,10 +28,7 @@ void DiagnosticsWriter::Write(const std::vector<ComponentReport>& reports) {
     s.values._release = false;
   }
   diagnostic_msgs_msg_dds__DiagnosticArray_ sample{};
-  const auto now = std::chrono::system_clock::now().time_since_epoch();
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(now).count();
-  sample.header.stamp.sec = static_cast<std::int32_t>(ns / 1000000000);
-  sample.header.stamp.nanosec = static_cast<std::uint32_t>(ns % 1000000000);
+  sample.header.stamp = dds::StampNow();
   sample.header.frame_id = const_cast<char*>("");
   sample.status._buffer = status.data();
   sample.status._length = sample.status._maximum = static_cast<std::uint32_t>(status.size());

@@ -1,6 +1,5 @@
 #include "zenith/runtime/lifecycle_endpoint.hpp"
 
-#include <chrono>
 #include <utility>
 #include <vector>
 
@@ -36,11 +35,7 @@ LifecycleEndpoint::LifecycleEndpoint(const dds::Participant& participant, const 
 void LifecycleEndpoint::PublishState(State state, Result result, const std::string& message,
                                      std::uint64_t request_id) {
   zenith_msgs_msg_dds__ComponentState_ sample{};
-  const auto now = std::chrono::system_clock::now().time_since_epoch();
-  sample.header.stamp.sec =
-      static_cast<int32_t>(std::chrono::duration_cast<std::chrono::seconds>(now).count());
-  sample.header.stamp.nanosec = static_cast<uint32_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(now).count() % 1000000000);
+  sample.header.stamp = dds::StampNow();
   sample.header.frame_id = const_cast<char*>("");
   sample.component_name = const_cast<char*>(component_.name().c_str());
   sample.state = const_cast<char*>(ToString(state));

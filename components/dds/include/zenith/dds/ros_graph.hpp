@@ -15,6 +15,10 @@ namespace zenith::dds {
 
 inline constexpr const char* kRosDiscoveryTopic = "ros_discovery_info";
 
+// A node's fully qualified ROS 2 name: "/robot1/localizer", "/localizer" in the root
+// namespace (`ros_namespace` as in topic names, with or without its leading slash).
+std::string RosNodeName(const std::string& ros_namespace, const std::string& name);
+
 class RosGraph final : public EndpointListener {
  public:
   explicit RosGraph(const Participant& participant);

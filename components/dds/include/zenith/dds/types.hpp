@@ -1,6 +1,9 @@
 // The generated IDL types known to the DDS wrapper.
 #pragma once
 
+#include <chrono>
+#include <cstdint>
+
 #include "diagnostic_msgs/msg/DiagnosticArray.h"
 #include "geometry_msgs/msg/PoseWithCovarianceStamped.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
@@ -14,6 +17,16 @@
 #include "zenith_msgs/msg/LandmarkObservations.h"
 #include "zenith_msgs/msg/Lifecycle.h"
 #include "zenith_msgs/msg/Pose.h"
+
+namespace zenith::dds {
+// The wall clock now (CLOCK_REALTIME) as a builtin_interfaces/Time, for headers.
+inline builtin_interfaces_msg_dds__Time_ StampNow() {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::system_clock::now().time_since_epoch())
+                      .count();
+  return {static_cast<std::int32_t>(ns / 1000000000), static_cast<std::uint32_t>(ns % 1000000000)};
+}
+}  // namespace zenith::dds
 
 ZENITH_DDS_TYPE(zenith_msgs_msg_dds__Pose_, zenith_msgs_msg_dds__Pose__desc);
 ZENITH_DDS_TYPE(zenith_msgs_msg_dds__LandmarkMap_, zenith_msgs_msg_dds__LandmarkMap__desc);
