@@ -23,7 +23,8 @@ RUN dpkg-query -W -f '${Package}\n' >/base-packages.txt \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src/zenith
 COPY tools/setup-debian.sh tools/setup-debian.sh
-RUN tools/setup-debian.sh && rm -rf /var/lib/apt/lists/*
+RUN if [ "$ZENITH_TEST" = 1 ]; then tools/setup-debian.sh; else tools/setup-debian.sh --without-browser; fi \
+ && rm -rf /var/lib/apt/lists/*
 COPY . .
 # One step from the sources to what the runtime stage takes (every step of a Docker
 # storage driver without overlays copies the whole tree).

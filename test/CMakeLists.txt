@@ -172,3 +172,14 @@ set_tests_properties(aravis_bench_smoke PROPERTIES LABELS bench TIMEOUT 120 RESO
 
 # Fast DDS as the second vendor, with types from ROS 2's own tools (interop/).
 add_subdirectory(interop)
+
+zenith_test(web_server_tests LABEL integration TIMEOUT 60
+  SOURCES integration/web_server_test.cpp
+  LIBS zenith::web PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json)
+
+# The web monitor in a real browser (headless Chromium over the DevTools protocol, with
+# Debian's chromium, python3-websocket and python3-pil); screenshots in web-artifacts/.
+add_test(NAME web_monitor_browser_test
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/web_monitor_test.py
+    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/web-artifacts)
+set_tests_properties(web_monitor_browser_test PROPERTIES LABELS integration TIMEOUT 240)

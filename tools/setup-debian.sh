@@ -2,6 +2,8 @@
 # Installs every Debian package Zenith needs to build, test and run.
 # Idempotent: packages already installed are skipped; it says what it installs.
 # Usage: tools/setup-debian.sh            (as root, or with sudo available)
+#        tools/setup-debian.sh --without-browser   all but Chromium and the browser
+#                                          test's Python modules (images that only build)
 #        tools/setup-debian.sh --docker   also the container tools (make docker-test):
 #                                          Docker engine, docker-compose, debootstrap
 #        tools/setup-debian.sh --arm64    also the aarch64 cross tool chain and qemu-user
@@ -22,17 +24,28 @@ packages=(
   # the second DDS vendor for the interop test: Fast DDS, and ROS 2's own IDL tools
   # (rosidl translate needs catkin_pkg and empy, which rosidl-tools does not pull in)
   libfastrtps-dev libfastcdr-dev fastddsgen rosidl-tools python3-catkin-pkg python3-empy
+  # the web monitor (zenith monitor --web)
+  libcpp-httplib-dev
   # DDS Security keystores (zenith security) and the tests that check them
   libssl-dev openssl iproute2
   # the libFuzzer targets (make fuzz): clang and its fuzzer runtime
   clang libfuzzer-14-dev
 )
+# The web monitor's tests in a real browser: headless Chromium driven over the DevTools
+# protocol by a Python WebSocket client, screenshots read with Pillow (350 MB; an image
+# that builds without running the tests leaves them out: --without-browser).
+browser=(chromium python3-websocket python3-pil)
+if [ "${1:-}" = --without-browser ]; then
+  shift
+else
+  packages+=("${browser[@]}")
+fi
 if [ "${1:-}" = --docker ]; then
   packages+=(docker.io docker-compose debootstrap)
 elif [ "${1:-}" = --arm64 ]; then
   packages+=(crossbuild-essential-arm64 qemu-user-static debootstrap)
 elif [ $# -gt 0 ]; then
-  echo "setup: unknown option '$1' (expected --docker, --arm64 or nothing)" >&2
+  echo "setup: unknown option '$1' (expected --without-browser, --docker, --arm64 or nothing)" >&2
   exit 2
 fi
 

@@ -1,5 +1,5 @@
 # zenith::dds: RAII over the Cyclone DDS C API; DDS Security from ROS 2's environment.
-zenith_library(dds SOURCES src/dds.cpp src/ros_graph.cpp src/security.cpp)
+zenith_library(dds SOURCES src/dds.cpp src/ros_graph.cpp src/security.cpp src/topic_watcher.cpp)
 target_link_libraries(zenith_dds PUBLIC CycloneDDS::ddsc zenith::idl PRIVATE zenith::security)
 # Cyclone's builtin security plugins (Debian keeps them in the package's own folder).
 find_library(ZENITH_DDS_SECURITY_AUTH NAMES dds_security_auth

@@ -34,29 +34,14 @@ import time
 import tty
 
 BUILD, SOURCE = sys.argv[1], sys.argv[2]
+sys.path.insert(0, os.path.join(SOURCE, "test/support"))
+from zenith_testing import lease_domain  # noqa: E402
 CONTAINER = os.path.join(BUILD, "components/container/zenith_container")
 ZENITH = os.path.join(BUILD, "tools/zenith")
 CONFIG = os.path.join(SOURCE, "config")
 MAP = os.path.join(CONFIG, "maps/demo_warehouse.yaml")
 CALIBRATION = os.path.join(CONFIG, "calibration/sim_640x480.yaml")
 ROBOT = os.path.join(CONFIG, "robots/default.yaml")
-
-
-def lease_domain():
-    """A DDS domain no other running test holds (test/support/test_domain.hpp)."""
-    folder = "/tmp/zenith-test-domains"
-    os.makedirs(folder, exist_ok=True)
-    for i in range(229):
-        domain = 1 + (os.getpid() + i) % 229
-        f = open(os.path.join(folder, "%d.lock" % domain), "a+")
-        try:
-            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            f.close()
-            continue
-        lease_domain.held = f  # the lease lasts as long as this process
-        return domain
-    sys.exit("no free test domain in " + folder)
 
 
 DOMAIN = lease_domain()

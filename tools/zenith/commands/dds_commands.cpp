@@ -3,14 +3,15 @@
 #include <functional>
 #include <iostream>
 #include <map>
-#include <random>
 #include <set>
 #include <thread>
 
 #include "commands.hpp"
 #include "dds_cli.hpp"
+#include "zenith/dds/topic_watcher.hpp"
 #include "zenith/io/error.hpp"
-#include "zenith/runtime/lifecycle_endpoint.hpp"
+#include "zenith/runtime/component.hpp"
+#include "zenith/runtime/lifecycle_client.hpp"
 
 namespace zenith::cli {
 
@@ -18,47 +19,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct Endpoints {
-  std::set<std::string> types;
-  int writers = 0;
-  int readers = 0;
-};
-
-// Topics seen on the domain within `wait`, from the DCPSPublication and DCPSSubscription
-// built-in topics; Cyclone's own built-in topics are left out.
-std::map<std::string, Endpoints> DiscoverTopics(const dds::Participant& participant,
-                                                std::chrono::milliseconds wait) {
-  std::map<std::string, Endpoints> topics;
-  const dds::Entity publications(dds::Check(
-      dds_create_reader(participant.get(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
-      "read DCPSPublication"));
-  const dds::Entity subscriptions(dds::Check(
-      dds_create_reader(participant.get(), DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr),
-      "read DCPSSubscription"));
-  std::set<std::string> seen;  // endpoint GUIDs
-  const auto take = [&](const dds::Entity& reader, bool writer) {
-    void* samples[32] = {};
-    dds_sample_info_t infos[32];
-    const int n = dds::Check(dds_read(reader.get(), samples, infos, 32, 32), "read endpoints");
-    for (int i = 0; i < n; ++i) {
-      if (!infos[i].valid_data) continue;
-      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
-      const std::string key(reinterpret_cast<const char*>(e->key.v), sizeof e->key.v);
-      const std::string topic = e->topic_name ? e->topic_name : "";
-      if (topic.rfind("DCPS", 0) == 0 || !seen.insert(key).second) continue;
-      Endpoints& t = topics[topic];
-      t.types.insert(e->type_name ? e->type_name : "");
-      (writer ? t.writers : t.readers)++;
-    }
-    if (n > 0) dds_return_loan(reader.get(), samples, n);
-  };
+// Topics seen on the domain within `wait` (zenith/dds/topic_watcher.hpp).
+std::map<std::string, dds::TopicEndpoints> DiscoverTopics(const dds::Participant& participant,
+                                                          std::chrono::milliseconds wait) {
+  dds::TopicWatcher watcher(participant);
   const auto end = Clock::now() + wait;
   do {
-    take(publications, true);
-    take(subscriptions, false);
+    watcher.Poll();
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   } while (Clock::now() < end);
-  return topics;
+  watcher.Poll();
+  return watcher.topics();
 }
 
 std::chrono::milliseconds WaitFromArgs(const ParsedArgs& args, double fallback_s) {
@@ -164,45 +135,6 @@ int RunEcho(const ParsedArgs& args) {
   return it->second(*participant, topic, count, deadline);
 }
 
-// Sends one lifecycle command and waits for the reply with its request id.
-bool SendTransition(dds::Publisher<zenith_msgs_msg_dds__LifecycleCommand_>& commands,
-                    dds::Subscriber<zenith_msgs_msg_dds__ComponentState_>& states,
-                    const std::string& component, const std::string& transition,
-                    std::chrono::milliseconds timeout, std::string* state, std::string* message) {
-  static std::mt19937_64 random(std::random_device{}());
-  const std::uint64_t id = random() | 1;
-  zenith_msgs_msg_dds__LifecycleCommand_ command{};
-  command.header.frame_id = const_cast<char*>("");
-  command.request_id = id;
-  command.component_name = const_cast<char*>(component.c_str());
-  command.transition = const_cast<char*>(transition.c_str());
-  const auto end = Clock::now() + timeout;
-  // Both directions matched before the command goes out (once: a transition must not be
-  // applied twice), or the answer could be lost.
-  while (commands.Matched() == 0 || states.Matched() == 0) {
-    if (Clock::now() > end)
-      throw InputError("component '" + component + "': no container serves " +
-                       commands.topic_name() + " (is it running on this domain and namespace?)");
-    states.Wait(std::chrono::milliseconds(50));
-  }
-  commands.Write(command);
-  while (Clock::now() < end) {
-    bool answered = false, ok = false;
-    states.Wait(std::chrono::milliseconds(50));
-    states.TakeEach([&](const zenith_msgs_msg_dds__ComponentState_& s, const dds_sample_info_t&) {
-      if (s.request_id != id) return;
-      answered = true;
-      ok = s.result && std::string(s.result) == "success";
-      *state = s.state ? s.state : "";
-      *message = s.message ? s.message : "";
-    });
-    if (answered) return ok;
-  }
-  throw InputError("component '" + component + "': no answer within " +
-                   std::to_string(timeout.count() / 1000) + " s (is its container running on " +
-                   "this domain and namespace?)");
-}
-
 int RunLifecycle(const ParsedArgs& args) {
   if (args.positionals().size() != 2)
     throw UsageError(
@@ -228,14 +160,14 @@ int RunLifecycle(const ParsedArgs& args) {
   }
   const auto participant = ParticipantFromArgs(args);
   const std::string ns = args.GetOr("namespace", "");
-  dds::Publisher<zenith_msgs_msg_dds__LifecycleCommand_> commands(
-      *participant, runtime::LifecycleEndpoint::CommandTopic(ns), dds::QosProfile::kCommand);
-  dds::Subscriber<zenith_msgs_msg_dds__ComponentState_> states(
-      *participant, runtime::LifecycleEndpoint::StateTopic(ns), dds::QosProfile::kCommand);
+  runtime::LifecycleClient client(*participant, ns);
   const auto timeout = WaitFromArgs(args, 10.0);
   std::string state, message;
   for (const auto& step : steps) {
-    const bool ok = SendTransition(commands, states, component, step, timeout, &state, &message);
+    const runtime::LifecycleClient::Answer answer = client.Send(component, step, timeout);
+    const bool ok = answer.success;
+    state = answer.state;
+    message = answer.message;
     if (is_state && state == target) break;
     if (!ok && !is_state) {
       std::cerr << component << ": " << step << " refused: " << message << " (state " << state

@@ -14,6 +14,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include "commands.hpp"
 #include "dds_cli.hpp"
@@ -22,6 +23,7 @@
 #include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
+#include "zenith/runtime/container.hpp"
 #include "zenith/runtime/memory.hpp"
 #include "zenith/stats/log_histogram.hpp"
 
@@ -202,7 +204,60 @@ class Plot {
 
 PlanarPose FromMessage(const zenith_msgs_msg_dds__Pose_& m) { return {m.x, m.y, m.yaw}; }
 
+// A YAML scalar in double quotes.
+std::string Quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// --web: a zenith::WebMonitorComponent in this process until SIGINT or SIGTERM.
+int RunWebMonitor(const ParsedArgs& args) {
+  runtime::LaunchFile launch;
+  launch.source = "zenith monitor --web";
+  launch.name = "monitor";
+  launch.domain_id = DomainFromArgs(args);
+  if (args.Has("dds-config")) launch.dds_config = args.Get("dds-config");
+  launch.libraries = {"zenith_components"};
+  std::string parameters = "{bind_address: " + Quoted(args.GetOr("bind", "127.0.0.1")) +
+                           ", port: " + std::to_string(args.GetInt("port", 8080)) +
+                           ", allow_commands: " + (args.Has("allow-commands") ? "true" : "false");
+  if (args.Has("namespace")) parameters += ", namespaces: " + Quoted(args.Get("namespace"));
+  launch.components.push_back(
+      {"zenith::WebMonitorComponent", "web_monitor", parameters + "}", "active"});
+  runtime::Container container(launch, runtime::ComponentLibraryDirs());
+  container.Load();
+  const auto failures = container.Start();
+  if (!failures.empty()) {
+    for (const auto& f : failures) std::cerr << "zenith monitor: " << f << "\n";
+    return 1;
+  }
+  struct sigaction action {};
+  action.sa_handler = OnInterrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  const double duration_s = args.GetDouble("duration-s", 1e9);
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(std::min(duration_s, 1e9)));
+  std::atomic<bool> stop{false};
+  std::thread watch([&] {
+    while (!stop) {
+      if (g_interrupted || Clock::now() >= end) stop = true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  container.Spin(stop);
+  watch.join();
+  container.Stop();
+  return container.faulted() ? 3 : 0;
+}
+
 int RunMonitor(const ParsedArgs& args) {
+  if (args.Has("web")) return RunWebMonitor(args);
   const std::string ns = args.GetOr("namespace", "robot1");
   const double duration_s = args.GetDouble("duration-s", 600);
   const double idle_s = args.GetDouble("idle-exit-s", 3);
@@ -382,7 +437,7 @@ int RunMonitor(const ParsedArgs& args) {
 std::vector<CommandSpec> MonitorCommands() {
   std::vector<OptionSpec> options = {
       {"namespace", "NS", "the robot's namespace (default robot1)"},
-      {"duration-s", "S", "stop after S seconds (default 600)", false, 0.001,
+      {"duration-s", "S", "stop after S seconds (default 600; --web: until stopped)", false, 0.001,
        std::numeric_limits<double>::infinity()},
       {"idle-exit-s", "S", "stop when no pose came for S seconds (default 3)", false, 0.001,
        std::numeric_limits<double>::infinity()},
@@ -392,12 +447,19 @@ std::vector<CommandSpec> MonitorCommands() {
       {"json", "FILE", "write the summary as JSON"},
       {"min-poses", "N", "exit 1 with fewer poses (default 1)"},
       {"max-error-mm", "E", "exit 1 when the p95 position error exceeds E mm"},
-      {"quiet", "", "no line per second"}};
+      {"quiet", "", "no line per second"},
+      {"web", "", "serve the fleet as a live web page instead (every robot, unless --namespace)"},
+      {"bind", "ADDR", "--web: address to listen on (default 127.0.0.1, this host only)"},
+      {"port", "N", "--web: TCP port (default 8080; 0: any free port)", false, 0, 65535},
+      {"allow-commands", "", "--web: lifecycle buttons on the page"}};
   for (auto& o : DdsOptions()) options.push_back(o);
   return {{"monitor", "follow a robot's poses: error against ground truth, rate, trajectory plot",
            "", false, options,
            "Subscribes rt/<ns>/zenith/pose, rt/<ns>/zenith/ground_truth (simulated cameras) and\n"
-           "rt/zenith/landmark_map. Prints a line per second and a summary at the end.",
+           "rt/zenith/landmark_map. Prints a line per second and a summary at the end.\n"
+           "With --web, serves http://ADDR:PORT/ instead: the map, every robot's pose,\n"
+           "trail, covariance and error, the selected robot's debug overlay and the\n"
+           "components' states (zenith::WebMonitorComponent), until SIGINT or SIGTERM.",
            RunMonitor}};
 }
 
