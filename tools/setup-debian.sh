@@ -27,7 +27,7 @@ packages=(
   # the web monitor (zenith monitor --web)
   libcpp-httplib-dev
   # DDS Security keystores (zenith security) and the tests that check them
-  libssl-dev openssl iproute2
+  libssl-dev openssl iproute2 curl
   # the libFuzzer targets (make fuzz): clang and its fuzzer runtime
   clang libfuzzer-14-dev
 )

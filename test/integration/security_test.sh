@@ -64,6 +64,42 @@ secure "$ks" /site/operator "$zenith" lifecycle localizer inactive --namespace r
 secure "$ks" /site/operator "$zenith" lifecycle localizer active --namespace robot1 --wait-s 5 \
   | grep -qx "localizer: active" && pass "and activates it again" || failed "reactivation"
 
+# 3b. The web monitor, secured. In the monitor's enclave it finds robot1 by discovery and
+#     shows its poses; its buttons (even with --allow-commands) cannot command, and say why.
+#     In the operator's enclave they do.
+web_port() {  # web_port LOG: the port a monitor started with --port 0 listens on
+  sed -nE 's|.*web monitor on http://127.0.0.1:([0-9]+)/.*|\1|p' "$1" | head -1
+}
+serving() { test -n "$(web_port "$1")"; }
+web_lifecycle() {  # web_lifecycle PORT TRANSITION: POST to the page's lifecycle endpoint
+  curl -s -w ' %{http_code}' -X POST -H 'Content-Type: application/json' \
+    -d "{\"ns\": \"robot1\", \"component\": \"localizer\", \"transition\": \"$2\"}" \
+    "http://127.0.0.1:$1/api/lifecycle"
+}
+env $(sec_env /site/monitor) "$zenith" monitor --web --port 0 --allow-commands >"$work/web_monitor.log" 2>&1 &
+web_monitor_pid=$!
+pids+=($web_monitor_pid)
+wait_for 20 "secured web monitor (monitor enclave) is serving" serving "$work/web_monitor.log"
+port=$(web_port "$work/web_monitor.log")
+wait_for 30 "the secured web monitor shows robot1's poses" \
+  sh -c "curl -sf http://127.0.0.1:$port/api/state | grep -q '\"ns\":\"robot1\",\"stamp_ns\"'"
+web_lifecycle "$port" deactivate >"$work/web_cmd.out" 2>&1
+grep -qi "not allowed by security.* 504$" "$work/web_cmd.out" &&
+  pass "the monitor enclave's page cannot command: $(head -c 160 "$work/web_cmd.out")" ||
+  { failed "the monitor enclave's page command"; cat "$work/web_cmd.out"; }
+env $(sec_env /site/operator) "$zenith" monitor --web --port 0 --allow-commands >"$work/web_operator.log" 2>&1 &
+web_operator_pid=$!
+pids+=($web_operator_pid)
+wait_for 20 "secured web monitor (operator enclave) is serving" serving "$work/web_operator.log"
+port=$(web_port "$work/web_operator.log")
+web_lifecycle "$port" deactivate | grep -q '"success":true,"state":"inactive".* 200$' &&
+  web_lifecycle "$port" activate | grep -q '"success":true,"state":"active".* 200$' &&
+  pass "the operator enclave's page deactivates and activates robot1's localizer" ||
+  failed "the operator enclave's page commands"
+kill -INT "$web_monitor_pid" "$web_operator_pid"
+wait "$web_monitor_pid" "$web_operator_pid" && pass "both web monitors stop cleanly on SIGINT" ||
+  failed "a web monitor did not stop cleanly"
+
 # 4. A robot's enclave serving a map: its mapper cannot publish rt/zenith/landmark_map.
 start_container rogue "$launch/map_server.yaml" ZENITH_MAP_FILE="$work/map.yaml" $(sec_env /fleet/robot2)
 wait_for 20 "a map server in a robot's enclave fails to start, saying why" \

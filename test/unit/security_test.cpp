@@ -107,9 +107,14 @@ TEST_F(Keystore, PermissionsFollowTheRole) {
   EXPECT_NE(robot.find("<default>DENY</default>"), std::string::npos);
   EXPECT_TRUE(publishes(xml(Role::kMapServer, "fleet"), "rt/zenith/landmark_map"));
   EXPECT_TRUE(publishes(xml(Role::kOperator, ""), "rt/*/zenith/lifecycle"));
-  const std::string monitor = xml(Role::kMonitor, "");
-  EXPECT_EQ(monitor.find("<topic>rt/"), monitor.find("<topic>rt/*</topic>"));  // reads only
+  // A monitor reads everything and publishes only for its own container.
+  const std::string monitor = xml(Role::kMonitor, "monitor");
+  EXPECT_NE(monitor.find("<topic>rt/*</topic>"), std::string::npos);
   EXPECT_FALSE(publishes(monitor, "rt/*"));
+  EXPECT_FALSE(publishes(monitor, "rt/*/zenith/lifecycle"));
+  EXPECT_TRUE(publishes(monitor, "rt/diagnostics"));
+  EXPECT_TRUE(publishes(monitor, "rt/monitor/*"));  // its own container's lifecycle topics
+  EXPECT_TRUE(publishes(xml(Role::kOperator, ""), "rt/diagnostics"));
 }
 
 // The GUID prefix's first two bytes a participant takes from its certificate (DDS Security

@@ -336,11 +336,15 @@ std::string PermissionsXml(const std::string& enclave, const std::string& subjec
       subscribe.insert(subscribe.end(), {"rt/*/zenith/observations", "rt/*/camera/camera_info",
                                          "rt/*/tf_static", "rt/" + ns + "/*"});
       break;
+    // Both may run a container of their own in their namespace (a web monitor's), with
+    // its reports on rt/diagnostics.
     case Role::kOperator:
-      publish.insert(publish.end(), {"rt/*/zenith/lifecycle", "rt/*/zenith/calibration_request"});
+      publish.insert(publish.end(), {"rt/*/zenith/lifecycle", "rt/*/zenith/calibration_request",
+                                     "rt/" + ns + "/*", "rt/diagnostics"});
       subscribe.push_back("rt/*");
       break;
     case Role::kMonitor:
+      publish.insert(publish.end(), {"rt/" + ns + "/*", "rt/diagnostics"});
       subscribe.push_back("rt/*");
       break;
   }

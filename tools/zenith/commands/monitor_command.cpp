@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -221,6 +222,14 @@ int RunWebMonitor(const ParsedArgs& args) {
   launch.name = "monitor";
   launch.domain_id = DomainFromArgs(args);
   if (args.Has("dds-config")) launch.dds_config = args.Get("dds-config");
+  // The container's own namespace (its lifecycle topics): a secured enclave may publish
+  // only in its own, by default its last name (zenith security create-enclave).
+  std::string container_ns = "monitor";
+  if (const char* enclave = std::getenv("ROS_SECURITY_ENCLAVE"); enclave && *enclave) {
+    const std::string e = enclave;
+    container_ns = e.substr(e.find_last_of('/') + 1);
+  }
+  launch.ros_namespace = args.GetOr("container-namespace", container_ns);
   launch.libraries = {"zenith_components"};
   std::string parameters = "{bind_address: " + Quoted(args.GetOr("bind", "127.0.0.1")) +
                            ", port: " + std::to_string(args.GetInt("port", 8080)) +
@@ -451,7 +460,10 @@ std::vector<CommandSpec> MonitorCommands() {
       {"web", "", "serve the fleet as a live web page instead (every robot, unless --namespace)"},
       {"bind", "ADDR", "--web: address to listen on (default 127.0.0.1, this host only)"},
       {"port", "N", "--web: TCP port (default 8080; 0: any free port)", false, 0, 65535},
-      {"allow-commands", "", "--web: lifecycle buttons on the page"}};
+      {"allow-commands", "", "--web: lifecycle buttons on the page"},
+      {"container-namespace", "NS",
+       "--web: the monitor's own namespace (default: the security enclave's last name, or "
+       "monitor)"}};
   for (auto& o : DdsOptions()) options.push_back(o);
   return {{"monitor", "follow a robot's poses: error against ground truth, rate, trajectory plot",
            "", false, options,

@@ -69,17 +69,17 @@ std::vector<CommandSpec> SecurityCommands() {
        "KEYSTORE ENCLAVE",
        true,
        {{"role", "ROLE", "robot, map_server, operator or monitor (required)"},
-        {"namespace", "NS",
-         "robot, map_server: the namespace it publishes in (default: the "
-         "enclave's last name)"},
+        {"namespace", "NS", "the namespace it publishes in (default: the enclave's last name)"},
         {"validity-days", "N", "certificate and permissions valid for N days (default 3650)"},
         {"dds", "DDS",
          "cyclonedds (default: Zenith, ROS 2 on rmw_cyclonedds), fastdds (a ROS 2 node on "
          "rmw_fastrtps) or any"}},
        "robot: publishes rt/<ns>/*, reads rt/<ns>/* and the map. map_server: publishes the\n"
        "map and rt/<ns>/*, reads observations, camera_info and tf_static of every robot.\n"
-       "operator: sends lifecycle commands and calibration requests, reads everything.\n"
-       "monitor: reads everything. All: ros_discovery_info.\n"
+       "operator: sends lifecycle commands and calibration requests, reads everything\n"
+       "(a web monitor with --allow-commands). monitor: reads everything (a web monitor).\n"
+       "Both publish rt/<ns>/* for a container of their own (zenith monitor --web).\n"
+       "All: ros_discovery_info, and rt/diagnostics for their containers' reports.\n"
        "--dds: Cyclone DDS 0.10 cannot answer a handshake begun by Fast DDS 2.9\n"
        "(eclipse-cyclonedds/cyclonedds#701); the lower GUID begins, and the GUID comes from\n"
        "the certificate's subject, so an OU in it puts cyclonedds enclaves first and\n"
