@@ -6,7 +6,7 @@ PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 
 .PHONY: demo test setup build bench format format-check clean docker-test fuzz soak test-portable \
-  test-arm64
+  test-arm64 web-load
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
@@ -77,6 +77,17 @@ SOAK_MINUTES ?= 30
 soak: build
 	test/soak/soak.sh $(BUILD_DIR) . $(SOAK_MINUTES)
 	test/soak/churn.sh $(BUILD_DIR) .
+
+# The web monitor under load (test/web/web_load_test.py): WEB_ROBOTS robots at 30 Hz
+# (poses, truth, overlays, diagnostics) and WEB_PAGES pages in headless Chromium for
+# WEB_SECONDS; reports the server's CPU per robot, the pages' update rate and latency,
+# memory over time, and fails when memory grows. Screenshot in $(BUILD_DIR)/web-artifacts.
+WEB_ROBOTS ?= 10
+WEB_PAGES ?= 20
+WEB_SECONDS ?= 600
+web-load: build
+	/usr/bin/python3 test/web/web_load_test.py $(BUILD_DIR) . $(BUILD_DIR)/web-artifacts \
+	  $(WEB_ROBOTS) 30 $(WEB_PAGES) $(WEB_SECONDS)
 
 # The containerised fleet test (test/docker/fleet_test.sh): installs the container tools,
 # starts a Docker daemon if none runs, builds the images, runs the fleet with its faults.

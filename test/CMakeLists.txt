@@ -183,3 +183,14 @@ add_test(NAME web_monitor_browser_test
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/web_monitor_test.py
     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/web-artifacts)
 set_tests_properties(web_monitor_browser_test PROPERTIES LABELS integration TIMEOUT 240)
+
+# The web monitor under load (test/web/web_load_test.py): a fleet without cameras and
+# pages in one headless Chromium. Here a short run; `make web-load` runs the issue's 10
+# robots at 30 Hz with 20 pages for 10 minutes.
+add_executable(web_fleet_publisher web/fleet_publisher.cpp)
+target_link_libraries(web_fleet_publisher PRIVATE zenith::messages zenith::runtime opencv_imgproc)
+zenith_target_defaults(web_fleet_publisher)
+add_test(NAME web_load_smoke
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/web_load_test.py
+    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/web-artifacts 3 30 3 40)
+set_tests_properties(web_load_smoke PROPERTIES LABELS integration TIMEOUT 240)

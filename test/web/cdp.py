@@ -34,19 +34,30 @@ class Browser:
              "about:blank"],
             stdout=log, stderr=subprocess.STDOUT)
         port = self._devtools_port(timeout_s=30)
-        targets = json.load(urllib.request.urlopen("http://127.0.0.1:%d/json/list" % port))
-        page = next((t for t in targets if t.get("type") == "page"), None)
-        if page is None:
-            raise BrowserError("chromium: no page target among %s" % targets)
-        self.ws = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=30,
+        # The browser's own endpoint; each tab is a session on it (flat mode), so that one
+        # connection drives any number of tabs.
+        version = json.load(urllib.request.urlopen("http://127.0.0.1:%d/json/version" % port))
+        self.ws = websocket.create_connection(version["webSocketDebuggerUrl"], timeout=30,
                                               suppress_origin=True)
         self.next_id = 1
         self.events = []   # every event received, in order: (time, method, params)
         self.errors = []   # console errors, exceptions and error log entries: (time, text, source)
-        for domain in ("Page", "Runtime", "Log"):
-            self.call(domain + ".enable")
+        self.session = None
+        targets = self.call("Target.getTargets")["targetInfos"]
+        page = next((t for t in targets if t.get("type") == "page"), None)
+        if page is None:
+            raise BrowserError("chromium: no page target among %s" % targets)
+        self.session = self.attach(page["targetId"])
         self.call("Emulation.setDeviceMetricsOverride",
                   {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
+
+    def attach(self, target_id):
+        """A session on a target (a tab) with Page, Runtime and Log enabled."""
+        session = self.call("Target.attachToTarget", {"targetId": target_id, "flatten": True},
+                            session=None)["sessionId"]
+        for domain in ("Page", "Runtime", "Log"):
+            self.call(domain + ".enable", session=session)
+        return session
 
     def _devtools_port(self, timeout_s):
         path = os.path.join(self.profile, "DevToolsActivePort")
@@ -80,11 +91,18 @@ class Browser:
             self.errors.append((now, "%s: %s %s" % (e.get("source"), e.get("text"), e.get("url", "")),
                                 e.get("source", "")))
 
-    def call(self, method, params=None, timeout_s=30):
-        """Sends a command and returns its result; events that arrive meanwhile are kept."""
+    _DEFAULT = object()
+
+    def call(self, method, params=None, timeout_s=30, session=_DEFAULT):
+        """Sends a command (to the first tab unless another session, or None for the
+        browser, is given) and returns its result; events that arrive meanwhile are kept."""
         id_ = self.next_id
         self.next_id += 1
-        self.ws.send(json.dumps({"id": id_, "method": method, "params": params or {}}))
+        message = {"id": id_, "method": method, "params": params or {}}
+        session = self.session if session is Browser._DEFAULT else session
+        if session:
+            message["sessionId"] = session
+        self.ws.send(json.dumps(message))
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             self.ws.settimeout(max(0.01, end - time.monotonic()))
