@@ -5,6 +5,7 @@ pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 set(ZENITH_WEB_ASSETS
   ${CMAKE_CURRENT_SOURCE_DIR}/assets/index.html
   ${CMAKE_CURRENT_SOURCE_DIR}/assets/app.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/assets/stream_worker.js
   ${CMAKE_CURRENT_SOURCE_DIR}/assets/style.css
   ${CMAKE_CURRENT_SOURCE_DIR}/assets/favicon.svg)
 string(REPLACE ";" "|" ZENITH_WEB_ASSET_LIST "${ZENITH_WEB_ASSETS}")

@@ -22,6 +22,7 @@ class BrowserError(RuntimeError):
 
 
 class Browser:
+    _DEFAULT = object()  # the first tab's session
     def __init__(self, chromium="chromium", width=1400, height=900, log_path=None):
         self.profile = tempfile.mkdtemp(prefix="zenith-chromium.")
         log = open(log_path or os.devnull, "w")
@@ -91,8 +92,6 @@ class Browser:
             self.errors.append((now, "%s: %s %s" % (e.get("source"), e.get("text"), e.get("url", "")),
                                 e.get("source", "")))
 
-    _DEFAULT = object()
-
     def call(self, method, params=None, timeout_s=30, session=_DEFAULT):
         """Sends a command (to the first tab unless another session, or None for the
         browser, is given) and returns its result; events that arrive meanwhile are kept."""
@@ -135,10 +134,15 @@ class Browser:
         if not self.wait_for("document.readyState === 'complete'", timeout_s):
             raise BrowserError("%s: not loaded within %d s" % (url, timeout_s))
 
-    def evaluate(self, expression, await_promise=False):
+    def new_tab(self, url):
+        """Opens url in another tab of the same browser context; returns its session."""
+        target = self.call("Target.createTarget", {"url": url}, session=None)["targetId"]
+        return self.attach(target)
+
+    def evaluate(self, expression, await_promise=False, session=_DEFAULT):
         """The value of a JavaScript expression in the page (JSON-serialisable)."""
         result = self.call("Runtime.evaluate", {"expression": expression, "returnByValue": True,
-                                                "awaitPromise": await_promise})
+                                                "awaitPromise": await_promise}, session=session)
         if "exceptionDetails" in result:
             raise BrowserError("evaluate %s: %s" % (expression, result["exceptionDetails"]))
         return result.get("result", {}).get("value")

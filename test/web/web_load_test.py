@@ -46,6 +46,27 @@ def proc_stat(pid):
     return cpu, rss_mb
 
 
+def tree_cpu_seconds(root):
+    """CPU seconds of a process and all its descendants (the browser and its renderers)."""
+    children = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % entry) as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(
+            (int(entry), (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")))
+    total, todo = proc_stat(root)[0], [root]
+    while todo:
+        for pid, cpu in children.get(todo.pop(), []):
+            total += cpu
+            todo.append(pid)
+    return total
+
+
 def quantile(values, q):
     v = sorted(values)
     return v[min(len(v) - 1, int(q * len(v)))] if v else float("nan")
@@ -60,11 +81,15 @@ def health(url):
 
 
 class Page:
-    """One tab of the browser, with its own DevTools session."""
+    """One viewer: a tab in a browser context of its own (as another person's browser:
+    its own connections, cache and workers), with its own DevTools session."""
 
     def __init__(self, browser, url, index):
         self.browser, self.index = browser, index
-        target = browser.call("Target.createTarget", {"url": "about:blank"},
+        context = browser.call("Target.createBrowserContext", {"disposeOnDetach": True},
+                               session=None)["browserContextId"]
+        target = browser.call("Target.createTarget",
+                              {"url": "about:blank", "browserContextId": context},
                               session=None)["targetId"]
         self.session = browser.attach(target)
         self.call("Performance.enable")
@@ -109,6 +134,7 @@ def main():
 
         samples = []  # (t, server cpu s, server rss MB, [page heap MB], [page poses])
         start = time.monotonic()
+        browser_cpu0 = tree_cpu_seconds(browser.process.pid)
         next_sample = start
         while time.monotonic() - start < SECONDS:
             browser.pump(max(0.0, next_sample - time.monotonic()))
@@ -120,6 +146,9 @@ def main():
                 samples[-1][0], rss, min(samples[-1][3]), max(samples[-1][3])), flush=True)
         elapsed = samples[-1][0] - samples[0][0]
         server_cpu = (samples[-1][1] - samples[0][1]) / elapsed
+        browser_cpu = (tree_cpu_seconds(browser.process.pid) - browser_cpu0) / (time.monotonic() - start)
+        checks.figure("the browser with %d pages: %.0f %% of a core (%d cores here)"
+                      % (PAGES, 100 * browser_cpu, os.cpu_count()))
         rates = [(samples[-1][4][i] - samples[0][4][i]) / elapsed / ROBOTS for i in range(PAGES)]
         checks.figure("monitor with %d pages: %.1f %% of a core (%.2f %% per robot)"
                       % (PAGES, 100 * server_cpu, 100 * server_cpu / ROBOTS))

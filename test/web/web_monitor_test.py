@@ -237,6 +237,19 @@ def main():
         checks.check(browser.wait_for("window.zenith.stats.poses > %d + 20" % poses, 10),
                      "poses arrive again")
 
+        # Eight tabs of one browser: they share one stream (a browser opens at most six
+        # connections to a server, and each stream holds one).
+        tabs = [browser.new_tab(url) for _ in range(7)]
+        all_live = wait_until(lambda: all(
+            (browser.evaluate("window.zenith ? window.zenith.stats.poses : 0", session=t) or 0) > 10
+            for t in tabs), 20)
+        pages = (http_json(url + "api/health") or {}).get("pages")
+        checks.check(all_live and pages == 1,
+                     "eight tabs of one browser draw poses over one stream (the server holds %s)"
+                     % pages)
+        for t in tabs:
+            browser.call("Page.close", session=t)
+
         # The monitor's container restarts: the page reconnects by itself.
         connects = browser.evaluate("window.zenith.stats.connects")
         down_at = time.monotonic()

@@ -97,22 +97,54 @@ function setConnection(live, text) {
   badge.className = 'badge ' + (live ? 'live' : 'down');
 }
 
+function onData(data) {
+  try {
+    onEvent(JSON.parse(data));
+  } catch (e) {
+    stats.errors++;
+    console.warn('zenith: unreadable event: ' + e);
+  }
+}
+
+function onOpen() {
+  stats.connects++;
+  setConnection(true, 'live');
+}
+
+// EventSource reconnects by itself (the server asks for a second between attempts).
+function onLost() { setConnection(false, 'reconnecting'); }
+
+async function loadSnapshot() {
+  try {
+    onEvent(await (await fetch('/api/state')).json());
+  } catch (e) {
+    setTimeout(loadSnapshot, 1000);
+  }
+}
+
+// Through the tabs' shared stream (stream_worker.js) where the browser has shared workers,
+// else a stream of this tab's own.
 function connect() {
+  if (window.SharedWorker) {
+    const worker = new SharedWorker('/stream_worker.js');
+    worker.port.onmessage = (m) => {
+      const message = m.data;
+      if (message.kind === 'data') onData(message.data);
+      else if (message.kind === 'open') onOpen();
+      else if (message.kind === 'error') onLost();
+      else if (message.kind === 'joined') loadSnapshot();
+    };
+    worker.port.start();
+    window.addEventListener('pagehide', () => worker.port.postMessage('close'));
+    return;
+  }
   const source = new EventSource('/events');
-  source.onopen = () => {
-    stats.connects++;
-    setConnection(true, 'live');
+  source.onopen = onOpen;
+  source.onmessage = (m) => onData(m.data);
+  source.onerror = () => {
+    onLost();
+    if (source.readyState === EventSource.CLOSED) setTimeout(connect, 2000);
   };
-  source.onmessage = (m) => {
-    try {
-      onEvent(JSON.parse(m.data));
-    } catch (e) {
-      stats.errors++;
-      console.warn('zenith: unreadable event: ' + e);
-    }
-  };
-  // EventSource reconnects by itself (the server asks for a second between attempts).
-  source.onerror = () => setConnection(false, 'reconnecting');
 }
 
 async function loadHealth() {
@@ -238,7 +270,18 @@ function renderComponents() {
 }
 
 // --- Map ------------------------------------------------------------------------------
-function bounds() {
+// The view (map frame -> canvas) changes only when the map changes or a robot leaves it;
+// the grid and the landmarks are painted once per view into a background layer, and each
+// frame draws that layer and the robots.
+const background = document.createElement('canvas');
+let view = null;  // {x0, y0, x1, y1, scale, margin, mapVersion}
+
+function setText(id, text) {
+  const e = document.getElementById(id);
+  if (e.textContent !== text) e.textContent = text;
+}
+
+function fitView(canvas) {
   let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
   const grow = (x, y) => {
     x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
@@ -248,9 +291,17 @@ function bounds() {
     grow(r.pose.x_m, r.pose.y_m);
     for (const t of r.trail) grow(t[0], t[1]);
   }
-  if (!isFinite(x0)) return [-1, -1, 1, 1];
-  return [x0 - 0.5, y0 - 0.5, x1 + 0.5, y1 + 0.5];
+  if (!isFinite(x0)) [x0, y0, x1, y1] = [0, 0, 1, 1];
+  [x0, y0, x1, y1] = [x0 - 0.5, y0 - 0.5, x1 + 0.5, y1 + 0.5];
+  const margin = 30;
+  const scale = Math.min((canvas.width - 2 * margin) / (x1 - x0), (canvas.height - 2 * margin) / (y1 - y0));
+  view = {x0, y0, x1, y1, scale, margin, height: canvas.height, map: state.map};
+  paintBackground(canvas);
 }
+
+function U(x) { return view.margin + (x - view.x0) * view.scale; }
+function V(y) { return view.height - view.margin - (y - view.y0) * view.scale; }
+function inView(x, y) { return x >= view.x0 && x <= view.x1 && y >= view.y0 && y <= view.y1; }
 
 // Scale factors that make uncertainties of millimetres visible: the smallest power of ten
 // bringing the median to a few pixels. Shown in the legend.
@@ -263,14 +314,11 @@ function exaggeration(sigmas, metresPerPixel) {
   return k;
 }
 
-function draw() {
-  const canvas = document.getElementById('map');
-  const ctx = canvas.getContext('2d');
-  const [x0, y0, x1, y1] = bounds();
-  const margin = 30;
-  const scale = Math.min((canvas.width - 2 * margin) / (x1 - x0), (canvas.height - 2 * margin) / (y1 - y0));
-  const U = (x) => margin + (x - x0) * scale;
-  const V = (y) => canvas.height - margin - (y - y0) * scale;
+function paintBackground(canvas) {
+  background.width = canvas.width;
+  background.height = canvas.height;
+  const ctx = background.getContext('2d', {alpha: false});
+  const {x0, y0, x1, y1} = view;
   ctx.fillStyle = '#fff';
   ctx.fillRect(0, 0, canvas.width, canvas.height);
   // A metre grid.
@@ -286,32 +334,38 @@ function draw() {
     ctx.beginPath(); ctx.moveTo(U(x0), V(gy)); ctx.lineTo(U(x1), V(gy)); ctx.stroke();
     ctx.fillText(String(gy), 2, V(gy) - 2);
   }
-  // Landmarks.
-  if (state.map) {
-    const k = exaggeration(state.map.landmarks.map((l) => l.std_xy_m), 1 / scale);
-    document.getElementById('landmark-scale').textContent = String(k);
-    for (const l of state.map.landmarks) {
-      ctx.fillStyle = '#555';
-      ctx.fillRect(U(l.x_m) - 4, V(l.y_m) - 4, 8, 8);
-      ctx.fillStyle = '#333';
-      ctx.fillText(String(l.id), U(l.x_m) + 6, V(l.y_m) - 6);
-      if (l.std_xy_m > 0) {
-        ctx.strokeStyle = 'rgba(80, 80, 80, 0.5)';
-        ctx.beginPath();
-        ctx.arc(U(l.x_m), V(l.y_m), 3 * l.std_xy_m * k * scale, 0, 2 * Math.PI);
-        ctx.stroke();
-      }
+  if (!state.map) return;
+  const k = exaggeration(state.map.landmarks.map((l) => l.std_xy_m), 1 / view.scale);
+  setText('landmark-scale', String(k));
+  for (const l of state.map.landmarks) {
+    ctx.fillStyle = '#555';
+    ctx.fillRect(U(l.x_m) - 4, V(l.y_m) - 4, 8, 8);
+    ctx.fillStyle = '#333';
+    ctx.fillText(String(l.id), U(l.x_m) + 6, V(l.y_m) - 6);
+    if (l.std_xy_m > 0) {
+      ctx.strokeStyle = 'rgba(80, 80, 80, 0.5)';
+      ctx.beginPath();
+      ctx.arc(U(l.x_m), V(l.y_m), 3 * l.std_xy_m * k * view.scale, 0, 2 * Math.PI);
+      ctx.stroke();
     }
-    document.getElementById('map-info').textContent =
-        'map \'' + (state.map.map_id || '') + '\' version ' + state.map.version + ', ' +
-        state.map.landmarks.length + ' landmarks';
   }
-  // Robots: trail, covariance ellipse, body.
+  setText('map-info', 'map \'' + (state.map.map_id || '') + '\' version ' + state.map.version +
+          ', ' + state.map.landmarks.length + ' landmarks');
+}
+
+function draw() {
+  const canvas = document.getElementById('map');
+  const ctx = canvas.getContext('2d', {alpha: false});
   const robots = [...state.robots.entries()];
+  if (!view || view.map !== state.map || robots.some(([, r]) => !inView(r.pose.x_m, r.pose.y_m)))
+    fitView(canvas);
+  ctx.drawImage(background, 0, 0);
+  // Robots: trail, covariance ellipse, body.
   const sigmas = robots.map(([, r]) => Math.sqrt(Math.max(r.pose.cov_xy[0], r.pose.cov_xy[2])));
-  const k = exaggeration(sigmas, 1 / scale);
-  document.getElementById('ellipse-scale').textContent = String(k);
+  const k = exaggeration(sigmas, 1 / view.scale);
+  setText('ellipse-scale', String(k));
   const now = Date.now();
+  ctx.font = '10px sans-serif';
   for (const [ns, r] of robots) {
     const colour = robotColour(ns);
     const p = r.pose;
@@ -336,8 +390,8 @@ function draw() {
       ctx.setLineDash([4, 3]);
       ctx.lineWidth = 1;
       ctx.beginPath();
-      ctx.ellipse(U(p.x_m), V(p.y_m), Math.max(1, 2 * major * k * scale),
-                  Math.max(1, 2 * minor * k * scale), -angle, 0, 2 * Math.PI);
+      ctx.ellipse(U(p.x_m), V(p.y_m), Math.max(1, 2 * major * k * view.scale),
+                  Math.max(1, 2 * minor * k * view.scale), -angle, 0, 2 * Math.PI);
       ctx.stroke();
       ctx.setLineDash([]);
     }
@@ -365,14 +419,21 @@ function draw() {
     if (list.length > 1000) list.splice(0, list.length - 1000);
 }
 
+// The map at the display's rate; the robots' table (DOM, dearer) four times a second.
+let tableDirty = true;
 function frame() {
   if (state.dirty) {
     state.dirty = false;
+    tableDirty = true;
     draw();
-    renderRobots();
   }
   requestAnimationFrame(frame);
 }
+setInterval(() => {
+  if (!tableDirty) return;
+  tableDirty = false;
+  renderRobots();
+}, 250);
 
 // Stale robots grey out even when nothing arrives.
 setInterval(() => { state.dirty = true; }, 1000);
