@@ -97,7 +97,8 @@ int main(int argc, char** argv) {
   auto next = start;
   long long tick = 0;
   const long long ticks_per_second = std::max(1LL, std::llround(rate_hz));
-  while (!g_stop && std::chrono::steady_clock::now() - start < std::chrono::duration<double>(seconds)) {
+  while (!g_stop &&
+         std::chrono::steady_clock::now() - start < std::chrono::duration<double>(seconds)) {
     const std::int64_t now_ns = messages::NowNs();
     const double t_s = tick / rate_hz;
     for (Robot& r : robots) {
