@@ -173,8 +173,8 @@ class Browser:
             self.call("Input.dispatchMouseEvent",
                       {"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1})
 
-    def screenshot(self, path):
-        data = self.call("Page.captureScreenshot", {"format": "png"})["data"]
+    def screenshot(self, path, session=_DEFAULT):
+        data = self.call("Page.captureScreenshot", {"format": "png"}, session=session)["data"]
         with open(path, "wb") as f:
             f.write(base64.b64decode(data))
         return path

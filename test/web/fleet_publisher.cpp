@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "zenith/landmark/codec.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/diagnostics.hpp"
@@ -55,9 +56,10 @@ int main(int argc, char** argv) {
   // A grid of landmarks every 2.5 m, the robots' circles among them.
   const int side = static_cast<int>(std::ceil(std::sqrt(landmarks_n)));
   LandmarkMap map;
-  for (int i = 0; i < landmarks_n; ++i) {
+  for (int i = 0, id = 1; i < landmarks_n; ++i, ++id) {
+    while (!IsValidId(id)) ++id;
     MapLandmark l;
-    l.id = 2 * (i + 1);
+    l.id = id;
     l.x_m = 2.5 * (i % side);
     l.y_m = 2.5 * (i / side);
     l.z_m = 2.8;
@@ -67,6 +69,11 @@ int main(int argc, char** argv) {
   }
   dds::Publisher<zenith_msgs_msg_dds__LandmarkMap_> maps(
       participant, dds::RosTopicName("", messages::topics::kMap), dds::QosProfile::kMap);
+  std::string why;
+  if (!map.IsValid(&why)) {
+    std::fprintf(stderr, "%s: the map it made is not valid: %s\n", argv[0], why.c_str());
+    return 1;
+  }
   const messages::MapMessage map_message(map, "load", 1, messages::NowNs());
   maps.Write(map_message.get());
 

@@ -130,6 +130,8 @@ def main():
         ready = wait_until(lambda: all((p.evaluate("window.zenith ? window.zenith.stats.poses : 0") or 0) > 0
                                        for p in pages), 60, period_s=0.5)
         checks.check(ready, "all %d pages draw poses" % PAGES)
+        landmarks = pages[0].evaluate("window.zenith.state.map ? window.zenith.state.map.landmarks.length : 0")
+        checks.check(landmarks == 100, "the pages hold the map's 100 landmarks (%s)" % landmarks)
         checks.check(health(url).get("pages") == PAGES, "the server holds %d event streams" % PAGES)
 
         samples = []  # (t, server cpu s, server rss MB, [page heap MB], [page poses])
@@ -180,7 +182,7 @@ def main():
                      "every page keeps up with at least half the robots' rate")
         errors = [e for e in browser.errors]
         checks.check(not errors, "no console error (%s)" % errors[:3])
-        browser.screenshot(os.path.join(OUT, "web_load.png"))
+        browser.screenshot(os.path.join(OUT, "web_load.png"), session=pages[0].session)
     finally:
         browser.close()
         processes.stop(monitor)
