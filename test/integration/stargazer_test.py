@@ -35,7 +35,7 @@ import tty
 
 BUILD, SOURCE = sys.argv[1], sys.argv[2]
 sys.path.insert(0, os.path.join(SOURCE, "test/support"))
-from zenith_testing import lease_domain  # noqa: E402
+from zenith_testing import join_test_domain  # noqa: E402
 CONTAINER = os.path.join(BUILD, "components/container/zenith_container")
 ZENITH = os.path.join(BUILD, "tools/zenith")
 CONFIG = os.path.join(SOURCE, "config")
@@ -44,9 +44,7 @@ CALIBRATION = os.path.join(CONFIG, "calibration/sim_640x480.yaml")
 ROBOT = os.path.join(CONFIG, "robots/default.yaml")
 
 
-DOMAIN = lease_domain()
-os.environ["ZENITH_DOMAIN_ID"] = str(DOMAIN)
-os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(CONFIG, "cyclonedds-loopback.xml")
+DOMAIN = join_test_domain(CONFIG)
 WORK = tempfile.mkdtemp(prefix="stargazer_test.")
 CAMERA_HEIGHT_M = 0.30  # config/robots/default.yaml: camera 0.3 m up, axes as the base's
 

@@ -27,6 +27,15 @@ def lease_domain():
     sys.exit("no free test domain in " + folder)
 
 
+def join_test_domain(config_dir):
+    """Leases a domain (lease_domain) and points the processes this test starts at it, on
+    loopback (config_dir/cyclonedds-loopback.xml); returns the domain."""
+    domain = lease_domain()
+    os.environ["ZENITH_DOMAIN_ID"] = str(domain)
+    os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(config_dir, "cyclonedds-loopback.xml")
+    return domain
+
+
 def free_tcp_port():
     """A TCP port of 127.0.0.1 that nothing listens on right now."""
     with socket.socket() as s:

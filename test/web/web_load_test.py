@@ -21,15 +21,13 @@ ROBOTS, RATE_HZ, PAGES, SECONDS = (int(sys.argv[4]), float(sys.argv[5]), int(sys
                                    float(sys.argv[7])) if len(sys.argv) > 4 else (10, 30.0, 20, 600.0)
 sys.path.insert(0, os.path.join(SOURCE, "test/support"))
 sys.path.insert(0, os.path.join(SOURCE, "test/web"))
-from zenith_testing import Checks, Processes, free_tcp_port, lease_domain, wait_until  # noqa: E402
+from zenith_testing import Checks, Processes, free_tcp_port, join_test_domain, wait_until  # noqa: E402
 from cdp import Browser  # noqa: E402
 
 ZENITH = os.path.join(BUILD, "tools/zenith")
 PUBLISHER = os.path.join(BUILD, "test/web_fleet_publisher")
 CONFIG = os.path.join(SOURCE, "config")
-DOMAIN = lease_domain()
-os.environ["ZENITH_DOMAIN_ID"] = str(DOMAIN)
-os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(CONFIG, "cyclonedds-loopback.xml")
+DOMAIN = join_test_domain(CONFIG)
 WORK = tempfile.mkdtemp(prefix="web_load_test.")
 os.makedirs(OUT, exist_ok=True)
 

@@ -31,16 +31,14 @@ import urllib.request
 BUILD, SOURCE, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 sys.path.insert(0, os.path.join(SOURCE, "test/support"))
 sys.path.insert(0, os.path.join(SOURCE, "test/web"))
-from zenith_testing import Checks, Processes, free_tcp_port, lease_domain, wait_until  # noqa: E402
+from zenith_testing import Checks, Processes, free_tcp_port, join_test_domain, wait_until  # noqa: E402
 from cdp import Browser  # noqa: E402
 from PIL import Image  # noqa: E402
 
 CONTAINER = os.path.join(BUILD, "components/container/zenith_container")
 ZENITH = os.path.join(BUILD, "tools/zenith")
 CONFIG = os.path.join(SOURCE, "config")
-DOMAIN = lease_domain()
-os.environ["ZENITH_DOMAIN_ID"] = str(DOMAIN)
-os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(CONFIG, "cyclonedds-loopback.xml")
+DOMAIN = join_test_domain(CONFIG)
 WORK = tempfile.mkdtemp(prefix="web_monitor_test.")
 os.makedirs(OUT, exist_ok=True)
 ROBOT_RGB = (0xd6, 0x27, 0x28)  # the first robot's colour (app.js palette[0])

@@ -1,12 +1,20 @@
 #include "dds_cli.hpp"
 
+#include <atomic>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <iostream>
+#include <thread>
 
 #include "json.hpp"
 
 namespace zenith::cli {
 
 namespace {
+
+std::atomic<bool> g_stop_signal{false};
+extern "C" void OnStopSignal(int) { g_stop_signal = true; }
 
 using json::Value;
 
@@ -242,6 +250,50 @@ std::string ToJson(const sensor_msgs_msg_dds__CameraInfo_& m) {
                            {"p", Numbers(m.p, 12)},
                            {"binning_x", m.binning_x},
                            {"binning_y", m.binning_y}}));
+}
+
+std::string YamlQuoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+int HostComponents(const runtime::LaunchFile& launch, const std::string& command, double duration_s,
+                   const std::function<void(runtime::Container&)>& on_status,
+                   const std::function<void(runtime::Container&)>& on_stopped) {
+  runtime::Container container(launch, runtime::ComponentLibraryDirs());
+  container.Load();
+  const auto failures = container.Start();
+  if (!failures.empty()) {
+    for (const auto& f : failures) std::cerr << command << ": " << f << "\n";
+    return 1;
+  }
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  using Clock = std::chrono::steady_clock;
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(std::min(duration_s, 1e9)));
+  std::atomic<bool> stop{false};
+  std::thread watch([&] {
+    while (!stop) {
+      if (g_stop_signal || Clock::now() >= end) stop = true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  container.Spin(stop, std::chrono::milliseconds(2000), [&] {
+    if (on_status) on_status(container);
+  });
+  stop = true;
+  watch.join();
+  container.Stop();
+  if (on_stopped) on_stopped(container);
+  return container.faulted() ? 3 : 0;
 }
 
 }  // namespace zenith::cli

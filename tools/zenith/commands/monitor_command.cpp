@@ -15,7 +15,6 @@
 #include <limits>
 #include <map>
 #include <sstream>
-#include <thread>
 
 #include "commands.hpp"
 #include "dds_cli.hpp"
@@ -24,7 +23,6 @@
 #include "zenith/io/files.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
-#include "zenith/runtime/container.hpp"
 #include "zenith/runtime/memory.hpp"
 #include "zenith/stats/log_histogram.hpp"
 
@@ -205,16 +203,6 @@ class Plot {
 
 PlanarPose FromMessage(const zenith_msgs_msg_dds__Pose_& m) { return {m.x, m.y, m.yaw}; }
 
-// A YAML scalar in double quotes.
-std::string Quoted(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 // --web: a zenith::WebMonitorComponent in this process until SIGINT or SIGTERM.
 int RunWebMonitor(const ParsedArgs& args) {
   runtime::LaunchFile launch;
@@ -231,38 +219,13 @@ int RunWebMonitor(const ParsedArgs& args) {
   }
   launch.ros_namespace = args.GetOr("container-namespace", container_ns);
   launch.libraries = {"zenith_components"};
-  std::string parameters = "{bind_address: " + Quoted(args.GetOr("bind", "127.0.0.1")) +
+  std::string parameters = "{bind_address: " + YamlQuoted(args.GetOr("bind", "127.0.0.1")) +
                            ", port: " + std::to_string(args.GetInt("port", 8080)) +
                            ", allow_commands: " + (args.Has("allow-commands") ? "true" : "false");
-  if (args.Has("namespace")) parameters += ", namespaces: " + Quoted(args.Get("namespace"));
+  if (args.Has("namespace")) parameters += ", namespaces: " + YamlQuoted(args.Get("namespace"));
   launch.components.push_back(
       {"zenith::WebMonitorComponent", "web_monitor", parameters + "}", "active"});
-  runtime::Container container(launch, runtime::ComponentLibraryDirs());
-  container.Load();
-  const auto failures = container.Start();
-  if (!failures.empty()) {
-    for (const auto& f : failures) std::cerr << "zenith monitor: " << f << "\n";
-    return 1;
-  }
-  struct sigaction action {};
-  action.sa_handler = OnInterrupt;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-  const double duration_s = args.GetDouble("duration-s", 1e9);
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                      std::chrono::duration<double>(std::min(duration_s, 1e9)));
-  std::atomic<bool> stop{false};
-  std::thread watch([&] {
-    while (!stop) {
-      if (g_interrupted || Clock::now() >= end) stop = true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-  });
-  container.Spin(stop);
-  watch.join();
-  container.Stop();
-  return container.faulted() ? 3 : 0;
+  return HostComponents(launch, "zenith monitor", args.GetDouble("duration-s", 1e9));
 }
 
 int RunMonitor(const ParsedArgs& args) {

@@ -3,8 +3,6 @@
 // in this process: the robot's poses from rt/<ns>/zenith/pose, the map from the map topic
 // (or a file), the camera mount from the robot file; bytes to a serial device or a
 // pseudo-terminal, until SIGINT or SIGTERM.
-#include <atomic>
-#include <csignal>
 #include <iostream>
 
 #include "commands.hpp"
@@ -15,19 +13,6 @@
 namespace zenith::cli {
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void OnStopSignal(int) { g_stop = true; }
-
-// A YAML scalar in double quotes (paths and names may hold ':' or spaces).
-std::string Quoted(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
 
 int RunStarGazer(const ParsedArgs& args) {
   runtime::LaunchFile launch;
@@ -48,7 +33,7 @@ int RunStarGazer(const ParsedArgs& args) {
                       name == "robot" || name == "map";
     const bool integer = name == "baud_rate" || name == "angle_sign";
     // Numbers are checked here, so that they reach the component as numbers.
-    const std::string value = text      ? Quoted(args.Get(option))
+    const std::string value = text      ? YamlQuoted(args.Get(option))
                               : integer ? std::to_string(args.GetInt(option, 0))
                                         : std::to_string(args.GetDouble(option, 0));
     parameters += ", " + name + ": " + value;
@@ -56,33 +41,19 @@ int RunStarGazer(const ParsedArgs& args) {
   launch.components.push_back(
       {"zenith::StarGazerSerialComponent", "stargazer", parameters + "}", "active"});
 
-  runtime::Container container(launch, runtime::ComponentLibraryDirs());
-  container.Load();
-  const auto failures = container.Start();
-  if (!failures.empty()) {
-    for (const auto& f : failures) std::cerr << "zenith stargazer: " << f << "\n";
-    return 1;
-  }
-  struct sigaction action {};
-  action.sa_handler = OnStopSignal;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
   int statuses = 0;
   const bool quiet = args.Has("quiet");
-  container.Spin(g_stop, std::chrono::milliseconds(2000), [&] {
-    // Every 10 s, what the emulator is doing.
-    if (!quiet && ++statuses % 5 == 0) {
-      std::string report;
-      container.Healthy(&report);
-      std::cerr << report << std::flush;
-    }
-  });
-  container.Stop();
-  std::string report;
-  container.Healthy(&report);
-  std::cerr << report;
-  return container.faulted() ? 3 : 0;
+  const auto report = [](runtime::Container& container) {
+    std::string text;
+    container.Healthy(&text);
+    std::cerr << text << std::flush;
+  };
+  return HostComponents(
+      launch, "zenith stargazer", 1e9,
+      [&](runtime::Container& container) {
+        if (!quiet && ++statuses % 5 == 0) report(container);  // every 10 s
+      },
+      report);
 }
 
 }  // namespace
