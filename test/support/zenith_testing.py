@@ -63,6 +63,13 @@ class Checks:
     def figure(self, text):
         print("figure: " + text, flush=True)
 
+    def finish(self, work):
+        """Exits 1 naming the failures' count and where the logs are, else says all passed."""
+        if self.failures:
+            print("%d check(s) failed; logs in %s" % (len(self.failures), work))
+            sys.exit(1)
+        print("all checks passed")
+
 
 class Processes:
     """Processes started with their output in WORK/<name>.log, killed at the end."""

@@ -279,10 +279,7 @@ def main():
         processes.stop(monitor)
         processes.stop(robot)
         processes.stop_all()
-    if checks.failures:
-        print("%d check(s) failed; logs in %s" % (len(checks.failures), WORK))
-        sys.exit(1)
-    print("all checks passed")
+    checks.finish(WORK)
 
 
 if __name__ == "__main__":
