@@ -101,6 +101,9 @@ class Page:
         return r.get("result", {}).get("value")
 
     def heap_mb(self):
+        # Garbage first: a heap sampled between collections measures what the page has
+        # not yet freed, not what it holds.
+        self.call("HeapProfiler.collectGarbage")
         metrics = {m["name"]: m["value"] for m in self.call("Performance.getMetrics")["metrics"]}
         return metrics.get("JSHeapUsedSize", 0) / 2**20
 
