@@ -6,7 +6,7 @@ PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 
 .PHONY: demo test setup build bench format format-check clean docker-test fuzz soak test-portable \
-  test-arm64 web-load
+  test-arm64 web-load bench-map-scale
 
 demo: build
 	$(BUILD_DIR)/tools/zenith self-check
@@ -29,6 +29,14 @@ bench: build
 	$(BUILD_DIR)/test/zenith_aravis_bench --seconds 60
 	test/interop/image_rates.sh $(BUILD_DIR) . 10
 	test/integration/security_bench.sh $(BUILD_DIR) . 10
+	$(MAKE) bench-map-scale
+
+# Mapping at site scale: 100, 400 and 1,600 landmarks (2,000 to 32,000 frames), time and
+# peak memory per stage, growth exponents, the map against the truth (issue 23's targets:
+# exponents <= 1.3, 16x within 60 s on one core).
+bench-map-scale: build
+	$(BUILD_DIR)/test/zenith_map_scale_bench --scales 1,4,16 --json $(BUILD_DIR)/map_scale.json \
+	  --max-shape-error-mm 1.5 --max-exponent 1.3 --max-total-s 60
 
 # The detector's portable loops (what CPUs without SSE2 or NEON run), built here too
 # (preset portable): the detection tests pass, and every scenario's detections are the

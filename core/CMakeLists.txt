@@ -18,6 +18,7 @@ zenith_library(core SOURCES
   calib/calibration.cpp
   localize/localizer.cpp
   map/map_builder.cpp
+  map/marginal_covariance.cpp
   map/observation_gate.cpp
   map/landmark_vetting.cpp
   stargazer/protocol.cpp

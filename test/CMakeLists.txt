@@ -29,6 +29,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/calib_test.cpp
     unit/localize_test.cpp
     unit/map_test.cpp
+    unit/marginal_covariance_test.cpp
     unit/map_file_crash_test.cpp
     unit/detect_input_test.cpp
     unit/detect_faint_and_foreign_test.cpp
@@ -75,7 +76,7 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 find_package(OpenCV 4 REQUIRED COMPONENTS aruco)
-add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp bench/localize_bench.cpp bench/map_bench.cpp)
+add_executable(zenith_bench bench/bench_main.cpp bench/detect_bench.cpp bench/calib_bench.cpp bench/localize_bench.cpp bench/map_bench.cpp support/warehouse.cpp)
 target_link_libraries(zenith_bench PRIVATE zenith::core benchmark::benchmark PkgConfig::APRILTAG
   opencv_aruco opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(zenith_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -139,6 +140,15 @@ target_compile_definitions(components_tests PRIVATE
   ZENITH_COMPONENTS_LIBRARY="$<TARGET_FILE:zenith_components>"
   ZENITH_COMPONENTS_DIR="$<TARGET_FILE_DIR:zenith_components>")
 add_dependencies(components_tests zenith_components)
+
+# Mapping at site scale, 1x / 4x / 16x, per stage (`make bench-map-scale`); CTest runs 1x
+# and 4x and checks the map's accuracy and the reported uncertainty.
+add_executable(zenith_map_scale_bench bench/map_scale_bench.cpp support/warehouse.cpp)
+target_link_libraries(zenith_map_scale_bench PRIVATE zenith::core)
+target_include_directories(zenith_map_scale_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+zenith_target_defaults(zenith_map_scale_bench)
+add_test(NAME map_scale_smoke COMMAND zenith_map_scale_bench --scales 1,4 --max-shape-error-mm 1.5)
+set_tests_properties(map_scale_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
 # DDS latency and image throughput between processes, next to ddsperf (`make bench`).
 add_executable(zenith_dds_bench bench/dds_bench.cpp)

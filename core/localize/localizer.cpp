@@ -114,11 +114,25 @@ class JointFit {
     CollectDots();
     for (int it = 0; it < options_.max_iterations; ++it) {
       if (!Jacobian(*p)) return false;
+      const double cost = r_.squaredNorm();
       const Eigen::MatrixXd H = J_.transpose() * J_;
-      const Eigen::VectorXd delta = H.ldlt().solve(-J_.transpose() * r_);
+      Eigen::VectorXd delta = H.ldlt().solve(-J_.transpose() * r_);
       if (!delta.allFinite()) return false;
-      p->head(free_) += delta;
+      // A step that raises the cost (far from the optimum, or landmarks of a map that
+      // disagree) is halved until it does not: Gauss-Newton never walks away.
+      Params trial = *p;
+      bool lower = false;
+      for (int halving = 0; halving < 30 && !lower; ++halving) {
+        if (halving) delta *= 0.5;
+        trial.head(free_) = p->head(free_) + delta;
+        lower = Residuals(trial, &plus_r_) && plus_r_.squaredNorm() <= cost;
+      }
       ++summary->iterations;
+      if (!lower) {  // no step lowers the cost: at the minimum, to rounding
+        summary->converged = true;
+        break;
+      }
+      *p = trial;
       if (delta.norm() < 1e-10) {
         summary->converged = true;
         break;

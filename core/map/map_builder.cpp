@@ -6,10 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <functional>
 #include <set>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
+#include "marginal_covariance.hpp"
 #include "zenith/camera_model/projection.hpp"
 #include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
@@ -27,6 +31,8 @@ bool MapBuildOptions::IsValid(std::string* why) const {
   if (!(huber_px > 0.0)) return fail("huber_px must be > 0");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (loop_gap_frames < 1) return fail("loop_gap_frames must be >= 1");
+  if (!(floor_tilt_sigma_rad > 0.0)) return fail("floor_tilt_sigma_rad must be > 0");
+  if (!(floor_height_sigma_m > 0.0)) return fail("floor_height_sigma_m must be > 0");
   for (int id : installed_ids)
     if (!IsValidId(id)) return fail("installed_ids holds an ID that is not a valid landmark ID");
   std::string reason;
@@ -35,6 +41,20 @@ bool MapBuildOptions::IsValid(std::string* why) const {
     return false;
   }
   return true;
+}
+
+const char* ToString(MapBuildStage stage) {
+  switch (stage) {
+    case MapBuildStage::kChaining:
+      return "chaining";
+    case MapBuildStage::kOptimisation:
+      return "optimisation";
+    case MapBuildStage::kCovariance:
+      return "covariance";
+    case MapBuildStage::kVetting:
+      return "vetting";
+  }
+  return "?";
 }
 
 std::string MapBuildSummary::BriefReport() const {
@@ -122,6 +142,36 @@ struct PriorResidual {
   double x, y, z, yaw, w_xy, w_yaw;
 };
 
+// The robot drives on a level floor: its base stays upright and at floor height (z = 0),
+// within the given standard deviations, in the units of a dot residual. Camera block as
+// for DotResidual; `T_base_camera` the camera's mount.
+struct FloorResidual {
+  FloorResidual(const Eigen::Isometry3d& T_base_camera, double tilt_sigma_rad,
+                double height_sigma_m)
+      : w_tilt(kDotSigma_px / tilt_sigma_rad), w_height(kDotSigma_px / height_sigma_m) {
+    const Eigen::Matrix3d R_camera_base = T_base_camera.linear().transpose();
+    up_camera = R_camera_base.col(2);
+    t_camera_base = -(R_camera_base * T_base_camera.translation());
+  }
+  template <typename T>
+  bool operator()(const T* camera, T* r) const {
+    const T minus[3] = {-camera[0], -camera[1], -camera[2]};  // R_world_camera
+    const T up[3] = {T(up_camera.x()), T(up_camera.y()), T(up_camera.z())};
+    T up_world[3];
+    ceres::AngleAxisRotatePoint(minus, up, up_world);
+    const T p[3] = {T(t_camera_base.x()) - camera[3], T(t_camera_base.y()) - camera[4],
+                    T(t_camera_base.z()) - camera[5]};
+    T base_world[3];
+    ceres::AngleAxisRotatePoint(minus, p, base_world);
+    r[0] = w_tilt * up_world[0];
+    r[1] = w_tilt * up_world[1];
+    r[2] = w_height * base_world[2];
+    return true;
+  }
+  double w_tilt, w_height;
+  Eigen::Vector3d up_camera, t_camera_base;
+};
+
 // A new landmark's pose from the camera pose: its height along the optical axis from its
 // apparent size, its position along the ray through its centre, its yaw from its +X axis.
 std::optional<MapLandmark> LandmarkFromCamera(const detect::Detection& d, const LandmarkType& type,
@@ -205,9 +255,12 @@ LandmarkMap StartMap(const std::vector<FrameObservation>& frames,
                                         : "no frame shows any landmark");
 }
 
-// Step 2: chaining, pass after pass until no frame adds a landmark: each frame located on
-// the map as it is, the landmarks it sees that are not mapped yet placed from that pose.
-// Returns the camera pose of every frame that sees a mapped landmark.
+// Step 2: chaining, breadth first from the landmarks mapped (the reference): the frames
+// that see a mapped landmark are located on the map as it is, and the landmarks they see
+// that are not mapped yet are placed from that pose, then their frames are visited, and
+// so on. A landmark is thus placed a few hops from the reference (the covisibility graph's
+// depth), not at the end of the robot's whole path before it: chaining's error grows with
+// the hops. Returns the camera pose of every frame that sees a mapped landmark.
 std::map<int, Eigen::Isometry3d> Chain(const std::vector<FrameObservation>& frames,
                                        const std::vector<CameraRig>& rigs,
                                        const std::map<std::string, LandmarkType>& types,
@@ -223,42 +276,60 @@ std::map<int, Eigen::Isometry3d> Chain(const std::vector<FrameObservation>& fram
     }
     return *localizers[rig];
   };
-  bool added = true;
-  while (added) {
-    added = false;
-    for (std::size_t f = 0; f < frames.size(); ++f) {
+  std::unordered_map<int, std::vector<std::size_t>> frames_of;  // by landmark ID
+  for (std::size_t f = 0; f < frames.size(); ++f)
+    for (const auto& d : frames[f].landmarks) frames_of[d.id].push_back(f);
+  std::unordered_set<int> mapped;
+  std::deque<int> to_visit;
+  for (const auto& l : known->landmarks) {
+    mapped.insert(l.id);
+    to_visit.push_back(l.id);
+  }
+  std::vector<char> visited(frames.size(), 0);
+  while (!to_visit.empty()) {
+    const int id = to_visit.front();
+    to_visit.pop_front();
+    for (const std::size_t f : frames_of[id]) {
+      if (visited[f]) continue;
       std::vector<detect::Detection> seen_known;
-      bool has_unknown = false;
-      for (const auto& d : frames[f].landmarks) {
-        if (known->Find(d.id))
-          seen_known.push_back(d);
-        else
-          has_unknown = true;
-      }
-      if (seen_known.empty() || (T_world_camera.count(f) && !has_unknown)) continue;
+      for (const auto& d : frames[f].landmarks)
+        if (mapped.count(d.id)) seen_known.push_back(d);
       const std::size_t rig = frames[f].rig;
       const auto pose = localizer_of(rig).Locate(seen_known, frames[f].time_ns);
       if (!pose) continue;
+      visited[f] = 1;
       T_world_camera[f] = pose->T_world_camera;
       for (const auto& d : frames[f].landmarks) {
-        if (known->Find(d.id)) continue;
+        if (mapped.count(d.id)) continue;
         if (auto l =
                 LandmarkFromCamera(d, types.at(d.type), rigs[rig].camera, pose->T_world_camera)) {
           known->landmarks.push_back(*l);
-          added = true;
+          mapped.insert(d.id);
+          to_visit.push_back(d.id);
         }
       }
     }
   }
-  // Camera poses for the frames seen before all their landmarks were mapped.
+  // Every frame located on the whole chained map (a visited frame saw only the part
+  // mapped by then).
   for (std::size_t f = 0; f < frames.size(); ++f) {
     std::vector<detect::Detection> seen;
     for (const auto& d : frames[f].landmarks) {
-      if (known->Find(d.id)) seen.push_back(d);
+      if (mapped.count(d.id)) seen.push_back(d);
     }
     if (seen.empty()) continue;
-    if (const auto pose = localizer_of(frames[f].rig).Locate(seen, frames[f].time_ns))
+    if (const auto pose = localizer_of(frames[f].rig).Locate(seen, frames[f].time_ns)) {
       T_world_camera[f] = pose->T_world_camera;
+      continue;
+    }
+    // The landmarks in view disagree on the chained map (it drifts along the way): the
+    // pose from one of them is a start the optimisation refines.
+    for (const auto& d : seen) {
+      if (const auto pose = localizer_of(frames[f].rig).Locate({d}, frames[f].time_ns)) {
+        T_world_camera[f] = pose->T_world_camera;
+        break;
+      }
+    }
   }
   return T_world_camera;
 }
@@ -325,6 +396,21 @@ class BundleAdjustment {
     }
   }
 
+  // Robots drive on a level floor: every frame's base upright and at floor height, within
+  // the options' standard deviations. Without it a frame that sees one small landmark
+  // trades its camera's tilt against its position almost freely, and the optimisation
+  // crawls along those valleys.
+  void AddLevelFloor() {
+    if (!options_.level_floor) return;
+    for (auto& [f, block] : cameras_) {
+      problem_.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<FloorResidual, 3, kPoseBlockSize>(
+              new FloorResidual(rigs_[frames_[f].rig].robot.T_base_camera,
+                                options_.floor_tilt_sigma_rad, options_.floor_height_sigma_m)),
+          nullptr, block.data());
+    }
+  }
+
   // An existing map's landmarks keep what was known of them.
   void AddPriors(const LandmarkMap& existing) {
     for (const auto& l : existing.landmarks) {
@@ -377,7 +463,19 @@ class BundleAdjustment {
   // Levenberg-Marquardt with the camera poses eliminated first (Schur).
   void Solve(MapBuildSummary* summary) {
     ceres::Solver::Options solver;
-    solver.linear_solver_type = ceres::DENSE_SCHUR;
+    // The landmarks' reduced system is as sparse as their covisibility: dense only for a
+    // Ceres built without a sparse library.
+    solver.linear_solver_type =
+        ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+                ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)
+            ? ceres::SPARSE_SCHUR
+            : ceres::DENSE_SCHUR;
+    // Start close to Gauss-Newton. A large map's soft modes (the whole map turning about
+    // the reference, a corridor bending) have tiny eigenvalues; Ceres' default damping
+    // (radius 1e4) outweighs them and Levenberg-Marquardt crawls: at 400 landmarks it
+    // stopped after 50 iterations 0.5 m off. Bad steps far from the optimum shrink the
+    // radius within a few iterations.
+    solver.initial_trust_region_radius = 1e12;
     solver.max_num_iterations = options_.max_iterations;
     solver.num_threads = 1;
     auto* ordering = new ceres::ParameterBlockOrdering;
@@ -402,28 +500,33 @@ class BundleAdjustment {
   // the residual variance per axis (Ceres assumes unit variance). Empty when Ceres cannot
   // compute them.
   std::map<int, std::pair<double, double>> LandmarkStd(MapBuildSummary* summary) {
-    ceres::Covariance::Options cov_options;
-    cov_options.algorithm_type = ceres::SPARSE_QR;
-    ceres::Covariance covariance(cov_options);
-    std::vector<std::pair<const double*, const double*>> blocks;
+    std::vector<const double*> cameras, landmarks;
+    std::vector<int> ids;
+    for (auto& [f, block] : cameras_) cameras.push_back(block.data());
     for (auto& [id, block] : landmarks_) {
-      if (id != reference_ && problem_.HasParameterBlock(block.data()))
-        blocks.emplace_back(block.data(), block.data());
+      if (id == reference_ || !problem_.HasParameterBlock(block.data())) continue;
+      landmarks.push_back(block.data());
+      ids.push_back(id);
     }
     const auto start = std::chrono::steady_clock::now();
-    const bool computed = covariance.Compute(blocks, &problem_);
+    std::vector<Eigen::MatrixXd> covariances;
+    std::string why;
+    const bool computed = MarginalCovariances(problem_, cameras, landmarks, &covariances, &why);
     summary->covariance_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::map<int, std::pair<double, double>> std_xy_yaw;
-    if (!computed) return std_xy_yaw;
+    if (!computed) {
+      summary->covariance_error = why;
+      return std_xy_yaw;
+    }
     const int dots = static_cast<int>(dot_blocks_.size());
     const double sigma2 = std::max(1e-12, 2.0 * solved_.final_cost / std::max(1, 2 * dots));
-    for (auto& [id, block] : landmarks_) {
-      if (id == reference_ || !problem_.HasParameterBlock(block.data())) continue;
-      double c[16];
-      covariance.GetCovarianceBlock(block.data(), block.data(), c);
-      std_xy_yaw[id] = {std::sqrt(std::max(0.0, (c[0] + c[5]) * sigma2)),
-                        std::sqrt(std::max(0.0, c[15] * sigma2))};
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      // Tangent (x, y, z, yaw), or (x, y, yaw) when the height is held.
+      const Eigen::MatrixXd& c = covariances[i];
+      const int yaw = static_cast<int>(c.rows()) - 1;
+      std_xy_yaw[ids[i]] = {std::sqrt(std::max(0.0, (c(0, 0) + c(1, 1)) * sigma2)),
+                            std::sqrt(std::max(0.0, c(yaw, yaw) * sigma2))};
     }
     return std_xy_yaw;
   }
@@ -495,14 +598,23 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
   BundleAdjustment bundle(frames, rigs, known, T_world_camera, options);
   bundle.AddDots(&result.summary);
   if (existing) bundle.AddPriors(*existing);
+  bundle.AddLevelFloor();
   bundle.FixUnobservable();
   result.summary.initial_rms_px = bundle.DotRms_px();
   result.summary.chaining_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto stage_end = [&](MapBuildStage stage) {
+    if (options.on_stage_end) options.on_stage_end(stage);
+  };
+  stage_end(MapBuildStage::kChaining);
   std::map<int, std::pair<double, double>> std_xy_yaw;
   if (options.optimize && !bundle.Empty()) {
     bundle.Solve(&result.summary);
-    if (options.compute_covariance) std_xy_yaw = bundle.LandmarkStd(&result.summary);
+    stage_end(MapBuildStage::kOptimisation);
+    if (options.compute_covariance) {
+      std_xy_yaw = bundle.LandmarkStd(&result.summary);
+      stage_end(MapBuildStage::kCovariance);
+    }
   }
   result.summary.final_rms_px = bundle.DotRms_px();
   bundle.Report(T_world_camera, std_xy_yaw, &result);
@@ -562,6 +674,7 @@ MapBuildResult BuildMap(const std::vector<FrameObservation>& frames,
                          rigs, types, options, existing);
     }
     result.summary.findings = findings;
+    if (options.on_stage_end) options.on_stage_end(MapBuildStage::kVetting);
   }
   result.summary.not_installed = not_installed;
   result.summary.solve_seconds =

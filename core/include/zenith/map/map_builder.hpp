@@ -4,21 +4,26 @@
 //    the floor is the world; the reference is at (0, 0, z) with yaw 0.
 // 2. Chaining (seed paper eq. 31), the initial guess: a frame that sees a known landmark
 //    gives the camera pose, and the camera pose gives every unknown landmark in the same
-//    frame (its height from its apparent size). Repeated until nothing new is added.
-//    Each frame is seen through its own camera rig (intrinsics and mount): robots with
-//    different cameras map one ceiling together.
+//    frame (its height from its apparent size), breadth first from the reference, so that
+//    a landmark is a few hops from it rather than a whole drive. Each frame is seen
+//    through its own camera rig (intrinsics and mount): robots with different cameras map
+//    one ceiling together.
 // 3. Global optimisation (Ceres) over every dot of every observation: landmark poses
 //    (x, y, z, yaw) and one camera pose per frame used, Huber loss, the reference fixed
-//    (the gauge). Chaining accumulates error along a corridor; the optimum does not.
+//    (the gauge), the robots' bases held near a level floor. Chaining accumulates error
+//    along a corridor; the optimum does not.
 // 4. Vetting (landmark_vetting.hpp): landmarks that cannot all be real (misread IDs next
 //    to the landmark they come from, too few frames, the wrong height) are reported and
 //    excluded, and the map is built again without their observations.
-// 5. Quality: per-landmark standard deviations from the covariance, observation counts,
-//    landmarks seen in one frame only, loop closures (a landmark seen again after a gap).
+// 5. Quality: per-landmark standard deviations from their marginal covariance (the
+//    camera poses eliminated, marginal_covariance.hpp: affordable at site scale),
+//    observation counts, landmarks seen in one frame only, loop closures (a landmark seen
+//    again after a gap).
 #pragma once
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -40,6 +45,10 @@ struct CameraRig {
   RobotConfig robot;
 };
 
+// The stages of a build, in order (vetting may build once more without what it excluded).
+enum class MapBuildStage { kChaining, kOptimisation, kCovariance, kVetting };
+const char* ToString(MapBuildStage stage);  // "chaining", "optimisation", ...
+
 struct MapBuildOptions {
   // The landmark that fixes the world frame; 0 takes the first landmark detected. With an
   // existing map, its reference stays.
@@ -53,6 +62,12 @@ struct MapBuildOptions {
   // ceiling (it trades against the landmark heights) and stays as calibrated.
   bool refine_intrinsics = false;
   bool compute_covariance = true;
+  // The robots drive on a level floor: each frame's robot base is held upright and at
+  // floor height (the reference frame's) within these standard deviations (the
+  // localizer's tilt prior, and bumps). Off for ramps and floors of several levels.
+  bool level_floor = true;
+  double floor_tilt_sigma_rad = 0.035;
+  double floor_height_sigma_m = 0.05;
   // A landmark observed again at least this many frames after it was last seen counts as
   // a loop closure.
   int loop_gap_frames = 100;
@@ -60,6 +75,8 @@ struct MapBuildOptions {
   std::set<int> installed_ids;
   bool vet = true;
   VettingOptions vetting;
+  // Called as each stage ends (progress, profiling); may be empty.
+  std::function<void(MapBuildStage)> on_stage_end;
 
   bool IsValid(std::string* why) const;
 };
@@ -81,6 +98,7 @@ struct MapBuildSummary {
   double optimisation_seconds = 0.0;
   double covariance_seconds = 0.0;
   std::string termination;
+  std::string covariance_error;  // why no standard deviations were computed (empty: they were)
 
   std::string BriefReport() const;
 };

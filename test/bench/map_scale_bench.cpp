@@ -1,0 +1,258 @@
+// Mapping at site scale: the warehouse of test/support/warehouse.hpp at 1x, 4x and 16x
+// (100 landmarks / 2,000 frames up to 1,600 / 32,000), each built in a process of its own
+// so that its peak memory is its own. Per stage: time and peak resident memory; per size:
+// the map's error against the truth and how well the reported standard deviations cover
+// it; across sizes: each stage's growth exponent (time ~ size^e, from the smallest to the
+// largest size of the run: the ratio within one run, not an absolute time).
+//
+//   zenith_map_scale_bench [--scales 1,4,16] [--json FILE] [--max-shape-error-mm MM]
+//                          [--max-exponent E] [--max-total-s S]
+// With limits, it fails (exit 1) when a size's map misses landmarks or lacks standard
+// deviations, its shape error exceeds MM (RMS), a stage's growth exponent exceeds E, or
+// the largest size takes longer than S end to end.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "support/warehouse.hpp"
+#include "zenith/geometry/pose.hpp"
+#include "zenith/map/map_builder.hpp"
+
+namespace {
+
+using namespace zenith;
+
+// Peak resident memory since the last reset, MB (Linux: VmHWM, reset through clear_refs).
+double PeakRss_mb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
+}
+void ResetPeakRss() { std::ofstream("/proc/self/clear_refs") << "5"; }
+
+const char* kStages[] = {"chaining", "optimisation", "covariance", "total"};
+
+struct Run {
+  int scale = 0;
+  std::map<std::string, double> values;  // "<stage>_s", "<stage>_mb", figures
+};
+
+// One size, in this process: key value lines on `out`.
+void Measure(int scale, std::ostream& out) {
+  const test::Warehouse w = test::MakeWarehouse(scale);
+  std::size_t observations = 0;
+  for (const auto& f : w.frames) observations += f.landmarks.size();
+  map::MapBuildOptions options;
+  options.reference_id = w.scene.map.landmarks.front().id;
+  options.vet = false;  // a clean ceiling: nothing to vet, and vetting would time a rebuild
+  ResetPeakRss();
+  out << "input_mb " << PeakRss_mb() << "\n";
+  auto last = std::chrono::steady_clock::now();
+  const auto start = last;
+  options.on_stage_end = [&](map::MapBuildStage stage) {
+    const auto now = std::chrono::steady_clock::now();
+    out << ToString(stage) << "_s " << std::chrono::duration<double>(now - last).count() << "\n"
+        << ToString(stage) << "_mb " << PeakRss_mb() << "\n";
+    last = now;
+    ResetPeakRss();
+  };
+  const map::MapBuildResult r =
+      map::BuildMap(w.frames, w.camera, w.robot, w.scene.map.landmark_types, options);
+  out << "total_s " << std::chrono::duration<double>(last - start).count() << "\n";
+
+  // The truth in the built map's world: the reference landmark's frame on the floor.
+  const MapLandmark& ref = w.scene.map.landmarks.front();
+  const Eigen::Rotation2Dd R_ref_world(-ref.yaw_rad);
+  double sum_xy2 = 0, max_xy = 0, sum_z2 = 0, sum_nees = 0;
+  int n = 0, covered = 0, with_std = 0;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> truth_built;
+  for (const auto& truth : w.scene.map.landmarks) {
+    const MapLandmark* built = r.optimized.Find(truth.id);
+    if (!built || truth.id == ref.id) continue;
+    const Eigen::Vector2d expected =
+        R_ref_world * Eigen::Vector2d(truth.x_m - ref.x_m, truth.y_m - ref.y_m);
+    const double d = (Eigen::Vector2d(built->x_m, built->y_m) - expected).norm();
+    truth_built.emplace_back(expected, Eigen::Vector2d(built->x_m, built->y_m));
+    sum_xy2 += d * d, max_xy = std::max(max_xy, d), sum_z2 += std::pow(built->z_m - truth.z_m, 2);
+    ++n;
+    if (built->std_xy_m && *built->std_xy_m > 0) {
+      ++with_std;
+      sum_nees += d * d / (*built->std_xy_m * *built->std_xy_m);
+      covered += d < 2 * *built->std_xy_m;
+    }
+  }
+  // The map's orientation is the reference landmark's yaw, which its own dots measure to a
+  // fraction of a milliradian; that turn, times the distance, dominates the error far
+  // from it. The map's shape: the error left once the map is turned about the reference
+  // by the best angle.
+  double cross = 0, dot = 0;
+  for (const auto& [e, b] : truth_built) cross += e.x() * b.y() - e.y() * b.x(), dot += e.dot(b);
+  const double turn_rad = std::atan2(cross, dot);
+  double sum_shape2 = 0, max_shape = 0;
+  for (const auto& [e, b] : truth_built) {
+    const double d = (Eigen::Rotation2Dd(turn_rad) * e - b).norm();
+    sum_shape2 += d * d, max_shape = std::max(max_shape, d);
+  }
+  out << "turn_mrad " << 1e3 * turn_rad << "\n"
+      << "shape_error_rms_mm " << 1e3 * std::sqrt(sum_shape2 / std::max(1, n)) << "\n"
+      << "shape_error_max_mm " << 1e3 * max_shape << "\n";
+  out << "landmarks " << r.summary.landmarks << "\n"
+      << "truth_landmarks " << w.scene.map.landmarks.size() << "\n"
+      << "frames " << w.frames.size() << "\n"
+      << "observations " << observations << "\n"
+      << "iterations " << r.summary.iterations << "\n"
+      << "initial_rms_px " << r.summary.initial_rms_px << "\n"
+      << "rms_px " << r.summary.final_rms_px << "\n"
+      << "error_xy_rms_mm " << 1e3 * std::sqrt(sum_xy2 / std::max(1, n)) << "\n"
+      << "error_xy_max_mm " << 1e3 * max_xy << "\n"
+      << "error_z_rms_mm " << 1e3 * std::sqrt(sum_z2 / std::max(1, n)) << "\n"
+      << "with_std " << with_std
+      << "\n"
+      // For a 2-D Gaussian error and std_xy = sqrt(var_x + var_y): mean of d^2 / std_xy^2
+      // is 1, and 98 % of errors lie within 2 std_xy.
+      << "nees " << (with_std ? sum_nees / with_std : 0.0) << "\n"
+      << "within_2std " << (with_std ? double(covered) / with_std : 0.0) << "\n";
+}
+
+Run MeasureInChild(int scale) {
+  int fds[2];
+  if (pipe(fds) != 0) std::abort();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    std::ostringstream out;
+    Measure(scale, out);
+    const std::string text = out.str();
+    if (write(fds[1], text.data(), text.size()) != static_cast<ssize_t>(text.size())) _exit(2);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string text;
+  char buffer[4096];
+  for (ssize_t got; (got = read(fds[0], buffer, sizeof buffer)) > 0;) text.append(buffer, got);
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    std::cerr << "scale " << scale << ": the measuring process failed\n";
+    std::exit(1);
+  }
+  Run run;
+  run.scale = scale;
+  std::istringstream in(text);
+  for (std::string key; in >> key;) in >> run.values[key];
+  return run;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> scales = {1, 4, 16};
+  std::string json_path;
+  double max_shape_error_mm = 0, max_exponent = 0, max_total_s = 0;  // 0: no limit
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--scales" && i + 1 < argc) {
+      scales.clear();
+      std::istringstream list(argv[++i]);
+      for (std::string s; std::getline(list, s, ',');) scales.push_back(std::stoi(s));
+    } else if (arg == "--json" && i + 1 < argc) {
+      json_path = argv[++i];
+    } else if (arg == "--max-shape-error-mm" && i + 1 < argc) {
+      max_shape_error_mm = std::stod(argv[++i]);
+    } else if (arg == "--max-exponent" && i + 1 < argc) {
+      max_exponent = std::stod(argv[++i]);
+    } else if (arg == "--max-total-s" && i + 1 < argc) {
+      max_total_s = std::stod(argv[++i]);
+    } else {
+      std::cerr << "usage: zenith_map_scale_bench [--scales 1,4,16] [--json FILE] "
+                   "[--max-shape-error-mm MM] [--max-exponent E] [--max-total-s S]\n";
+      return 2;
+    }
+  }
+  std::vector<Run> runs;
+  for (int scale : scales) {
+    runs.push_back(MeasureInChild(scale));
+    const auto& v = runs.back().values;
+    std::printf(
+        "%3dx: %5.0f landmarks, %6.0f frames, %7.0f observations | chaining %7.2f s %6.0f MB | "
+        "optimisation %7.2f s %6.0f MB (%2.0f it) | covariance %7.2f s %6.0f MB | total %7.2f s "
+        "| error xy rms %.2f mm max %.2f mm (turn %.3f mrad; shape rms %.2f mm max %.2f mm), z rms "
+        "%.2f mm | NEES %.2f, within 2 std %.1f %%\n",
+        runs.back().scale, v.at("landmarks"), v.at("frames"), v.at("observations"),
+        v.at("chaining_s"), v.at("chaining_mb"), v.at("optimisation_s"), v.at("optimisation_mb"),
+        v.at("iterations"), v.at("covariance_s"), v.at("covariance_mb"), v.at("total_s"),
+        v.at("error_xy_rms_mm"), v.at("error_xy_max_mm"), v.at("turn_mrad"),
+        v.at("shape_error_rms_mm"), v.at("shape_error_max_mm"), v.at("error_z_rms_mm"),
+        v.at("nees"), 100 * v.at("within_2std"));
+    std::fflush(stdout);
+  }
+  std::map<std::string, double> exponents;
+  if (runs.size() >= 2) {
+    const Run& a = runs.front();
+    const Run& b = runs.back();
+    const double size_ratio = b.values.at("observations") / a.values.at("observations");
+    std::printf("growth exponents, %dx -> %dx (time ~ observations^e):", a.scale, b.scale);
+    for (const char* stage : kStages) {
+      const std::string key = std::string(stage) + "_s";
+      exponents[stage] =
+          std::log(b.values.at(key) / std::max(1e-9, a.values.at(key))) / std::log(size_ratio);
+      std::printf(" %s %.2f", stage, exponents[stage]);
+    }
+    std::printf("\n");
+  }
+  if (!json_path.empty()) {
+    std::ofstream json(json_path);
+    json << "{\"runs\": [";
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      json << (i ? ", " : "") << "{\"scale\": " << runs[i].scale;
+      for (const auto& [key, value] : runs[i].values) json << ", \"" << key << "\": " << value;
+      json << "}";
+    }
+    json << "], \"exponents\": {";
+    bool first = true;
+    for (const auto& [stage, e] : exponents) {
+      json << (first ? "" : ", ") << "\"" << stage << "\": " << e;
+      first = false;
+    }
+    json << "}}\n";
+  }
+  int failures = 0;
+  const auto check = [&](bool ok, const std::string& what) {
+    if (!ok) {
+      std::printf("FAIL: %s\n", what.c_str());
+      ++failures;
+    }
+  };
+  for (const Run& run : runs) {
+    const auto& v = run.values;
+    const std::string size = std::to_string(run.scale) + "x";
+    check(v.at("landmarks") == v.at("truth_landmarks"), size + ": every landmark mapped");
+    check(v.at("with_std") == v.at("truth_landmarks") - 1,
+          size + ": every landmark but the reference has standard deviations");
+    if (max_shape_error_mm > 0)
+      check(v.at("shape_error_rms_mm") <= max_shape_error_mm,
+            size + ": shape error RMS within " + std::to_string(max_shape_error_mm) + " mm");
+  }
+  if (max_exponent > 0)
+    for (const auto& [stage, e] : exponents)
+      check(e <= max_exponent,
+            std::string(stage) + "'s growth exponent within " + std::to_string(max_exponent));
+  if (max_total_s > 0 && !runs.empty())
+    check(runs.back().values.at("total_s") <= max_total_s, std::to_string(runs.back().scale) +
+                                                               "x end to end within " +
+                                                               std::to_string(max_total_s) + " s");
+  return failures ? 1 : 0;
+}
