@@ -19,6 +19,8 @@ zenith_library(core SOURCES
   localize/localizer.cpp
   map/map_builder.cpp
   map/marginal_covariance.cpp
+  map/landmark_placement.cpp
+  map/keyframes.cpp
   map/observation_gate.cpp
   map/landmark_vetting.cpp
   stargazer/protocol.cpp

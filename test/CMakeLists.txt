@@ -30,6 +30,8 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/localize_test.cpp
     unit/map_test.cpp
     unit/marginal_covariance_test.cpp
+    unit/landmark_placement_test.cpp
+    support/warehouse.cpp
     unit/map_file_crash_test.cpp
     unit/detect_input_test.cpp
     unit/detect_faint_and_foreign_test.cpp

@@ -13,6 +13,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "landmark_placement.hpp"
 #include "marginal_covariance.hpp"
 #include "zenith/camera_model/projection.hpp"
 #include "zenith/geometry/pose.hpp"
@@ -172,38 +173,6 @@ struct FloorResidual {
   Eigen::Vector3d up_camera, t_camera_base;
 };
 
-// A new landmark's pose from the camera pose: its height along the optical axis from its
-// apparent size, its position along the ray through its centre, its yaw from its +X axis.
-std::optional<MapLandmark> LandmarkFromCamera(const detect::Detection& d, const LandmarkType& type,
-                                              const CameraModel& camera,
-                                              const Eigen::Isometry3d& T_world_camera) {
-  const Eigen::Vector2d* corners[3] = {nullptr, nullptr, nullptr};
-  for (const auto& dot : d.dots) {
-    if (dot.cell == 0) corners[0] = &dot.center_px;
-    if (dot.cell == 3) corners[1] = &dot.center_px;
-    if (dot.cell == 15) corners[2] = &dot.center_px;
-  }
-  if (!corners[0] || !corners[1] || !corners[2]) return std::nullopt;
-  const Eigen::Vector2d a = camera.Undistort(*corners[0]), b = camera.Undistort(*corners[1]),
-                        c = camera.Undistort(*corners[2]);
-  const double legs = 0.5 * ((b - a).norm() + (c - b).norm());  // 3 pitches over the distance
-  if (!(legs > 0)) return std::nullopt;
-  const double depth_m = 3 * type.pitch_m / legs;
-  const Eigen::Vector2d n = camera.Undistort(d.center_px);
-  const Eigen::Vector3d centre_world =
-      T_world_camera * (depth_m * Eigen::Vector3d(n.x(), n.y(), 1.0));
-  const Eigen::Vector3d x_axis_world =
-      T_world_camera.linear() * Eigen::Vector3d((b - a).x(), (b - a).y(), 0.0);
-  MapLandmark l;
-  l.id = d.id;
-  l.type = d.type;
-  l.x_m = centre_world.x();
-  l.y_m = centre_world.y();
-  l.z_m = centre_world.z();
-  l.yaw_rad = std::atan2(x_axis_world.y(), x_axis_world.x());
-  return l;
-}
-
 // Every frame names a rig that exists and landmark types that are known.
 void CheckFrames(const std::vector<FrameObservation>& frames, const std::vector<CameraRig>& rigs,
                  const std::map<std::string, LandmarkType>& types) {
@@ -260,12 +229,9 @@ LandmarkMap StartMap(const std::vector<FrameObservation>& frames,
 // that are not mapped yet are placed from that pose, then their frames are visited, and
 // so on. A landmark is thus placed a few hops from the reference (the covisibility graph's
 // depth), not at the end of the robot's whole path before it: chaining's error grows with
-// the hops. Returns the camera pose of every frame that sees a mapped landmark.
-std::map<int, Eigen::Isometry3d> Chain(const std::vector<FrameObservation>& frames,
-                                       const std::vector<CameraRig>& rigs,
-                                       const std::map<std::string, LandmarkType>& types,
-                                       LandmarkMap* known) {
-  std::map<int, Eigen::Isometry3d> T_world_camera;
+// the hops.
+void Chain(const std::vector<FrameObservation>& frames, const std::vector<CameraRig>& rigs,
+           const std::map<std::string, LandmarkType>& types, LandmarkMap* known) {
   // A localizer per rig over the map as it is; rebuilt only when the map grew.
   std::vector<std::optional<localize::Localizer>> localizers(rigs.size());
   std::vector<std::size_t> localizer_sizes(rigs.size(), 0);
@@ -298,7 +264,6 @@ std::map<int, Eigen::Isometry3d> Chain(const std::vector<FrameObservation>& fram
       const auto pose = localizer_of(rig).Locate(seen_known, frames[f].time_ns);
       if (!pose) continue;
       visited[f] = 1;
-      T_world_camera[f] = pose->T_world_camera;
       for (const auto& d : frames[f].landmarks) {
         if (mapped.count(d.id)) continue;
         if (auto l =
@@ -310,8 +275,20 @@ std::map<int, Eigen::Isometry3d> Chain(const std::vector<FrameObservation>& fram
       }
     }
   }
-  // Every frame located on the whole chained map (a visited frame saw only the part
-  // mapped by then).
+}
+
+// Every frame that sees a mapped landmark located on the map: the optimisation's start.
+std::map<int, Eigen::Isometry3d> LocateFrames(const std::vector<FrameObservation>& frames,
+                                              const std::vector<CameraRig>& rigs,
+                                              const LandmarkMap& known) {
+  std::map<int, Eigen::Isometry3d> T_world_camera;
+  std::vector<std::optional<localize::Localizer>> localizers(rigs.size());
+  const auto localizer_of = [&](std::size_t rig) -> localize::Localizer& {
+    if (!localizers[rig]) localizers[rig].emplace(known, rigs[rig].camera, rigs[rig].robot);
+    return *localizers[rig];
+  };
+  std::unordered_set<int> mapped;
+  for (const auto& l : known.landmarks) mapped.insert(l.id);
   for (std::size_t f = 0; f < frames.size(); ++f) {
     std::vector<detect::Detection> seen;
     for (const auto& d : frames[f].landmarks) {
@@ -322,8 +299,8 @@ std::map<int, Eigen::Isometry3d> Chain(const std::vector<FrameObservation>& fram
       T_world_camera[f] = pose->T_world_camera;
       continue;
     }
-    // The landmarks in view disagree on the chained map (it drifts along the way): the
-    // pose from one of them is a start the optimisation refines.
+    // The landmarks in view disagree on the map (chaining drifts): the pose from one of
+    // them is a start the optimisation refines.
     for (const auto& d : seen) {
       if (const auto pose = localizer_of(frames[f].rig).Locate({d}, frames[f].time_ns)) {
         T_world_camera[f] = pose->T_world_camera;
@@ -592,7 +569,15 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
   const auto start = std::chrono::steady_clock::now();
   MapBuildResult result;
   LandmarkMap known = StartMap(frames, rigs, types, options, existing);
-  const std::map<int, Eigen::Isometry3d> T_world_camera = Chain(frames, rigs, types, &known);
+  Chain(frames, rigs, types, &known);
+  if (options.optimize) {
+    std::set<int> anchors;
+    for (const auto& l : known.landmarks)
+      if (existing ? existing->Find(l.id) != nullptr : l.id == *known.reference_id)
+        anchors.insert(l.id);
+    AverageRelativePoses(frames, rigs, anchors, &known);
+  }
+  const std::map<int, Eigen::Isometry3d> T_world_camera = LocateFrames(frames, rigs, known);
   result.chained = known;
 
   BundleAdjustment bundle(frames, rigs, known, T_world_camera, options);

@@ -16,6 +16,7 @@
 
 #include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
+#include "zenith/localize/localizer.hpp"
 #include "zenith/sim/renderer.hpp"
 
 namespace {
@@ -23,9 +24,15 @@ namespace {
 using namespace zenith;
 
 // A ceiling with `landmarks` landmarks (on a grid) and lamps between them, seen level.
-cv::Mat LandmarkFrame(int width, int height, int landmarks) {
-  const double focal = width * 0.625;  // 640 px -> f = 400 px
+struct LandmarkCeiling {
   sim::Scene scene;
+  CameraModel camera;
+  cv::Mat image;
+};
+LandmarkCeiling MakeLandmarkCeiling(int width, int height, int landmarks) {
+  const double focal = width * 0.625;  // 640 px -> f = 400 px
+  LandmarkCeiling ceiling;
+  sim::Scene& scene = ceiling.scene;
   const auto ids = SelectIds(std::max(landmarks, 1), 2, 2);
   const double height_m = 2.5, spacing_m = 0.55;
   const int columns = 5;
@@ -47,9 +54,12 @@ cv::Mat LandmarkFrame(int width, int height, int landmarks) {
   }
   sim::RenderOptions options;
   options.specks = 10;
-  return sim::Render(scene, MakeIdealCamera(width, height, focal), Eigen::Isometry3d::Identity(),
-                     options)
-      .image;
+  ceiling.camera = MakeIdealCamera(width, height, focal);
+  ceiling.image = sim::Render(scene, ceiling.camera, Eigen::Isometry3d::Identity(), options).image;
+  return ceiling;
+}
+cv::Mat LandmarkFrame(int width, int height, int landmarks) {
+  return MakeLandmarkCeiling(width, height, landmarks).image;
 }
 
 // White-on-black is what the IR camera sees; the peers' markers are black-bordered on
@@ -144,6 +154,48 @@ void ArucoDetect(benchmark::State& state) {
   }
   state.counters["found"] = static_cast<double>(ids.size());
 }
+
+// What the localizer component does per frame, without rendering or DDS: detection with
+// the map (as the component runs it), then the pose; next to the detection alone, on the
+// same frames, so that the localizer's own share is their difference.
+void ZenithDetectWithMap(benchmark::State& state) {
+  const LandmarkCeiling ceiling =
+      MakeLandmarkCeiling(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                          static_cast<int>(state.range(2)));
+  detect::Detector detector;
+  detector.SetMap(ceiling.scene.map);
+  detector.SetCamera(ceiling.camera);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    found = detector.Detect(ceiling.image).landmarks.size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["found"] = static_cast<double>(found);
+}
+void ZenithDetectAndLocate(benchmark::State& state) {
+  const LandmarkCeiling ceiling =
+      MakeLandmarkCeiling(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                          static_cast<int>(state.range(2)));
+  detect::Detector detector;
+  detector.SetMap(ceiling.scene.map);
+  detector.SetCamera(ceiling.camera);
+  const localize::Localizer localizer(ceiling.scene.map, ceiling.camera, RobotConfig{});
+  std::size_t used = 0;
+  for (auto _ : state) {
+    const auto pose = localizer.Locate(detector.Detect(ceiling.image).landmarks, 0);
+    used = pose ? pose->landmarks_used.size() : 0;
+    benchmark::DoNotOptimize(used);
+  }
+  state.counters["used"] = static_cast<double>(used);
+}
+void LocalizeSizes(benchmark::internal::Benchmark* b) {
+  for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 1024}}) {
+    for (int n : {1, 10}) b->Args({w, h, n});
+  }
+  b->Unit(benchmark::kMicrosecond);
+}
+BENCHMARK(ZenithDetectWithMap)->Apply(LocalizeSizes);
+BENCHMARK(ZenithDetectAndLocate)->Apply(LocalizeSizes);
 
 void Sizes(benchmark::internal::Benchmark* b) {
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 1024}}) {

@@ -188,13 +188,14 @@ int main(int argc, char** argv) {
     const auto& v = runs.back().values;
     std::printf(
         "%3dx: %5.0f landmarks, %6.0f frames, %7.0f observations | chaining %7.2f s %6.0f MB | "
-        "optimisation %7.2f s %6.0f MB (%2.0f it) | covariance %7.2f s %6.0f MB | total %7.2f s "
+        "optimisation %7.2f s %6.0f MB (%2.0f it from %.1f px) | covariance %7.2f s %6.0f MB | "
+        "total %7.2f s "
         "| error xy rms %.2f mm max %.2f mm (turn %.3f mrad; shape rms %.2f mm max %.2f mm), z rms "
         "%.2f mm | NEES %.2f, within 2 std %.1f %%\n",
         runs.back().scale, v.at("landmarks"), v.at("frames"), v.at("observations"),
         v.at("chaining_s"), v.at("chaining_mb"), v.at("optimisation_s"), v.at("optimisation_mb"),
-        v.at("iterations"), v.at("covariance_s"), v.at("covariance_mb"), v.at("total_s"),
-        v.at("error_xy_rms_mm"), v.at("error_xy_max_mm"), v.at("turn_mrad"),
+        v.at("iterations"), v.at("initial_rms_px"), v.at("covariance_s"), v.at("covariance_mb"),
+        v.at("total_s"), v.at("error_xy_rms_mm"), v.at("error_xy_max_mm"), v.at("turn_mrad"),
         v.at("shape_error_rms_mm"), v.at("shape_error_max_mm"), v.at("error_z_rms_mm"),
         v.at("nees"), 100 * v.at("within_2std"));
     std::fflush(stdout);

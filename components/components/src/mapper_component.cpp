@@ -53,6 +53,9 @@ class MapperComponent final : public runtime::Component {
     p.Declare(
         {"max_frames", std::int64_t{3000}, "frames kept for mapping (oldest dropped)", 10.0, 1e6});
     p.Declare({"optimize", true, "global optimisation after chaining"});
+    p.Declare({"level_floor", true,
+               "robots drive on a level floor: each frame held near level and floor height "
+               "(false for ramps, several floor levels)"});
     p.Declare({"min_observations", std::int64_t{3},
                "frames a new landmark needs to enter the map (misread IDs are seen rarely)", 1.0,
                1e6});
@@ -440,6 +443,7 @@ class MapperComponent final : public runtime::Component {
     map::MapBuildOptions options;
     options.reference_id = static_cast<int>(p.Get<std::int64_t>("reference_id"));
     options.optimize = p.Get<bool>("optimize");
+    options.level_floor = p.Get<bool>("level_floor");
     options.vetting.min_observations = static_cast<int>(p.Get<std::int64_t>("min_observations"));
     LandmarkMap initial;
     {

@@ -160,22 +160,29 @@ async function loadHealth() {
 // --- Camera ---------------------------------------------------------------------------
 // Overlays are named by their frame's stamp: a browser keeps images by URL, and a
 // restarted server counts from the start again.
-let imageLoading = false;
+// One load at a time (the next announcement brings the newest); a load that has not
+// ended after 3 s (its request lost as the server went away) is given up, so that it
+// never holds back the overlays of a server that came back.
+let imageLoading = null;
 function loadImage(ns, stamp) {
-  if (imageLoading) return;  // one at a time; the next announcement brings the newest
-  imageLoading = true;
+  if (imageLoading && performance.now() - imageLoading.started < 3000) return;
+  const loading = { started: performance.now() };
+  imageLoading = loading;
   const img = document.getElementById('camera');
   const url = '/api/image?ns=' + encodeURIComponent(ns) + '&stamp=' + stamp;
   const next = new Image();
   next.onload = () => {
+    if (imageLoading !== loading) return;  // given up: a newer one is on its way
     img.src = next.src;
     img.style.display = 'block';
     state.imageStamp = stamp;
     stats.images++;
     document.getElementById('camera-note').textContent = '';
-    imageLoading = false;
+    imageLoading = null;
   };
-  next.onerror = () => { imageLoading = false; };
+  next.onerror = () => {
+    if (imageLoading === loading) imageLoading = null;
+  };
   next.src = url;
 }
 

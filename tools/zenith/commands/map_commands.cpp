@@ -110,6 +110,7 @@ int RunBuild(const ParsedArgs& args) {
   map::MapBuildOptions options;
   options.reference_id = static_cast<int>(args.GetInt("reference", 0));
   options.vetting = VettingFromArgs(args);
+  options.level_floor = !args.Has("uneven-floor");
   if (const auto ids = args.GetOptional("ids")) options.installed_ids = ParseInstalledIds(*ids);
   std::string why;
   if (!options.IsValid(&why)) throw UsageError(why);
@@ -219,7 +220,10 @@ std::vector<CommandSpec> MapCommands() {
          "the IDs installed (comma-separated, or a file of IDs): others are misreads, dropped"},
         {"min-observations", "N", "frames a landmark needs to enter the map (default 3)"},
         {"keep-height-outliers", "",
-         "keep landmarks more than 25 % off their neighbours' height (reported either way)"}},
+         "keep landmarks more than 25 % off their neighbours' height (reported either way)"},
+        {"uneven-floor", "",
+         "the camera was not carried level (ramps, several floor levels, by hand): frames are "
+         "not held near a level floor"}},
        "Images in driving order. Every frame with a mapped landmark gives the camera pose; the "
        "pose\n"
        "gives the unknown landmarks in view (chaining); then every dot of every frame is "
