@@ -36,7 +36,7 @@ bench: build
 # exponents <= 1.3, 16x within 60 s on one core).
 bench-map-scale: build
 	$(BUILD_DIR)/test/zenith_map_scale_bench --scales 1,4,16 --json $(BUILD_DIR)/map_scale.json \
-	  --max-shape-error-mm 1.5 --max-exponent 1.3 --max-total-s 60
+	  --max-shape-error-mm 1.0 --max-exponent 1.3 --max-total-s 60
 
 # The detector's portable loops (what CPUs without SSE2 or NEON run), built here too
 # (preset portable): the detection tests pass, and every scenario's detections are the

@@ -31,6 +31,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/map_test.cpp
     unit/marginal_covariance_test.cpp
     unit/landmark_placement_test.cpp
+    unit/keyframes_test.cpp
     support/warehouse.cpp
     unit/map_file_crash_test.cpp
     unit/detect_input_test.cpp
@@ -149,7 +150,7 @@ add_executable(zenith_map_scale_bench bench/map_scale_bench.cpp support/warehous
 target_link_libraries(zenith_map_scale_bench PRIVATE zenith::core)
 target_include_directories(zenith_map_scale_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 zenith_target_defaults(zenith_map_scale_bench)
-add_test(NAME map_scale_smoke COMMAND zenith_map_scale_bench --scales 1,4 --max-shape-error-mm 1.5)
+add_test(NAME map_scale_smoke COMMAND zenith_map_scale_bench --scales 1,4 --max-shape-error-mm 1.0)
 set_tests_properties(map_scale_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
 # DDS latency and image throughput between processes, next to ddsperf (`make bench`).

@@ -72,58 +72,40 @@ void Measure(int scale, std::ostream& out) {
       map::BuildMap(w.frames, w.camera, w.robot, w.scene.map.landmark_types, options);
   out << "total_s " << std::chrono::duration<double>(last - start).count() << "\n";
 
-  // The truth in the built map's world: the reference landmark's frame on the floor.
-  const MapLandmark& ref = w.scene.map.landmarks.front();
-  const Eigen::Rotation2Dd R_ref_world(-ref.yaw_rad);
-  double sum_xy2 = 0, max_xy = 0, sum_z2 = 0, sum_nees = 0;
-  int n = 0, covered = 0, with_std = 0;
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> truth_built;
-  for (const auto& truth : w.scene.map.landmarks) {
-    const MapLandmark* built = r.optimized.Find(truth.id);
-    if (!built || truth.id == ref.id) continue;
-    const Eigen::Vector2d expected =
-        R_ref_world * Eigen::Vector2d(truth.x_m - ref.x_m, truth.y_m - ref.y_m);
-    const double d = (Eigen::Vector2d(built->x_m, built->y_m) - expected).norm();
-    truth_built.emplace_back(expected, Eigen::Vector2d(built->x_m, built->y_m));
-    sum_xy2 += d * d, max_xy = std::max(max_xy, d), sum_z2 += std::pow(built->z_m - truth.z_m, 2);
-    ++n;
-    if (built->std_xy_m && *built->std_xy_m > 0) {
-      ++with_std;
-      sum_nees += d * d / (*built->std_xy_m * *built->std_xy_m);
-      covered += d < 2 * *built->std_xy_m;
-    }
+  const test::MapError e = test::CompareWithTruth(w.scene.map, r.optimized);
+  // How well the standard deviations cover the errors: for a 2-D Gaussian error and
+  // std_xy = sqrt(var_x + var_y), the mean of d^2 / std_xy^2 is 1, and 98 % of errors lie
+  // within 2 std_xy. The error here is mostly the turn about the reference, one draw for
+  // the whole map, so these scatter from size to size.
+  const LandmarkMap truth = test::TruthInReferenceFrame(w.scene.map);
+  double sum_nees = 0;
+  int covered = 0, with_std = 0;
+  for (const auto& t : truth.landmarks) {
+    const MapLandmark* built = r.optimized.Find(t.id);
+    if (!built || t.id == *truth.reference_id || !built->std_xy_m || !(*built->std_xy_m > 0))
+      continue;
+    const double d = std::hypot(built->x_m - t.x_m, built->y_m - t.y_m);
+    ++with_std;
+    sum_nees += d * d / (*built->std_xy_m * *built->std_xy_m);
+    covered += d < 2 * *built->std_xy_m;
   }
-  // The map's orientation is the reference landmark's yaw, which its own dots measure to a
-  // fraction of a milliradian; that turn, times the distance, dominates the error far
-  // from it. The map's shape: the error left once the map is turned about the reference
-  // by the best angle.
-  double cross = 0, dot = 0;
-  for (const auto& [e, b] : truth_built) cross += e.x() * b.y() - e.y() * b.x(), dot += e.dot(b);
-  const double turn_rad = std::atan2(cross, dot);
-  double sum_shape2 = 0, max_shape = 0;
-  for (const auto& [e, b] : truth_built) {
-    const double d = (Eigen::Rotation2Dd(turn_rad) * e - b).norm();
-    sum_shape2 += d * d, max_shape = std::max(max_shape, d);
-  }
-  out << "turn_mrad " << 1e3 * turn_rad << "\n"
-      << "shape_error_rms_mm " << 1e3 * std::sqrt(sum_shape2 / std::max(1, n)) << "\n"
-      << "shape_error_max_mm " << 1e3 * max_shape << "\n";
+  out << "turn_mrad " << 1e3 * e.turn_rad << "\n"
+      << "shift_mm " << 1e3 * e.shift_m << "\n"
+      << "shape_error_rms_mm " << 1e3 * e.shape_rms_m << "\n"
+      << "shape_error_max_mm " << 1e3 * e.shape_max_m << "\n"
+      << "error_xy_rms_mm " << 1e3 * e.xy_rms_m << "\n"
+      << "error_xy_max_mm " << 1e3 * e.xy_max_m << "\n"
+      << "error_z_rms_mm " << 1e3 * e.z_rms_m << "\n"
+      << "with_std " << with_std << "\n"
+      << "nees " << (with_std ? sum_nees / with_std : 0.0) << "\n"
+      << "within_2std " << (with_std ? double(covered) / with_std : 0.0) << "\n";
   out << "landmarks " << r.summary.landmarks << "\n"
       << "truth_landmarks " << w.scene.map.landmarks.size() << "\n"
       << "frames " << w.frames.size() << "\n"
       << "observations " << observations << "\n"
       << "iterations " << r.summary.iterations << "\n"
       << "initial_rms_px " << r.summary.initial_rms_px << "\n"
-      << "rms_px " << r.summary.final_rms_px << "\n"
-      << "error_xy_rms_mm " << 1e3 * std::sqrt(sum_xy2 / std::max(1, n)) << "\n"
-      << "error_xy_max_mm " << 1e3 * max_xy << "\n"
-      << "error_z_rms_mm " << 1e3 * std::sqrt(sum_z2 / std::max(1, n)) << "\n"
-      << "with_std " << with_std
-      << "\n"
-      // For a 2-D Gaussian error and std_xy = sqrt(var_x + var_y): mean of d^2 / std_xy^2
-      // is 1, and 98 % of errors lie within 2 std_xy.
-      << "nees " << (with_std ? sum_nees / with_std : 0.0) << "\n"
-      << "within_2std " << (with_std ? double(covered) / with_std : 0.0) << "\n";
+      << "rms_px " << r.summary.final_rms_px << "\n";
 }
 
 Run MeasureInChild(int scale) {
@@ -190,14 +172,15 @@ int main(int argc, char** argv) {
         "%3dx: %5.0f landmarks, %6.0f frames, %7.0f observations | chaining %7.2f s %6.0f MB | "
         "optimisation %7.2f s %6.0f MB (%2.0f it from %.1f px) | covariance %7.2f s %6.0f MB | "
         "total %7.2f s "
-        "| error xy rms %.2f mm max %.2f mm (turn %.3f mrad; shape rms %.2f mm max %.2f mm), z rms "
+        "| error xy rms %.2f mm max %.2f mm (turn %.3f mrad, shift %.2f mm; shape rms %.2f mm max "
+        "%.2f mm), z rms "
         "%.2f mm | NEES %.2f, within 2 std %.1f %%\n",
         runs.back().scale, v.at("landmarks"), v.at("frames"), v.at("observations"),
         v.at("chaining_s"), v.at("chaining_mb"), v.at("optimisation_s"), v.at("optimisation_mb"),
         v.at("iterations"), v.at("initial_rms_px"), v.at("covariance_s"), v.at("covariance_mb"),
         v.at("total_s"), v.at("error_xy_rms_mm"), v.at("error_xy_max_mm"), v.at("turn_mrad"),
-        v.at("shape_error_rms_mm"), v.at("shape_error_max_mm"), v.at("error_z_rms_mm"),
-        v.at("nees"), 100 * v.at("within_2std"));
+        v.at("shift_mm"), v.at("shape_error_rms_mm"), v.at("shape_error_max_mm"),
+        v.at("error_z_rms_mm"), v.at("nees"), 100 * v.at("within_2std"));
     std::fflush(stdout);
   }
   std::map<std::string, double> exponents;

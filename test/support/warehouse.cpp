@@ -4,13 +4,13 @@
 #include <random>
 
 #include "support/ordered_draws.hpp"
+#include "zenith/geometry/pose.hpp"
 #include "zenith/sim/trajectory.hpp"
 
 namespace zenith::test {
 
-Warehouse MakeWarehouse(int scale) {
+Warehouse MakeWarehouse(int scale, int frames_per_landmark) {
   constexpr double kSpacing_m = 2.5;
-  constexpr int kFramesPerLandmark = 20;
   Warehouse w;
   w.robot.T_base_camera.translation().z() = 0.3;
   const int per_side = static_cast<int>(std::lround(10 * std::sqrt(static_cast<double>(scale))));
@@ -27,10 +27,10 @@ Warehouse MakeWarehouse(int scale) {
   path.x1_m = o.size_x_m;
   path.y1_m = o.size_y_m;
   path.lane_spacing_m = kSpacing_m / 2;
-  path.speed_mps = 0.5;
+  path.speed_mps = 0.05;
   path.frame_rate_hz = 10;
   const std::vector<sim::TrajectoryPose> dense = sim::LawnmowerTrajectory(path);
-  const std::size_t wanted = kFramesPerLandmark * w.scene.map.landmarks.size();
+  const std::size_t wanted = frames_per_landmark * w.scene.map.landmarks.size();
 
   std::mt19937_64 rng(1);
   std::normal_distribution<double> noise(0.0, 0.03);
@@ -64,6 +64,59 @@ Warehouse MakeWarehouse(int scale) {
     w.frames.push_back(std::move(f));
   }
   return w;
+}
+
+LandmarkMap TruthInReferenceFrame(const LandmarkMap& truth) {
+  LandmarkMap out = truth;
+  const MapLandmark ref =
+      truth.Find(*truth.reference_id) ? *truth.Find(*truth.reference_id) : truth.landmarks.front();
+  const Eigen::Rotation2Dd R_ref_world(-ref.yaw_rad);
+  for (auto& l : out.landmarks) {
+    const Eigen::Vector2d p = R_ref_world * Eigen::Vector2d(l.x_m - ref.x_m, l.y_m - ref.y_m);
+    l.x_m = p.x(), l.y_m = p.y(), l.yaw_rad = WrapAngle(l.yaw_rad - ref.yaw_rad);
+  }
+  return out;
+}
+
+MapError CompareWithTruth(const LandmarkMap& truth, const LandmarkMap& built) {
+  const LandmarkMap expected = TruthInReferenceFrame(truth);
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;  // (truth, built)
+  MapError e;
+  double xy2 = 0, z2 = 0, yaw2 = 0;
+  for (const auto& t : expected.landmarks) {
+    const MapLandmark* b = built.Find(t.id);
+    if (!b || t.id == *expected.reference_id) continue;
+    pairs.emplace_back(Eigen::Vector2d(t.x_m, t.y_m), Eigen::Vector2d(b->x_m, b->y_m));
+    const double d = (pairs.back().first - pairs.back().second).norm();
+    xy2 += d * d, e.xy_max_m = std::max(e.xy_max_m, d);
+    z2 += std::pow(b->z_m - t.z_m, 2);
+    yaw2 += std::pow(WrapAngle(b->yaw_rad - t.yaw_rad), 2);
+  }
+  e.compared = static_cast<int>(pairs.size());
+  if (pairs.empty()) return e;
+  e.xy_rms_m = std::sqrt(xy2 / e.compared);
+  e.z_rms_m = std::sqrt(z2 / e.compared);
+  e.yaw_rms_rad = std::sqrt(yaw2 / e.compared);
+  // The best rigid motion (2-D Procrustes): turn about the centroids, then shift.
+  Eigen::Vector2d t_mean = Eigen::Vector2d::Zero(), b_mean = Eigen::Vector2d::Zero();
+  for (const auto& [t, b] : pairs) t_mean += t, b_mean += b;
+  t_mean /= e.compared, b_mean /= e.compared;
+  double cross = 0, dot = 0;
+  for (const auto& [t, b] : pairs) {
+    const Eigen::Vector2d tc = t - t_mean, bc = b - b_mean;
+    cross += tc.x() * bc.y() - tc.y() * bc.x(), dot += tc.dot(bc);
+  }
+  e.turn_rad = std::atan2(cross, dot);
+  const Eigen::Rotation2Dd turn(e.turn_rad);
+  const Eigen::Vector2d shift = b_mean - turn * t_mean;
+  e.shift_m = shift.norm();
+  double shape2 = 0;
+  for (const auto& [t, b] : pairs) {
+    const double d = (turn * t + shift - b).norm();
+    shape2 += d * d, e.shape_max_m = std::max(e.shape_max_m, d);
+  }
+  e.shape_rms_m = std::sqrt(shape2 / e.compared);
+  return e;
 }
 
 }  // namespace zenith::test

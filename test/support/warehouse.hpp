@@ -25,6 +25,23 @@ struct Warehouse {
   RobotConfig robot;
 };
 
-Warehouse MakeWarehouse(int scale);
+// `frames_per_landmark` frames in all (20: a frame every 0.22 m; 200: about a robot at
+// 0.7 m/s filmed at 30 Hz).
+Warehouse MakeWarehouse(int scale, int frames_per_landmark = 20);
+
+// The truth in a built map's world: the reference landmark's frame on the floor.
+LandmarkMap TruthInReferenceFrame(const LandmarkMap& truth);
+
+// A built map against the truth (in the reference's frame), over the landmarks both hold
+// but the reference. The map's pose is the reference landmark's, which its own dots
+// measure to a millimetre and a fraction of a milliradian; that turn, times the distance,
+// dominates the error far from it. The shape is what is left after the best rigid
+// motion (turn and shift).
+struct MapError {
+  int compared = 0;
+  double xy_rms_m = 0, xy_max_m = 0, z_rms_m = 0, yaw_rms_rad = 0;
+  double turn_rad = 0, shift_m = 0, shape_rms_m = 0, shape_max_m = 0;
+};
+MapError CompareWithTruth(const LandmarkMap& truth, const LandmarkMap& built);
 
 }  // namespace zenith::test

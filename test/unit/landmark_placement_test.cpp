@@ -13,40 +13,9 @@
 namespace zenith::map {
 namespace {
 
-// The truth in the map's world: the reference landmark's frame.
-LandmarkMap TruthInReferenceFrame(const LandmarkMap& truth) {
-  LandmarkMap out = truth;
-  const MapLandmark ref = truth.landmarks.front();
-  const Eigen::Rotation2Dd R(-ref.yaw_rad);
-  for (auto& l : out.landmarks) {
-    const Eigen::Vector2d p = R * Eigen::Vector2d(l.x_m - ref.x_m, l.y_m - ref.y_m);
-    l.x_m = p.x(), l.y_m = p.y(), l.yaw_rad = WrapAngle(l.yaw_rad - ref.yaw_rad);
-  }
-  return out;
-}
-
-// Position RMS of b against a, after turning b about the reference by the best angle:
-// the map's orientation is the reference landmark's yaw, which its own dots fix only to
-// about half a milliradian (10 mm at 20 m), for chaining and optimum alike.
-double ShapeRms_m(const LandmarkMap& a, const LandmarkMap& b) {
-  double cross = 0, dot = 0;
-  for (std::size_t k = 0; k < a.landmarks.size(); ++k) {
-    const Eigen::Vector2d pa(a.landmarks[k].x_m, a.landmarks[k].y_m);
-    const Eigen::Vector2d pb(b.landmarks[k].x_m, b.landmarks[k].y_m);
-    cross += pb.x() * pa.y() - pb.y() * pa.x(), dot += pb.dot(pa);
-  }
-  const Eigen::Rotation2Dd turn(std::atan2(cross, dot));
-  double sum = 0;
-  for (std::size_t k = 0; k < a.landmarks.size(); ++k)
-    sum += (turn * Eigen::Vector2d(b.landmarks[k].x_m, b.landmarks[k].y_m) -
-            Eigen::Vector2d(a.landmarks[k].x_m, a.landmarks[k].y_m))
-               .squaredNorm();
-  return std::sqrt(sum / a.landmarks.size());
-}
-
 TEST(RelativePoseAveraging, PutsADriftedMapBackFromTheFramesAlone) {
   const test::Warehouse w = test::MakeWarehouse(1);
-  const LandmarkMap truth = TruthInReferenceFrame(w.scene.map);
+  const LandmarkMap truth = test::TruthInReferenceFrame(w.scene.map);
   LandmarkMap drifted = truth;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 1.0);
@@ -64,11 +33,11 @@ TEST(RelativePoseAveraging, PutsADriftedMapBackFromTheFramesAlone) {
   lonely.id = 4094;
   lonely.x_m = 500.0;
   drifted.landmarks.push_back(lonely);
-  const double before_m = ShapeRms_m(truth, drifted);
+  const double before_m = test::CompareWithTruth(w.scene.map, drifted).shape_rms_m;
 
   const AveragingSummary summary = AverageRelativePoses(w.frames, {CameraRig{w.camera, w.robot}},
                                                         {truth.landmarks.front().id}, &drifted);
-  const double after_m = ShapeRms_m(truth, drifted);
+  const double after_m = test::CompareWithTruth(w.scene.map, drifted).shape_rms_m;
   double yaw_sq = 0, z_sq = 0;
   for (std::size_t k = 0; k < truth.landmarks.size(); ++k) {
     yaw_sq += std::pow(WrapAngle(drifted.landmarks[k].yaw_rad - truth.landmarks[k].yaw_rad), 2);
