@@ -341,6 +341,50 @@ TEST_F(ComponentsUnderGarbage, MapperRefusesMalformedObservations) {
   EXPECT_EQ(mapper->state(), runtime::State::kActive);
 }
 
+// A robot standing still at 30 Hz repeats one frame: the mapper keeps it once and counts
+// the rest; a frame whose landmarks moved two pitches is kept again.
+TEST_F(ComponentsUnderGarbage, MapperKeepsKeyframesAndCountsTheRest) {
+  const std::string map_file = ::testing::TempDir() + "/keyframe_map_" + std::to_string(::getpid());
+  auto mapper =
+      Make("zenith::MapperComponent", "{map_file: " + map_file + ", calibration: " + kCalibration +
+                                          ", rebuild_every: 1000000}");
+  dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_> observations(
+      peer_, dds::RosTopicName(ns_, messages::topics::kObservations), dds::QosProfile::kState);
+  ASSERT_TRUE(WaitUntil([&] { return observations.Matched() > 0; }));
+  const auto seen_at = [](double x_px) {
+    detect::Detection d;
+    d.id = 2;
+    d.type = "default";
+    d.pitch_px = 8.0;
+    d.center_px = {x_px, 240.0};
+    for (int cell : {0, 3, 15}) d.dots.push_back({cell, {x_px + cell, 240.0 + cell}});
+    return d;
+  };
+  // The robot's rig is the calibration file's only after its own camera_info was awaited
+  // (3 s): frames before count as without camera.
+  ASSERT_TRUE(WaitUntil([&] {
+    messages::ObservationsMessage m({seen_at(100.0)}, 0, 1, "camera");
+    observations.Write(m.get());
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    return Count(mapper->Status(), "frames_kept") == 1;
+  })) << mapper->Status().ToText();
+  const auto before = Count(mapper->Status(), "frames_received");
+  for (int i = 0; i < 50; ++i) {
+    messages::ObservationsMessage m({seen_at(100.0)}, 0, 2 + i, "camera");
+    observations.Write(m.get());
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_TRUE(WaitUntil([&] { return Count(mapper->Status(), "frames_received") == before + 50; }))
+      << mapper->Status().ToText();
+  EXPECT_EQ(Count(mapper->Status(), "frames_kept"), 1) << mapper->Status().ToText();
+  EXPECT_GE(Count(mapper->Status(), "frames_redundant"), 50) << mapper->Status().ToText();
+  messages::ObservationsMessage moved({seen_at(117.0)}, 0, 100, "camera");  // 17 px > 2 pitches
+  observations.Write(moved.get());
+  EXPECT_TRUE(WaitUntil([&] { return Count(mapper->Status(), "frames_kept") == 2; }))
+      << mapper->Status().ToText();
+  EXPECT_EQ(mapper->state(), runtime::State::kActive);
+}
+
 // The mapper takes each robot's camera from its camera_info and its mount from tf_static;
 // a robot with neither (and no calibration file) has its frames counted, not mapped; a
 // mount that is no rotation is refused with a reason.

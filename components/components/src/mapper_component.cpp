@@ -11,12 +11,17 @@
 // activate:  mapping mode. Frames with landmarks are collected from each robot, each with
 //            that robot's own camera: its camera model from rt/<ns>/camera/camera_info and
 //            its mount from rt/<ns>/tf_static (both transient-local), the `calibration` and
-//            `robot` files only for a robot that publishes none. Every `rebuild_every` new
-//            frames the map is rebuilt (chaining + global optimisation, core/map), written
-//            atomically (the previous file kept as .bak) and published with a new version.
+//            `robot` files only for a robot that publishes none. Only keyframes are kept
+//            (core/map/keyframes: a robot at 30 Hz repeats itself), at most `max_frames`.
+//            Every `rebuild_every` new keyframes the map is rebuilt (chaining + global
+//            optimisation, core/map) on a thread of its own, while intake goes on and the
+//            current version stays served; the new one is written atomically (the previous
+//            file kept as .bak) and published with a new version.
 // deactivate: a last rebuild if frames are pending, then serving only.
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <sstream>
@@ -24,6 +29,7 @@
 
 #include "zenith/io/error.hpp"
 #include "zenith/io/files.hpp"
+#include "zenith/map/keyframes.hpp"
 #include "zenith/map/observation_gate.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
@@ -49,9 +55,14 @@ class MapperComponent final : public runtime::Component {
     p.Declare({"reference_id", std::int64_t{0},
                "landmark that fixes the world frame of a new map (0: the first seen)", 0.0,
                4095.0});
-    p.Declare({"rebuild_every", std::int64_t{30}, "rebuild after this many new frames", 1.0, 1e6});
     p.Declare(
-        {"max_frames", std::int64_t{3000}, "frames kept for mapping (oldest dropped)", 10.0, 1e6});
+        {"rebuild_every", std::int64_t{30}, "rebuild after this many new keyframes", 1.0, 1e6});
+    p.Declare({"max_frames", std::int64_t{50000},
+               "keyframes kept for mapping (oldest dropped, counted)", 10.0, 1e7});
+    p.Declare({"keyframe_motion_pitches", 2.0,
+               "a frame is kept when its landmarks moved this many cell pitches in the image "
+               "since the robot's last kept frame, or it sees others (0: every frame)",
+               0.0, 1000.0});
     p.Declare({"optimize", true, "global optimisation after chaining"});
     p.Declare({"level_floor", true,
                "robots drive on a level floor: each frame held near level and floor height "
@@ -75,7 +86,9 @@ class MapperComponent final : public runtime::Component {
   }
 
   std::string Fault() const override {
-    return worker_.error().empty() ? watcher_.error() : worker_.error();
+    for (const runtime::Worker* w : {&worker_, &rebuilder_, &watcher_})
+      if (!w->error().empty()) return w->error();
+    return "";
   }
   runtime::StatusReport Status() const override {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -84,8 +97,14 @@ class MapperComponent final : public runtime::Component {
         std::to_string(version_));
     s.Set("map_version", version_)
         .Set("map_landmarks", landmarks_)
+        .Set("frames_received", frames_received_)
+        .Set("frames_redundant", frames_redundant_)
         .Set("frames_kept", frames_.size())
+        .Set("frames_dropped", frames_dropped_)
+        .Set("frames_pending", pending_.load())
+        .Set("rebuilding", rebuilding_.load())
         .Set("rebuilds", rebuilds_)
+        .Set("last_rebuild_s", last_rebuild_s_)
         .Set("bad_samples", bad_samples_);
     int own_camera = 0, own_mount = 0;
     for (const auto& r : robots_)
@@ -183,12 +202,22 @@ class MapperComponent final : public runtime::Component {
         robots_.push_back(std::move(r));
       }
     }
+    const double motion = p.Get<double>("keyframe_motion_pitches");
+    if (motion > 0) {
+      map::KeyframeOptions keyframe_options;
+      keyframe_options.min_motion_pitches = motion;
+      keyframes_.emplace(keyframe_options);
+    } else {
+      keyframes_.reset();
+    }
+    rebuilder_.Start([this](const auto& stop) { RebuildWhenAsked(stop); });
     worker_.Start([this](const auto& stop) { Run(stop); });
     return runtime::Result::kSuccess;
   }
 
   runtime::Result OnDeactivate(std::string*) override {
     worker_.Stop();
+    rebuilder_.Stop();  // a rebuild under way ends first
     if (pending_ > 0) Rebuild();
     std::lock_guard<std::mutex> lock(mutex_);
     robots_.clear();
@@ -332,23 +361,30 @@ class MapperComponent final : public runtime::Component {
     }
   }
 
+  // Intake: every robot's observations, waited for together; keyframes kept.
   void Run(const std::atomic<bool>& stop) {
     const auto rebuild_every = parameters().Get<std::int64_t>("rebuild_every");
     const auto max_frames = static_cast<std::size_t>(parameters().Get<std::int64_t>("max_frames"));
     const auto gate_min_observations = parameters().Get<std::int64_t>("gate_min_observations");
-    const auto wait = std::chrono::milliseconds(robots_.size() > 1 ? 10 : 50);
+    dds::WaitSet waitset(participant());
+    for (auto& robot : robots_) waitset.Attach(robot->observations->reader());
     while (!stop) {
+      waitset.Wait(std::chrono::milliseconds(50));
       for (auto& robot : robots_) {
         UpdateRig(*robot);
-        if (!robot->observations->Wait(wait)) continue;
         robot->observations->TakeEach(
             [&](const zenith_msgs_msg_dds__LandmarkObservations_& m, const dds_sample_info_t&) {
               try {
                 map::FrameObservation frame = messages::ParseObservations(m);
                 if (frame.landmarks.empty()) return;
                 std::lock_guard<std::mutex> lock(mutex_);
+                ++frames_received_;
                 if (!robot->rig) {
                   ++frames_without_camera_;
+                  return;
+                }
+                if (keyframes_ && !keyframes_->Accept(robot->ros_namespace, frame)) {
+                  ++frames_redundant_;
                   return;
                 }
                 frame.rig = *robot->rig;
@@ -362,7 +398,10 @@ class MapperComponent final : public runtime::Component {
                   if (frame.landmarks.empty()) return;
                 }
                 frames_.push_back(std::move(frame));
-                if (frames_.size() > max_frames) frames_.erase(frames_.begin());
+                if (frames_.size() > max_frames) {
+                  frames_.pop_front();
+                  ++frames_dropped_;
+                }
                 ++pending_;
               } catch (const InputError& e) {
                 std::lock_guard<std::mutex> lock(mutex_);
@@ -372,7 +411,26 @@ class MapperComponent final : public runtime::Component {
             },
             64);
       }
-      if (pending_ >= rebuild_every) Rebuild();
+      if (pending_ >= rebuild_every) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        rebuild_asked_ = true;
+        rebuild_wake_.notify_one();
+      }
+    }
+  }
+
+  // The background solve: one rebuild at a time, each over the keyframes of its start;
+  // intake goes on meanwhile, and the map served stays the last one built.
+  void RebuildWhenAsked(const std::atomic<bool>& stop) {
+    while (!stop) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        rebuild_wake_.wait_for(lock, std::chrono::milliseconds(100),
+                               [&] { return rebuild_asked_ || stop; });
+        if (!rebuild_asked_) continue;
+        rebuild_asked_ = false;
+      }
+      Rebuild();
     }
   }
 
@@ -435,10 +493,22 @@ class MapperComponent final : public runtime::Component {
     std::vector<map::CameraRig> rigs;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      frames = frames_;
+      frames.assign(frames_.begin(), frames_.end());
       rigs = rigs_;
       pending_ = 0;
     }
+    rebuilding_ = true;
+    const auto start = std::chrono::steady_clock::now();
+    struct Done {
+      MapperComponent* self;
+      std::chrono::steady_clock::time_point start;
+      ~Done() {
+        std::lock_guard<std::mutex> lock(self->mutex_);
+        self->last_rebuild_s_ =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        self->rebuilding_ = false;
+      }
+    } done{this, start};
     const auto& p = parameters();
     map::MapBuildOptions options;
     options.reference_id = static_cast<int>(p.Get<std::int64_t>("reference_id"));
@@ -496,11 +566,17 @@ class MapperComponent final : public runtime::Component {
   std::optional<CameraModel> fallback_camera_;  // the `calibration` file, if given
   RobotConfig fallback_robot_;                  // the `robot` file
   mutable std::mutex mutex_;
-  std::vector<std::unique_ptr<Robot>> robots_;  // the worker's (the status reads them)
-  std::vector<map::CameraRig> rigs_;            // every camera rig frames_ refer to
-  std::vector<map::FrameObservation> frames_;
+  std::vector<std::unique_ptr<Robot>> robots_;      // the worker's (the status reads them)
+  std::vector<map::CameraRig> rigs_;                // every camera rig frames_ refer to
+  std::deque<map::FrameObservation> frames_;        // keyframes, oldest first
+  std::optional<map::KeyframeSelector> keyframes_;  // none: every frame is kept
+  std::uint64_t frames_received_ = 0, frames_redundant_ = 0, frames_dropped_ = 0;
   std::uint64_t frames_without_camera_ = 0;
   std::atomic<std::int64_t> pending_{0};
+  bool rebuild_asked_ = false;  // with mutex_
+  std::condition_variable rebuild_wake_;
+  std::atomic<bool> rebuilding_{false};
+  double last_rebuild_s_ = 0.0;
   std::uint32_t version_ = 0;
   std::uint64_t published_hash_ = 0;                 // of the map file last published
   std::pair<std::int64_t, std::uintmax_t> watched_;  // the map file's stamp, last seen
@@ -509,8 +585,9 @@ class MapperComponent final : public runtime::Component {
   std::string last_report_, last_error_;
   // Last, so that it is destroyed first: a component destroyed while active joins its
   // thread before the members the thread uses go.
-  runtime::Worker worker_;
-  runtime::Worker watcher_;  // from configure to cleanup
+  runtime::Worker worker_;     // intake
+  runtime::Worker rebuilder_;  // the background solve
+  runtime::Worker watcher_;    // from configure to cleanup
 };
 
 }  // namespace zenith::components

@@ -8,11 +8,13 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace zenith::dds {
 
@@ -291,6 +293,35 @@ class Reader {
   Entity waitset_;
   Entity condition_;
   EndpointRegistration registration_;
+};
+
+// Several readers waited on at once: a component that takes many robots' samples waits
+// once for any of them, instead of in turn on each (which, with 50 robots, sleeps through
+// the others' samples).
+class WaitSet {
+ public:
+  explicit WaitSet(const Participant& participant)
+      : waitset_(Check(dds_create_waitset(participant.get()), "create waitset")) {}
+  // The reader must outlive this waitset's waits (its condition goes with the reader).
+  template <typename R>
+  void Attach(const R& reader) {
+    Entity condition(
+        Check(dds_create_readcondition(reader.get(), DDS_ANY_STATE), "create read condition"));
+    Check(dds_waitset_attach(waitset_.get(), condition.get(), 0), "attach read condition");
+    conditions_.push_back(std::move(condition));
+  }
+  // Until a sample is available on any attached reader or the timeout passes; false on
+  // timeout.
+  bool Wait(std::chrono::nanoseconds timeout) const {
+    std::vector<dds_attach_t> triggered(std::max<std::size_t>(1, conditions_.size()));
+    return Check(dds_waitset_wait(waitset_.get(), triggered.data(), triggered.size(),
+                                  timeout.count()),
+                 "wait for data") > 0;
+  }
+
+ private:
+  Entity waitset_;
+  std::vector<Entity> conditions_;
 };
 
 // A topic with its writer, and a topic with its reader: what components and tools use.
