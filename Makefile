@@ -33,10 +33,13 @@ bench: build
 
 # Mapping at site scale: 100, 400 and 1,600 landmarks (2,000 to 32,000 frames), time and
 # peak memory per stage, growth exponents, the map against the truth (issue 23's targets:
-# exponents <= 1.3, 16x within 60 s on one core).
+# exponents <= 1.3, 16x within 60 s on one core); then the map server's intake from 50
+# robots at 30 Hz, without rebuilds and with them in the background.
 bench-map-scale: build
 	$(BUILD_DIR)/test/zenith_map_scale_bench --scales 1,4,16 --json $(BUILD_DIR)/map_scale.json \
 	  --max-shape-error-mm 1.0 --max-exponent 1.3 --max-total-s 60
+	$(BUILD_DIR)/test/zenith_mapper_ingest_bench --robots 50 --rate-hz 30 --seconds 30 --rebuild-every 0
+	$(BUILD_DIR)/test/zenith_mapper_ingest_bench --robots 50 --rate-hz 30 --seconds 30
 
 # The detector's portable loops (what CPUs without SSE2 or NEON run), built here too
 # (preset portable): the detection tests pass, and every scenario's detections are the

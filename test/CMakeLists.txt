@@ -153,6 +153,18 @@ zenith_target_defaults(zenith_map_scale_bench)
 add_test(NAME map_scale_smoke COMMAND zenith_map_scale_bench --scales 1,4 --max-shape-error-mm 1.0)
 set_tests_properties(map_scale_smoke PROPERTIES LABELS bench TIMEOUT 300)
 
+# The map server's intake: 50 robots at 30 Hz from another process (`make bench-map-scale`);
+# CTest runs 10 robots and checks that every observation arrives.
+add_executable(zenith_mapper_ingest_bench bench/mapper_ingest_bench.cpp support/warehouse.cpp)
+target_link_libraries(zenith_mapper_ingest_bench PRIVATE zenith::runtime zenith::messages zenith::core)
+target_include_directories(zenith_mapper_ingest_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(zenith_mapper_ingest_bench PRIVATE ZENITH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ZENITH_COMPONENTS_LIBRARY="$<TARGET_FILE:zenith_components>")
+add_dependencies(zenith_mapper_ingest_bench zenith_components)
+zenith_target_defaults(zenith_mapper_ingest_bench)
+add_test(NAME mapper_ingest_smoke COMMAND zenith_mapper_ingest_bench --robots 10 --seconds 5)
+set_tests_properties(mapper_ingest_smoke PROPERTIES LABELS bench TIMEOUT 120)
+
 # DDS latency and image throughput between processes, next to ddsperf (`make bench`).
 add_executable(zenith_dds_bench bench/dds_bench.cpp)
 target_link_libraries(zenith_dds_bench PRIVATE zenith::messages)

@@ -119,6 +119,8 @@ bool MarginalCovariances(const ceres::Problem& problem,
   }
   for (const double* block : wanted)
     if (!kept_index.count(block)) return fail("a wanted parameter block is constant or eliminated");
+  covariances->clear();
+  if (wanted.empty()) return true;  // a map of its reference alone: nothing to compute
 
   // Residuals by the eliminated block they touch (-1: none).
   std::vector<ceres::ResidualBlockId> residuals;
@@ -219,7 +221,6 @@ bool MarginalCovariances(const ceres::Problem& problem,
       return fail("the information matrix is singular (a parameter is not constrained)");
   const SelectedInverse Z(ldlt.matrixL().nestedExpression(), D);
   const auto& permutation = ldlt.permutationP().indices();  // original index -> factor's
-  covariances->clear();
   for (const double* block : wanted) {
     const Kept& k = kept[kept_index.at(block)];
     Eigen::MatrixXd c(k.size, k.size);

@@ -156,6 +156,25 @@ TEST_F(MarginalCovarianceTest, EqualsCeresWithActiveRobustLoss) {
   ExpectSameAsCeres();
 }
 
+// A map of its reference landmark alone (the mapper's first rebuilds): nothing to compute.
+TEST_F(MarginalCovarianceTest, NoWantedBlocksGiveNoCovariances) {
+  Build(false);
+  std::vector<Eigen::MatrixXd> covariances(3);
+  std::string why;
+  EXPECT_TRUE(MarginalCovariances(problem_, Cameras(), {}, &covariances, &why)) << why;
+  EXPECT_TRUE(covariances.empty());
+  ceres::Problem reference_only;
+  std::array<double, 4> reference{0, 0, 2.8, 0};
+  auto* f = new OnOne;
+  f->c.fill(1.0);
+  f->offset.fill(0.0);
+  f->size = 4;
+  reference_only.AddResidualBlock(new ceres::AutoDiffCostFunction<OnOne, 3, 4>(f), nullptr,
+                                  reference.data());
+  reference_only.SetParameterBlockConstant(reference.data());
+  EXPECT_TRUE(MarginalCovariances(reference_only, {}, {}, &covariances, &why)) << why;
+}
+
 TEST_F(MarginalCovarianceTest, ARankDeficientProblemIsRefusedWithTheReason) {
   Build(false);
   std::array<double, 4> unconstrained{1, 2, 3, 4};

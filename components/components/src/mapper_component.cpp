@@ -107,8 +107,12 @@ class MapperComponent final : public runtime::Component {
         .Set("last_rebuild_s", last_rebuild_s_)
         .Set("bad_samples", bad_samples_);
     int own_camera = 0, own_mount = 0;
-    for (const auto& r : robots_)
+    std::uint64_t lost = 0;  // observations their robots gave up on before they were taken
+    for (const auto& r : robots_) {
       own_camera += r->camera.has_value(), own_mount += r->mount.has_value();
+      lost += r->observations->Lost();
+    }
+    s.Set("observations_lost", lost);
     s.Set("robots", robots_.size())
         .Set("robots_with_camera_info", own_camera)
         .Set("robots_with_tf_static", own_mount)
@@ -192,7 +196,7 @@ class MapperComponent final : public runtime::Component {
         r->ros_namespace = ns;
         r->observations = std::make_unique<ObservationSubscriber>(
             participant(), dds::RosTopicName(ns, messages::topics::kObservations),
-            dds::QosProfile::kState);
+            dds::QosProfile::kIntake);
         r->camera_info = std::make_unique<CameraInfoSubscriber>(
             participant(), dds::RosTopicName(ns, messages::topics::kCameraInfo),
             dds::QosProfile::kLatched);

@@ -75,6 +75,15 @@ Qos::Qos(QosProfile profile, bool for_reader) : qos_(dds_create_qos()) {
       dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
       dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 5);
       break;
+    case QosProfile::kIntake:
+      dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+      if (for_reader) {
+        dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, 0);
+        dds_qset_resource_limits(qos_, 1024, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+      } else {
+        dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 10);
+      }
+      break;
     case QosProfile::kLatched:
       dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
       dds_qset_durability(qos_, DDS_DURABILITY_TRANSIENT_LOCAL);

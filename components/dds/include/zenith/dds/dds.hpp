@@ -93,6 +93,10 @@ enum class QosProfile {
   // A robot's camera model and mount: reliable, transient-local, keep-last 1, so that a
   // late joiner (the mapper) gets it; also matches best-effort, volatile readers.
   kLatched,
+  // A map server's intake of observations: as kState for writers; readers keep all (up to
+  // 1024 waiting), so that a sample is taken, or counted by Reader::Lost() when its
+  // writer gave up on it, never overwritten unseen while the server is busy.
+  kIntake,
 };
 
 class Qos {
