@@ -156,23 +156,9 @@ void ArucoDetect(benchmark::State& state) {
 }
 
 // What the localizer component does per frame, without rendering or DDS: detection with
-// the map (as the component runs it), then the pose; next to the detection alone, on the
-// same frames, so that the localizer's own share is their difference.
-void ZenithDetectWithMap(benchmark::State& state) {
-  const LandmarkCeiling ceiling =
-      MakeLandmarkCeiling(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
-                          static_cast<int>(state.range(2)));
-  detect::Detector detector;
-  detector.SetMap(ceiling.scene.map);
-  detector.SetCamera(ceiling.camera);
-  std::size_t found = 0;
-  for (auto _ : state) {
-    found = detector.Detect(ceiling.image).landmarks.size();
-    benchmark::DoNotOptimize(found);
-  }
-  state.counters["found"] = static_cast<double>(found);
-}
-void ZenithDetectAndLocate(benchmark::State& state) {
+// the map (as the component runs it), then the pose (`locate`); next to the detection
+// alone, on the same frames, so that the localizer's own share is their difference.
+void ZenithLocalizeFrame(benchmark::State& state, bool locate) {
   const LandmarkCeiling ceiling =
       MakeLandmarkCeiling(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                           static_cast<int>(state.range(2)));
@@ -180,13 +166,17 @@ void ZenithDetectAndLocate(benchmark::State& state) {
   detector.SetMap(ceiling.scene.map);
   detector.SetCamera(ceiling.camera);
   const localize::Localizer localizer(ceiling.scene.map, ceiling.camera, RobotConfig{});
-  std::size_t used = 0;
+  std::size_t landmarks = 0;
   for (auto _ : state) {
-    const auto pose = localizer.Locate(detector.Detect(ceiling.image).landmarks, 0);
-    used = pose ? pose->landmarks_used.size() : 0;
-    benchmark::DoNotOptimize(used);
+    const auto detected = detector.Detect(ceiling.image).landmarks;
+    landmarks = detected.size();
+    if (locate) {
+      const auto pose = localizer.Locate(detected, 0);
+      landmarks = pose ? pose->landmarks_used.size() : 0;
+    }
+    benchmark::DoNotOptimize(landmarks);
   }
-  state.counters["used"] = static_cast<double>(used);
+  state.counters["landmarks"] = static_cast<double>(landmarks);
 }
 void LocalizeSizes(benchmark::internal::Benchmark* b) {
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 1024}}) {
@@ -194,8 +184,8 @@ void LocalizeSizes(benchmark::internal::Benchmark* b) {
   }
   b->Unit(benchmark::kMicrosecond);
 }
-BENCHMARK(ZenithDetectWithMap)->Apply(LocalizeSizes);
-BENCHMARK(ZenithDetectAndLocate)->Apply(LocalizeSizes);
+BENCHMARK_CAPTURE(ZenithLocalizeFrame, detect_only, false)->Apply(LocalizeSizes);
+BENCHMARK_CAPTURE(ZenithLocalizeFrame, detect_and_locate, true)->Apply(LocalizeSizes);
 
 void Sizes(benchmark::internal::Benchmark* b) {
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 1024}}) {

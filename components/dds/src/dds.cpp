@@ -43,6 +43,21 @@ std::string RosTopicName(const std::string& ros_namespace, const std::string& na
   return ns.empty() ? "rt/" + topic : "rt/" + ns + "/" + topic;
 }
 
+namespace {
+
+// Reliable; writers keep the last `writer_depth`, readers keep all (up to 1024 waiting).
+void ReliableReadersKeepAll(dds_qos_t* qos, bool for_reader, int writer_depth) {
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  if (for_reader) {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_resource_limits(qos, 1024, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  } else {
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, writer_depth);
+  }
+}
+
+}  // namespace
+
 Qos::Qos(QosProfile profile, bool for_reader) : qos_(dds_create_qos()) {
   switch (profile) {
     case QosProfile::kState:
@@ -59,13 +74,7 @@ Qos::Qos(QosProfile profile, bool for_reader) : qos_(dds_create_qos()) {
       dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 1);
       break;
     case QosProfile::kCommand:
-      dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-      if (for_reader) {
-        dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, 0);
-        dds_qset_resource_limits(qos_, 1024, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
-      } else {
-        dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 32);
-      }
+      ReliableReadersKeepAll(qos_, for_reader, 32);
       break;
     case QosProfile::kSensorData:
       dds_qset_reliability(qos_, DDS_RELIABILITY_BEST_EFFORT, 0);
@@ -76,13 +85,7 @@ Qos::Qos(QosProfile profile, bool for_reader) : qos_(dds_create_qos()) {
       dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 5);
       break;
     case QosProfile::kIntake:
-      dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
-      if (for_reader) {
-        dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, 0);
-        dds_qset_resource_limits(qos_, 1024, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
-      } else {
-        dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, 10);
-      }
+      ReliableReadersKeepAll(qos_, for_reader, 10);
       break;
     case QosProfile::kLatched:
       dds_qset_reliability(qos_, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
