@@ -32,6 +32,7 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/marginal_covariance_test.cpp
     unit/landmark_placement_test.cpp
     unit/keyframes_test.cpp
+    unit/incremental_map_test.cpp
     support/warehouse.cpp
     unit/map_file_crash_test.cpp
     unit/detect_input_test.cpp

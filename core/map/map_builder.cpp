@@ -518,7 +518,9 @@ class BundleAdjustment {
       if (options_.optimize) {
         l.x_m = b[0], l.y_m = b[1], l.z_m = b[2], l.yaw_rad = WrapAngle(b[3]);
       }
-      l.observations = observations_.count(l.id) ? observations_[l.id] : 0;
+      // An existing map's count, plus this build's frames.
+      l.observations =
+          l.observations.value_or(0) + (observations_.count(l.id) ? observations_[l.id] : 0);
       if (const auto it = std_xy_yaw.find(l.id); it != std_xy_yaw.end()) {
         l.std_xy_m = it->second.first;
         l.std_yaw_rad = it->second.second;

@@ -167,10 +167,13 @@ int main(int argc, char** argv) {
       count(after, "frames_redundant"), count(after, "frames_dropped"),
       count(after, "observations_lost"));
   std::printf(
-      "mapper process CPU over the last %.1f s: %.1f %% of a core, %.2f %% per robot; rebuilds "
-      "%lld (last %.2f s, %lld landmarks)\n",
+      "mapper process CPU over the last %.1f s: %.1f %% of a core, %.2f %% per robot; versions "
+      "%lld, of which local updates %lld (last global solve %.2f s, last local update %.2f s, "
+      "%lld landmarks)\n",
       elapsed, 100 * cpu, 100 * cpu / robots, count(after, "rebuilds") - count(before, "rebuilds"),
-      after.Number("last_rebuild_s").value_or(0.0), count(after, "map_landmarks"));
+      count(after, "local_updates") - count(before, "local_updates"),
+      after.Number("last_rebuild_s").value_or(0.0),
+      after.Number("last_local_update_s").value_or(0.0), count(after, "map_landmarks"));
   int failures = 0;
   if (received != sent) {
     std::printf("FAIL: %lld observations sent, %lld received\n", sent, received);

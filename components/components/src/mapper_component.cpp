@@ -13,10 +13,13 @@
 //            its mount from rt/<ns>/tf_static (both transient-local), the `calibration` and
 //            `robot` files only for a robot that publishes none. Only keyframes are kept
 //            (core/map/keyframes: a robot at 30 Hz repeats itself), at most `max_frames`.
-//            Every `rebuild_every` new keyframes the map is rebuilt (chaining + global
-//            optimisation, core/map) on a thread of its own, while intake goes on and the
-//            current version stays served; the new one is written atomically (the previous
-//            file kept as .bak) and published with a new version.
+//            Every `rebuild_every` new keyframes the map is rebuilt on a thread of its own,
+//            while intake goes on and the current version stays served: a local update
+//            (the new keyframes only, over the map served, which holds what they do not
+//            see) while they are few against all kept, else a global solve over every
+//            keyframe (chaining + global optimisation, core/map), at least every
+//            `global_every` rebuilds. The new version is written atomically (the previous
+//            file kept as .bak) and published.
 // deactivate: a last rebuild if frames are pending, then serving only.
 #include <atomic>
 #include <chrono>
@@ -59,6 +62,10 @@ class MapperComponent final : public runtime::Component {
         {"rebuild_every", std::int64_t{30}, "rebuild after this many new keyframes", 1.0, 1e6});
     p.Declare({"max_frames", std::int64_t{50000},
                "keyframes kept for mapping (oldest dropped, counted)", 10.0, 1e7});
+    p.Declare({"global_every", std::int64_t{10},
+               "a global solve over every keyframe at least every this many rebuilds; the "
+               "others are local updates (1: always global)",
+               1.0, 1e6});
     p.Declare({"keyframe_motion_pitches", 2.0,
                "a frame is kept when its landmarks moved this many cell pitches in the image "
                "since the robot's last kept frame, or it sees others (0: every frame)",
@@ -104,7 +111,9 @@ class MapperComponent final : public runtime::Component {
         .Set("frames_pending", pending_.load())
         .Set("rebuilding", rebuilding_.load())
         .Set("rebuilds", rebuilds_)
+        .Set("local_updates", local_updates_)
         .Set("last_rebuild_s", last_rebuild_s_)
+        .Set("last_local_update_s", last_local_update_s_)
         .Set("bad_samples", bad_samples_);
     int own_camera = 0, own_mount = 0;
     std::uint64_t lost = 0;  // observations their robots gave up on before they were taken
@@ -492,12 +501,23 @@ class MapperComponent final : public runtime::Component {
     robot.rig = rigs_.size() - 1;
   }
 
+  // A new version: a local update (the keyframes since the last version, over the map
+  // served) while they are under a fifth of all kept and fewer than `global_every`
+  // rebuilds have passed since the last global solve; else a global solve.
   void Rebuild() {
     std::vector<map::FrameObservation> frames;
     std::vector<map::CameraRig> rigs;
+    LandmarkMap served;
+    bool local = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      frames.assign(frames_.begin(), frames_.end());
+      const auto recent = static_cast<std::size_t>(
+          std::min<std::int64_t>(pending_, static_cast<std::int64_t>(frames_.size())));
+      local = !gate_map_.landmarks.empty() && 5 * recent < frames_.size() &&
+              since_global_ + 1 < parameters().Get<std::int64_t>("global_every");
+      frames.assign(local ? frames_.end() - static_cast<std::ptrdiff_t>(recent) : frames_.begin(),
+                    frames_.end());
+      if (local) served = gate_map_;
       rigs = rigs_;
       pending_ = 0;
     }
@@ -506,13 +526,15 @@ class MapperComponent final : public runtime::Component {
     struct Done {
       MapperComponent* self;
       std::chrono::steady_clock::time_point start;
+      bool local;
       ~Done() {
         std::lock_guard<std::mutex> lock(self->mutex_);
-        self->last_rebuild_s_ =
+        const double s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        (local ? self->last_local_update_s_ : self->last_rebuild_s_) = s;
         self->rebuilding_ = false;
       }
-    } done{this, start};
+    } done{this, start, local};
     const auto& p = parameters();
     map::MapBuildOptions options;
     options.reference_id = static_cast<int>(p.Get<std::int64_t>("reference_id"));
@@ -522,7 +544,7 @@ class MapperComponent final : public runtime::Component {
     LandmarkMap initial;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      initial = initial_map_;
+      initial = local ? served : initial_map_;
     }
     std::map<std::string, LandmarkType> types = initial.landmark_types;
     try {
@@ -539,7 +561,9 @@ class MapperComponent final : public runtime::Component {
       Publish(built, ContentHash(ReadFile(path)));
       std::lock_guard<std::mutex> lock(mutex_);
       ++rebuilds_;
-      last_report_ = result.summary.BriefReport();
+      local_updates_ += local;
+      since_global_ = local ? since_global_ + 1 : 0;
+      last_report_ = (local ? "local update: " : "global: ") + result.summary.BriefReport();
     } catch (const InputError& e) {
       // Not enough yet (no frame with the reference, ...): try again with more frames.
       std::lock_guard<std::mutex> lock(mutex_);
@@ -580,7 +604,9 @@ class MapperComponent final : public runtime::Component {
   bool rebuild_asked_ = false;  // with mutex_
   std::condition_variable rebuild_wake_;
   std::atomic<bool> rebuilding_{false};
-  double last_rebuild_s_ = 0.0;
+  double last_rebuild_s_ = 0.0, last_local_update_s_ = 0.0;  // global solve, local update
+  std::uint64_t local_updates_ = 0;
+  std::int64_t since_global_ = 0;  // rebuilds since the last global solve
   std::uint32_t version_ = 0;
   std::uint64_t published_hash_ = 0;                 // of the map file last published
   std::pair<std::int64_t, std::uintmax_t> watched_;  // the map file's stamp, last seen

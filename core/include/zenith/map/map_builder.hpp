@@ -115,7 +115,10 @@ struct MapBuildResult {
 
 // `rigs`: the camera rigs the frames name. `types`: the landmark types the detections
 // refer to. `existing` (optional): a map to extend: its landmarks are the starting point
-// and are refined, new ones are added. Throws InputError when no frame holds the
+// and are refined (held near their pose by their standard deviations), new ones are
+// added, and each landmark's observation count is the existing one plus the frames'. A
+// map served and the frames since it gave it are thus a local update: only what they see
+// is solved. Throws InputError when no frame holds the
 // reference landmark, a detection's type is unknown or a frame names a rig not given.
 MapBuildResult BuildMap(const std::vector<FrameObservation>& frames,
                         const std::vector<CameraRig>& rigs,
