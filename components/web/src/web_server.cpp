@@ -266,7 +266,15 @@ void WebServer::Start() {
     throw InputError("web monitor: cannot listen on " + options_.bind_address + ":" +
                      std::to_string(options_.port) +
                      " (port in use, or not an address of this host?)");
-  listener_ = std::thread([this] { server_->listen_after_bind(); });
+  listener_ = std::thread([this] {
+    server_->listen_after_bind();
+    listener_done_ = true;
+  });
+  // httplib's stop() does nothing until the accept loop runs: a server stopped right
+  // after Start() (a test, a container stopped at once) would never stop, and Stop()
+  // would wait for it forever. Start() returns once the loop runs (or has ended).
+  while (!server_->is_running() && !listener_done_)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ticker_ = std::thread([this] {
     const auto period = std::chrono::duration<double>(1.0 / options_.update_rate_hz);
     auto next = Clock::now();

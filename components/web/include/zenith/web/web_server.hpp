@@ -85,6 +85,7 @@ class WebServer {
   int port_ = 0;
   std::thread listener_, ticker_;
   std::atomic<bool> stopping_{false};
+  std::atomic<bool> listener_done_{false};  // its accept loop has returned
   // The event log every stream reads from, bounded: a stream that falls behind it starts
   // again from a snapshot.
   mutable std::mutex mutex_;
