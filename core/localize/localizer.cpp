@@ -36,6 +36,17 @@ Localizer::Localizer(LandmarkMap map, CameraModel camera, RobotConfig robot,
   if (!camera_.IsValid(&why)) throw InputError("camera: " + why);
 }
 
+void Localizer::AddLandmark(const MapLandmark& landmark) {
+  if (map_.Find(landmark.id))
+    throw InputError("landmark " + std::to_string(landmark.id) + ": already in the map");
+  LandmarkMap alone;
+  alone.landmark_types = map_.landmark_types;
+  alone.landmarks = {landmark};
+  std::string why;
+  if (!alone.IsValid(&why)) throw InputError("landmark map: " + why);
+  map_.landmarks.push_back(landmark);
+}
+
 namespace {
 
 // Base pose parameters: x, y, yaw, roll, pitch (the base stands on the floor, z = 0).

@@ -62,10 +62,11 @@ std::string MapBuildSummary::BriefReport() const {
   std::ostringstream out;
   out << "map: " << landmarks << " landmarks from " << frames_used << " of " << frames
       << " frames (" << observations << " observations, " << loop_closures << " loop closures, "
-      << seen_once.size() << " seen once); dot RMS " << initial_rms_px << " px chained, "
-      << final_rms_px << " px optimised, " << iterations << " iterations; " << solve_seconds
-      << " s (chaining " << chaining_seconds << ", optimisation " << optimisation_seconds
-      << ", covariance " << covariance_seconds << ")";
+      << seen_once.size() << " seen once); " << averaged_landmarks
+      << " re-placed from the relative poses of " << averaged_pairs << " landmark pairs; dot RMS "
+      << initial_rms_px << " px chained, " << final_rms_px << " px optimised, " << iterations
+      << " iterations; " << solve_seconds << " s (chaining " << chaining_seconds
+      << ", optimisation " << optimisation_seconds << ", covariance " << covariance_seconds << ")";
   const std::set<int> excluded = ExcludedIds(findings);
   if (!findings.empty())
     out << "; vetting: " << findings.size() << " findings, " << excluded.size()
@@ -232,14 +233,10 @@ LandmarkMap StartMap(const std::vector<FrameObservation>& frames,
 // the hops.
 void Chain(const std::vector<FrameObservation>& frames, const std::vector<CameraRig>& rigs,
            const std::map<std::string, LandmarkType>& types, LandmarkMap* known) {
-  // A localizer per rig over the map as it is; rebuilt only when the map grew.
+  // A localizer per rig over the map as it grows.
   std::vector<std::optional<localize::Localizer>> localizers(rigs.size());
-  std::vector<std::size_t> localizer_sizes(rigs.size(), 0);
   const auto localizer_of = [&](std::size_t rig) -> localize::Localizer& {
-    if (!localizers[rig] || localizer_sizes[rig] != known->landmarks.size()) {
-      localizers[rig].emplace(*known, rigs[rig].camera, rigs[rig].robot);
-      localizer_sizes[rig] = known->landmarks.size();
-    }
+    if (!localizers[rig]) localizers[rig].emplace(*known, rigs[rig].camera, rigs[rig].robot);
     return *localizers[rig];
   };
   std::unordered_map<int, std::vector<std::size_t>> frames_of;  // by landmark ID
@@ -269,6 +266,8 @@ void Chain(const std::vector<FrameObservation>& frames, const std::vector<Camera
         if (auto l =
                 LandmarkFromCamera(d, types.at(d.type), rigs[rig].camera, pose->T_world_camera)) {
           known->landmarks.push_back(*l);
+          for (auto& localizer : localizers)
+            if (localizer) localizer->AddLandmark(*l);
           mapped.insert(d.id);
           to_visit.push_back(d.id);
         }
@@ -577,7 +576,9 @@ MapBuildResult BuildOnce(const std::vector<FrameObservation>& frames,
     for (const auto& l : known.landmarks)
       if (existing ? existing->Find(l.id) != nullptr : l.id == *known.reference_id)
         anchors.insert(l.id);
-    AverageRelativePoses(frames, rigs, anchors, &known);
+    const AveragingSummary averaging = AverageRelativePoses(frames, rigs, anchors, &known);
+    result.summary.averaged_pairs = averaging.pairs;
+    result.summary.averaged_landmarks = averaging.corrected;
   }
   const std::map<int, Eigen::Isometry3d> T_world_camera = LocateFrames(frames, rigs, known);
   result.chained = known;

@@ -6,10 +6,11 @@
 // largest size of the run: the ratio within one run, not an absolute time).
 //
 //   zenith_map_scale_bench [--scales 1,4,16] [--json FILE] [--max-shape-error-mm MM]
-//                          [--max-exponent E] [--max-total-s S]
+//                          [--max-exponent E] [--max-total-s S] [--seed N]
 // With limits, it fails (exit 1) when a size's map misses landmarks or lacks standard
 // deviations, its shape error exceeds MM (RMS), a stage's growth exponent exceeds E, or
 // the largest size takes longer than S end to end.
+// `--seed` draws another noise for the dots (default 1).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -50,8 +51,8 @@ struct Run {
 };
 
 // One size, in this process: key value lines on `out`.
-void Measure(int scale, std::ostream& out) {
-  const test::Warehouse w = test::MakeWarehouse(scale);
+void Measure(int scale, std::uint64_t seed, std::ostream& out) {
+  const test::Warehouse w = test::MakeWarehouse(scale, 20, seed);
   std::size_t observations = 0;
   for (const auto& f : w.frames) observations += f.landmarks.size();
   map::MapBuildOptions options;
@@ -73,22 +74,8 @@ void Measure(int scale, std::ostream& out) {
   out << "total_s " << std::chrono::duration<double>(last - start).count() << "\n";
 
   const test::MapError e = test::CompareWithTruth(w.scene.map, r.optimized);
-  // How well the standard deviations cover the errors: for a 2-D Gaussian error and
-  // std_xy = sqrt(var_x + var_y), the mean of d^2 / std_xy^2 is 1, and 98 % of errors lie
-  // within 2 std_xy. The error here is mostly the turn about the reference, one draw for
-  // the whole map, so these scatter from size to size.
-  const LandmarkMap truth = test::TruthInReferenceFrame(w.scene.map);
-  double sum_nees = 0;
-  int covered = 0, with_std = 0;
-  for (const auto& t : truth.landmarks) {
-    const MapLandmark* built = r.optimized.Find(t.id);
-    if (!built || t.id == *truth.reference_id || !built->std_xy_m || !(*built->std_xy_m > 0))
-      continue;
-    const double d = std::hypot(built->x_m - t.x_m, built->y_m - t.y_m);
-    ++with_std;
-    sum_nees += d * d / (*built->std_xy_m * *built->std_xy_m);
-    covered += d < 2 * *built->std_xy_m;
-  }
+  // The error is mostly the turn about the reference, one draw for the whole map, so the
+  // standard deviations' coverage scatters from size to size.
   out << "turn_mrad " << 1e3 * e.turn_rad << "\n"
       << "shift_mm " << 1e3 * e.shift_m << "\n"
       << "shape_error_rms_mm " << 1e3 * e.shape_rms_m << "\n"
@@ -96,26 +83,27 @@ void Measure(int scale, std::ostream& out) {
       << "error_xy_rms_mm " << 1e3 * e.xy_rms_m << "\n"
       << "error_xy_max_mm " << 1e3 * e.xy_max_m << "\n"
       << "error_z_rms_mm " << 1e3 * e.z_rms_m << "\n"
-      << "with_std " << with_std << "\n"
-      << "nees " << (with_std ? sum_nees / with_std : 0.0) << "\n"
-      << "within_2std " << (with_std ? double(covered) / with_std : 0.0) << "\n";
+      << "with_std " << e.with_std << "\n"
+      << "nees " << e.nees << "\n"
+      << "within_2std " << e.within_2std << "\n";
   out << "landmarks " << r.summary.landmarks << "\n"
       << "truth_landmarks " << w.scene.map.landmarks.size() << "\n"
       << "frames " << w.frames.size() << "\n"
       << "observations " << observations << "\n"
+      << "averaged_landmarks " << r.summary.averaged_landmarks << "\n"
       << "iterations " << r.summary.iterations << "\n"
       << "initial_rms_px " << r.summary.initial_rms_px << "\n"
       << "rms_px " << r.summary.final_rms_px << "\n";
 }
 
-Run MeasureInChild(int scale) {
+Run MeasureInChild(int scale, std::uint64_t seed) {
   int fds[2];
   if (pipe(fds) != 0) std::abort();
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
     std::ostringstream out;
-    Measure(scale, out);
+    Measure(scale, seed, out);
     const std::string text = out.str();
     if (write(fds[1], text.data(), text.size()) != static_cast<ssize_t>(text.size())) _exit(2);
     _exit(0);
@@ -144,12 +132,15 @@ int main(int argc, char** argv) {
   std::vector<int> scales = {1, 4, 16};
   std::string json_path;
   double max_shape_error_mm = 0, max_exponent = 0, max_total_s = 0;  // 0: no limit
+  std::uint64_t seed = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--scales" && i + 1 < argc) {
       scales.clear();
       std::istringstream list(argv[++i]);
       for (std::string s; std::getline(list, s, ',');) scales.push_back(std::stoi(s));
+    } else if (arg == "--seed" && i + 1 < argc) {
+      seed = std::stoull(argv[++i]);
     } else if (arg == "--json" && i + 1 < argc) {
       json_path = argv[++i];
     } else if (arg == "--max-shape-error-mm" && i + 1 < argc) {
@@ -160,13 +151,13 @@ int main(int argc, char** argv) {
       max_total_s = std::stod(argv[++i]);
     } else {
       std::cerr << "usage: zenith_map_scale_bench [--scales 1,4,16] [--json FILE] "
-                   "[--max-shape-error-mm MM] [--max-exponent E] [--max-total-s S]\n";
+                   "[--max-shape-error-mm MM] [--max-exponent E] [--max-total-s S] [--seed N]\n";
       return 2;
     }
   }
   std::vector<Run> runs;
   for (int scale : scales) {
-    runs.push_back(MeasureInChild(scale));
+    runs.push_back(MeasureInChild(scale, seed));
     const auto& v = runs.back().values;
     std::printf(
         "%3dx: %5.0f landmarks, %6.0f frames, %7.0f observations | chaining %7.2f s %6.0f MB | "
@@ -226,6 +217,8 @@ int main(int argc, char** argv) {
     check(v.at("landmarks") == v.at("truth_landmarks"), size + ": every landmark mapped");
     check(v.at("with_std") == v.at("truth_landmarks") - 1,
           size + ": every landmark but the reference has standard deviations");
+    check(v.at("averaged_landmarks") == v.at("truth_landmarks") - 1,
+          size + ": every landmark but the reference re-placed by relative-pose averaging");
     if (max_shape_error_mm > 0)
       check(v.at("shape_error_rms_mm") <= max_shape_error_mm,
             size + ": shape error RMS within " + std::to_string(max_shape_error_mm) + " mm");

@@ -9,7 +9,7 @@
 
 namespace zenith::test {
 
-Warehouse MakeWarehouse(int scale, int frames_per_landmark) {
+Warehouse MakeWarehouse(int scale, int frames_per_landmark, std::uint64_t seed) {
   constexpr double kSpacing_m = 2.5;
   Warehouse w;
   w.robot.T_base_camera.translation().z() = 0.3;
@@ -22,21 +22,24 @@ Warehouse MakeWarehouse(int scale, int frames_per_landmark) {
   o.lamps = false;
   w.scene = sim::MakeGridScene(o);
 
-  // A dense path, then as many poses as the frames wanted, evenly along it.
+  // The lanes, sampled at the spacing that gives as many poses as the frames wanted.
   sim::LawnmowerOptions path;
   path.x1_m = o.size_x_m;
   path.y1_m = o.size_y_m;
   path.lane_spacing_m = kSpacing_m / 2;
-  path.speed_mps = 0.05;
-  path.frame_rate_hz = 10;
-  const std::vector<sim::TrajectoryPose> dense = sim::LawnmowerTrajectory(path);
   const std::size_t wanted = frames_per_landmark * w.scene.map.landmarks.size();
+  const int lanes = static_cast<int>(std::floor(path.y1_m / path.lane_spacing_m)) + 1;
+  const double length_m = lanes * path.x1_m + (lanes - 1) * M_PI * path.lane_spacing_m / 2;
+  path.frame_rate_hz = 10;
+  path.speed_mps =
+      length_m / static_cast<double>(std::max<std::size_t>(1, wanted)) * path.frame_rate_hz;
+  const std::vector<sim::TrajectoryPose> poses = sim::LawnmowerTrajectory(path);
 
-  std::mt19937_64 rng(1);
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, 0.03);
   const LandmarkType type;
   for (std::size_t i = 0; i < wanted; ++i) {
-    const auto& pose = dense[i * (dense.size() - 1) / std::max<std::size_t>(1, wanted - 1)];
+    const auto& pose = poses[i * (poses.size() - 1) / std::max<std::size_t>(1, wanted - 1)];
     const Eigen::Isometry3d T_camera_world =
         (MakeBasePose(pose.x_m, pose.y_m, pose.yaw_rad) * w.robot.T_base_camera).inverse();
     map::FrameObservation f;
@@ -91,7 +94,13 @@ MapError CompareWithTruth(const LandmarkMap& truth, const LandmarkMap& built) {
     xy2 += d * d, e.xy_max_m = std::max(e.xy_max_m, d);
     z2 += std::pow(b->z_m - t.z_m, 2);
     yaw2 += std::pow(WrapAngle(b->yaw_rad - t.yaw_rad), 2);
+    if (b->std_xy_m && *b->std_xy_m > 0) {
+      ++e.with_std;
+      e.nees += d * d / (*b->std_xy_m * *b->std_xy_m);
+      e.within_2std += d < 2 * *b->std_xy_m;
+    }
   }
+  if (e.with_std > 0) e.nees /= e.with_std, e.within_2std /= e.with_std;
   e.compared = static_cast<int>(pairs.size());
   if (pairs.empty()) return e;
   e.xy_rms_m = std::sqrt(xy2 / e.compared);

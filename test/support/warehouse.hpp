@@ -9,6 +9,7 @@
 // in 32,000 frames, a 100 m x 100 m site.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "zenith/camera_model/camera_model.hpp"
@@ -26,8 +27,8 @@ struct Warehouse {
 };
 
 // `frames_per_landmark` frames in all (20: a frame every 0.22 m; 200: about a robot at
-// 0.7 m/s filmed at 30 Hz).
-Warehouse MakeWarehouse(int scale, int frames_per_landmark = 20);
+// 0.7 m/s filmed at 30 Hz); `seed` draws the dots' noise.
+Warehouse MakeWarehouse(int scale, int frames_per_landmark = 20, std::uint64_t seed = 1);
 
 // The truth in a built map's world: the reference landmark's frame on the floor.
 LandmarkMap TruthInReferenceFrame(const LandmarkMap& truth);
@@ -37,10 +38,16 @@ LandmarkMap TruthInReferenceFrame(const LandmarkMap& truth);
 // measure to a millimetre and a fraction of a milliradian; that turn, times the distance,
 // dominates the error far from it. The shape is what is left after the best rigid
 // motion (turn and shift).
+//
+// How well the map's standard deviations cover the errors, over the landmarks with a
+// std_xy_m: for a 2-D Gaussian error and std_xy = sqrt(var_x + var_y), the mean of
+// d^2 / std_xy^2 (NEES) is 1, and 98 % of errors lie within 2 std_xy.
 struct MapError {
   int compared = 0;
   double xy_rms_m = 0, xy_max_m = 0, z_rms_m = 0, yaw_rms_rad = 0;
   double turn_rad = 0, shift_m = 0, shape_rms_m = 0, shape_max_m = 0;
+  int with_std = 0;
+  double nees = 0, within_2std = 0;  // over with_std landmarks
 };
 MapError CompareWithTruth(const LandmarkMap& truth, const LandmarkMap& built);
 

@@ -373,5 +373,44 @@ TEST(Localize, BadInputIsClear) {
   EXPECT_THROW(Localizer(w.scene.map, bad, Robot()), InputError);
 }
 
+// A localizer whose map grows (as chaining grows it) locates as one over the whole map;
+// a landmark it holds already, or one of an unknown type, is refused by name.
+TEST(Localize, LandmarksAddedLocateAsTheWholeMap) {
+  const World w;
+  const Localizer whole(w.scene.map, w.camera, Robot());
+  LandmarkMap first = w.scene.map;
+  first.landmarks.resize(1);
+  first.reference_id = first.landmarks.front().id;
+  Localizer grown(first, w.camera, Robot());
+  for (std::size_t i = 1; i < w.scene.map.landmarks.size(); ++i)
+    grown.AddLandmark(w.scene.map.landmarks[i]);
+  EXPECT_EQ(grown.map().landmarks.size(), w.scene.map.landmarks.size());
+  RobotPose from_whole, from_grown;
+  ASSERT_TRUE(Trial(w, whole, 1.7, 1.2, 0.4, 0, 0, 7, &from_whole));
+  ASSERT_TRUE(Trial(w, grown, 1.7, 1.2, 0.4, 0, 0, 7, &from_grown));
+  EXPECT_EQ(from_whole.x_m, from_grown.x_m);
+  EXPECT_EQ(from_whole.y_m, from_grown.y_m);
+  EXPECT_EQ(from_whole.yaw_rad, from_grown.yaw_rad);
+
+  try {
+    grown.AddLandmark(w.scene.map.landmarks[1]);
+    ADD_FAILURE() << "a landmark already in the map was added";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("already in the map"), std::string::npos) << e.what();
+  }
+  MapLandmark unknown_type;
+  for (int id = 1; !unknown_type.id; ++id)
+    if (IsValidId(id) && !w.scene.map.Find(id)) unknown_type.id = id;
+  unknown_type.type = "missing";
+  try {
+    grown.AddLandmark(unknown_type);
+    ADD_FAILURE() << "a landmark of an unknown type was added";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown landmark type 'missing'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(grown.map().landmarks.size(), w.scene.map.landmarks.size());
+}
+
 }  // namespace
 }  // namespace zenith::localize

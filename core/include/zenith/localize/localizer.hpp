@@ -77,6 +77,10 @@ class Localizer {
   std::optional<RobotPose> LocatePlanar(const detect::Detection& detection,
                                         std::int64_t time_ns) const;
 
+  // Adds a landmark to the map located against (a map growing as it is built). Throws
+  // InputError when its ID is in the map already or it is not valid there.
+  void AddLandmark(const MapLandmark& landmark);
+
   const LandmarkMap& map() const { return map_; }
   const CameraModel& camera() const { return camera_; }
 

@@ -89,8 +89,10 @@ struct MapBuildSummary {
   int observations = 0;  // landmark detections used
   int landmarks = 0;
   int loop_closures = 0;
-  std::vector<int> seen_once;            // landmarks observed in a single frame: poorly constrained
-  int not_installed = 0;                 // detections dropped: ID not in installed_ids
+  int averaged_pairs = 0;      // landmark pairs seen together, averaged before the optimisation
+  int averaged_landmarks = 0;  // landmarks the averaging re-placed (the chained pose dropped)
+  std::vector<int> seen_once;  // landmarks observed in a single frame: poorly constrained
+  int not_installed = 0;       // detections dropped: ID not in installed_ids
   std::vector<VettingFinding> findings;  // every vetting finding; `excluded` ones left out
   int iterations = 0;
   double initial_rms_px = 0.0;  // dot reprojection RMS of the chained map
