@@ -206,6 +206,81 @@ bool ScanSpan(const cv::Mat& image, int v, int u_begin, int u_end, Levels& level
   return true;
 }
 
+#if defined(ZENITH_SSE2)
+// 8-bit spans of one tile row whose tiles are all flat (not sloped) with levels of at most
+// 255: each column's level in a row of bytes, filled once per tile row, so that a row is
+// judged sixteen pixels a step against its columns' own levels, with no walk from tile to
+// tile. The runs are those ScanSpan finds: maximal stretches of pixels at or above their
+// tile's level (a run crossing tiles is extended at each tile's level).
+class FlatSpans8 {
+ public:
+  // False (and nothing prepared) when a tile of [u_begin, u_end) is sloped or its level
+  // exceeds 255: ScanSpan judges that span.
+  bool Prepare(Levels& levels, int v, int u_begin, int u_end, int cols) {
+    levels.Row(v);
+    if (static_cast<int>(level_row_.size()) < cols + 16) level_row_.assign(cols + 16, 0);
+    for (int tx = levels.TileOf(u_begin); levels.TileBegin(tx) < u_end; ++tx) {
+      const int level = levels.Level(tx);
+      if (levels.Sloped(tx) || level > 255) return false;
+      const int a = std::max(u_begin, levels.TileBegin(tx)),
+                b = std::min(u_end, levels.TileBegin(tx + 1));
+      std::memset(level_row_.data() + a, std::max(0, level), b - a);
+    }
+    return true;
+  }
+
+  // Appends the bright runs of row v within the prepared [u_begin, u_end). False when
+  // max_runs is hit.
+  bool Scan(const std::uint8_t* row, int v, int u_begin, int u_end, int cols, int max_runs,
+            std::vector<Run>& runs) const {
+    const __m128i zero = _mm_setzero_si128();
+    int start = -1;  // the open run's first column
+    const auto close = [&](int end) {
+      if (static_cast<int>(runs.size()) >= max_runs) return false;
+      runs.push_back({v, start, end});
+      start = -1;
+      return true;
+    };
+    int u = u_begin;
+    for (; u < u_end && u + 16 <= cols; u += 16) {
+      const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + u));
+      const __m128i level =
+          _mm_loadu_si128(reinterpret_cast<const __m128i*>(level_row_.data() + u));
+      // level -sat x is 0 exactly where x >= level.
+      unsigned bright =
+          static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_subs_epu8(level, x), zero)));
+      const int n = std::min(16, u_end - u);
+      const unsigned lanes = (1u << n) - 1;
+      bright &= lanes;
+      if (start < 0 && bright == 0) continue;
+      if (start >= 0 && bright == lanes) continue;
+      // Alternate: the next bright lane opens a run, the next dark one closes it.
+      unsigned done = 0;  // lanes already walked
+      while (done != lanes) {
+        const unsigned wanted = (start < 0 ? bright : ~bright) & lanes & ~done;
+        if (!wanted) break;
+        const int k = __builtin_ctz(wanted);
+        if (start < 0) {
+          start = u + k;
+        } else if (!close(u + k)) {
+          return false;
+        }
+        done = (2u << k) - 1;
+      }
+    }
+    for (; u < u_end; ++u) {  // the last pixels of a row narrower than a step
+      const bool bright = row[u] >= level_row_[u];
+      if (bright && start < 0) start = u;
+      if (!bright && start >= 0 && !close(u)) return false;
+    }
+    return start < 0 || close(u_end);
+  }
+
+ private:
+  std::vector<std::uint8_t> level_row_;
+};
+#endif
+
 int Find(std::vector<int>& parent, int i) {
   while (parent[i] != i) {
     parent[i] = parent[parent[i]];
@@ -450,6 +525,10 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
   runs.reserve(1024);
   // Only active tiles hold pixels at or above the global level; inactive ones are skipped.
   std::vector<std::pair<int, int>> spans;  // column ranges of consecutive active tiles
+  std::vector<char> flat_span;             // per span: judged by FlatSpans8
+#if defined(ZENITH_SSE2)
+  FlatSpans8 flat;
+#endif
   const int tile = threshold.tile_px;
   for (int ty = 0; ty < threshold.tiles_y; ++ty) {
     spans.clear();
@@ -471,9 +550,28 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
       tx = end;
     }
     if (spans.empty()) continue;
-    for (int v = ty * tile; v < std::min(image.rows, (ty + 1) * tile); ++v) {
-      for (const auto& [u0, u1] : spans) {
-        if (!ScanSpan<T>(image, v, u0, u1, levels, options.max_runs, runs)) {
+    const int v_begin = ty * tile, v_end = std::min(image.rows, (ty + 1) * tile);
+    flat_span.assign(spans.size(), 0);
+#if defined(ZENITH_SSE2)
+    if constexpr (sizeof(T) == 1) {
+      for (std::size_t k = 0; k < spans.size(); ++k)
+        flat_span[k] = flat.Prepare(levels, v_begin, spans[k].first, spans[k].second, image.cols);
+    }
+#endif
+    for (int v = v_begin; v < v_end; ++v) {
+      for (std::size_t k = 0; k < spans.size(); ++k) {
+        const auto [u0, u1] = spans[k];
+        bool complete = true;
+#if defined(ZENITH_SSE2)
+        if constexpr (sizeof(T) == 1) {
+          if (flat_span[k]) {
+            complete = flat.Scan(image.ptr<std::uint8_t>(v), v, u0, u1, image.cols,
+                                 options.max_runs, runs);
+          }
+        }
+#endif
+        if (!flat_span[k]) complete = ScanSpan<T>(image, v, u0, u1, levels, options.max_runs, runs);
+        if (!complete) {
           result.overflow = true;
           result.runs = static_cast<int>(runs.size());
           return result;
@@ -494,7 +592,8 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
     for (int r = 0; r < static_cast<int>(runs.size()); ++r) blob_runs[next[label[r]]++] = r;
   }
 
-  std::vector<int> values;  // scratch: the pixels of one large blob
+  std::vector<int> values;           // scratch: the pixels of one large blob
+  result.blobs.reserve(count + 16);  // and the parts of the few split
 
   // Runs of blob i thresholded again at `level` inside themselves: the blobs found.
   const auto rethreshold = [&](int i, int level, int background) {

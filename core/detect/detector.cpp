@@ -329,6 +329,8 @@ DetectionResult Detector::DetectOnce(const cv::Mat& image, int* leftover_groups,
   result.group_count = static_cast<int>(groups.size());
   // 5-9, per reference triple: grid, cells, ID, light between the cells.
   std::vector<Candidate> candidates;
+  candidates.reserve(groups.size() + 4);
+  result.rejected.reserve(4 * groups.size());
   for (const auto& group : groups) {
     const ReferenceTriples search =
         FindReferenceTriples(points, diameters, flux, group, options_.reference, grouping_,

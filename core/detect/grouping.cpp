@@ -61,10 +61,15 @@ std::vector<std::vector<int>> GroupBlobs(const std::vector<Eigen::Vector2d>& poi
     for (int i = 0; i < n; ++i) by_root[next[root[i]]++] = i;
   }
   std::vector<std::vector<int>> groups;
-  for (int r = 0; r < n; ++r) {
+  const auto kept = [&](int r) {
     const int size = first[r + 1] - first[r];
-    if (size >= o.min_group_size && size <= o.max_group_size)
-      groups.emplace_back(by_root.begin() + first[r], by_root.begin() + first[r + 1]);
+    return size >= o.min_group_size && size <= o.max_group_size;
+  };
+  int kept_count = 0;
+  for (int r = 0; r < n; ++r) kept_count += kept(r);
+  groups.reserve(kept_count);
+  for (int r = 0; r < n; ++r) {
+    if (kept(r)) groups.emplace_back(by_root.begin() + first[r], by_root.begin() + first[r + 1]);
   }
   return groups;
 }

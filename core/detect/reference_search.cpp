@@ -32,6 +32,7 @@ ReferenceTriples FindReferenceTriples(
     const GroupingOptions& grouping, const OrientationCellTest& orientation_cell) {
   ReferenceTriples out;
   std::vector<ReferenceTriple>& triples = out.triples;
+  triples.reserve(4 * group.size());  // a landmark's dots form a few
   const double min_ratio = o.min_axis_ratio_known_id;
   struct Neighbour {
     int index;

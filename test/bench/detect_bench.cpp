@@ -100,13 +100,17 @@ void ZenithDetect(benchmark::State& state) {
       LandmarkFrame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                     static_cast<int>(state.range(2)));
   const detect::Detector detector;
-  std::size_t found = 0;
+  detect::DetectionResult result;
   for (auto _ : state) {
-    const auto result = detector.Detect(frame);
-    found = result.landmarks.size();
-    benchmark::DoNotOptimize(found);
+    result = detector.Detect(frame);
+    benchmark::DoNotOptimize(result.landmarks.data());
   }
-  state.counters["found"] = static_cast<double>(found);
+  // What the frame costs: its blobs, dot-like blobs, reference triples and rejections.
+  state.counters["found"] = static_cast<double>(result.landmarks.size() + result.unknown.size());
+  state.counters["blobs"] = result.blob_count;
+  state.counters["dots"] = result.dot_count;
+  state.counters["triples"] = result.reference_triples;
+  state.counters["rejected"] = static_cast<double>(result.rejected.size());
 }
 
 void CvThreshold(benchmark::State& state) {
