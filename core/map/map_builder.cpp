@@ -454,6 +454,13 @@ class BundleAdjustment {
     solver.initial_trust_region_radius = 1e12;
     solver.max_num_iterations = options_.max_iterations;
     solver.num_threads = 1;
+    // Stop when an iteration gains under 1 % of a unit of chi-square. Ceres compares the
+    // gain with the cost, which at the optimum is about residuals / 2 units of the residual
+    // variance: its default, 1e-6 of the cost, is 0.6 units at 1,600 landmarks. There a turn
+    // of the whole map about the reference, a soft mode, gains less than that an iteration
+    // while still far off: one noise draw stopped after 14 iterations 0.42 mrad (about two
+    // standard deviations) from the optimum it reached after 30.
+    solver.function_tolerance = std::min(1e-6, 0.02 / std::max(1, problem_.NumResiduals()));
     auto* ordering = new ceres::ParameterBlockOrdering;
     for (auto& [f, block] : cameras_) ordering->AddElementToGroup(block.data(), 0);
     for (auto& [id, block] : landmarks_) {
