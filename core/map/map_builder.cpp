@@ -67,6 +67,9 @@ std::string MapBuildSummary::BriefReport() const {
       << initial_rms_px << " px chained, " << final_rms_px << " px optimised, " << iterations
       << " iterations; " << solve_seconds << " s (chaining " << chaining_seconds
       << ", optimisation " << optimisation_seconds << ", covariance " << covariance_seconds << ")";
+  if (!converged)
+    out << "; NOT CONVERGED after " << iterations << " iterations (" << termination
+        << "): the map is where the optimisation stopped";
   const std::set<int> excluded = ExcludedIds(findings);
   if (!findings.empty())
     out << "; vetting: " << findings.size() << " findings, " << excluded.size()
@@ -477,6 +480,7 @@ class BundleAdjustment {
     summary->optimisation_seconds = solved_.total_time_in_seconds;
     summary->iterations = static_cast<int>(solved_.iterations.size());
     summary->termination = solved_.message;
+    summary->converged = solved_.termination_type == ceres::CONVERGENCE;
   }
 
   // Each landmark's position (x and y together) and yaw standard deviations, scaled by

@@ -7,6 +7,7 @@
 #include <map>
 #include <random>
 
+#include "support/warehouse.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/geometry/pose.hpp"
 #include "zenith/io/error.hpp"
@@ -585,6 +586,24 @@ TEST(ObservationGate, RemovesObservationsThatDisagreeWithAnEstablishedLandmark) 
               gated_error_m, ungated_error_m);
   EXPECT_LT(gated_error_m, kGatedMove_m);
   EXPECT_GT(ungated_error_m, kUngatedMoveAtLeast_m);
+}
+
+// An optimisation cut short by max_iterations is reported as such (the summary and the
+// one-line report that `map build` prints), not served as if it had converged.
+TEST(MapBuild, AnOptimisationCutShortSaysSo) {
+  const test::Warehouse w = test::MakeWarehouse(1);
+  MapBuildOptions options;
+  options.reference_id = w.scene.map.landmarks.front().id;
+  options.compute_covariance = false;
+  const auto& types = w.scene.map.landmark_types;
+  const MapBuildResult converged = BuildMap(w.frames, w.camera, w.robot, types, options);
+  EXPECT_TRUE(converged.summary.converged) << converged.summary.termination;
+  EXPECT_EQ(converged.summary.BriefReport().find("NOT CONVERGED"), std::string::npos);
+  options.max_iterations = 1;
+  const MapBuildResult cut = BuildMap(w.frames, w.camera, w.robot, types, options);
+  EXPECT_FALSE(cut.summary.converged) << cut.summary.termination;
+  EXPECT_NE(cut.summary.BriefReport().find("NOT CONVERGED"), std::string::npos)
+      << cut.summary.BriefReport();
 }
 
 }  // namespace

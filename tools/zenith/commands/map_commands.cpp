@@ -111,6 +111,7 @@ int RunBuild(const ParsedArgs& args) {
   options.reference_id = static_cast<int>(args.GetInt("reference", 0));
   options.vetting = VettingFromArgs(args);
   options.level_floor = !args.Has("uneven-floor");
+  options.max_iterations = static_cast<int>(args.GetInt("max-iterations", options.max_iterations));
   if (const auto ids = args.GetOptional("ids")) options.installed_ids = ParseInstalledIds(*ids);
   std::string why;
   if (!options.IsValid(&why)) throw UsageError(why);
@@ -130,6 +131,8 @@ int RunBuild(const ParsedArgs& args) {
                            {"chained_rms_px", r.summary.initial_rms_px},
                            {"seen_once", r.summary.seen_once.size()},
                            {"not_installed", r.summary.not_installed},
+                           {"iterations", r.summary.iterations},
+                           {"converged", r.summary.converged},
                            {"findings", FindingsJson(r.summary.findings)},
                            {"time_s", r.summary.solve_seconds}})
             << "\n";
@@ -223,7 +226,11 @@ std::vector<CommandSpec> MapCommands() {
          "keep landmarks more than 25 % off their neighbours' height (reported either way)"},
         {"uneven-floor", "",
          "the camera was not carried level (ramps, several floor levels, by hand): frames are "
-         "not held near a level floor"}},
+         "not held near a level floor"},
+        {"max-iterations", "N",
+         "optimisation iterations at most (default 50; a site of a thousand landmarks and more "
+         "may need more: the summary says when it did not converge)",
+         false, 1, 10000}},
        "Images in driving order. Every frame with a mapped landmark gives the camera pose; the "
        "pose\n"
        "gives the unknown landmarks in view (chaining); then every dot of every frame is "

@@ -102,6 +102,9 @@ struct MapBuildSummary {
   double optimisation_seconds = 0.0;
   double covariance_seconds = 0.0;
   std::string termination;
+  // The optimisation converged (false: it stopped at max_iterations or on a failure, and
+  // the map is where it stopped; BriefReport says so).
+  bool converged = true;
   std::string covariance_error;  // why no standard deviations were computed (empty: they were)
 
   std::string BriefReport() const;
