@@ -62,10 +62,12 @@ std::string MapBuildSummary::BriefReport() const {
   std::ostringstream out;
   out << "map: " << landmarks << " landmarks from " << frames_used << " of " << frames
       << " frames (" << observations << " observations, " << loop_closures << " loop closures, "
-      << seen_once.size() << " seen once); " << averaged_landmarks
-      << " re-placed from the relative poses of " << averaged_pairs << " landmark pairs; dot RMS "
-      << initial_rms_px << " px chained, " << final_rms_px << " px optimised, " << iterations
-      << " iterations; " << solve_seconds << " s (chaining " << chaining_seconds
+      << seen_once.size() << " seen once); ";
+  if (averaged_pairs > 0)
+    out << averaged_landmarks << " re-placed from the relative poses of " << averaged_pairs
+        << " landmark pairs; ";
+  out << "dot RMS " << initial_rms_px << " px chained, " << final_rms_px << " px optimised, "
+      << iterations << " iterations; " << solve_seconds << " s (chaining " << chaining_seconds
       << ", optimisation " << optimisation_seconds << ", covariance " << covariance_seconds << ")";
   if (!converged)
     out << "; NOT CONVERGED after " << iterations << " iterations (" << termination

@@ -106,7 +106,7 @@ void ZenithDetect(benchmark::State& state) {
     benchmark::DoNotOptimize(result.landmarks.data());
   }
   // What the frame costs: its blobs, dot-like blobs, reference triples and rejections.
-  state.counters["found"] = static_cast<double>(result.landmarks.size() + result.unknown.size());
+  state.counters["found"] = static_cast<double>(result.landmarks.size());
   state.counters["blobs"] = result.blob_count;
   state.counters["dots"] = result.dot_count;
   state.counters["triples"] = result.reference_triples;
