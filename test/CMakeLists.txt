@@ -139,7 +139,7 @@ set_tests_properties(stargazer_test PROPERTIES LABELS integration TIMEOUT 300)
 
 zenith_test(components_tests LABEL integration TIMEOUT 120
   SOURCES integration/components_test.cpp
-  LIBS zenith::runtime zenith::messages zenith::camera opencv_imgproc)
+  LIBS zenith::runtime zenith::messages zenith::camera opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(components_tests PRIVATE
   ZENITH_COMPONENTS_LIBRARY="$<TARGET_FILE:zenith_components>"
   ZENITH_COMPONENTS_DIR="$<TARGET_FILE_DIR:zenith_components>")
@@ -201,7 +201,8 @@ add_subdirectory(interop)
 
 zenith_test(web_server_tests LABEL integration TIMEOUT 60
   SOURCES integration/web_server_test.cpp
-  LIBS zenith::web PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json)
+  LIBS zenith::web zenith::messages opencv_imgcodecs PkgConfig::CPP_HTTPLIB
+    nlohmann_json::nlohmann_json)
 
 # The web monitor in a real browser (headless Chromium over the DevTools protocol, with
 # Debian's chromium, python3-websocket and python3-pil); screenshots in web-artifacts/.

@@ -19,6 +19,5 @@ add_custom_command(
 zenith_library(web SOURCES src/fleet_view.cpp src/fleet_subscriptions.cpp src/web_server.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 target_include_directories(zenith_web PRIVATE src)
-target_link_libraries(zenith_web PUBLIC zenith::core zenith::dds opencv_core
-  PRIVATE zenith::messages zenith::runtime opencv_imgcodecs nlohmann_json::nlohmann_json
-  PkgConfig::CPP_HTTPLIB)
+target_link_libraries(zenith_web PUBLIC zenith::core zenith::dds
+  PRIVATE zenith::messages zenith::runtime nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)

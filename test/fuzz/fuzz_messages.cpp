@@ -41,6 +41,9 @@ const std::vector<Target>& Targets() {
                                       [](const auto& s) { (void)m::ParseImage(s); }),
       Of<sensor_msgs_msg_dds__Image_>(sensor_msgs_msg_dds__Image__desc,
                                       [](const auto& s) { (void)m::ParseRosImage(s); }),
+      Of<sensor_msgs_msg_dds__CompressedImage_>(
+          sensor_msgs_msg_dds__CompressedImage__desc,
+          [](const auto& s) { (void)m::RosCompressedJpeg(s); }),
       Of<sensor_msgs_msg_dds__CameraInfo_>(
           sensor_msgs_msg_dds__CameraInfo__desc,
           [](const auto& s) { (void)m::ParseCameraInfo(s, "fuzz camera_info"); }),

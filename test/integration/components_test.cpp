@@ -8,6 +8,7 @@
 #include <cstring>
 #include <functional>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <thread>
@@ -510,13 +511,14 @@ TEST_F(ComponentsUnderGarbage, CalibrationAnswersOrCountsEveryRequestOfAFlood) {
 }
 
 // On request the localizer publishes the commissioning overlay as a ROS 2 image (bgr8,
-// twice the frame's size), with the landmark found drawn in; without the request, nothing.
+// twice the frame's size) and as its JPEG, with the landmark found drawn in; without the
+// request, nothing; with the request but no reader, nothing drawn.
 TEST_F(ComponentsUnderGarbage, LocalizerPublishesTheDebugOverlayOnRequest) {
-  dds::Subscriber<sensor_msgs_msg_dds__Image_> overlays(
-      peer_, dds::RosTopicName(ns_, messages::topics::kDebugImage), dds::QosProfile::kImage);
   auto frames = context_.channels->Get<camera::Frame>("frames");
   const auto frame = Frame();
   {
+    dds::Subscriber<sensor_msgs_msg_dds__Image_> overlays(
+        peer_, dds::RosTopicName(ns_, messages::topics::kDebugImage), dds::QosProfile::kImage);
     auto quiet = MakeLocalizer();
     for (int i = 0; i < 20; ++i) {
       frames->Publish(frame);
@@ -524,27 +526,63 @@ TEST_F(ComponentsUnderGarbage, LocalizerPublishesTheDebugOverlayOnRequest) {
     }
     EXPECT_EQ(overlays.Matched(), 0u);  // no writer at all
   }
+  // Green somewhere: a found landmark's dots (B, G, R = 0, 255, 0, anti-aliased).
+  const auto has_green = [](const unsigned char* bgr, std::size_t n) {
+    for (std::size_t i = 0; i + 2 < n; i += 3)
+      if (bgr[i] < 90 && bgr[i + 1] > 200 && bgr[i + 2] < 90) return true;
+    return false;
+  };
   auto localizer = MakeLocalizer(", debug_image_rate_hz: 10.0");
-  ASSERT_TRUE(WaitUntil([&] { return overlays.Matched() > 0; }));
-  int received = 0;
+  for (int i = 0; i < 20; ++i) {
+    frames->Publish(frame);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(WaitUntil([&] { return Count(localizer->Status(), "frames") == 20; }))
+      << localizer->Status().ToText();
+  EXPECT_EQ(Count(localizer->Status(), "debug_images"), 0);  // nobody reads: nothing drawn
+  {
+    dds::Subscriber<sensor_msgs_msg_dds__Image_> overlays(
+        peer_, dds::RosTopicName(ns_, messages::topics::kDebugImage), dds::QosProfile::kImage);
+    ASSERT_TRUE(WaitUntil([&] { return overlays.Matched() > 0; }));
+    int received = 0;
+    ASSERT_TRUE(WaitUntil([&] {
+      frames->Publish(frame);
+      overlays.Wait(std::chrono::milliseconds(100));
+      overlays.TakeEach([&](const sensor_msgs_msg_dds__Image_& m, const dds_sample_info_t&) {
+        EXPECT_STREQ(m.encoding, "bgr8");
+        EXPECT_EQ(m.width, 2u * static_cast<unsigned>(frame->image.cols));
+        EXPECT_EQ(m.height, 2u * static_cast<unsigned>(frame->image.rows));
+        EXPECT_EQ(m.step, 3 * m.width);
+        ASSERT_EQ(m.data._length, std::size_t{m.step} * m.height);
+        EXPECT_TRUE(has_green(m.data._buffer, m.data._length));
+        ++received;
+      });
+      return received > 0;
+    }));
+  }
+  dds::Subscriber<sensor_msgs_msg_dds__CompressedImage_> jpegs(
+      peer_, dds::RosTopicName(ns_, messages::topics::kDebugImageCompressed),
+      dds::QosProfile::kImage);
+  ASSERT_TRUE(WaitUntil([&] { return jpegs.Matched() > 0; }));
+  std::size_t jpeg_bytes = 0;
   ASSERT_TRUE(WaitUntil([&] {
     frames->Publish(frame);
-    overlays.Wait(std::chrono::milliseconds(100));
-    overlays.TakeEach([&](const sensor_msgs_msg_dds__Image_& m, const dds_sample_info_t&) {
-      EXPECT_STREQ(m.encoding, "bgr8");
-      EXPECT_EQ(m.width, 2u * static_cast<unsigned>(frame->image.cols));
-      EXPECT_EQ(m.height, 2u * static_cast<unsigned>(frame->image.rows));
-      EXPECT_EQ(m.step, 3 * m.width);
-      ASSERT_EQ(m.data._length, std::size_t{m.step} * m.height);
-      // Somewhere the green of a found landmark's dots (B, G, R = 0, 255, 0, anti-aliased).
-      bool green = false;
-      for (std::size_t i = 0; i + 2 < m.data._length && !green; i += 3)
-        green = m.data._buffer[i] < 90 && m.data._buffer[i + 1] > 200 && m.data._buffer[i + 2] < 90;
-      EXPECT_TRUE(green);
-      ++received;
+    jpegs.Wait(std::chrono::milliseconds(100));
+    jpegs.TakeEach([&](const sensor_msgs_msg_dds__CompressedImage_& m, const dds_sample_info_t&) {
+      const std::string jpeg = messages::RosCompressedJpeg(m);
+      const cv::Mat decoded =
+          cv::imdecode(std::vector<unsigned char>(jpeg.begin(), jpeg.end()), cv::IMREAD_COLOR);
+      ASSERT_EQ(decoded.cols, 2 * frame->image.cols);
+      ASSERT_EQ(decoded.rows, 2 * frame->image.rows);
+      EXPECT_TRUE(has_green(decoded.data, decoded.total() * 3));
+      jpeg_bytes = jpeg.size();
     });
-    return received > 0;
+    return jpeg_bytes > 0;
   }));
+  const std::size_t raw_bytes = 4u * 3u * frame->image.total();
+  std::printf("figure: overlay %zu bytes raw, %zu as JPEG (%.0fx smaller)\n", raw_bytes, jpeg_bytes,
+              static_cast<double>(raw_bytes) / jpeg_bytes);
+  EXPECT_LT(jpeg_bytes * 10, raw_bytes);
   EXPECT_EQ(localizer->state(), runtime::State::kActive);
 }
 
@@ -884,6 +922,45 @@ TEST(RosImageMessage, CarriesMono16AndRefusesOtherFormats) {
   EXPECT_EQ(uncalibrated.get().width, 6u);
   EXPECT_EQ(uncalibrated.get().k[0], 0.0);  // ROS's convention for an uncalibrated camera
   EXPECT_EQ(uncalibrated.get().d._length, 0u);
+}
+
+// The overlay for monitors: JPEG in image_transport's format, read back by its bytes; a
+// sample that is not JPEG is named, not served.
+TEST(RosCompressedImageMessage, CarriesJpegAndRefusesWhatIsNot) {
+  cv::Mat bgr(48, 64, CV_8UC3, cv::Scalar(0, 0, 255));
+  const messages::RosCompressedImageMessage message(bgr, 85, 7, "camera");
+  EXPECT_STREQ(message.get().format, "bgr8; jpeg compressed bgr8");
+  EXPECT_STREQ(message.get().header.frame_id, "camera");
+  const std::string jpeg = messages::RosCompressedJpeg(message.get());
+  ASSERT_EQ(jpeg.size(), message.get().data._length);
+  const cv::Mat decoded =
+      cv::imdecode(std::vector<unsigned char>(jpeg.begin(), jpeg.end()), cv::IMREAD_COLOR);
+  ASSERT_EQ(decoded.size(), bgr.size());
+  EXPECT_LE(cv::norm(decoded, bgr, cv::NORM_INF), 8.0);
+  EXPECT_STREQ(
+      messages::RosCompressedImageMessage(cv::Mat(4, 6, CV_8UC1), 85, 7, "camera").get().format,
+      "mono8; jpeg compressed mono8");
+  EXPECT_THROW(messages::RosCompressedImageMessage(cv::Mat(4, 6, CV_16UC1), 85, 7, "camera"),
+               InputError);
+  EXPECT_THROW(messages::RosCompressedImageMessage(bgr, 0, 7, "camera"), InputError);
+
+  auto png = message.get();
+  png.format = const_cast<char*>("png");
+  EXPECT_THROW(messages::RosCompressedJpeg(png), InputError);
+  auto garbage = message.get();
+  std::vector<unsigned char> bytes = {0x89, 'P', 'N', 'G', 0, 0};
+  garbage.data._buffer = bytes.data();
+  garbage.data._length = garbage.data._maximum = static_cast<std::uint32_t>(bytes.size());
+  try {
+    messages::RosCompressedJpeg(garbage);
+    ADD_FAILURE() << "garbage bytes were taken as JPEG";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("6 bytes"), std::string::npos) << e.what();
+  }
+  auto empty = message.get();
+  empty.data._buffer = nullptr;
+  empty.data._length = empty.data._maximum = 0;
+  EXPECT_THROW(messages::RosCompressedJpeg(empty), InputError);
 }
 
 }  // namespace

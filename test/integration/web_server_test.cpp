@@ -4,9 +4,11 @@
 
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "zenith/io/error.hpp"
+#include "zenith/messages/messages.hpp"
 #include "zenith/web/fleet_view.hpp"
 #include "zenith/web/web_server.hpp"
 
@@ -165,14 +167,21 @@ TEST_F(WebServerTest, ServesThePageItsAssetsAndJsonErrors) {
   EXPECT_EQ(unknown->status, 404);
   EXPECT_NE(unknown->body.find("debug_image_rate_hz"), std::string::npos);
   view_.AddPose("robot9", PoseAt(1, 0, 0), 1);
-  view_.SetImage("robot9", cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 255)), 1);
+  // The JPEG as the localizer sent it, byte for byte.
+  const messages::RosCompressedImageMessage sent(cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 255)),
+                                                 85, 1, "camera");
+  view_.SetImageJpeg("robot9", messages::RosCompressedJpeg(sent.get()), 1);
   auto jpeg = client_->Get("/api/image?ns=robot9");
   ASSERT_TRUE(jpeg);
   EXPECT_EQ(jpeg->status, 200);
   EXPECT_EQ(jpeg->get_header_value("Content-Type"), "image/jpeg");
-  ASSERT_GE(jpeg->body.size(), 2u);
-  EXPECT_EQ(static_cast<unsigned char>(jpeg->body[0]), 0xFF);
-  EXPECT_EQ(static_cast<unsigned char>(jpeg->body[1]), 0xD8);
+  ASSERT_EQ(jpeg->body.size(), sent.get().data._length);
+  EXPECT_EQ(jpeg->body, std::string(reinterpret_cast<const char*>(sent.get().data._buffer),
+                                    sent.get().data._length));
+  const cv::Mat decoded = cv::imdecode(
+      std::vector<unsigned char>(jpeg->body.begin(), jpeg->body.end()), cv::IMREAD_COLOR);
+  ASSERT_EQ(decoded.size(), cv::Size(64, 48));
+  EXPECT_GT(decoded.at<cv::Vec3b>(24, 32)[2], 200);
 
   auto state = client_->Get("/api/state");
   ASSERT_TRUE(state);

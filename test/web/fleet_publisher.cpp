@@ -1,7 +1,7 @@
 // A fleet for the web monitor's load test, without cameras: ROBOTS robots (rt/robot<i>/...)
 // drive circles and publish poses and their ground truth at RATE Hz, a debug overlay
-// (640 x 480 bgr8) once a second, and one DiagnosticArray a second for their
-// components, next to a map of LANDMARKS landmarks; for SECONDS, then it exits.
+// (640 x 480, JPEG as the localizer sends it to monitors) once a second, and one DiagnosticArray a
+// second for their components, next to a map of LANDMARKS landmarks; for SECONDS, then it exits.
 //   usage: web_fleet_publisher ROBOTS RATE_HZ LANDMARKS SECONDS
 #include <chrono>
 #include <cmath>
@@ -29,7 +29,7 @@ using namespace zenith;
 struct Robot {
   std::string ns;
   std::unique_ptr<dds::Publisher<zenith_msgs_msg_dds__Pose_>> poses, truths;
-  std::unique_ptr<dds::Publisher<sensor_msgs_msg_dds__Image_>> overlays;
+  std::unique_ptr<dds::Publisher<sensor_msgs_msg_dds__CompressedImage_>> overlays;
   double centre_x_m, centre_y_m, radius_m, phase_rad;
 };
 
@@ -87,8 +87,8 @@ int main(int argc, char** argv) {
     r.truths = std::make_unique<dds::Publisher<zenith_msgs_msg_dds__Pose_>>(
         participant, dds::RosTopicName(r.ns, messages::topics::kGroundTruth),
         dds::QosProfile::kState);
-    r.overlays = std::make_unique<dds::Publisher<sensor_msgs_msg_dds__Image_>>(
-        participant, dds::RosTopicName(r.ns, messages::topics::kDebugImage),
+    r.overlays = std::make_unique<dds::Publisher<sensor_msgs_msg_dds__CompressedImage_>>(
+        participant, dds::RosTopicName(r.ns, messages::topics::kDebugImageCompressed),
         dds::QosProfile::kImage);
     r.centre_x_m = extent_m * (0.2 + 0.6 * ((i * 37) % 100) / 100.0);
     r.centre_y_m = extent_m * (0.2 + 0.6 * ((i * 61) % 100) / 100.0);
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
         overlay.setTo(cv::Scalar(20, 20, 20));
         cv::putText(overlay, r.ns + " t=" + std::to_string(tick / ticks_per_second), {20, 240},
                     cv::FONT_HERSHEY_SIMPLEX, 2.0, cv::Scalar(80, 220, 80), 3);
-        const messages::RosImageMessage image(overlay, now_ns, "camera");
+        const messages::RosCompressedImageMessage image(overlay, 85, now_ns, "camera");
         r.overlays->Write(image.get());
       }
     }

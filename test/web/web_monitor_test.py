@@ -165,6 +165,18 @@ def main():
         checks.check(browser.wait_for("document.getElementById('camera').naturalWidth >= 640", 15),
                      "the selected robot's overlay is shown (%s px wide)" % browser.evaluate(
                          "document.getElementById('camera').naturalWidth"))
+        # What the monitor reads: the overlay's JPEG (sensor_msgs/CompressedImage), as any
+        # DDS or ROS 2 client sees it.
+        out = subprocess.run([ZENITH, "echo", "/robot1/zenith/debug_image/compressed", "--count",
+                              "1", "--timeout-s", "10"], capture_output=True, text=True).stdout
+        try:
+            jpeg = json.loads(out.splitlines()[-1])
+        except (IndexError, ValueError):
+            jpeg = {}
+        checks.check(jpeg.get("format") == "bgr8; jpeg compressed bgr8" and
+                     0 < jpeg.get("data_bytes", 0) < 1280 * 960 * 3 // 4,
+                     "zenith echo reads the overlay as JPEG (%s bytes, '%s'; raw it is %d)"
+                     % (jpeg.get("data_bytes"), jpeg.get("format"), 1280 * 960 * 3))
         rows = browser.evaluate("document.querySelectorAll('#robots tbody tr').length")
         checks.check(rows == 1, "one robot in the table (%s)" % rows)
         error_mm = browser.evaluate(
@@ -264,8 +276,10 @@ def main():
         checks.check(browser.wait_for("window.zenith.stats.poses > %d + 30" % poses, 20),
                      "and draws new poses")
         images = browser.evaluate("window.zenith.stats.images")
-        checks.check(browser.wait_for("window.zenith.stats.images >= %d + 2" % images, 10),
-                     "and new overlays (the localizer draws two a second)")
+        new_overlays = browser.wait_for("window.zenith.stats.images >= %d + 2" % images, 10)
+        checks.check(new_overlays, "and new overlays (the localizer draws two a second; the "
+                     "monitor took %s since it came back)"
+                     % (http_json(url + "api/health") or {}).get("images"))
         browser.screenshot(os.path.join(OUT, "web_monitor_reconnected.png"))
         # While the server was down, the browser logs the refused connections (network);
         # nothing else may be an error.

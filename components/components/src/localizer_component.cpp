@@ -75,7 +75,9 @@ class LocalizerComponent final : public runtime::Component {
         {"dot_sigma_px", 0.031, "dot centroid noise per axis, scales the covariance", 0.001, 10.0});
     p.Declare({"debug_image_rate_hz", 0.0,
                "publish the detection overlay (blobs, landmarks, rejected candidates with "
-               "reasons) on rt/<ns>/zenith/debug_image at most this often; 0: off",
+               "reasons) on rt/<ns>/zenith/debug_image (sensor_msgs/Image) and "
+               "zenith/debug_image/compressed (JPEG) at most this often, drawn only while "
+               "one of them has a reader; 0: off",
                0.0, 30.0});
   }
 
@@ -89,6 +91,7 @@ class LocalizerComponent final : public runtime::Component {
     if (state() == runtime::State::kActive && map_landmarks_ == 0)
       s.Raise(runtime::StatusReport::Level::kWarn, "no map: no poses");
     s.Set("frames", frames_.load())
+        .Set("debug_images", debug_images_.load())
         .Set("poses", poses_)
         .Set("map_version", map_version_)
         .Set("map_landmarks", map_landmarks_)
@@ -135,9 +138,12 @@ class LocalizerComponent final : public runtime::Component {
     maps_in_.emplace(dp, dds::RosTopicName("", messages::topics::kMap), dds::QosProfile::kMap);
     calibrations_in_.emplace(dp, dds::RosTopicName(ns, messages::topics::kCalibrationResult),
                              dds::QosProfile::kCommand);
-    if (p.Get<double>("debug_image_rate_hz") > 0.0)
+    if (p.Get<double>("debug_image_rate_hz") > 0.0) {
       debug_images_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kDebugImage),
                                 dds::QosProfile::kImage);
+      debug_jpegs_out_.emplace(dp, dds::RosTopicName(ns, messages::topics::kDebugImageCompressed),
+                               dds::QosProfile::kImage);
+    }
     if (const auto results = p.Get<std::string>("results_channel"); !results.empty())
       results_out_ = context().channels->Get<LocalizationOutput>(results);
     try {
@@ -165,6 +171,7 @@ class LocalizerComponent final : public runtime::Component {
                               p.Get<std::string>("base_frame"), p.Get<std::string>("camera_frame"));
     tf_static_out_->Write(mount.get());
     frames_.store(0);
+    debug_images_.store(0);
     worker_.Start([this](const auto& stop) { Run(stop); });
     return runtime::Result::kSuccess;
   }
@@ -183,6 +190,7 @@ class LocalizerComponent final : public runtime::Component {
     tf_static_out_.reset();
     observations_out_.reset();
     debug_images_out_.reset();
+    debug_jpegs_out_.reset();
     maps_in_.reset();
     calibrations_in_.reset();
     return runtime::Result::kSuccess;
@@ -347,18 +355,29 @@ class LocalizerComponent final : public runtime::Component {
     }
   }
 
-  // The overlay, at most debug_image_rate_hz (drawing costs milliseconds: not every frame).
+  // The overlay, at most debug_image_rate_hz and only for readers (drawing costs
+  // milliseconds: not every frame). Raw for ROS 2 tools on the robot; JPEG, about ten times
+  // smaller, for monitors across a network: a best-effort sample of megabytes is lost
+  // whole when one of its thousands of fragments is.
   void PublishDebugImage(const camera::Frame& frame, const detect::DetectionResult& detections) {
     if (!debug_images_out_) return;
+    const bool raw = debug_images_out_->Matched() > 0, jpeg = debug_jpegs_out_->Matched() > 0;
+    if (!raw && !jpeg) return;
     const auto now = std::chrono::steady_clock::now();
     const auto period =
         std::chrono::duration<double>(1.0 / parameters().Get<double>("debug_image_rate_hz"));
     if (now - last_debug_image_ < period) return;
     last_debug_image_ = now;
     const cv::Mat overlay = detect::DrawDebugOverlay(frame.image, detections);
-    messages::RosImageMessage message(overlay, frame.host_time_ns,
-                                      parameters().Get<std::string>("camera_frame"));
-    debug_images_out_->Write(message.get());
+    ++debug_images_;
+    const std::string camera_frame = parameters().Get<std::string>("camera_frame");
+    if (raw)
+      debug_images_out_->Write(
+          messages::RosImageMessage(overlay, frame.host_time_ns, camera_frame).get());
+    if (jpeg)
+      debug_jpegs_out_->Write(messages::RosCompressedImageMessage(overlay, kOverlayJpegQuality,
+                                                                  frame.host_time_ns, camera_frame)
+                                  .get());
   }
 
   // Set up in configure.
@@ -371,7 +390,10 @@ class LocalizerComponent final : public runtime::Component {
   std::optional<dds::Publisher<zenith_msgs_msg_dds__LandmarkObservations_>> observations_out_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__LandmarkMap_>> maps_in_;
   std::optional<dds::Subscriber<zenith_msgs_msg_dds__CalibrationResult_>> calibrations_in_;
-  std::optional<dds::Publisher<sensor_msgs_msg_dds__Image_>> debug_images_out_;  // on request
+  // On request (debug_image_rate_hz > 0).
+  static constexpr int kOverlayJpegQuality = 85;
+  std::optional<dds::Publisher<sensor_msgs_msg_dds__Image_>> debug_images_out_;
+  std::optional<dds::Publisher<sensor_msgs_msg_dds__CompressedImage_>> debug_jpegs_out_;
   std::chrono::steady_clock::time_point last_debug_image_{};
   // Owned by the worker thread while active.
   CameraModel camera_;
@@ -382,6 +404,7 @@ class LocalizerComponent final : public runtime::Component {
   // Shared with Status().
   mutable std::mutex mutex_;
   std::atomic<std::uint64_t> frames_{0};
+  std::atomic<std::uint64_t> debug_images_{0};  // overlays drawn
   std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0, calibrations_taken_ = 0;
   // Written by the worker (UseMap) under mutex_; the worker reads them without it.
   std::string map_id_;  // empty: the map from the file

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "zenith/geometry/pose.hpp"
@@ -332,6 +333,41 @@ RosImageMessage::RosImageMessage(const cv::Mat& image, std::int64_t time_ns,
       static_cast<std::uint32_t>(image_.total() * image_.elemSize());
   msg_.data._buffer = image_.data;
   msg_.data._release = false;
+}
+
+RosCompressedImageMessage::RosCompressedImageMessage(const cv::Mat& image, int jpeg_quality,
+                                                     std::int64_t time_ns,
+                                                     const std::string& frame_id)
+    : frame_id_(frame_id) {
+  if (image.type() != CV_8UC1 && image.type() != CV_8UC3)
+    throw InputError("ROS compressed image message: expected an 8-bit grey or BGR image");
+  if (jpeg_quality < 1 || jpeg_quality > 100)
+    throw InputError("ROS compressed image message: JPEG quality " + std::to_string(jpeg_quality) +
+                     ", expected 1 to 100");
+  if (!cv::imencode(".jpg", image, jpeg_, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality}))
+    throw InputError("ROS compressed image message: JPEG encoding failed");
+  const std::string encoding = image.type() == CV_8UC1 ? "mono8" : "bgr8";
+  format_ = encoding + "; jpeg compressed " + encoding;
+  msg_.header.stamp = ToStamp(time_ns);
+  msg_.header.frame_id = Chars(frame_id_);
+  msg_.format = Chars(format_);
+  msg_.data._maximum = msg_.data._length = static_cast<std::uint32_t>(jpeg_.size());
+  msg_.data._buffer = jpeg_.data();
+  msg_.data._release = false;
+}
+
+std::string RosCompressedJpeg(const sensor_msgs_msg_dds__CompressedImage_& msg) {
+  const std::string format = msg.format ? msg.format : "";
+  if (format.find("jpeg") == std::string::npos)
+    throw InputError("compressed image: format '" + format +
+                     "', expected JPEG ('jpeg' or "
+                     "'<encoding>; jpeg compressed <encoding>')");
+  const std::uint32_t n = msg.data._length;
+  const unsigned char* b = msg.data._buffer;
+  if (n < 4 || !b || b[0] != 0xFF || b[1] != 0xD8 || b[2] != 0xFF)
+    throw InputError("compressed image: " + std::to_string(n) +
+                     " bytes that do not start as a JPEG does (FF D8 FF)");
+  return std::string(reinterpret_cast<const char*>(b), n);
 }
 
 CameraInfoMessage::CameraInfoMessage(const std::optional<CameraModel>& camera, int width_px,

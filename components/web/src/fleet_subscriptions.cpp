@@ -25,23 +25,6 @@ RobotPose FromMessage(const zenith_msgs_msg_dds__Pose_& m) {
   return p;
 }
 
-// The overlay as sent: bgr8 without a copy (the view copies it), anything else through
-// the grey conversion of ROS images.
-cv::Mat OverlayOf(const sensor_msgs_msg_dds__Image_& m) {
-  const std::string encoding = m.encoding ? m.encoding : "";
-  if (encoding == "bgr8") {
-    const std::size_t row = static_cast<std::size_t>(m.width) * 3;
-    if (m.width == 0 || m.height == 0 || m.step < row ||
-        m.data._length < static_cast<std::size_t>(m.step) * m.height)
-      throw InputError("debug image: " + std::to_string(m.width) + "x" + std::to_string(m.height) +
-                       " bgr8 with step " + std::to_string(m.step) + " does not fit its " +
-                       std::to_string(m.data._length) + " bytes");
-    return cv::Mat(static_cast<int>(m.height), static_cast<int>(m.width), CV_8UC3, m.data._buffer,
-                   m.step);
-  }
-  return messages::ParseRosImage(m);
-}
-
 // rt/<ns>/zenith/pose -> <ns>; nullopt for any other topic.
 std::optional<std::string> RobotOfTopic(const std::string& topic) {
   const std::string prefix = "rt/", suffix = std::string("/") + messages::topics::kPose;
@@ -57,10 +40,10 @@ struct FleetSubscriptions::Robot {
   Robot(const dds::Participant& p, const std::string& ns)
       : poses(p, dds::RosTopicName(ns, messages::topics::kPose), dds::QosProfile::kState),
         truths(p, dds::RosTopicName(ns, messages::topics::kGroundTruth), dds::QosProfile::kState),
-        overlays(p, dds::RosTopicName(ns, messages::topics::kDebugImage), dds::QosProfile::kImage) {
-  }
+        overlays(p, dds::RosTopicName(ns, messages::topics::kDebugImageCompressed),
+                 dds::QosProfile::kImage) {}
   dds::Subscriber<zenith_msgs_msg_dds__Pose_> poses, truths;
-  dds::Subscriber<sensor_msgs_msg_dds__Image_> overlays;
+  dds::Subscriber<sensor_msgs_msg_dds__CompressedImage_> overlays;
 };
 
 FleetSubscriptions::FleetSubscriptions(const dds::Participant& participant, FleetView& view,
@@ -119,9 +102,10 @@ void FleetSubscriptions::Poll() {
                            const dds_sample_info_t&) { view_.AddTruth(ns, FromMessage(m)); },
                        256);
     // Only the newest overlay matters.
-    r->overlays.TakeEach([&](const sensor_msgs_msg_dds__Image_& m, const dds_sample_info_t&) {
+    r->overlays.TakeEach([&](const sensor_msgs_msg_dds__CompressedImage_& m,
+                             const dds_sample_info_t&) {
       try {
-        view_.SetImage(ns, OverlayOf(m), messages::FromStamp(m.header.stamp));
+        view_.SetImageJpeg(ns, messages::RosCompressedJpeg(m), messages::FromStamp(m.header.stamp));
       } catch (const InputError& e) {
         Bad(std::string(r->overlays.topic_name()) + ": " + e.what());
       }

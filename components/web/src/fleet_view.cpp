@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 namespace zenith::web {
 
@@ -113,12 +112,12 @@ void FleetView::SetComponent(const ComponentStatus& status) {
   components_changed_ = true;
 }
 
-void FleetView::SetImage(const std::string& ns, const cv::Mat& image, std::int64_t stamp_ns) {
+void FleetView::SetImageJpeg(const std::string& ns, std::string jpeg, std::int64_t stamp_ns) {
   std::lock_guard<std::mutex> lock(mutex_);
   Robot* r = RobotOf(ns);
-  if (!r || image.empty()) return;
+  if (!r || jpeg.empty()) return;
   ++counters_.images;
-  image.copyTo(r->image);
+  r->jpeg = std::move(jpeg);
   r->image_stamp_ns = stamp_ns;
   ++r->image_seq;
   r->image_changed = true;
@@ -128,15 +127,8 @@ std::optional<std::pair<std::uint64_t, std::string>> FleetView::ImageJpeg(
     const std::string& ns) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = robots_.find(ns);
-  if (it == robots_.end() || it->second.image.empty()) return std::nullopt;
-  const Robot& r = it->second;
-  if (r.jpeg_seq != r.image_seq) {
-    std::vector<unsigned char> bytes;
-    cv::imencode(".jpg", r.image, bytes, {cv::IMWRITE_JPEG_QUALITY, 85});
-    r.jpeg.assign(bytes.begin(), bytes.end());
-    r.jpeg_seq = r.image_seq;
-  }
-  return std::pair(r.jpeg_seq, r.jpeg);
+  if (it == robots_.end() || it->second.jpeg.empty()) return std::nullopt;
+  return std::pair(it->second.image_seq, it->second.jpeg);
 }
 
 std::string FleetView::RobotJson(const std::string& ns, const Robot& r, std::int64_t now_ns,

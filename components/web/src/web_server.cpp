@@ -125,6 +125,7 @@ void WebServer::Start() {
     res.set_content(Json{{"pages", c.pages_open},
                          {"robots", view_.robot_count()},
                          {"poses", v.poses},
+                         {"images", v.images},
                          {"events", c.events},
                          {"commands_allowed", options_.allow_commands}}
                         .dump(),

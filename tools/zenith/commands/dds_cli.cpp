@@ -239,6 +239,12 @@ std::string ToJson(const sensor_msgs_msg_dds__Image_& m) {
                            {"data_bytes", m.data._length}}));
 }
 
+std::string ToJson(const sensor_msgs_msg_dds__CompressedImage_& m) {
+  return json::Line(Value({{"header", Header(m.header)},
+                           {"format", json::String(m.format)},
+                           {"data_bytes", m.data._length}}));
+}
+
 std::string ToJson(const sensor_msgs_msg_dds__CameraInfo_& m) {
   return json::Line(Value({{"header", Header(m.header)},
                            {"height", m.height},

@@ -46,7 +46,8 @@ std::string ToJson(const zenith_msgs_msg_dds__ComponentState_& m);
 std::string ToJson(const diagnostic_msgs_msg_dds__DiagnosticArray_& m);  // values as an object
 std::string ToJson(const geometry_msgs_msg_dds__PoseWithCovarianceStamped_& m);
 std::string ToJson(const tf2_msgs_msg_dds__TFMessage_& m);
-std::string ToJson(const sensor_msgs_msg_dds__Image_& m);  // without the pixels
+std::string ToJson(const sensor_msgs_msg_dds__Image_& m);            // without the pixels
+std::string ToJson(const sensor_msgs_msg_dds__CompressedImage_& m);  // without the bytes
 std::string ToJson(const sensor_msgs_msg_dds__CameraInfo_& m);
 
 }  // namespace zenith::cli

@@ -99,6 +99,8 @@ const std::map<std::string, EchoFunction>& EchoTypes() {
        EchoOf<geometry_msgs_msg_dds__PoseWithCovarianceStamped_>(QosProfile::kState)},
       {"tf2_msgs::msg::dds_::TFMessage_", EchoOf<tf2_msgs_msg_dds__TFMessage_>(QosProfile::kState)},
       {"sensor_msgs::msg::dds_::Image_", EchoOf<sensor_msgs_msg_dds__Image_>(QosProfile::kImage)},
+      {"sensor_msgs::msg::dds_::CompressedImage_",
+       EchoOf<sensor_msgs_msg_dds__CompressedImage_>(QosProfile::kImage)},
       {"sensor_msgs::msg::dds_::CameraInfo_",
        EchoOf<sensor_msgs_msg_dds__CameraInfo_>(QosProfile::kState)},
   };

@@ -8,6 +8,7 @@
 #include "geometry_msgs/msg/PoseWithCovarianceStamped.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "sensor_msgs/msg/CameraInfo.h"
+#include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Image.h"
 #include "tf2_msgs/msg/TFMessage.h"
 #include "zenith/dds/dds.hpp"
@@ -44,6 +45,7 @@ ZENITH_DDS_TYPE(geometry_msgs_msg_dds__PoseWithCovarianceStamped_,
                 geometry_msgs_msg_dds__PoseWithCovarianceStamped__desc);
 ZENITH_DDS_TYPE(tf2_msgs_msg_dds__TFMessage_, tf2_msgs_msg_dds__TFMessage__desc);
 ZENITH_DDS_TYPE(sensor_msgs_msg_dds__Image_, sensor_msgs_msg_dds__Image__desc);
+ZENITH_DDS_TYPE(sensor_msgs_msg_dds__CompressedImage_, sensor_msgs_msg_dds__CompressedImage__desc);
 ZENITH_DDS_TYPE(sensor_msgs_msg_dds__CameraInfo_, sensor_msgs_msg_dds__CameraInfo__desc);
 ZENITH_DDS_TYPE(rmw_dds_common_msg_dds__ParticipantEntitiesInfo_,
                 rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc);

@@ -163,6 +163,24 @@ class RosImageMessage : NonCopyable {
   sensor_msgs_msg_dds__Image_ msg_{};
 };
 
+// sensor_msgs/CompressedImage: the image as JPEG, in image_transport's format string
+// ("bgr8; jpeg compressed bgr8", or mono8), for rqt_image_view's compressed transport and
+// monitors across a network. Holds its bytes.
+class RosCompressedImageMessage : NonCopyable {
+ public:
+  RosCompressedImageMessage(const cv::Mat& image, int jpeg_quality, std::int64_t time_ns,
+                            const std::string& frame_id);
+  const sensor_msgs_msg_dds__CompressedImage_& get() const { return msg_; }
+
+ private:
+  std::vector<unsigned char> jpeg_;
+  std::string frame_id_, format_;
+  sensor_msgs_msg_dds__CompressedImage_ msg_{};
+};
+// The JPEG bytes of a sensor_msgs/CompressedImage, as sent; InputError, naming the format,
+// when the format does not say jpeg or the bytes do not start as a JPEG does.
+std::string RosCompressedJpeg(const sensor_msgs_msg_dds__CompressedImage_& msg);
+
 // sensor_msgs/CameraInfo of a camera model (K, D, R = I, P = [K | 0]: an unrectified
 // monocular camera), as ROS 2 camera drivers publish it beside image_raw. Without a
 // model, the uncalibrated message of ROS's convention: size only, K all zero.

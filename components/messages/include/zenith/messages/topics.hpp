@@ -19,6 +19,9 @@ inline constexpr const char* kCameraInfo = "camera/camera_info";
 // sensor_msgs/Image (bgr8), LocalizerComponent with debug_image_rate_hz > 0: the
 // commissioning overlay (zenith/detect/debug_overlay.hpp).
 inline constexpr const char* kDebugImage = "zenith/debug_image";
+// The same overlay as sensor_msgs/CompressedImage (JPEG), under image_transport's name for
+// it: about a tenth of the bytes, for monitors across a network (the web monitor reads it).
+inline constexpr const char* kDebugImageCompressed = "zenith/debug_image/compressed";
 inline constexpr const char* kGroundTruth = "zenith/ground_truth";  // Pose, simulated cameras
 inline constexpr const char* kCalibrationRequest = "zenith/calibration_request";
 inline constexpr const char* kCalibrationResult = "zenith/calibration_result";

@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
 #include "zenith/landmark/landmark_map.hpp"
 
 namespace zenith::web {
@@ -52,8 +50,8 @@ class FleetView {
   void AddTruth(const std::string& ns, const RobotPose& truth);
   void SetMap(const LandmarkMap& map, const std::string& map_id, std::uint32_t version);
   void SetComponent(const ComponentStatus& status);
-  // The latest overlay of a robot (BGR or grey); JPEG-encoded only when a page asks.
-  void SetImage(const std::string& ns, const cv::Mat& image, std::int64_t stamp_ns);
+  // The latest overlay of a robot, as the JPEG its localizer sent (served as it is).
+  void SetImageJpeg(const std::string& ns, std::string jpeg, std::int64_t stamp_ns);
 
   // Everything, for a page that connects: {"type": "snapshot", ...}.
   std::string SnapshotJson(std::int64_t now_ns) const;
@@ -88,11 +86,9 @@ class FleetView {
     std::optional<double> error_m;
     std::uint64_t matched = 0;
     // The overlay.
-    cv::Mat image;
+    std::string jpeg;
     std::int64_t image_stamp_ns = 0;
     std::uint64_t image_seq = 0;
-    mutable std::uint64_t jpeg_seq = 0;
-    mutable std::string jpeg;
     bool image_changed = false;
   };
   Robot* RobotOf(const std::string& ns);  // nullptr past max_robots
