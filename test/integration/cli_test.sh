@@ -15,6 +15,10 @@ for c in calibrate detect localize simulate self-check "landmark ids" "landmark 
   # shellcheck disable=SC2086
   check 0 "$c --help" "$zenith" $c --help
 done
+check 0 "--help" "$zenith" --help
+# The overview's names and summaries in two columns: two spaces at least between them.
+grep '^  [a-z]' "$work/out" | grep -qv '^  [a-z-]*\( [a-z-]*\)\?  ' &&
+  { echo "FAIL: a command's name runs into its summary"; cat "$work/out"; fail=1; }
 check 2 "unknown command" "$zenith" frobnicate
 check 2 "unknown option" "$zenith" detect --frob x.png
 check 2 "missing value" "$zenith" landmark ids --count

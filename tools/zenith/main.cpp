@@ -1,5 +1,6 @@
 // zenith: one executable, many subcommands (FORMATS.md, "Command line").
 // Exit status: 0 success, 1 runtime error (bad file, bad data), 2 usage error.
+#include <algorithm>
 #include <exception>
 #include <iostream>
 #include <opencv2/core/utils/logger.hpp>
@@ -15,9 +16,12 @@ namespace {
 void PrintOverview(std::ostream& out, const std::vector<zenith::cli::CommandSpec>& commands) {
   out << "usage: zenith COMMAND [options] [arguments]\n\n"
          "Indoor localization from ceiling landmarks.\n\ncommands:\n";
+  // One column for the names, two spaces wider than the longest.
+  std::size_t width = 0;
+  for (const auto& c : commands) width = std::max(width, c.name.size());
   for (const auto& c : commands) {
     std::string left = "  " + c.name;
-    if (left.size() < 22) left.resize(22, ' ');
+    left.resize(width + 4, ' ');
     out << left << c.summary << "\n";
   }
   out << "\n`zenith COMMAND --help` describes one command; `zenith --version` prints the "
