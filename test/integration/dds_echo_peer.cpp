@@ -72,6 +72,8 @@ int main(int argc, char** argv) {
         new Echo<tf2_msgs_msg_dds__TFMessage_>(participant, ns, "tf", QosProfile::kState));
     echoes.emplace_back(
         new Echo<sensor_msgs_msg_dds__Image_>(participant, ns, "ros_image", QosProfile::kCommand));
+    echoes.emplace_back(new Echo<sensor_msgs_msg_dds__CompressedImage_>(
+        participant, ns, "compressed_image", QosProfile::kCommand));
     echoes.emplace_back(new Echo<sensor_msgs_msg_dds__CameraInfo_>(participant, ns, "camera_info",
                                                                    QosProfile::kCommand));
     std::printf("ready\n");

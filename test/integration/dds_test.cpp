@@ -9,6 +9,7 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "support/test_domain.hpp"
 #include "zenith/dds/types.hpp"
@@ -82,7 +83,7 @@ class Dds : public ::testing::Test {
   void TearDown() override {
     if (peer_) peer_status_ = ::pclose(peer_);
   }
-  static constexpr int kTypes = 12;
+  static constexpr int kTypes = 13;
   std::string ns_;
   FILE* peer_ = nullptr;
   int peer_status_ = -1;
@@ -281,6 +282,19 @@ TEST_F(Dds, EveryTypeRoundTripsThroughAnotherProcess) {
                                            ASSERT_EQ(e.data._length, pixels.size());
                                            EXPECT_EQ(e.data._buffer[1000], pixels[1000]);
                                          });
+
+  std::vector<uint8_t> jpeg = {0xFF, 0xD8, 0xFF, 0xE0, 1, 2, 3, 0xFF, 0xD9};
+  sensor_msgs_msg_dds__CompressedImage_ compressed{};
+  compressed.header = MakeHeader("camera");
+  compressed.format = const_cast<char*>("bgr8; jpeg compressed bgr8");
+  compressed.data = {static_cast<uint32_t>(jpeg.size()), static_cast<uint32_t>(jpeg.size()),
+                     jpeg.data(), false};
+  RoundTrip<sensor_msgs_msg_dds__CompressedImage_>(
+      p, ns_, "compressed_image", QosProfile::kCommand, compressed, [&](const auto& e) {
+        EXPECT_STREQ(e.format, "bgr8; jpeg compressed bgr8");
+        ASSERT_EQ(e.data._length, jpeg.size());
+        EXPECT_EQ(e.data._buffer[3], 0xE0);
+      });
 
   double cd[] = {-0.2, 0.05, 0.001, -0.002, 0.0};
   sensor_msgs_msg_dds__CameraInfo_ info{};
