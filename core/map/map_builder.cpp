@@ -508,8 +508,18 @@ class BundleAdjustment {
       summary->covariance_error = why;
       return std_xy_yaw;
     }
-    const int dots = static_cast<int>(dot_blocks_.size());
-    const double sigma2 = std::max(1e-12, 2.0 * solved_.final_cost / std::max(1, 2 * dots));
+    // The residual variance, unbiased: the cost over the residuals less the parameters
+    // fitted to them (the priors' residuals are in units of a dot's noise too). Over the
+    // residuals alone it came out 4-6 % low in std (100 and 400 landmarks): each camera's six
+    // parameters absorb part of its dots' noise.
+    std::vector<double*> blocks;
+    problem_.GetParameterBlocks(&blocks);
+    int fitted = 0;
+    for (double* block : blocks)
+      if (!problem_.IsParameterBlockConstant(block))
+        fitted += problem_.ParameterBlockTangentSize(block);
+    const double sigma2 =
+        std::max(1e-12, 2.0 * solved_.final_cost / std::max(1, problem_.NumResiduals() - fitted));
     for (std::size_t i = 0; i < ids.size(); ++i) {
       // Tangent (x, y, z, yaw), or (x, y, yaw) when the height is held.
       const Eigen::MatrixXd& c = covariances[i];
