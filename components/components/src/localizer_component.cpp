@@ -361,13 +361,14 @@ class LocalizerComponent final : public runtime::Component {
   // whole when one of its thousands of fragments is.
   void PublishDebugImage(const camera::Frame& frame, const detect::DetectionResult& detections) {
     if (!debug_images_out_) return;
-    const bool raw = debug_images_out_->Matched() > 0, jpeg = debug_jpegs_out_->Matched() > 0;
-    if (!raw && !jpeg) return;
     const auto now = std::chrono::steady_clock::now();
     const auto period =
         std::chrono::duration<double>(1.0 / parameters().Get<double>("debug_image_rate_hz"));
     if (now - last_debug_image_ < period) return;
+    // The readers are asked at the overlay's rate, not every frame.
     last_debug_image_ = now;
+    const bool raw = debug_images_out_->Matched() > 0, jpeg = debug_jpegs_out_->Matched() > 0;
+    if (!raw && !jpeg) return;
     const cv::Mat overlay = detect::DrawDebugOverlay(frame.image, detections);
     ++debug_images_;
     const std::string camera_frame = parameters().Get<std::string>("camera_frame");
