@@ -17,6 +17,7 @@ zenith_library(core SOURCES
   calib/board.cpp
   calib/calibration.cpp
   localize/localizer.cpp
+  localize/predicted_search.cpp
   map/map_builder.cpp
   map/marginal_covariance.cpp
   map/landmark_placement.cpp
@@ -57,6 +58,7 @@ target_sources(zenith_core PRIVATE
   detect/blobs_on_landmark.cpp
   detect/centroid_refinement.cpp
   detect/second_look.cpp
+  detect/predicted_cells.cpp
   detect/detector.cpp
   detect/debug_overlay.cpp
 )

@@ -42,9 +42,11 @@ zenith_test(core_unit_tests LABEL unit TIMEOUT 120
     unit/stargazer_test.cpp
   LIBS zenith::core zenith::camera opencv_imgcodecs opencv_imgproc opencv_calib3d Ceres::ceres)
 
-# Whole frames of every named simulator scenario: recall per scenario (detection issue).
+# Whole frames of every named simulator scenario: recall per scenario (detection issue),
+# and the localizer's predicted search.
 zenith_test(detect_scenario_tests LABEL unit TIMEOUT 300
   SOURCES unit/detect_scenario_test.cpp unit/detect_real_images_test.cpp
+    unit/predicted_search_test.cpp
   LIBS zenith::core opencv_imgcodecs)
 
 # Every scenario's detections at full precision: make test-portable compares the SIMD

@@ -28,6 +28,7 @@
 #include "isolation.hpp"
 #include "light_between_cells.hpp"
 #include "median_network.hpp"
+#include "predicted_cells.hpp"
 #include "second_look.hpp"
 
 namespace zenith::detect {
@@ -65,7 +66,8 @@ bool DetectorOptions::IsValid(std::string* why) const {
          check(filter.IsValid(&reason), "filter") && check(grouping.IsValid(&reason), "grouping") &&
          check(reference.IsValid(&reason), "reference") && check(grid.IsValid(&reason), "grid") &&
          check(centroid.IsValid(&reason), "centroid") && check(cells.IsValid(&reason), "cells") &&
-         check(second_look.IsValid(&reason), "second_look");
+         check(second_look.IsValid(&reason), "second_look") &&
+         check(predicted.IsValid(&reason), "predicted");
 }
 
 Detector::Detector(DetectorOptions options) : options_(std::move(options)) {
@@ -224,8 +226,7 @@ std::vector<const char*> ResolveSharedDots(const std::vector<Candidate>& candida
 
 }  // namespace
 
-DetectionResult Detector::Detect(const cv::Mat& image) const {
-  if (image.empty()) return {};
+void Detector::CheckImage(const cv::Mat& image) const {
   if (image.channels() != 1 || (image.depth() != CV_8U && image.depth() != CV_16U)) {
     throw InputError("detector: expected an 8- or 16-bit single-channel image");
   }
@@ -234,6 +235,28 @@ DetectionResult Detector::Detect(const cv::Mat& image) const {
                      std::to_string(camera_->height_px) + " images, the image is " +
                      std::to_string(image.cols) + "x" + std::to_string(image.rows));
   }
+}
+
+PredictedCheck Detector::CheckPredicted(const cv::Mat& image, const PredictedLandmark& predicted,
+                                        double noise_dn) const {
+  if (image.empty()) return {std::nullopt, "empty image"};
+  CheckImage(image);
+  if (!IsValidId(predicted.id)) return {std::nullopt, "not a valid ID"};
+  const FittingGeometry geometry{camera_ ? &*camera_ : nullptr};
+  Detection d;
+  if (const char* why = CheckPredictedCells(
+          image, geometry, predicted.cell_px, EncodePattern(predicted.id, predicted.type.mirrored),
+          predicted.type.dot_diameter_m / predicted.type.pitch_m, noise_dn, options_.predicted,
+          options_.cells, options_.grid, options_.min_dots_for_map_tolerances, d))
+    return {std::nullopt, why};
+  d.id = predicted.id;
+  d.type = predicted.type_name;
+  return {std::move(d), nullptr};
+}
+
+DetectionResult Detector::Detect(const cv::Mat& image) const {
+  if (image.empty()) return {};
+  CheckImage(image);
   int leftover_groups = 0;
   DetectionResult result = DetectOnce(image, half_resolution_look_ ? &leftover_groups : nullptr);
   if (leftover_groups == 0 || image.cols < 32 || image.rows < 32) return result;

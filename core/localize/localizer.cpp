@@ -60,6 +60,7 @@ struct Observation {
   int landmark;                 // index into the used detections
   Eigen::Vector3d point_world;  // dot centre from the map
   Eigen::Vector2d pixel;        // measured
+  double weight;                // dot_sigma_px over the dot's own standard deviation
 };
 
 }  // namespace
@@ -197,8 +198,10 @@ class JointFit {
     return information.ldlt().solve(Eigen::MatrixXd::Identity(free_, free_));
   }
   double DotRms_px() const {
-    return std::sqrt(r_.head(2 * dots_.size()).squaredNorm() /
-                     std::max<std::size_t>(1, dots_.size()));
+    double sum = 0.0;
+    for (std::size_t k = 0; k < dots_.size(); ++k)
+      sum += r_.segment<2>(2 * k).squaredNorm() / (dots_[k].weight * dots_[k].weight);
+    return std::sqrt(sum / std::max<std::size_t>(1, dots_.size()));
   }
   std::vector<int> ActiveIds() const {
     std::vector<int> ids;
@@ -216,16 +219,19 @@ class JointFit {
       const MapLandmark* entry = map_.Find(used_[i]->id);
       const LandmarkType* type = map_.FindType(entry->type);
       const Eigen::Isometry3d T_world_landmark = entry->T_world_landmark();
+      const double sigma = used_[i]->dot_sigma_px;
+      const double weight = sigma > 0.0 ? options_.dot_sigma_px / sigma : 1.0;
       for (const auto& dot : used_[i]->dots) {
         dots_.push_back({static_cast<int>(i),
-                         T_world_landmark * type->CellCenter_L(CellOfBit(dot.cell)),
-                         dot.center_px});
+                         T_world_landmark * type->CellCenter_L(CellOfBit(dot.cell)), dot.center_px,
+                         weight});
       }
     }
   }
 
-  // Reprojection residuals of the dots, then (estimating tilt) the level-floor prior in
-  // the units of a dot residual.
+  // Reprojection residuals of the dots, each in units of dot_sigma_px (weighted by the
+  // detection's own dot_sigma_px where it has one), then (estimating tilt) the level-floor
+  // prior in the same units.
   bool Residuals(const Params& q, Eigen::VectorXd* r) const {
     const Eigen::Isometry3d T_camera_world = (BasePose(q) * T_base_camera_).inverse();
     r->resize(2 * dots_.size() + (estimate_tilt_ ? 2 : 0));
@@ -237,7 +243,7 @@ class JointFit {
     for (std::size_t k = 0; k < dots_.size(); ++k) {
       const auto px = camera_.Project(T_camera_world * dots_[k].point_world);
       if (!px) return false;
-      r->segment<2>(2 * k) = *px - dots_[k].pixel;
+      r->segment<2>(2 * k) = dots_[k].weight * (*px - dots_[k].pixel);
     }
     return true;
   }

@@ -214,7 +214,7 @@ Scenario MakeScenario(const std::string& name, int frame_count, std::uint64_t se
   scenario.description = spec.description;
   scenario.scene = MakeCeiling(spec, rng);
   scenario.camera = MakeLens(spec.lens);
-  RobotConfig robot;
+  RobotConfig& robot = scenario.robot;
   robot.T_base_camera.translation() = Eigen::Vector3d(0, 0, 0.3);  // 2.4-2.6 m below
   for (int f = 0; f < frame_count; ++f) {
     ScenarioFrame frame;

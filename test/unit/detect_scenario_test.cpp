@@ -1,8 +1,9 @@
 // The scenario matrix: whole frames of every named simulator scenario (glows, wide-angle
 // lenses, the illuminator's fall-off, dim LEDs, JPEG, motion blur, lamps, sunlight,
-// specks), detected as a user would (with the map, with and without the calibration),
-// recall asserted per scenario against named tolerances, with 0 wrong IDs and 0 false
-// landmarks everywhere.
+// specks), read as a user would: through the localizer (LocalizeFrame: detection, the
+// pose, the predicted search) and by the detector alone with the map, with and without
+// the calibration; recall asserted per scenario against named tolerances, with 0 wrong
+// IDs and 0 false landmarks everywhere.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -11,6 +12,8 @@
 #include <utility>
 
 #include "zenith/detect/detector.hpp"
+#include "zenith/localize/localizer.hpp"
+#include "zenith/localize/predicted_search.hpp"
 #include "zenith/sim/scenario.hpp"
 
 namespace zenith {
@@ -32,16 +35,36 @@ struct Score {
   double recall() const { return counted ? static_cast<double>(found) / counted : 1.0; }
 };
 
-// Detects every frame of the scenario and scores it against the ground truth.
-Score Evaluate(const sim::Scenario& scenario, bool calibrated) {
+// How the frames are read: by the detector alone, without or with the camera's
+// calibration, or through the localizer's whole pipeline (LocalizeFrame: the detector
+// with the calibration, the pose, then the predicted search where the pose puts the
+// landmarks not found). Every frame on its own: no prior from earlier frames.
+enum class Reading { kUncalibrated, kCalibrated, kLocalized };
+const char* ToString(Reading r) {
+  return r == Reading::kUncalibrated ? "uncalibrated"
+         : r == Reading::kCalibrated ? "calibrated"
+                                     : "localized";
+}
+
+// Reads every frame of the scenario and scores it against the ground truth.
+Score Evaluate(const sim::Scenario& scenario, Reading reading) {
   detect::Detector detector;
   detector.SetMap(scenario.scene.map);
-  if (calibrated) detector.SetCamera(scenario.camera);
+  if (reading != Reading::kUncalibrated) detector.SetCamera(scenario.camera);
+  const localize::Localizer localizer(scenario.scene.map, scenario.camera, scenario.robot);
   Score score;
   for (const auto& f : scenario.frames) {
     const sim::RenderedFrame frame =
         sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
-    const detect::DetectionResult result = detector.Detect(frame.image);
+    localize::FrameLocalization read;
+    if (reading == Reading::kLocalized) {
+      read = localize::LocalizeFrame(frame.image, detector, localizer, 0);
+    } else {
+      read.detection = detector.Detect(frame.image);
+    }
+    const detect::DetectionResult& result = read.detection;
+    std::vector<detect::DetectionResult::Rejection> rejected = result.rejected;
+    rejected.insert(rejected.end(), read.predicted_rejected.begin(), read.predicted_rejected.end());
     const auto near = [](const Eigen::Vector2d& a, const sim::LandmarkTruth& t, double pitches) {
       return (a - t.center_px).norm() <= pitches * std::max(t.pitch_px, 2.0);
     };
@@ -55,7 +78,7 @@ Score Evaluate(const sim::Scenario& scenario, bool calibrated) {
       if (found) continue;
       const char* reason = "no candidate";
       double best = 1e9;
-      for (const auto& r : result.rejected) {
+      for (const auto& r : rejected) {
         const double distance = (r.center_px - truth.center_px).norm();
         if (distance < 3.0 * truth.pitch_px && distance < best) {
           best = distance;
@@ -80,32 +103,37 @@ Score Evaluate(const sim::Scenario& scenario, bool calibrated) {
   return score;
 }
 
-// Per scenario, the recall asserted with and without the calibration. Where the issue's
-// figure is met it is asserted; where it is not yet met, the recall measured when the
-// scenario was added (less one point) is asserted as a floor, so that a change can only
-// move it up. Without the calibration a wide-angle lens compresses corner landmarks
-// unevenly: past min_axis_ratio (0.8) they are found where the map confirms the ID, down
-// to min_axis_ratio_known_id (0.65); the strongest lenses' corners go further.
+// Per scenario, the recall asserted through the localizer, and by the detector alone
+// with and without the calibration. Through the localizer every scenario meets the
+// issue's figure for its kind (clean ceilings including wide lenses, clutter, JPEG and
+// motion). For the detector alone, where the figure is met it is asserted; where it is
+// not yet met, the recall measured when the scenario was added (less one point) is
+// asserted as a floor, so that a change can only move it up. Without the calibration a
+// wide-angle lens compresses corner landmarks unevenly: past min_axis_ratio (0.8) they
+// are found where the map confirms the ID, down to min_axis_ratio_known_id (0.65); the
+// strongest lenses' corners go further.
 struct Expected {
   const char* name;
-  double calibrated, uncalibrated;
+  double localized, calibrated, uncalibrated;
 };
 constexpr Expected kExpected[] = {
-    {"level_clean", kLevelCleanRecall, kLevelCleanRecall},
-    {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall},
-    {"wide_lens", kClutterRecall, kClutterRecall},
-    {"wide_lens_strong", kClutterRecall, kClutterRecall},
-    {"rational_110", 0.98, 0.965},  // not yet (measured 0.9900 / 0.9766)
-    {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall},
-    {"glow", kClutterRecall, kClutterRecall},
-    {"lamps_sun_specks", kClutterRecall, kClutterRecall},
-    {"clutter_glow", 0.965, 0.94},  // not yet (measured 0.9726 / 0.9503)
-    {"dim_leds", kClutterRecall, kClutterRecall},
-    {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall},
-    {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall},
-    {"jpeg_q95", kClutterRecall, kClutterRecall},
-    {"motion_blur", kJpegMotionRecall, kJpegMotionRecall},
-    {"jpeg_motion", kJpegMotionRecall, kJpegMotionRecall},
+    {"level_clean", kLevelCleanRecall, kLevelCleanRecall, kLevelCleanRecall},
+    {"tilt_3deg", kLevelCleanRecall, kLevelCleanRecall, kLevelCleanRecall},
+    {"wide_lens", kLevelCleanRecall, kClutterRecall, kClutterRecall},
+    {"wide_lens_strong", kLevelCleanRecall, kClutterRecall, kClutterRecall},
+    // The detector alone, not yet (measured 0.9900 / 0.9758).
+    {"rational_110", kLevelCleanRecall, 0.98, 0.965},
+    {"illuminator_falloff", kLevelCleanRecall, kLevelCleanRecall, kLevelCleanRecall},
+    {"glow", kClutterRecall, kClutterRecall, kClutterRecall},
+    {"lamps_sun_specks", kClutterRecall, kClutterRecall, kClutterRecall},
+    // The detector alone, not yet (measured 0.9726 / 0.9485).
+    {"clutter_glow", kClutterRecall, 0.965, 0.94},
+    {"dim_leds", kClutterRecall, kClutterRecall, kClutterRecall},
+    {"dim_leds_jpeg", kJpegMotionRecall, kJpegMotionRecall, kJpegMotionRecall},
+    {"jpeg_q70", kJpegMotionRecall, kJpegMotionRecall, kJpegMotionRecall},
+    {"jpeg_q95", kClutterRecall, kClutterRecall, kClutterRecall},
+    {"motion_blur", kJpegMotionRecall, kJpegMotionRecall, kJpegMotionRecall},
+    {"jpeg_motion", kJpegMotionRecall, kJpegMotionRecall, kJpegMotionRecall},
 };
 
 const Expected& ExpectedFor(const std::string& name) {
@@ -121,17 +149,19 @@ TEST_P(ScenarioMatrix, RecallWrongIdsAndFalseLandmarks) {
   const std::string name = GetParam();
   const Expected& expected = ExpectedFor(name);
   const sim::Scenario scenario = sim::MakeScenario(name, 40, 7);
-  for (bool calibrated : {true, false}) {
-    const Score s = Evaluate(scenario, calibrated);
+  for (Reading reading : {Reading::kLocalized, Reading::kCalibrated, Reading::kUncalibrated}) {
+    const Score s = Evaluate(scenario, reading);
     std::string reasons;
     for (const auto& [reason, count] : s.miss_reasons)
       reasons += " [" + reason + ": " + std::to_string(count) + "]";
     std::printf("%-20s %-12s recall %.4f (%d/%d) wrong %d misdecoded %d false %d%s\n", name.c_str(),
-                calibrated ? "calibrated" : "uncalibrated", s.recall(), s.found, s.counted,
-                s.wrong_ids, s.misdecoded, s.false_landmarks, reasons.c_str());
+                ToString(reading), s.recall(), s.found, s.counted, s.wrong_ids, s.misdecoded,
+                s.false_landmarks, reasons.c_str());
     ASSERT_GT(s.counted, 200) << name;
-    EXPECT_GE(s.recall(), calibrated ? expected.calibrated : expected.uncalibrated)
-        << name << (calibrated ? " calibrated" : " uncalibrated");
+    EXPECT_GE(s.recall(), reading == Reading::kLocalized    ? expected.localized
+                          : reading == Reading::kCalibrated ? expected.calibrated
+                                                            : expected.uncalibrated)
+        << name << " " << ToString(reading);
     EXPECT_EQ(s.wrong_ids, 0) << name;
     EXPECT_EQ(s.false_landmarks, 0) << name;
   }

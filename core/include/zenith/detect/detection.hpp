@@ -21,6 +21,10 @@ struct Detection {
   double pitch_px = 0.0;
   double rms_cells = 0.0;         // dot residual from the grid, in pitches
   std::vector<DetectedDot> dots;  // every dot, in bit order
+  // The dots' standard deviation per axis where it was measured (the localizer's
+  // predicted search: from their spread about the prediction); 0: the localizer's own
+  // dot_sigma_px. The localizer weighs the dots by it.
+  double dot_sigma_px = 0.0;
 };
 
 }  // namespace zenith::detect

@@ -15,11 +15,14 @@
 //   blobs_on_landmark.cpp    no other blob of the frame on the landmark (specks, lamps)
 //   centroid_refinement.cpp  sub-pixel dots, the landmark's centre and yaw
 //   second_look.cpp          half resolution and smoothed, where dots were left over
+// and, on request (CheckPredicted, from the localizer's predicted search):
+//   predicted_cells.cpp      a landmark of the map at the cells a pose predicts
 // with photometry.cpp (ring medians, disc fluxes, centroids) under the last four, and
 // detector.cpp the orchestrator (and the competition of candidates for shared dots).
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -34,7 +37,9 @@
 #include "zenith/detect/grouping.hpp"
 #include "zenith/detect/reference_search.hpp"
 #include "zenith/detect/threshold.hpp"
+#include "zenith/landmark/codec.hpp"
 #include "zenith/landmark/landmark_map.hpp"
+#include "zenith/landmark/landmark_type.hpp"
 
 namespace zenith::detect {
 
@@ -114,6 +119,41 @@ struct SecondLookOptions {
   bool IsValid(std::string* why) const;
 };
 
+// Stage 12 (CheckPredicted): a landmark of the map confirmed at the cells a pose
+// predicts, by photometry alone: every dot of its pattern re-centred near its cell and
+// bright, every empty cell dark, the dots on one grid (grid.max_fit_sigma).
+struct PredictedCellOptions {
+  double min_pitch_px = 3.0;  // the shorter axis's; smaller landmarks are not read
+  // A dot re-centred farther than this from its predicted cell, in pitches: the pose does
+  // not hold for the landmark (or the landmark has moved).
+  double max_offset_pitches = 0.35;
+  // In standard deviations of a disc's flux in the image's noise (its pixels' and its
+  // ring median's): each dot at least min_dot_sigma, the dots together (their summed
+  // flux) at least min_landmark_sigma, and an empty cell at most max_empty_sigma, or
+  // cells.absent_fraction of the dots' median flux if that is more. One empty cell may be
+  // lit, a speck on it, on a landmark of min_dots_for_map_tolerances dots or more.
+  double min_dot_sigma = 3.0;
+  double min_landmark_sigma = 10.0;
+  double max_empty_sigma = 3.0;
+  int iterations = 3;  // re-centring steps from the prediction
+
+  bool IsValid(std::string* why) const;
+};
+
+// A landmark of the map where a pose puts it in the image.
+struct PredictedLandmark {
+  int id = 0;
+  std::string type_name;
+  LandmarkType type;
+  std::array<Eigen::Vector2d, kCellCount> cell_px;  // cell centres in bit order, as captured
+};
+
+// What CheckPredicted found: the landmark, or why it is not there.
+struct PredictedCheck {
+  std::optional<Detection> detection;
+  const char* reason = nullptr;  // static text, set when there is no detection
+};
+
 struct DetectorOptions {
   ThresholdOptions threshold;
   BlobOptions blobs;
@@ -124,6 +164,7 @@ struct DetectorOptions {
   CentroidOptions centroid;
   CellCheckOptions cells;
   SecondLookOptions second_look;
+  PredictedCellOptions predicted;
   // What the map's confirmation of an ID allows, a foreign blob beside the grid
   // (grid.max_foreign_blobs) and compression past reference.min_axis_ratio (down to
   // reference.min_axis_ratio_known_id), it allows only a landmark of at least this many
@@ -180,6 +221,12 @@ class Detector {
   // image size differs from the camera model's.
   DetectionResult Detect(const cv::Mat& image) const;
 
+  // Stage 12: the landmark at the cells `predicted` gives (through this detector's
+  // camera model when it has one), in an image of noise `noise_dn` (Detect's
+  // threshold.noise_dn). Throws InputError as Detect does.
+  PredictedCheck CheckPredicted(const cv::Mat& image, const PredictedLandmark& predicted,
+                                double noise_dn) const;
+
   const DetectorOptions& options() const { return options_; }
 
  private:
@@ -193,6 +240,8 @@ class Detector {
   // The detectors of the second look, at half resolution and smoothed (null when off).
   std::shared_ptr<const Detector> half_resolution_look_, smoothed_look_;
   void UpdateGrouping();
+  // Throws InputError for an image Detect does not take.
+  void CheckImage(const cv::Mat& image) const;
   // The stages 1-10 through camera_ (may be unset); counts in `leftover_groups` (when
   // given) the groups with min_orphan_dots or more that no landmark took. known_noise_dn:
   // as ComputeThreshold's.

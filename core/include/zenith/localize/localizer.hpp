@@ -23,6 +23,7 @@ namespace zenith::localize {
 
 struct LocalizerOptions {
   // Standard deviation of a dot centroid, per axis, in pixels; scales the covariance.
+  // A detection with its own (Detection::dot_sigma_px) has its dots weighed by it.
   // The default is the detector's measured error at 2 DN image noise (0.044 px RMS in 2-D
   // over the render-then-detect sweeps, 0.031 px per axis); raise it for noisier images.
   double dot_sigma_px = 0.031;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "zenith/camera_model/camera_model.hpp"
+#include "zenith/geometry/robot_config.hpp"
 #include "zenith/sim/renderer.hpp"
 #include "zenith/sim/scene.hpp"
 
@@ -30,6 +31,7 @@ struct Scenario {
   std::string description;
   Scene scene;
   CameraModel camera;
+  RobotConfig robot;  // the camera's mount: 0.3 m above the floor, looking up
   std::vector<ScenarioFrame> frames;
 };
 
