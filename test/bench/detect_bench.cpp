@@ -13,11 +13,14 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/localize/localizer.hpp"
+#include "zenith/localize/predicted_search.hpp"
 #include "zenith/sim/renderer.hpp"
+#include "zenith/sim/scenario.hpp"
 
 namespace {
 
@@ -162,7 +165,11 @@ void ArucoDetect(benchmark::State& state) {
 // What the localizer component does per frame, without rendering or DDS: detection with
 // the map (as the component runs it), then the pose (`locate`); next to the detection
 // alone, on the same frames, so that the localizer's own share is their difference.
-void ZenithLocalizeFrame(benchmark::State& state, bool locate) {
+// detect_only: Detect; detect_and_locate: Detect and Locate; localize_frame: LocalizeFrame
+// (the same, then the predicted search, which here finds every landmark detected and so
+// only projects the map).
+enum class FrameWork { kDetect, kLocate, kLocalizeFrame };
+void ZenithLocalizeFrame(benchmark::State& state, FrameWork work) {
   const LandmarkCeiling ceiling =
       MakeLandmarkCeiling(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
                           static_cast<int>(state.range(2)));
@@ -172,11 +179,16 @@ void ZenithLocalizeFrame(benchmark::State& state, bool locate) {
   const localize::Localizer localizer(ceiling.scene.map, ceiling.camera, RobotConfig{});
   std::size_t landmarks = 0;
   for (auto _ : state) {
-    const auto detected = detector.Detect(ceiling.image).landmarks;
-    landmarks = detected.size();
-    if (locate) {
-      const auto pose = localizer.Locate(detected, 0);
-      landmarks = pose ? pose->landmarks_used.size() : 0;
+    if (work == FrameWork::kLocalizeFrame) {
+      const auto read = localize::LocalizeFrame(ceiling.image, detector, localizer, 0);
+      landmarks = read.pose ? read.pose->landmarks_used.size() : 0;
+    } else {
+      const auto detected = detector.Detect(ceiling.image).landmarks;
+      landmarks = detected.size();
+      if (work == FrameWork::kLocate) {
+        const auto pose = localizer.Locate(detected, 0);
+        landmarks = pose ? pose->landmarks_used.size() : 0;
+      }
     }
     benchmark::DoNotOptimize(landmarks);
   }
@@ -188,8 +200,36 @@ void LocalizeSizes(benchmark::internal::Benchmark* b) {
   }
   b->Unit(benchmark::kMicrosecond);
 }
-BENCHMARK_CAPTURE(ZenithLocalizeFrame, detect_only, false)->Apply(LocalizeSizes);
-BENCHMARK_CAPTURE(ZenithLocalizeFrame, detect_and_locate, true)->Apply(LocalizeSizes);
+BENCHMARK_CAPTURE(ZenithLocalizeFrame, detect_only, FrameWork::kDetect)->Apply(LocalizeSizes);
+BENCHMARK_CAPTURE(ZenithLocalizeFrame, detect_and_locate, FrameWork::kLocate)->Apply(LocalizeSizes);
+BENCHMARK_CAPTURE(ZenithLocalizeFrame, localize_frame, FrameWork::kLocalizeFrame)
+    ->Apply(LocalizeSizes);
+
+// The predicted search where it works: 20 frames of rational_110 (a 110-degree lens, faint
+// corners), each through LocalizeFrame with the search and without, a frame an iteration.
+void ZenithPredictedSearch(benchmark::State& state, bool search) {
+  const sim::Scenario scenario = sim::MakeScenario("rational_110", 20, 7);
+  std::vector<cv::Mat> images;
+  for (const auto& f : scenario.frames)
+    images.push_back(
+        sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render).image);
+  detect::Detector detector;
+  detector.SetMap(scenario.scene.map);
+  detector.SetCamera(scenario.camera);
+  const localize::Localizer localizer(scenario.scene.map, scenario.camera, scenario.robot);
+  localize::PredictedSearchOptions options;
+  options.enabled = search;
+  std::size_t frame = 0, added = 0, frames = 0;
+  for (auto _ : state) {
+    const auto read =
+        localize::LocalizeFrame(images[frame++ % images.size()], detector, localizer, 0, options);
+    added += static_cast<std::size_t>(read.predicted_landmarks);
+    ++frames;
+  }
+  state.counters["added_per_frame"] = static_cast<double>(added) / std::max<std::size_t>(1, frames);
+}
+BENCHMARK_CAPTURE(ZenithPredictedSearch, without, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(ZenithPredictedSearch, with, true)->Unit(benchmark::kMicrosecond);
 
 void Sizes(benchmark::internal::Benchmark* b) {
   for (auto [w, h] : {std::pair{640, 480}, std::pair{1280, 1024}}) {

@@ -9,7 +9,8 @@
 #   4. a robot cut off the network for 10 s keeps localizing on its cached map and, once
 #      reconnected, takes the newer map version published meanwhile (read from its health
 #      report: see the known limit at that check);
-#   5. a late-joining monitor gets the map and the poses;
+#   5. a late-joining monitor gets the map and the poses, and so does a late-joining web
+#      monitor's page (its state fetched over the fleet network);
 #   6. the fleet again with DDS Security (docker/compose.secure.yaml, a keystore made by
 #      `zenith security` in the image): every robot localizes, read by a checker in the
 #      monitor enclave; a checker without credentials gets nothing, and one in robot2's
@@ -39,7 +40,7 @@ now_ns() { date +%s%N; }
 seconds_since() { awk -v a="$1" -v b="$(now_ns)" 'BEGIN { printf "%.1f", (b - a) / 1e9 }'; }
 
 keep_logs() {
-  for service in map_server robot1 robot2 robot3 robot4; do
+  for service in map_server robot1 robot2 robot3 robot4 web; do
     local id
     id=$("${compose[@]}" ps -q "$service" 2>/dev/null)
     [ -n "$id" ] && docker logs "$id" >"$out/logs/$service.log" 2>&1
@@ -49,7 +50,7 @@ keep_logs() {
 
 cleanup() {
   if [ "$fail" -ne 0 ]; then keep_logs; fi
-  "${compose[@]}" --profile late --profile tools down -v --remove-orphans >/dev/null 2>&1
+  "${compose[@]}" --profile late --profile web --profile tools down -v --remove-orphans >/dev/null 2>&1
   if [ -n "$started_daemon" ]; then
     kill "$started_daemon" 2>/dev/null
     for _ in $(seq 100); do kill -0 "$started_daemon" 2>/dev/null || break; sleep 0.1; done
@@ -102,7 +103,7 @@ runtime_mb=$(size_mb "$image")
 
 # --- the fleet --------------------------------------------------------------------------
 test_start=$(now_ns)
-"${compose[@]}" --profile late --profile tools down -v --remove-orphans >/dev/null 2>&1
+"${compose[@]}" --profile late --profile web --profile tools down -v --remove-orphans >/dev/null 2>&1
 "${compose[@]}" up -d map_server robot1 robot2 robot3 >"$out/logs/compose-up.log" 2>&1 ||
   { failed "compose up"; cat "$out/logs/compose-up.log"; exit 1; }
 id_of() { "${compose[@]}" ps -q "$1"; }
@@ -253,9 +254,57 @@ else
   failed "late-joining monitor"; cat "$out/logs/check-monitor.log"
 fi
 
+# 5b. The web monitor joins late too (config/launch/web_monitor.yaml): its page's state,
+# fetched over the fleet network by another container (bash's /dev/tcp: the runtime
+# image has no HTTP client), shows the new map and robots 2 and 3 within 5 mm of the
+# truth (robot1 is not discovered by late joiners: see the known limit above).
+"${compose[@]}" --profile web up -d --no-deps web >>"$out/logs/compose-up.log" 2>&1
+web_start=$(now_ns)
+web_verdict="no answer"
+for _ in $(seq 30); do
+  "${compose[@]}" run --rm -T checker bash -c 'exec 3<>/dev/tcp/172.31.77.20/8080 &&
+    printf "GET /api/state HTTP/1.0\r\nHost: web\r\nConnection: close\r\n\r\n" >&3 && cat <&3' \
+    >"$out/logs/check-web.log" 2>&1
+  web_verdict=$(python3 - "$out/logs/check-web.log" "$new_version" <<'EOF'
+import json, re, sys
+text = open(sys.argv[1], encoding="utf-8", errors="replace").read()
+# After the status line and the headers (docker-compose's own lines come first, and the
+# terminal it passes the stream through may turn CR LF into LF).
+response = text[text.find("HTTP/1."):]
+end = re.search(r"\r?\n\r?\n", response)
+body = response[end.end():] if end else ""
+try:
+    state = json.loads(body)
+except ValueError:
+    print("no state yet"); sys.exit()
+robots = {r["ns"]: r for r in state.get("robots", [])}
+problems = []
+version = (state.get("map") or {}).get("version")
+if version != int(sys.argv[2]):
+    problems.append(f"map version {version}")
+for ns in ("robot2", "robot3"):
+    r = robots.get(ns)
+    if r is None: problems.append(f"{ns} not shown"); continue
+    if r.get("stale") or r.get("error_m") is None or r["error_m"] > 0.005:
+        problems.append(f"{ns}: stale {r.get('stale')}, error {r.get('error_m')} m")
+print("; ".join(problems) if problems else
+      "ok " + ", ".join(f"{ns} {robots[ns]['rate_hz']} Hz, {robots[ns]['error_m'] * 1e3:.2f} mm"
+                        for ns in ("robot2", "robot3")))
+EOF
+)
+  [[ $web_verdict == ok* ]] && break
+  sleep 1
+done
+if [[ $web_verdict == ok* ]]; then
+  pass "a late-joining web monitor serves the map (version $new_version) and robots 2 and 3"
+  note "web monitor: page state complete $(seconds_since "$web_start") s after its container started: ${web_verdict#ok }"
+else
+  failed "web monitor: $web_verdict"; tail -c 2000 "$out/logs/check-web.log"; echo
+fi
+
 # 6. The fleet secured.
 secure_start=$(now_ns)
-"${compose[@]}" --profile late --profile tools down -v --remove-orphans >/dev/null 2>&1
+"${compose[@]}" --profile late --profile web --profile tools down -v --remove-orphans >/dev/null 2>&1
 keystore=$out/keystore
 rm -rf "$keystore" && mkdir -p "$keystore" && chmod 0777 "$keystore"
 # Made by the image's own user, so the keys are its to read (0600) in every container.

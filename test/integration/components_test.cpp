@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -20,6 +21,7 @@
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
 #include "zenith/runtime/container.hpp"
+#include "zenith/sim/scenario.hpp"
 
 namespace zenith {
 namespace {
@@ -508,6 +510,44 @@ TEST_F(ComponentsUnderGarbage, CalibrationAnswersOrCountsEveryRequestOfAFlood) {
   const auto [rejected, lost] = counts();
   std::printf("figure: %d requests written at once: %lld answered, %lld counted lost\n", kRequests,
               rejected, lost);
+}
+
+// The predicted search runs in the component: frames of a 110-degree lens whose faint
+// corner landmarks detection misses give landmarks found at their predicted cells, counted
+// in the status; with predicted_search off, none.
+TEST_F(ComponentsUnderGarbage, LocalizerFindsMissedLandmarksWithThePredictedSearch) {
+  const sim::Scenario scenario = sim::MakeScenario("rational_110", 12, 7);
+  const std::string stem = ::testing::TempDir() + "/predicted_" + std::to_string(::getpid());
+  SaveLandmarkMap(scenario.scene.map, stem + "_map.yaml");
+  SaveCameraInfo(scenario.camera, stem + "_camera.yaml");
+  auto frames = context_.channels->Get<camera::Frame>("frames");
+  std::int64_t found[2] = {0, 0};
+  for (bool search : {true, false}) {
+    auto localizer =
+        Make("zenith::LocalizerComponent", "{calibration: " + stem + "_camera.yaml, map: " + stem +
+                                               "_map.yaml, robot: " ZENITH_SOURCE_DIR
+                                               "/config/robots/default.yaml"
+                                               ", predicted_search: " +
+                                               (search ? "true" : "false") + "}");
+    std::uint64_t sequence = 0;
+    for (const auto& f : scenario.frames) {
+      auto frame = std::make_shared<camera::Frame>();
+      frame->image = sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render).image;
+      frame->sequence = sequence++;
+      frames->Publish(frame);
+      // One at a time: the channel keeps the newest frame only.
+      ASSERT_TRUE(WaitUntil([&] {
+        return Count(localizer->Status(), "frames") == static_cast<long long>(sequence);
+      })) << localizer->Status().ToText();
+    }
+    found[search ? 0 : 1] = Count(localizer->Status(), "predicted_landmarks");
+  }
+  std::remove((stem + "_map.yaml").c_str());
+  std::remove((stem + "_camera.yaml").c_str());
+  std::printf("figure: 12 frames of rational_110: %lld landmarks found by the predicted search\n",
+              static_cast<long long>(found[0]));
+  EXPECT_GT(found[0], 0);
+  EXPECT_EQ(found[1], 0);
 }
 
 // On request the localizer publishes the commissioning overlay as a ROS 2 image (bgr8,

@@ -54,11 +54,13 @@ PoseErrors Localize(const sim::Scenario& scenario, bool predicted_search) {
   return errors;
 }
 
-// The landmarks the search adds are measured at the noise floor (the faintest dots at
-// 3 standard deviations): the poses they join must not get worse. Measured (40 frames
-// each, seed 7), camera position error p50 / p95 without -> with the search, in mm:
-// rational_110 0.29 / 0.97 -> 0.29 / 0.95, clutter_glow 0.35 / 1.44 -> 0.35 / 1.33,
-// wide_lens_strong 0.21 / 0.60 -> 0.21 / 0.60.
+// The landmarks the search adds are read at the noise floor (the faintest dots at 3
+// standard deviations) or beside clutter, and the localizer weighs their dots by their
+// measured spread: the poses they join must not get worse. Measured (40 frames each,
+// seed 7), camera position error p50 / p95, in mm, the same without and with the search:
+// rational_110 0.175 / 0.388 (13 landmarks added), clutter_glow 0.499 / 1.315 (14),
+// wide_lens_strong 0.163 / 0.450 (1). Unweighted, clutter_glow's went to 0.546 / 1.548:
+// two landmarks on a glow's flank, their dots pulled uphill by up to 0.8 px.
 TEST(PredictedSearch, PosesStayAsGoodWithTheLandmarksItFinds) {
   for (const char* name : {"rational_110", "clutter_glow", "wide_lens_strong"}) {
     const sim::Scenario scenario = sim::MakeScenario(name, 40, 7);

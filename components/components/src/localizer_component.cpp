@@ -12,6 +12,7 @@
 #include "localization_output.hpp"
 #include "zenith/detect/debug_overlay.hpp"
 #include "zenith/io/error.hpp"
+#include "zenith/localize/predicted_search.hpp"
 #include "zenith/map/map_update.hpp"
 #include "zenith/messages/messages.hpp"
 #include "zenith/messages/topics.hpp"
@@ -73,6 +74,9 @@ class LocalizerComponent final : public runtime::Component {
     p.Declare({"publish_ros", true, "also publish rt/<ns>/pose and rt/<ns>/tf (ROS 2 types)"});
     p.Declare(
         {"dot_sigma_px", 0.031, "dot centroid noise per axis, scales the covariance", 0.001, 10.0});
+    p.Declare({"predicted_search", true,
+               "also look for the map's landmarks that the pose puts in view and detection "
+               "missed, at their predicted cells, and fit the pose again with them"});
     p.Declare({"debug_image_rate_hz", 0.0,
                "publish the detection overlay (blobs, landmarks, rejected candidates with "
                "reasons) on rt/<ns>/zenith/debug_image (sensor_msgs/Image) and "
@@ -93,6 +97,7 @@ class LocalizerComponent final : public runtime::Component {
     s.Set("frames", frames_.load())
         .Set("debug_images", debug_images_.load())
         .Set("poses", poses_)
+        .Set("predicted_landmarks", predicted_landmarks_.load())
         .Set("map_version", map_version_)
         .Set("map_landmarks", map_landmarks_)
         .Set("map_id", map_id_)
@@ -303,24 +308,35 @@ class LocalizerComponent final : public runtime::Component {
 
   void Process(const camera::Frame& frame) {
     ++frames_;
-    detect::DetectionResult detections;
+    const auto& p = parameters();
+    const std::int64_t stamp = frame.host_time_ns;
+    localize::FrameLocalization read;
     try {
-      detections = detector_.Detect(frame.image);
+      if (localizer_) {
+        localize::PredictedSearchOptions search;
+        search.enabled = p.Get<bool>("predicted_search");
+        read = localize::LocalizeFrame(frame.image, detector_, *localizer_, stamp, search);
+      } else {
+        read.detection = detector_.Detect(frame.image);
+      }
     } catch (const InputError& e) {
       Refused(std::string("frame ") + std::to_string(frame.sequence) + ": " + e.what());
       return;
     }
-    const auto& p = parameters();
-    const std::int64_t stamp = frame.host_time_ns;
+    const detect::DetectionResult& detections = read.detection;
+    predicted_landmarks_ += static_cast<std::uint64_t>(read.predicted_landmarks);
     PublishDebugImage(frame, detections);
-    std::vector<detect::Detection> seen = detections.landmarks;
+    // What detection saw: the predicted search's finds are measured where the pose put
+    // them, and go to the pose only (weighed by their spread), not to map building.
+    std::vector<detect::Detection> seen(detections.landmarks.begin(),
+                                        detections.landmarks.end() - read.predicted_landmarks);
     seen.insert(seen.end(), detections.unknown.begin(), detections.unknown.end());
     if (!seen.empty()) {
       messages::ObservationsMessage observations(seen, stamp, frame.sequence,
                                                  p.Get<std::string>("camera_frame"));
       observations_out_->Write(observations.get());
     }
-    const auto pose = localizer_ ? localizer_->Locate(detections.landmarks, stamp) : std::nullopt;
+    const std::optional<localize::RobotPose>& pose = read.pose;
     if (results_out_)
       results_out_->Publish(
           std::make_shared<const LocalizationOutput>(LocalizationOutput{stamp, pose, map_}));
@@ -405,7 +421,8 @@ class LocalizerComponent final : public runtime::Component {
   // Shared with Status().
   mutable std::mutex mutex_;
   std::atomic<std::uint64_t> frames_{0};
-  std::atomic<std::uint64_t> debug_images_{0};  // overlays drawn
+  std::atomic<std::uint64_t> debug_images_{0};         // overlays drawn
+  std::atomic<std::uint64_t> predicted_landmarks_{0};  // found by the predicted search
   std::uint64_t poses_ = 0, bad_samples_ = 0, frames_in_dropped_ = 0, calibrations_taken_ = 0;
   // Written by the worker (UseMap) under mutex_; the worker reads them without it.
   std::string map_id_;  // empty: the map from the file

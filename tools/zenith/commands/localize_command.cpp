@@ -8,6 +8,7 @@
 #include "zenith/camera/image_file_source.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/localize/localizer.hpp"
+#include "zenith/localize/predicted_search.hpp"
 
 namespace zenith::cli {
 
@@ -19,13 +20,16 @@ int RunLocalize(const ParsedArgs& args) {
   const detect::Detector detector = MakeDetector(args, map, camera);
   const RobotConfig robot = LoadRobotConfigOrDefault(args.GetOr("robot", ""));
   const localize::Localizer localizer(map, camera, robot);
+  localize::PredictedSearchOptions search;
+  search.enabled = !args.Has("no-predicted-search");
   int failures = 0;
   for (const auto& path : args.positionals()) {
     try {
       const cv::Mat image = camera::ReadGreyImage(path);
       const auto start = std::chrono::steady_clock::now();
-      const detect::DetectionResult result = detector.Detect(image);
-      const auto pose = localizer.Locate(result.landmarks, 0);
+      const localize::FrameLocalization frame =
+          localize::LocalizeFrame(image, detector, localizer, 0, search);
+      const auto& pose = frame.pose;
       const auto time_us = std::chrono::duration_cast<std::chrono::microseconds>(
                                std::chrono::steady_clock::now() - start)
                                .count();
@@ -45,7 +49,8 @@ int RunLocalize(const ParsedArgs& args) {
                      {"rms_px", pose->rms_px}};
       }
       const std::string line = json::Line({{"image", path},
-                                           {"landmarks", DetectionsJson(result.landmarks)},
+                                           {"landmarks", DetectionsJson(frame.detection.landmarks)},
+                                           {"predicted_landmarks", frame.predicted_landmarks},
                                            {"pose", pose_json},
                                            {"time_us", time_us}});
       std::cout << line << "\n";
@@ -75,12 +80,18 @@ std::vector<CommandSpec> LocalizeCommands() {
         {"calib", "CALIB", "ROS camera_info YAML of the camera", true},
         {"robot", "ROBOT", "robot file with the camera mount (default: camera at the base origin)"},
         {"type", "NAME", "landmark type for IDs the map does not list (default: default)"},
+        {"no-predicted-search", "",
+         "use only the landmarks detection finds (default: also those the pose puts in view, "
+         "checked at their predicted cells)"},
         {"json", "",
          "JSON Lines on stdout (the only output format; accepted for symmetry with detect)"}},
        "Prints one JSON object per image: the landmarks, and the pose (x, y, yaw in the map frame, "
        "a\n"
        "3x3 covariance over them, the landmarks used), or \"pose\": null when no map landmark is "
-       "seen.",
+       "seen.\n"
+       "Landmarks the pose from two or more of them puts in view, found at their predicted cells,\n"
+       "are appended to \"landmarks\" (\"predicted_landmarks\" counts them) and the pose fitted "
+       "again.",
        RunLocalize}};
 }
 
