@@ -239,9 +239,9 @@ void Detector::CheckImage(const cv::Mat& image) const {
 
 PredictedCheck Detector::CheckPredicted(const cv::Mat& image, const PredictedLandmark& predicted,
                                         double noise_dn) const {
-  if (image.empty()) return {std::nullopt, "empty image"};
+  if (image.empty()) return {std::nullopt, "predicted: empty image"};
   CheckImage(image);
-  if (!IsValidId(predicted.id)) return {std::nullopt, "not a valid ID"};
+  if (!IsValidId(predicted.id)) return {std::nullopt, "predicted: not a valid ID"};
   const FittingGeometry geometry{camera_ ? &*camera_ : nullptr};
   Detection d;
   if (const char* why = CheckPredictedCells(

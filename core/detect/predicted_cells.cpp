@@ -66,18 +66,18 @@ const char* CheckPredictedCells(const cv::Mat& image, const FittingGeometry& geo
                                 Detection& detection) {
   const auto [pitch_x, pitch_y] = AxisPitches(cell_px);
   const double pitch = std::min(pitch_x, pitch_y);
-  if (!(pitch >= options.min_pitch_px)) return "too small to check its cells";
+  if (!(pitch >= options.min_pitch_px)) return "predicted: too small to check its cells";
   // A window for the dot with its blur, as the cell check's (the dot's size from its type).
   const DiscWindow window(std::clamp(0.5 * dot_diameter_pitches * pitch + 1.5, 1.5,
                                      std::max(1.5, cells.window_pitch_fraction * pitch)));
-  if (window.radius > 0.5 * pitch) return "too small to check its cells";
+  if (window.radius > 0.5 * pitch) return "predicted: too small to check its cells";
   std::array<int, kCellCount> u{}, v{};
   for (int k = 0; k < kCellCount; ++k) {
     u[k] = RoundToInt(cell_px[k].x());
     v[k] = RoundToInt(cell_px[k].y());
     if (u[k] < window.reach || v[k] < window.reach || u[k] + window.reach >= image.cols ||
         v[k] + window.reach >= image.rows)
-      return "partly outside the image";
+      return "predicted: partly outside the image";
   }
   std::array<const Window*, kCellCount> windows;
   windows.fill(&window);
@@ -92,13 +92,13 @@ const char* CheckPredictedCells(const cv::Mat& image, const FittingGeometry& geo
     if (!(pattern & (1u << k))) continue;
     at[k] = Measure(image, cell_px[k], window, options.iterations, true, background[k]).center_px;
     if (!((at[k] - cell_px[k]).norm() <= options.max_offset_pitches * pitch))
-      return "a dot off its predicted cell";
+      return "predicted: a dot off its cell";
     const Cell c = CellOfBit(k);
     grid_xy.emplace_back(c.x, c.y);
     fitted_px.push_back(geometry.ToFitting(at[k]));
   }
   const auto affine = FitAffine(grid_xy, fitted_px);
-  if (!affine) return "degenerate grid";
+  if (!affine) return "predicted: degenerate grid";
   const double fitted_pitch =
       0.5 * (affine->col(0).head<2>().norm() + affine->col(1).head<2>().norm());
   double sum_sq = 0.0;
@@ -107,7 +107,7 @@ const char* CheckPredictedCells(const cv::Mat& image, const FittingGeometry& geo
   sum_sq /= fitted_pitch * fitted_pitch;
   const int count = static_cast<int>(grid_xy.size());
   if (count > 3 && sum_sq > grid.max_fit_sigma * grid.max_fit_sigma * (2 * count - 6))
-    return "dots scattered about their cells";
+    return "predicted: dots scattered about their cells";
   const Eigen::Matrix3d H = FitProjectiveOrAffine(grid_xy, fitted_px).value_or(*affine);
 
   // Every cell's flux: at its re-centred dot, or where the grid puts an empty cell.
@@ -132,16 +132,17 @@ const char* CheckPredictedCells(const cv::Mat& image, const FittingGeometry& geo
   for (int i = 0; i < dots; ++i) sum += dot_flux[i];
   if (!(faintest >= options.min_dot_sigma * sigma) ||
       !(sum >= options.min_landmark_sigma * sigma * std::sqrt(dots)))
-    return "dot too faint";
+    return "predicted: dot too faint";
   if (faintest < cells.present_fraction * median || brightest > cells.max_fraction * median)
-    return "dots of unequal brightness";
+    return "predicted: dots of unequal brightness";
   // Empty cells dark; one lit (a speck on it) only on a landmark of enough dots, as the
   // map tolerates a speck in Detect.
   const double empty_limit =
       std::max(options.max_empty_sigma * sigma, cells.absent_fraction * median);
   int lit_empty = 0;
   for (int k = 0; k < kCellCount; ++k) lit_empty += !(pattern & (1u << k)) && flux[k] > empty_limit;
-  if (lit_empty > (dots >= min_dots_for_speck ? 1 : 0)) return "a cell lit that the map has empty";
+  if (lit_empty > (dots >= min_dots_for_speck ? 1 : 0))
+    return "predicted: a cell lit that the map has empty";
   // How well the dots are measured: about their mean offset from the prediction (which
   // an error of the pose, the map or the calibration shifts alike across one landmark),
   // their spread per axis, and at least what the noise moves a centroid (the noise over

@@ -17,10 +17,10 @@ namespace zenith::detect {
 
 // Fills `detection` (dots, centre, yaw, pitch, residual, the dots' measured standard
 // deviation; not the ID or type) and returns
-// nullptr when the landmark is there; otherwise returns why not. `pattern`: the cells
-// that hold dots (EncodePattern); `dot_diameter_pitches`: the type's dot diameter over
-// its pitch; `noise_dn`: the image noise (ThresholdResult::noise_dn); one empty cell may
-// be lit (a speck on it) on a landmark of `min_dots_for_speck` dots or more.
+// nullptr when the landmark is there; otherwise returns why not ("predicted: ..."). `pattern`: the
+// cells that hold dots (EncodePattern); `dot_diameter_pitches`: the type's dot diameter over its
+// pitch; `noise_dn`: the image noise (ThresholdResult::noise_dn); one empty cell may be lit (a
+// speck on it) on a landmark of `min_dots_for_speck` dots or more.
 const char* CheckPredictedCells(const cv::Mat& image, const FittingGeometry& geometry,
                                 const std::array<Eigen::Vector2d, kCellCount>& cell_px,
                                 std::uint16_t pattern, double dot_diameter_pitches, double noise_dn,

@@ -44,12 +44,22 @@ PredictedSearch SearchPredicted(const cv::Mat& image, const detect::Detector& de
   const CameraModel& camera = localizer.camera();
   const double max_radius = ImageRadiusNormalized(camera);
   const Eigen::Isometry3d T_camera_world = pose.T_world_camera.inverse();
+  double reach_m = 0.0;  // from a landmark's centre to its corner cells' centres, at most
+  for (const auto& [name, type] : map.landmark_types)
+    reach_m = std::max(reach_m, 1.5 * std::sqrt(2.0) * type.pitch_m);
   const auto near_a_landmark = [&](const Eigen::Vector2d& centre_px, double pitch_px) {
     for (const detect::Detection& d : detection.landmarks)
       if (Near(d, centre_px, pitch_px)) return true;
     return false;
   };
   for (const MapLandmark& landmark : map.landmarks) {
+    // Most of a site's map is out of view: its centre alone tells, with the reach of a
+    // landmark's corner cells.
+    const Eigen::Vector3d centre_camera =
+        T_camera_world * Eigen::Vector3d(landmark.x_m, landmark.y_m, landmark.z_m);
+    if (!(centre_camera.z() > 0.0) ||
+        centre_camera.head<2>().norm() > max_radius * centre_camera.z() + reach_m)
+      continue;
     bool found_already = false;
     for (const detect::Detection& d : detection.landmarks) found_already |= d.id == landmark.id;
     if (found_already) continue;
@@ -97,7 +107,8 @@ FrameLocalization LocalizeFrame(const cv::Mat& image, const detect::Detector& de
     return frame;
   PredictedSearch search =
       SearchPredicted(image, detector, localizer, *frame.pose, frame.detection);
-  frame.predicted_rejected = std::move(search.rejected);
+  auto& rejected = frame.detection.rejected;
+  rejected.insert(rejected.end(), search.rejected.begin(), search.rejected.end());
   if (search.found.empty()) return frame;
   frame.predicted_landmarks = static_cast<int>(search.found.size());
   // An unknown ID read where the map's landmark is found was that landmark misread (a dot

@@ -63,8 +63,7 @@ Score Evaluate(const sim::Scenario& scenario, Reading reading) {
       read.detection = detector.Detect(frame.image);
     }
     const detect::DetectionResult& result = read.detection;
-    std::vector<detect::DetectionResult::Rejection> rejected = result.rejected;
-    rejected.insert(rejected.end(), read.predicted_rejected.begin(), read.predicted_rejected.end());
+    const std::vector<detect::DetectionResult::Rejection>& rejected = result.rejected;
     const auto near = [](const Eigen::Vector2d& a, const sim::LandmarkTruth& t, double pitches) {
       return (a - t.center_px).norm() <= pitches * std::max(t.pitch_px, 2.0);
     };

@@ -153,7 +153,7 @@ TEST(PredictedSearch, FindsNothingWhereTheMapHoldsALandmarkTheCeilingLacks) {
   EXPECT_EQ(search.looked_for, 1);
   EXPECT_TRUE(search.found.empty());
   ASSERT_EQ(search.rejected.size(), 1u);
-  EXPECT_STREQ(search.rejected[0].reason, "dot too faint");
+  EXPECT_STREQ(search.rejected[0].reason, "predicted: dot too faint");
 }
 
 // The map's landmark has a dot the ceiling's lacks (another ID one bit away installed):
@@ -179,7 +179,7 @@ TEST(PredictedSearch, AMapLandmarkWithADotTheCeilingLacksIsNotFound) {
                                                 view.pose, view.detection);
   EXPECT_TRUE(search.found.empty());
   ASSERT_EQ(search.rejected.size(), 1u);
-  EXPECT_STREQ(search.rejected[0].reason, "dot too faint");
+  EXPECT_STREQ(search.rejected[0].reason, "predicted: dot too faint");
 }
 
 TEST(PredictedSearch, BadInputIsNamed) {
@@ -189,14 +189,14 @@ TEST(PredictedSearch, BadInputIsNamed) {
   for (int k = 0; k < kCellCount; ++k)
     predicted.cell_px[k] = Eigen::Vector2d(300 + 8 * (k % 4), 200 + 8 * (k / 4));
   EXPECT_STREQ(view.detector.CheckPredicted(view.frame.image, predicted, 2.0).reason,
-               "not a valid ID");
+               "predicted: not a valid ID");
   const cv::Mat colour(view.frame.image.size(), CV_8UC3, cv::Scalar::all(0));
   predicted.id = 16;
   EXPECT_THROW(view.detector.CheckPredicted(colour, predicted, 2.0), InputError);
   // Cells beyond the image.
   for (auto& c : predicted.cell_px) c.x() += 1000;
   EXPECT_STREQ(view.detector.CheckPredicted(view.frame.image, predicted, 2.0).reason,
-               "partly outside the image");
+               "predicted: partly outside the image");
   detect::DetectorOptions options;
   options.predicted.min_landmark_sigma = 1.0;  // below min_dot_sigma
   try {

@@ -186,7 +186,9 @@ struct DetectionResult {
     Eigen::Vector2d center_px;
     const char* reason;  // static text
   };
-  std::vector<Rejection> rejected;  // reference triples that did not make a landmark
+  // Reference triples that did not make a landmark (and, through the localizer's
+  // LocalizeFrame, the map's landmarks its predicted search did not find).
+  std::vector<Rejection> rejected;
   struct DotCandidate {
     Eigen::Vector2d center_px;  // blob centroid, image pixels as captured
     double diameter_px;         // equivalent diameter

@@ -48,12 +48,12 @@ PredictedSearch SearchPredicted(const cv::Mat& image, const detect::Detector& de
 // rests on min_landmarks or more) the predicted search and Locate again with what it
 // found.
 struct FrameLocalization {
-  // The predicted search's finds appended to landmarks, and the unknown IDs read where
-  // they are found taken out (misreadings of them).
+  // The predicted search's finds appended to landmarks, the unknown IDs read where they
+  // are found taken out (misreadings of them), and the landmarks it looked for and did
+  // not find appended to rejected (their reasons start "predicted: ").
   detect::DetectionResult detection;
   std::optional<RobotPose> pose;
   int predicted_landmarks = 0;  // the last ones of detection.landmarks
-  std::vector<detect::DetectionResult::Rejection> predicted_rejected;
 };
 FrameLocalization LocalizeFrame(const cv::Mat& image, const detect::Detector& detector,
                                 const Localizer& localizer, std::int64_t time_ns,
