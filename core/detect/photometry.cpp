@@ -151,6 +151,12 @@ void RingBackgrounds(const cv::Mat& image, const int* u, const int* v, const Win
   }
 }
 
+// Re-centring stops after a step shorter than this. Each step is about 2 % of the one
+// before (measured on the benchmark frame: 0.030 px on average from the blob's centroid,
+// then 0.0006 px), so the step after one of 0.05 px would move the centroid by about
+// 0.001 px, a thirtieth of a dot's noise (0.031 px).
+constexpr double kConvergedStepPx = 0.05;
+
 // Background-subtracted centroid and flux in a disc window, re-centred each iteration
 // when `recentre`. The background is the median of 24 samples on a ring just outside the
 // window, which tolerates a neighbouring dot entering part of the ring. The centroid
@@ -242,7 +248,7 @@ Spot MeasureSpot(const cv::Mat& image, Eigen::Vector2d c, const Window& window, 
     spot.flux = static_cast<double>(signed_flux);
     if (w <= 0 || !recentre) return spot;
     const Eigen::Vector2d next(static_cast<double>(wu) / w, static_cast<double>(wv) / w);
-    const bool converged = (next - c).squaredNorm() < 1e-6;
+    const bool converged = (next - c).squaredNorm() < kConvergedStepPx * kConvergedStepPx;
     // A window that wanders more than its radius has lost its dot.
     if ((next - spot.center_px).norm() > radius) return spot;
     c = next;
