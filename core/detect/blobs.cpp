@@ -598,6 +598,8 @@ BlobResult Extract(const cv::Mat& image, const ThresholdResult& threshold,
   // Runs of blob i thresholded again at `level` inside themselves: the blobs found.
   const auto rethreshold = [&](int i, int level, int background) {
     std::vector<Run> inner;
+    inner.reserve(2 *
+                  static_cast<std::size_t>(first_run[i + 1] - first_run[i]));  // a run or two each
     Levels inner_levels(level, background);
     for (int j = first_run[i]; j < first_run[i + 1]; ++j) {
       const int r = blob_runs[j];
