@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "support/scenario_reading.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/geometry/robot_config.hpp"
 #include "zenith/localize/localizer.hpp"
@@ -213,10 +214,8 @@ void ZenithPredictedSearch(benchmark::State& state, bool search) {
   for (const auto& f : scenario.frames)
     images.push_back(
         sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render).image);
-  detect::Detector detector;
-  detector.SetMap(scenario.scene.map);
-  detector.SetCamera(scenario.camera);
-  const localize::Localizer localizer(scenario.scene.map, scenario.camera, scenario.robot);
+  const detect::Detector detector = test::ScenarioDetector(scenario);
+  const localize::Localizer localizer = test::ScenarioLocalizer(scenario);
   localize::PredictedSearchOptions options;
   options.enabled = search;
   std::size_t frame = 0, added = 0, frames = 0;

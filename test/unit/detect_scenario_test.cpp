@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "support/scenario_reading.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/localize/localizer.hpp"
 #include "zenith/localize/predicted_search.hpp"
@@ -48,10 +49,9 @@ const char* ToString(Reading r) {
 
 // Reads every frame of the scenario and scores it against the ground truth.
 Score Evaluate(const sim::Scenario& scenario, Reading reading) {
-  detect::Detector detector;
-  detector.SetMap(scenario.scene.map);
-  if (reading != Reading::kUncalibrated) detector.SetCamera(scenario.camera);
-  const localize::Localizer localizer(scenario.scene.map, scenario.camera, scenario.robot);
+  const detect::Detector detector =
+      test::ScenarioDetector(scenario, reading != Reading::kUncalibrated);
+  const localize::Localizer localizer = test::ScenarioLocalizer(scenario);
   Score score;
   for (const auto& f : scenario.frames) {
     const sim::RenderedFrame frame =
@@ -174,9 +174,7 @@ std::pair<sim::RenderedFrame, detect::DetectionResult> DetectWithoutCalibration(
   const auto& f = scenario.frames[index];
   sim::RenderedFrame frame =
       sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
-  detect::Detector detector;
-  detector.SetMap(scenario.scene.map);
-  detect::DetectionResult result = detector.Detect(frame.image);
+  detect::DetectionResult result = test::ScenarioDetector(scenario, false).Detect(frame.image);
   return {std::move(frame), std::move(result)};
 }
 

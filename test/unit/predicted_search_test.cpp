@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "support/scenario_reading.hpp"
 #include "zenith/detect/detector.hpp"
 #include "zenith/io/error.hpp"
 #include "zenith/landmark/codec.hpp"
@@ -32,10 +33,8 @@ struct PoseErrors {
 
 // Every frame of the scenario localized on its own, with the predicted search or without.
 PoseErrors Localize(const sim::Scenario& scenario, bool predicted_search) {
-  detect::Detector detector;
-  detector.SetMap(scenario.scene.map);
-  detector.SetCamera(scenario.camera);
-  const localize::Localizer localizer(scenario.scene.map, scenario.camera, scenario.robot);
+  const detect::Detector detector = test::ScenarioDetector(scenario);
+  const localize::Localizer localizer = test::ScenarioLocalizer(scenario);
   localize::PredictedSearchOptions options;
   options.enabled = predicted_search;
   PoseErrors errors;
@@ -89,15 +88,13 @@ TEST(PredictedSearch, PosesStayAsGoodWithTheLandmarksItFinds) {
 struct TrueView {
   sim::Scenario scenario = sim::MakeScenario("level_clean", 1, 7);
   sim::RenderedFrame frame;
-  detect::Detector detector;
+  detect::Detector detector = test::ScenarioDetector(scenario);
   detect::DetectionResult detection;
   localize::RobotPose pose;
 
   TrueView() {
     const auto& f = scenario.frames[0];
     frame = sim::Render(scenario.scene, scenario.camera, f.T_world_camera, f.render);
-    detector.SetMap(scenario.scene.map);
-    detector.SetCamera(scenario.camera);
     detection = detector.Detect(frame.image);
     pose.T_world_camera = f.T_world_camera;
   }
