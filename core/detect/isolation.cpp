@@ -31,9 +31,9 @@ const char* CheckIsolation(const cv::Mat& image, const FittingGeometry& geometry
     return dot_like > options.max_dots_around;
   };
   std::array<double, 16> flux{};
-  // DiscFluxes measures up to 16 places at a time.
-  if (DiscFluxes(image, around.data(), 10, window, flux.data(), count) == 10)
-    DiscFluxes(image, around.data() + 10, 10, window, flux.data(), count);
+  // DiscFluxes measures up to 16 places at a time; those darker than `low` need no ring.
+  if (DiscFluxes(image, around.data(), 10, window, low, flux.data(), count) == 10)
+    DiscFluxes(image, around.data() + 10, 10, window, low, flux.data(), count);
   return dot_like > options.max_dots_around ? "one of a lattice: dots around the grid" : nullptr;
 }
 

@@ -22,7 +22,8 @@ const char* CheckLightBetweenCells(const cv::Mat& image, const FittingGeometry& 
   std::array<double, 9> flux{};
   const double limit = options.between_fraction * a.reference_flux;
   bool lit = false;
-  DiscFluxes(image, between.data(), count, window, flux.data(), [&](int, double f) {
+  // A point darker than the limit needs no ring.
+  DiscFluxes(image, between.data(), count, window, limit, flux.data(), [&](int, double f) {
     lit = f > limit;
     return lit;
   });

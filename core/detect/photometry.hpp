@@ -179,21 +179,38 @@ double DiscFlux(const cv::Mat& image, int u0, int v0, const DiscWindow& window, 
 // Background-subtracted fluxes of `count` discs at the pixels nearest to `centres`, all
 // with one window: flux[i] = 0 where the ring is wholly outside the image. Fluxes are
 // measured in order, up to and including the first for which `stop(i, flux)` is true;
-// returns how many were measured.
+// returns how many were measured. A disc whose plain sum of pixels is below `floor` takes
+// no ring median: its flux (that sum less a background that is never negative) is below
+// `floor` too, and flux[i] is the sum, for callers that only compare it with `floor` or
+// more (a dark place costs a disc's sum instead of 24 scattered samples and a median).
+// A floor of -infinity measures every flux exactly.
 template <typename Stop>
 int DiscFluxes(const cv::Mat& image, const Eigen::Vector2d* centres, int count,
-               const DiscWindow& window, double* flux, Stop stop) {
-  std::array<int, 16> u{}, v{};
+               const DiscWindow& window, double floor, double* flux, Stop stop) {
+  std::array<int, 16> u{}, v{}, ring_u{}, ring_v{}, ring_of{};
+  std::array<double, 16> sum{};
   std::array<const Window*, 16> windows{};
   std::array<std::optional<int>, 16> background;
+  int rings = 0;
   for (int i = 0; i < count; ++i) {
     u[i] = RoundToInt(centres[i].x());
     v[i] = RoundToInt(centres[i].y());
-    windows[i] = &window;
+    ring_of[i] = -1;
+    if (floor > -HUGE_VAL) {
+      sum[i] = DiscFlux(image, u[i], v[i], window, 0);
+      if (sum[i] < floor) continue;
+    }
+    ring_u[rings] = u[i];
+    ring_v[rings] = v[i];
+    windows[rings] = &window;
+    ring_of[i] = rings++;
   }
-  RingBackgrounds(image, u.data(), v.data(), windows.data(), count, background.data());
+  RingBackgrounds(image, ring_u.data(), ring_v.data(), windows.data(), rings, background.data());
   for (int i = 0; i < count; ++i) {
-    flux[i] = background[i] ? DiscFlux(image, u[i], v[i], window, *background[i]) : 0.0;
+    const int r = ring_of[i];
+    flux[i] = r < 0           ? sum[i]
+              : background[r] ? DiscFlux(image, u[i], v[i], window, *background[r])
+                              : 0.0;
     if (stop(i, flux[i])) return i + 1;
   }
   return count;

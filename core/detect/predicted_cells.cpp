@@ -117,7 +117,8 @@ const char* CheckPredictedCells(const cv::Mat& image, const FittingGeometry& geo
     at[k] = geometry.ToCaptured(ApplyHomography(H, Eigen::Vector2d(c.x, c.y)));
   }
   std::array<double, kCellCount> flux{};
-  DiscFluxes(image, at.data(), kCellCount, window, flux.data(), [](int, double) { return false; });
+  DiscFluxes(image, at.data(), kCellCount, window, -HUGE_VAL, flux.data(),
+             [](int, double) { return false; });
   // A disc's flux varies with the noise of its pixels and of the ring's median (whose
   // variance is pi / 2 times a sample's over the samples), the latter over every pixel.
   const auto [n, du2] = DiscMoments(window);
