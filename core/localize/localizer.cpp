@@ -34,6 +34,13 @@ Localizer::Localizer(LandmarkMap map, CameraModel camera, RobotConfig robot,
   if (!options_.IsValid(&why)) throw InputError("localizer options: " + why);
   if (!map_.IsValid(&why)) throw InputError("landmark map: " + why);
   if (!camera_.IsValid(&why)) throw InputError("camera: " + why);
+  // The image's corners and edge midpoints, undistorted.
+  const double w = camera_.width_px - 1.0, h = camera_.height_px - 1.0;
+  for (const Eigen::Vector2d& px :
+       {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h), Eigen::Vector2d(w, h),
+        Eigen::Vector2d(0.5 * w, 0), Eigen::Vector2d(0.5 * w, h), Eigen::Vector2d(0, 0.5 * h),
+        Eigen::Vector2d(w, 0.5 * h)})
+    image_radius_normalized_ = std::max(image_radius_normalized_, camera_.Undistort(px).norm());
 }
 
 void Localizer::AddLandmark(const MapLandmark& landmark) {

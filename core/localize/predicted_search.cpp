@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "zenith/io/error.hpp"
 #include "zenith/landmark/codec.hpp"
 
 namespace zenith::localize {
@@ -17,19 +18,6 @@ bool PredictedSearchOptions::IsValid(std::string* why) const {
 
 namespace {
 
-// The largest radius, in normalized undistorted coordinates, of a ray into the image:
-// farther out, a lens model's polynomial may fold a point back into the image.
-double ImageRadiusNormalized(const CameraModel& camera) {
-  const double w = camera.width_px - 1.0, h = camera.height_px - 1.0;
-  double radius = 0.0;
-  for (const Eigen::Vector2d& px :
-       {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h), Eigen::Vector2d(w, h),
-        Eigen::Vector2d(0.5 * w, 0), Eigen::Vector2d(0.5 * w, h), Eigen::Vector2d(0, 0.5 * h),
-        Eigen::Vector2d(w, 0.5 * h)})
-    radius = std::max(radius, camera.Undistort(px).norm());
-  return radius;
-}
-
 bool Near(const detect::Detection& d, const Eigen::Vector2d& centre_px, double pitch_px) {
   return (d.center_px - centre_px).norm() < 2.0 * std::max(d.pitch_px, pitch_px);
 }
@@ -42,7 +30,7 @@ PredictedSearch SearchPredicted(const cv::Mat& image, const detect::Detector& de
   PredictedSearch search;
   const LandmarkMap& map = localizer.map();
   const CameraModel& camera = localizer.camera();
-  const double max_radius = ImageRadiusNormalized(camera);
+  const double max_radius = localizer.image_radius_normalized();
   const Eigen::Isometry3d T_camera_world = pose.T_world_camera.inverse();
   double reach_m = 0.0;  // from a landmark's centre to its corner cells' centres, at most
   for (const auto& [name, type] : map.landmark_types)
@@ -99,6 +87,8 @@ FrameLocalization LocalizeFrame(const cv::Mat& image, const detect::Detector& de
                                 const PredictedSearchOptions& options,
                                 const std::optional<Eigen::Vector3d>& gravity_base,
                                 LocateSummary* summary) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("predicted search options: " + why);
   FrameLocalization frame;
   frame.detection = detector.Detect(image);
   frame.pose = localizer.Locate(frame.detection.landmarks, time_ns, gravity_base, summary);

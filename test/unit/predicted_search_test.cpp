@@ -194,6 +194,11 @@ TEST(PredictedSearch, BadInputIsNamed) {
   for (auto& c : predicted.cell_px) c.x() += 1000;
   EXPECT_STREQ(view.detector.CheckPredicted(view.frame.image, predicted, 2.0).reason,
                "predicted: partly outside the image");
+  localize::PredictedSearchOptions search;
+  search.min_landmarks = 0;
+  const localize::Localizer localizer = test::ScenarioLocalizer(view.scenario);
+  EXPECT_THROW(localize::LocalizeFrame(view.frame.image, view.detector, localizer, 0, search),
+               InputError);
   detect::DetectorOptions options;
   options.predicted.min_landmark_sigma = 1.0;  // below min_dot_sigma
   try {

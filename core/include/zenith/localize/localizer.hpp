@@ -84,12 +84,16 @@ class Localizer {
 
   const LandmarkMap& map() const { return map_; }
   const CameraModel& camera() const { return camera_; }
+  // The largest radius, in normalized undistorted coordinates, of a ray into the image:
+  // farther out, a lens model's polynomial may fold a point back into the image.
+  double image_radius_normalized() const { return image_radius_normalized_; }
 
  private:
   LandmarkMap map_;
   CameraModel camera_;
   RobotConfig robot_;
   LocalizerOptions options_;
+  double image_radius_normalized_ = 0.0;  // from camera_, set by the constructor
 };
 
 }  // namespace zenith::localize

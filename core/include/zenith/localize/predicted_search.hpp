@@ -46,7 +46,7 @@ PredictedSearch SearchPredicted(const cv::Mat& image, const detect::Detector& de
 
 // One frame through the whole pipeline: Detect, Locate, then (when enabled and the pose
 // rests on min_landmarks or more) the predicted search and Locate again with what it
-// found.
+// found. Throws InputError for options that are not valid, and as Detect does.
 struct FrameLocalization {
   // The predicted search's finds appended to landmarks, the unknown IDs read where they
   // are found taken out (misreadings of them), and the landmarks it looked for and did
